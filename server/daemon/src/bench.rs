@@ -75,6 +75,17 @@ pub struct Row {
     pub loop_s: f64,
     pub particle_steps_per_s: f64,
     pub ns_per_particle_step: f64,
+    /// surfzone only: share of the loop's wall time in sorting, force evaluations and
+    /// integration (the rest: time step, checks, motion).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub phase_share: Option<PhaseShare>,
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct PhaseShare {
+    pub sort: f64,
+    pub forces: f64,
+    pub integrate: f64,
 }
 
 /// One surfzone run of a case; returns its best-of-`repeat` row.
@@ -101,6 +112,11 @@ pub fn run_surfzone(c: &Case, threads: usize, repeat: usize, scale: f64) -> Resu
                 loop_s: s,
                 particle_steps_per_s: ps,
                 ns_per_particle_step: 1e9 / ps,
+                phase_share: Some(PhaseShare {
+                    sort: sim.timings.sort.as_secs_f64() / s,
+                    forces: sim.timings.forces.as_secs_f64() / s,
+                    integrate: sim.timings.integrate.as_secs_f64() / s,
+                }),
             })
         })?;
         if best
@@ -197,6 +213,7 @@ pub fn run_dualsphysics(c: &Case, bin: &Path, work: &Path, threads: usize, scale
         loop_s,
         particle_steps_per_s: ps,
         ns_per_particle_step: 1e9 / ps,
+        phase_share: None,
     })
 }
 
@@ -210,6 +227,18 @@ pub fn print_table(rows: &[Row]) {
             "{:<18} {:<22} {:>9} {:>7} {:>9.3} {:>14.4e} {:>10.1}",
             r.case, r.program, r.particles, r.steps, r.loop_s, r.particle_steps_per_s, r.ns_per_particle_step
         );
+    }
+    for r in rows {
+        if let Some(p) = r.phase_share {
+            println!(
+                "{:<18} surfzone loop time: sort {:.1} %, forces {:.1} %, integrate {:.1} %, other {:.1} %",
+                r.case,
+                100.0 * p.sort,
+                100.0 * p.forces,
+                100.0 * p.integrate,
+                100.0 * (1.0 - p.sort - p.forces - p.integrate)
+            );
+        }
     }
 }
 

@@ -1,6 +1,7 @@
 //! The particle store: one array per field (structure of arrays), host positions in f64.
 
 use glam::{DVec3, Vec3};
+use rayon::prelude::*;
 
 /// What a particle is. Boundary particles come first in every sorted order, as in DualSPHysics.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -74,8 +75,8 @@ impl Particles {
     /// Reorders every array so that the new element `i` is the old element `order[i]`; elements
     /// not named in `order` are dropped.
     pub fn permute(&mut self, order: &[u32]) {
-        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
-            let new: Vec<T> = order.iter().map(|&i| v[i as usize]).collect();
+        fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32]) {
+            let new: Vec<T> = order.par_iter().with_min_len(4096).map(|&i| v[i as usize]).collect();
             *v = new;
         }
         apply(&mut self.idp, order);

@@ -205,22 +205,28 @@ impl Simulation {
                 }
             })
             .collect();
-        let cells: Vec<Option<[u32; 3]>> = self.particles.pos.par_iter().map(|p| self.grid.cell_of(*p)).collect();
-        let mut cell = vec![0u32; n];
+        let grid = self.grid;
+        // u32::MAX marks a particle outside the grid (handled below, serially: they are few).
+        let mut cell: Vec<u32> = self
+            .particles
+            .pos
+            .par_iter()
+            .with_min_len(4096)
+            .map(|p| grid.cell_of(*p).map_or(u32::MAX, |c| grid.linear(c)))
+            .collect();
         for i in 0..n {
-            match cells[i] {
-                Some(c) => cell[i] = self.grid.linear(c),
-                None if self.particles.kind[i].is_fluid() => {
-                    if !self.pending_out.iter().any(|(j, _)| *j == i) {
-                        self.pending_out.push((i, ExclusionReason::Position));
-                    }
+            if cell[i] != u32::MAX {
+                continue;
+            }
+            if self.particles.kind[i].is_fluid() {
+                if !self.pending_out.iter().any(|(j, _)| *j == i) {
+                    self.pending_out.push((i, ExclusionReason::Position));
                 }
-                None => {
-                    // Boundaries never leave: a moving body that does is clamped into the edge cell.
-                    let r = (self.particles.pos[i] - self.grid.origin) / self.grid.cell;
-                    let c = [0, 1, 2].map(|a| (r[a].floor().max(0.0) as u32).min(self.grid.dims[a] - 1));
-                    cell[i] = self.grid.linear(c);
-                }
+            } else {
+                // Boundaries never leave: a moving body that does is clamped into the edge cell.
+                let r = (self.particles.pos[i] - grid.origin) / grid.cell;
+                let c = [0, 1, 2].map(|a| (r[a].floor().max(0.0) as u32).min(grid.dims[a] - 1));
+                cell[i] = grid.linear(c);
             }
         }
         for &(i, reason) in &self.pending_out {
@@ -251,25 +257,29 @@ impl Simulation {
         let grid = self.grid;
         let p = &self.particles;
         let sort = &self.sort;
-        self.inputs.posc.resize(n, [0.0; 4]);
+        for a in &mut self.inputs.posc {
+            a.resize(n, 0.0);
+        }
         self.inputs.velrho.resize(n, [0.0; 4]);
         self.inputs.press.resize(n, 0.0);
         self.inputs.pq.resize(n, [0.0; 2]);
         self.inputs.cells.resize(n, [0; 3]);
-        self.inputs
-            .posc
-            .par_iter_mut()
+        let [px, py, pz, pw] = &mut self.inputs.posc;
+        px.par_iter_mut()
+            .zip(py.par_iter_mut())
+            .zip(pz.par_iter_mut())
+            .zip(pw.par_iter_mut())
             .zip(self.inputs.velrho.par_iter_mut())
             .zip(self.inputs.press.par_iter_mut())
             .zip(self.inputs.pq.par_iter_mut())
             .zip(self.inputs.cells.par_iter_mut())
             .enumerate()
             .with_min_len(1024)
-            .for_each(|(i, ((((pc, vr), pr), pq), cc))| {
+            .for_each(|(i, (((((((ox, oy), oz), ow), vr), pr), pq), cc))| {
                 let c = grid.coords(sort.cell[i]);
                 *cc = c;
                 let o = grid.offset_in(c, p.pos[i]);
-                *pc = [o.x, o.y, o.z, c[0] as f32];
+                (*ox, *oy, *oz, *ow) = (o.x, o.y, o.z, c[0] as f32);
                 let v = p.vel[i];
                 let rho = p.rho[i];
                 *vr = [v.x, v.y, v.z, rho];

@@ -19,8 +19,9 @@ use rayon::prelude::*;
 /// The sorted particle data a force evaluation reads (the layout a GPU kernel gets too).
 #[derive(Debug, Clone, Default)]
 pub struct KernelInputs {
-    /// Offset (x, y, z) from the corner of the particle's cell; w: the cell's x index.
-    pub posc: Vec<[f32; 4]>,
+    /// Offset x, y, z from the corner of the particle's cell, and the cell's x index as f32:
+    /// four arrays (structure of arrays, so that screening candidates reads them contiguously).
+    pub posc: [Vec<f32>; 4],
     /// Velocity (x, y, z) and density.
     pub velrho: Vec<[f32; 4]>,
     pub press: Vec<f32>,
@@ -28,6 +29,14 @@ pub struct KernelInputs {
     pub pq: Vec<[f32; 2]>,
     /// Cell coordinates (x, y, z) of each particle.
     pub cells: Vec<[u32; 3]>,
+}
+
+impl KernelInputs {
+    /// Offset (x, y, z) and cell x index of sorted particle `i`.
+    #[inline(always)]
+    pub fn posc(&self, i: usize) -> [f32; 4] {
+        [self.posc[0][i], self.posc[1][i], self.posc[2][i], self.posc[3][i]]
+    }
 }
 
 /// What one evaluation returns besides the per-particle derivatives.
@@ -106,14 +115,53 @@ struct Side {
     inv: f32,
 }
 
-/// Running sums of one fluid particle.
+/// Running sums of one fluid particle, lane by lane: ace x, y, z, dρ/dt, and the ViscDt max.
 #[derive(Default)]
 struct Acc {
-    ax: f32,
-    ay: f32,
-    az: f32,
-    arho: f32,
-    viscdt: f32,
+    s: [[f32; LANES]; 5],
+}
+
+/// Most neighbours gathered before the pair terms run (more are handled in several batches).
+const NB_CAP: usize = 256;
+
+/// The neighbours of one fluid particle, gathered into lane arrays (one per rayon task, reused).
+pub(crate) struct Neighbours {
+    n: usize,
+    b: [u32; NB_CAP],
+    dr: [[f32; NB_CAP]; 3],
+    rr2: [f32; NB_CAP],
+    dv: [[f32; NB_CAP]; 3],
+    rhob: [f32; NB_CAP],
+    qb: [f32; NB_CAP],
+    invb: [f32; NB_CAP],
+    hyd: [f32; NB_CAP],
+    /// r² of the chunk of candidates being screened.
+    scratch: [f32; CHUNK],
+}
+
+impl Neighbours {
+    fn new() -> Box<Self> {
+        Box::new(Neighbours {
+            n: 0,
+            b: [0; NB_CAP],
+            dr: [[0.0; NB_CAP]; 3],
+            rr2: [0.0; NB_CAP],
+            dv: [[0.0; NB_CAP]; 3],
+            rhob: [0.0; NB_CAP],
+            qb: [0.0; NB_CAP],
+            invb: [0.0; NB_CAP],
+            hyd: [0.0; NB_CAP],
+            scratch: [0.0; CHUNK],
+        })
+    }
+}
+
+/// The LANES values of `v` from `g`.
+#[inline(always)]
+fn lane(v: &[f32; NB_CAP], g: usize) -> &[f32; LANES] {
+    v[g..g + LANES]
+        .try_into()
+        .expect("lane group inside the neighbour arrays")
 }
 
 struct Ctx<'a, K> {
@@ -138,151 +186,198 @@ impl<'a, K: Kernel> Ctx<'a, K> {
     }
 
     /// Derivatives of fluid particle `i`: (ace xyz, dρ/dt) and its largest ViscDt term.
+    ///
+    /// The neighbours are gathered first, all rows together, into the lane arrays of `nb`
+    /// (fluid, then boundary neighbours), and the pair terms then run over those arrays LANES at
+    /// a time. Gathering apart from the arithmetic keeps the arithmetic vectorised and its loads
+    /// clear of the stores that just filled the arrays.
     #[inline(always)]
-    fn fluid<const D3: bool, const LAM: bool, const DDT: u8>(&self, i: usize) -> ([f32; 4], f32) {
+    fn fluid<const D3: bool, const LAM: bool, const DDT: u8>(&self, i: usize, nb: &mut Neighbours) -> ([f32; 4], f32) {
         let c = &self.c;
-        let pa = self.inp.posc[i];
+        let pa = self.inp.posc(i);
         let [vax, vay, vaz, rhoa] = self.inp.velrho[i];
         let [qa, inva] = self.inp.pq[i];
+        let a = Side {
+            p: pa,
+            v: [vax, vay, vaz],
+            rho: rhoa,
+            q: qa,
+            inv: inva,
+        };
         let mut acc = Acc::default();
+        nb.n = 0;
         for_each_neighbour_row::<D3>(self.grid, self.inp.cells[i], c.cell, |first, last, sh| {
-            let a = Side {
-                p: [pa[0], pa[1] + sh[1], pa[2] + sh[2], pa[3]],
-                v: [vax, vay, vaz],
-                rho: rhoa,
-                q: qa,
-                inv: inva,
-            };
-            self.pairs::<D3, LAM, DDT, true>(&a, self.sort.fluid_run(first, last), &mut acc);
-            self.pairs::<D3, LAM, DDT, false>(&a, self.sort.boundary_run(first, last), &mut acc);
+            self.screen::<D3, LAM, DDT, true>(&a, sh, self.sort.fluid_run(first, last), nb, &mut acc);
         });
+        self.pair_terms::<D3, LAM, DDT, true>(&a, nb, &mut acc);
+        nb.n = 0;
+        for_each_neighbour_row::<D3>(self.grid, self.inp.cells[i], c.cell, |first, last, sh| {
+            self.screen::<D3, LAM, DDT, false>(&a, sh, self.sort.boundary_run(first, last), nb, &mut acc);
+        });
+        self.pair_terms::<D3, LAM, DDT, false>(&a, nb, &mut acc);
+        let mut sum = [0f32; 4];
+        for k in 0..4 {
+            sum[k] = acc.s[k].iter().sum();
+        }
+        let viscdt = acc.s[4].iter().fold(0f32, |m, &v| m.max(v));
         (
             [
-                acc.ax + c.gravity[0],
-                acc.ay + c.gravity[1],
-                acc.az + c.gravity[2],
-                acc.arho,
+                sum[0] + c.gravity[0],
+                sum[1] + c.gravity[1],
+                sum[2] + c.gravity[2],
+                sum[3],
             ],
-            acc.viscdt,
+            viscdt,
         )
     }
 
-    /// The sums of fluid particle `a` over the neighbours in `range` (all fluid, or all
-    /// boundary: `FLUID_B`). One division per pair (1/(r² + η²)) and one more for approaching
-    /// pairs; (P_a + P_b)/(ρ_a ρ_b) is formed as (P_a/ρ_a)(1/ρ_b) + (P_b/ρ_b)(1/ρ_a).
+    /// Appends to `nb` the candidates of `range` within 2h of `a` (the row's frame is `a`'s
+    /// shifted by `sh`). A branch-free pass computes r² for a chunk, a second keeps the indices
+    /// within range: the in-or-out test on every candidate would otherwise be a branch the CPU
+    /// mispredicts about one time in three. The test is one unsigned compare on the bits of r²
+    /// (non-negative floats order as their bits): 1e-18 ≤ r² < 4h², which also drops a NaN.
     #[inline(always)]
-    fn pairs<const D3: bool, const LAM: bool, const DDT: u8, const FLUID_B: bool>(
+    fn screen<const D3: bool, const LAM: bool, const DDT: u8, const FLUID_B: bool>(
         &self,
         a: &Side,
+        sh: [f32; 3],
         range: std::ops::Range<usize>,
+        nb: &mut Neighbours,
         acc: &mut Acc,
     ) {
+        let c = &self.c;
+        let (px, py, pz, pw) = (a.p[0], a.p[1] + sh[1], a.p[2] + sh[2], a.p[3]);
+        let lo = 1e-18f32.to_bits();
+        let span = c.four_h2.to_bits() - lo;
+        let [xs, ys, zs, ws] = &self.inp.posc;
+        for start in range.clone().step_by(CHUNK) {
+            let end = (start + CHUNK).min(range.end);
+            let len = end - start;
+            if nb.n + CHUNK > NB_CAP {
+                self.pair_terms::<D3, LAM, DDT, FLUID_B>(a, nb, acc);
+                nb.n = 0;
+            }
+            let rr = &mut nb.scratch;
+            let (cx, cy, cz, cw) = (&xs[start..end], &ys[start..end], &zs[start..end], &ws[start..end]);
+            for k in 0..len {
+                let drx = (px - cx[k]) + (pw - cw[k]) * c.cell;
+                let dry = if D3 { py - cy[k] } else { 0.0 };
+                let drz = pz - cz[k];
+                rr[k] = drx * drx + dry * dry + drz * drz;
+            }
+            let first = nb.n;
+            let mut n = first;
+            for (k, r) in nb.scratch[..len].iter().enumerate() {
+                nb.b[n] = (start + k) as u32;
+                n += usize::from(r.to_bits().wrapping_sub(lo) < span);
+            }
+            for j in first..n {
+                let b = nb.b[j] as usize;
+                nb.dr[0][j] = (px - xs[b]) + (pw - ws[b]) * c.cell;
+                nb.dr[1][j] = if D3 { py - ys[b] } else { 0.0 };
+                nb.dr[2][j] = pz - zs[b];
+                nb.rr2[j] = nb.scratch[b - start];
+            }
+            nb.n = n;
+        }
+    }
+
+    /// The sums of fluid particle `a` over the gathered neighbours `nb` (all fluid, or all
+    /// boundary: `FLUID_B`). One division per pair (1/(r² + η²)) and one more for the viscous
+    /// terms; (P_a + P_b)/(ρ_a ρ_b) is formed as (P_a/ρ_a)(1/ρ_b) + (P_b/ρ_b)(1/ρ_a).
+    #[inline(always)]
+    fn pair_terms<const D3: bool, const LAM: bool, const DDT: u8, const FLUID_B: bool>(
+        &self,
+        a: &Side,
+        nb: &mut Neighbours,
+        acc: &mut Acc,
+    ) {
+        let n = nb.n;
+        if n == 0 {
+            return;
+        }
         let c = &self.c;
         let (mb, visco) = if FLUID_B {
             (c.mass_f, c.visco)
         } else {
             (c.mass_b, c.visco_b)
         };
-        // Two passes per chunk of candidates: a branch-free pass keeps the indices of those
-        // within 2h, then the pair terms run over that short list. The in-or-out test on every
-        // candidate would otherwise be a branch the CPU mispredicts about one time in three.
-        for start in range.clone().step_by(CHUNK) {
-            let end = (start + CHUNK).min(range.end);
-            let mut near = [0u16; CHUNK];
-            let mut n = 0usize;
-            for (k, pb) in self.inp.posc[start..end].iter().enumerate() {
-                let drx = (a.p[0] - pb[0]) + (a.p[3] - pb[3]) * c.cell;
-                let dry = if D3 { a.p[1] - pb[1] } else { 0.0 };
-                let drz = a.p[2] - pb[2];
-                let rr2 = drx * drx + dry * dry + drz * drz;
-                near[n] = k as u16;
-                n += usize::from(rr2 < c.four_h2 && rr2 >= 1e-18);
+        // Pad to whole lane groups: padding lanes sit at r = 2h, where the kernel gradient is
+        // exactly 0, so they add nothing.
+        let np = n.div_ceil(LANES) * LANES;
+        let last = nb.b[n - 1];
+        for k in n..np {
+            nb.b[k] = last;
+            nb.dr[0][k] = 0.0;
+            nb.dr[1][k] = 0.0;
+            nb.dr[2][k] = 0.0;
+            nb.rr2[k] = c.four_h2;
+        }
+        let with_hyd = DDT >= 2 && (FLUID_B || DDT == 3);
+        for k in 0..np {
+            let b = nb.b[k] as usize;
+            let vb = &self.inp.velrho[b];
+            let [q_b, inv_b] = self.inp.pq[b];
+            nb.dv[0][k] = a.v[0] - vb[0];
+            nb.dv[1][k] = if D3 { a.v[1] - vb[1] } else { 0.0 };
+            nb.dv[2][k] = a.v[2] - vb[2];
+            nb.rhob[k] = vb[3];
+            nb.qb[k] = q_b;
+            nb.invb[k] = inv_b;
+            if with_hyd {
+                nb.hyd[k] = c.rho0 * hydrostatic_ratio_m1(c.ddt_gz * nb.dr[2][k], self.inv_gamma);
             }
-            // Pair terms LANES at a time: gather the neighbours into lane arrays, then the same
-            // arithmetic on every lane (vectorised by the compiler). Unused lanes sit at r = 2h,
-            // where the kernel gradient is exactly 0, so they add nothing.
-            for group in near[..n].chunks(LANES) {
-                let mut l_dr = [[0f32; LANES]; 3];
-                let mut l_rr2 = [c.four_h2; LANES];
-                let mut l_dv = [[0f32; LANES]; 3];
-                let mut l_rhob = [1f32; LANES];
-                let mut l_qb = [0f32; LANES];
-                let mut l_invb = [0f32; LANES];
-                let mut l_hyd = [0f32; LANES];
-                for (l, &k) in group.iter().enumerate() {
-                    let b = start + k as usize;
-                    let pb = &self.inp.posc[b];
-                    let vb = &self.inp.velrho[b];
-                    let [q_b, inv_b] = self.inp.pq[b];
-                    let drx = (a.p[0] - pb[0]) + (a.p[3] - pb[3]) * c.cell;
-                    let dry = if D3 { a.p[1] - pb[1] } else { 0.0 };
-                    let drz = a.p[2] - pb[2];
-                    l_dr[0][l] = drx;
-                    l_dr[1][l] = dry;
-                    l_dr[2][l] = drz;
-                    l_rr2[l] = drx * drx + dry * dry + drz * drz;
-                    l_dv[0][l] = a.v[0] - vb[0];
-                    l_dv[1][l] = if D3 { a.v[1] - vb[1] } else { 0.0 };
-                    l_dv[2][l] = a.v[2] - vb[2];
-                    l_rhob[l] = vb[3];
-                    l_qb[l] = q_b;
-                    l_invb[l] = inv_b;
-                    if DDT >= 2 && (FLUID_B || DDT == 3) {
-                        l_hyd[l] = c.rho0 * hydrostatic_ratio_m1(c.ddt_gz * drz, self.inv_gamma);
-                    }
+        }
+        for g in (0..np).step_by(LANES) {
+            let l_dr: [&[f32; LANES]; 3] = std::array::from_fn(|d| lane(&nb.dr[d], g));
+            let l_dv: [&[f32; LANES]; 3] = std::array::from_fn(|d| lane(&nb.dv[d], g));
+            let (l_rr2, l_rhob, l_qb, l_invb) =
+                (lane(&nb.rr2, g), lane(&nb.rhob, g), lane(&nb.qb, g), lane(&nb.invb, g));
+            let l_hyd = lane(&nb.hyd, g);
+            for l in 0..LANES {
+                let (drx, dry, drz, rr2) = (l_dr[0][l], l_dr[1][l], l_dr[2][l], l_rr2[l]);
+                let fac = self.k.fac(rr2);
+                let (frx, fry, frz) = (fac * drx, fac * dry, fac * drz);
+                let (dvx, dvy, dvz) = (l_dv[0][l], l_dv[1][l], l_dv[2][l]);
+                let rhob = l_rhob[l];
+                // Pressure gradient: −m_b (P_a + P_b)/(ρ_a ρ_b) ∇W.
+                let p_vpm = -(a.q * l_invb[l] + l_qb[l] * a.inv) * mb;
+                let mut ax = p_vpm * frx;
+                let mut ay = p_vpm * fry;
+                let mut az = p_vpm * frz;
+                // Continuity.
+                let mut arho = mb * (dvx * frx + dvy * fry + dvz * frz);
+                let inv_r2 = 1.0 / (rr2 + c.eta2);
+                let dot = dvx * drx + dvy * dry + dvz * drz;
+                let dot_rr2 = dot * inv_r2;
+                let rfr = fac * rr2;
+                if LAM {
+                    // Laminar (Lo & Shao 2002): + m_b 4ν (r·∇W)/((ρa+ρb)(r²+η²)) v_ab.
+                    let lam = mb * 4.0 * visco * rfr * inv_r2 / (a.rho + rhob);
+                    ax += lam * dvx;
+                    ay += lam * dvy;
+                    az += lam * dvz;
+                } else {
+                    // Artificial viscosity (Monaghan 1992) with the constant c0, for
+                    // approaching pairs: Π = −α c0 μ / ρ̄, μ = h v·r/(r² + η²).
+                    let pi = -visco * c.c0 * c.h * dot_rr2 * 2.0 / (a.rho + rhob) * mb;
+                    let pi = if dot < 0.0 { pi } else { 0.0 };
+                    ax -= pi * frx;
+                    ay -= pi * fry;
+                    az -= pi * frz;
                 }
-                let mut s = [[0f32; LANES]; 5];
-                for l in 0..LANES {
-                    let (drx, dry, drz, rr2) = (l_dr[0][l], l_dr[1][l], l_dr[2][l], l_rr2[l]);
-                    let fac = self.k.fac(rr2);
-                    let (frx, fry, frz) = (fac * drx, fac * dry, fac * drz);
-                    let (dvx, dvy, dvz) = (l_dv[0][l], l_dv[1][l], l_dv[2][l]);
-                    let rhob = l_rhob[l];
-                    // Pressure gradient: −m_b (P_a + P_b)/(ρ_a ρ_b) ∇W.
-                    let p_vpm = -(a.q * l_invb[l] + l_qb[l] * a.inv) * mb;
-                    let mut ax = p_vpm * frx;
-                    let mut ay = p_vpm * fry;
-                    let mut az = p_vpm * frz;
-                    // Continuity.
-                    let mut arho = mb * (dvx * frx + dvy * fry + dvz * frz);
-                    let inv_r2 = 1.0 / (rr2 + c.eta2);
-                    let dot = dvx * drx + dvy * dry + dvz * drz;
-                    let dot_rr2 = dot * inv_r2;
-                    let rfr = fac * rr2;
-                    if LAM {
-                        // Laminar (Lo & Shao 2002): + m_b 4ν (r·∇W)/((ρa+ρb)(r²+η²)) v_ab.
-                        let lam = mb * 4.0 * visco * rfr * inv_r2 / (a.rho + rhob);
-                        ax += lam * dvx;
-                        ay += lam * dvy;
-                        az += lam * dvz;
-                    } else {
-                        // Artificial viscosity (Monaghan 1992) with the constant c0, for
-                        // approaching pairs: Π = −α c0 μ / ρ̄, μ = h v·r/(r² + η²).
-                        let pi = -visco * c.c0 * c.h * dot_rr2 * 2.0 / (a.rho + rhob) * mb;
-                        let pi = if dot < 0.0 { pi } else { 0.0 };
-                        ax -= pi * frx;
-                        ay -= pi * fry;
-                        az -= pi * frz;
-                    }
-                    if DDT != 0 && (FLUID_B || DDT == 3) {
-                        // Density diffusion: Molteni & Colagrossi (2009), or Fourtakas et al.
-                        // (2019) with the hydrostatic part of ρa − ρb removed.
-                        let drho = a.rho - rhob + l_hyd[l];
-                        arho += c.ddt * drho * rfr * inv_r2 * (mb * l_invb[l]);
-                    }
-                    s[0][l] = ax;
-                    s[1][l] = ay;
-                    s[2][l] = az;
-                    s[3][l] = arho;
-                    s[4][l] = dot_rr2;
+                if DDT != 0 && (FLUID_B || DDT == 3) {
+                    // Density diffusion: Molteni & Colagrossi (2009), or Fourtakas et al.
+                    // (2019) with the hydrostatic part of ρa − ρb removed.
+                    let hyd = if with_hyd { l_hyd[l] } else { 0.0 };
+                    let drho = a.rho - rhob + hyd;
+                    arho += c.ddt * drho * rfr * inv_r2 * (mb * l_invb[l]);
                 }
-                for l in 0..LANES {
-                    acc.ax += s[0][l];
-                    acc.ay += s[1][l];
-                    acc.az += s[2][l];
-                    acc.arho += s[3][l];
-                    acc.viscdt = acc.viscdt.max(s[4][l]);
-                }
+                acc.s[0][l] += ax;
+                acc.s[1][l] += ay;
+                acc.s[2][l] += az;
+                acc.s[3][l] += arho;
+                acc.s[4][l] = acc.s[4][l].max(dot_rr2);
             }
         }
     }
@@ -291,13 +386,13 @@ impl<'a, K: Kernel> Ctx<'a, K> {
     #[inline(always)]
     fn boundary<const D3: bool>(&self, i: usize) -> [f32; 4] {
         let c = &self.c;
-        let pa = self.inp.posc[i];
+        let pa = self.inp.posc(i);
         let [vax, vay, vaz, _] = self.inp.velrho[i];
         let mut arho = 0f32;
         for_each_neighbour_row::<D3>(self.grid, self.inp.cells[i], c.cell, |first, last, sh| {
             let (py, pz) = (pa[1] + sh[1], pa[2] + sh[2]);
             for b in self.sort.fluid_run(first, last) {
-                let pb = self.inp.posc[b];
+                let pb = self.inp.posc(b);
                 let drx = (pa[0] - pb[0]) + (pa[3] - pb[3]) * c.cell;
                 let dry = if D3 { py - pb[1] } else { 0.0 };
                 let drz = pz - pb[2];
@@ -318,14 +413,14 @@ impl<'a, K: Kernel> Ctx<'a, K> {
     /// artificial or laminar viscosity), for force gauges: the force on a body is Σ m_a a_a.
     fn boundary_ace<const D3: bool, const LAM: bool>(&self, i: usize) -> [f32; 3] {
         let c = &self.c;
-        let pa = self.inp.posc[i];
+        let pa = self.inp.posc(i);
         let [vax, vay, vaz, rhoa] = self.inp.velrho[i];
         let pra = self.inp.press[i];
         let mut a = [0f32; 3];
         for_each_neighbour_row::<D3>(self.grid, self.inp.cells[i], c.cell, |first, last, sh| {
             let (py, pz) = (pa[1] + sh[1], pa[2] + sh[2]);
             for b in self.sort.fluid_run(first, last) {
-                let pb = self.inp.posc[b];
+                let pb = self.inp.posc(b);
                 let dr = [
                     (pa[0] - pb[0]) + (pa[3] - pb[3]) * c.cell,
                     if D3 { py - pb[1] } else { 0.0 },
@@ -385,8 +480,8 @@ fn run<K: Kernel, const D3: bool, const LAM: bool, const DDT: u8>(
         .par_iter_mut()
         .with_min_len(MIN_TASK)
         .enumerate()
-        .map(|(j, d)| {
-            let (r, v) = ctx.fluid::<D3, LAM, DDT>(nb + j);
+        .map_init(Neighbours::new, |buf, (j, d)| {
+            let (r, v) = ctx.fluid::<D3, LAM, DDT>(nb + j, buf);
             *d = r;
             (v, r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
         })
