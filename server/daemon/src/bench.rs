@@ -2,13 +2,14 @@
 //! particles and a 3D dam break, and, where the DualSPHysics 4.2 CPU binary is present, the same
 //! cases run by it in the same session, alternating, best of each.
 
+use crate::backends::{BackendChoice, open_backend};
 use crate::error::CliError;
 use crate::scenes::{self, Physics};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
-use surfzone_engine::{Scene, Simulation};
+use surfzone_engine::Scene;
 
 /// A benchmark case: DualSPHysics's Val2D geometry (a = 1 m) at a given dp, or its 3D twin.
 #[derive(Debug, Clone, Copy)]
@@ -75,58 +76,56 @@ pub struct Row {
     pub loop_s: f64,
     pub particle_steps_per_s: f64,
     pub ns_per_particle_step: f64,
-    /// surfzone only: share of the loop's wall time in sorting, force evaluations and
-    /// integration (the rest: time step, checks, motion).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub phase_share: Option<PhaseShare>,
+    /// surfzone only: share of the loop's wall time per phase the backend reports (CPU:
+    /// sort, forces, integrate; the rest is time step, checks, motion).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub phase_share: Vec<(String, f64)>,
+    /// The device: CPU threads, or the GPU adapter.
+    pub device: String,
 }
 
-#[derive(Debug, Clone, Copy, Serialize)]
-pub struct PhaseShare {
-    pub sort: f64,
-    pub forces: f64,
-    pub integrate: f64,
-}
-
-/// One surfzone run of a case; returns its best-of-`repeat` row.
-pub fn run_surfzone(c: &Case, threads: usize, repeat: usize, scale: f64) -> Result<Row, CliError> {
+/// One surfzone run of a case on a backend.
+pub fn run_surfzone(
+    c: &Case,
+    threads: usize,
+    scale: f64,
+    backend: BackendChoice,
+    adapter: Option<&str>,
+) -> Result<Row, CliError> {
     let xml = scenes::dam_break(1.0, 4.0, c.dp, c.width, &physics(c), c.time_max * scale, 100.0, "");
     let scene = Scene::from_xml(&xml, c.name)?;
     let pool = crate::run::thread_pool(Some(threads))?;
-    let mut best: Option<Row> = None;
-    for _ in 0..repeat.max(1) {
-        let row = pool.install(|| -> Result<Row, CliError> {
-            let mut sim = Simulation::new(&scene).map_err(CliError::Other)?;
-            let n = scene.particles.len();
-            let t0 = Instant::now();
-            while sim.time() < scene.params.time_max {
-                sim.step().map_err(|e| CliError::Numerical(e.to_string()))?;
-            }
-            let s = t0.elapsed().as_secs_f64();
-            let ps = n as f64 * sim.steps() as f64 / s;
-            Ok(Row {
-                case: c.name.into(),
-                program: "surfzone".into(),
-                particles: n,
-                steps: sim.steps(),
-                loop_s: s,
-                particle_steps_per_s: ps,
-                ns_per_particle_step: 1e9 / ps,
-                phase_share: Some(PhaseShare {
-                    sort: sim.timings.sort.as_secs_f64() / s,
-                    forces: sim.timings.forces.as_secs_f64() / s,
-                    integrate: sim.timings.integrate.as_secs_f64() / s,
-                }),
-            })
-        })?;
-        if best
-            .as_ref()
-            .is_none_or(|b| row.particle_steps_per_s > b.particle_steps_per_s)
-        {
-            best = Some(row);
-        }
-    }
-    best.ok_or_else(|| CliError::Other("no benchmark run".into()))
+    pool.install(|| -> Result<Row, CliError> {
+        let mut sim = open_backend(&scene, backend, adapter)?;
+        let n = scene.particles.len();
+        let t0 = Instant::now();
+        sim.advance(scene.params.time_max)
+            .map_err(|e| CliError::Numerical(e.to_string()))?;
+        let s = t0.elapsed().as_secs_f64();
+        let ps = n as f64 * sim.steps() as f64 / s;
+        Ok(Row {
+            case: c.name.into(),
+            program: format!("surfzone {}", backend.as_str()),
+            device: sim.device_name(),
+            particles: n,
+            steps: sim.steps(),
+            loop_s: s,
+            particle_steps_per_s: ps,
+            ns_per_particle_step: 1e9 / ps,
+            phase_share: sim
+                .phase_times()
+                .into_iter()
+                .map(|(k, d)| (k, d.as_secs_f64() / s))
+                .collect(),
+        })
+    })
+}
+/// Where DualSPHysics 4.2's CPU binaries are: `--dualsphysics DIR` or `SURFZONE_DSPH_DIR`.
+pub fn find_dualsphysics(dir: Option<&Path>) -> Option<PathBuf> {
+    let d = dir
+        .map(Path::to_path_buf)
+        .or_else(|| std::env::var_os("SURFZONE_DSPH_DIR").map(PathBuf::from))?;
+    (d.join("DualSPHysics4.2CPU_linux64").is_file() && d.join("GenCase4_linux64").is_file()).then_some(d)
 }
 
 /// The same case as a DualSPHysics 4.2 (GenCase 4) case file: v4 names (`lattice` in
@@ -142,14 +141,6 @@ fn v4_case(c: &Case, scale: f64) -> String {
             "            <simulationdomain>\n                <posmin x=\"default\" y=\"default\" z=\"default\" />\n                <posmax x=\"default\" y=\"default\" z=\"default + 50%\" />\n            </simulationdomain>\n",
             "            <parameter key=\"IncZ\" value=\"0.5\" />\n            <parameter key=\"PosDouble\" value=\"0\" />\n",
         )
-}
-
-/// Where DualSPHysics 4.2's CPU binaries are: `--dualsphysics DIR` or `SURFZONE_DSPH_DIR`.
-pub fn find_dualsphysics(dir: Option<&Path>) -> Option<PathBuf> {
-    let d = dir
-        .map(Path::to_path_buf)
-        .or_else(|| std::env::var_os("SURFZONE_DSPH_DIR").map(PathBuf::from))?;
-    (d.join("DualSPHysics4.2CPU_linux64").is_file() && d.join("GenCase4_linux64").is_file()).then_some(d)
 }
 
 /// One DualSPHysics 4.2 run of a case: GenCase, then the solver; its own loop time and steps.
@@ -213,7 +204,8 @@ pub fn run_dualsphysics(c: &Case, bin: &Path, work: &Path, threads: usize, scale
         loop_s,
         particle_steps_per_s: ps,
         ns_per_particle_step: 1e9 / ps,
-        phase_share: None,
+        phase_share: Vec::new(),
+        device: format!("CPU, {threads} threads"),
     })
 }
 
@@ -228,33 +220,46 @@ pub fn print_table(rows: &[Row]) {
             r.case, r.program, r.particles, r.steps, r.loop_s, r.particle_steps_per_s, r.ns_per_particle_step
         );
     }
-    for r in rows {
-        if let Some(p) = r.phase_share {
-            println!(
-                "{:<18} surfzone loop time: sort {:.1} %, forces {:.1} %, integrate {:.1} %, other {:.1} %",
-                r.case,
-                100.0 * p.sort,
-                100.0 * p.forces,
-                100.0 * p.integrate,
-                100.0 * (1.0 - p.sort - p.forces - p.integrate)
-            );
-        }
+    for r in rows.iter().filter(|r| !r.phase_share.is_empty()) {
+        let parts: Vec<String> = r
+            .phase_share
+            .iter()
+            .map(|(k, v)| format!("{k} {:.1} %", 100.0 * v))
+            .collect();
+        let rest = 1.0 - r.phase_share.iter().map(|(_, v)| v).sum::<f64>();
+        println!(
+            "{:<18} {} loop time: {}, other {:.1} % ({})",
+            r.case,
+            r.program,
+            parts.join(", "),
+            100.0 * rest,
+            r.device
+        );
     }
 }
 
 /// Prints surfzone / DualSPHysics per case and how the cost per step grows with N (the
 /// exponent of steps-time ∝ N^k between the smallest and largest 2D cases).
 pub fn print_ratios_and_scaling(rows: &[Row]) {
-    for r in rows.iter().filter(|r| r.program == "surfzone") {
-        if let Some(d) = rows.iter().find(|d| d.case == r.case && d.program != "surfzone") {
+    for r in rows.iter().filter(|r| r.program.starts_with("surfzone")) {
+        for d in rows.iter().filter(|d| d.case == r.case && d.program != r.program) {
+            if d.program.starts_with("surfzone") && d.program > r.program {
+                continue;
+            }
             println!(
-                "{:<18} surfzone / DualSPHysics 4.2 = {:.2}x",
+                "{:<18} {} / {} = {:.2}x",
                 r.case,
+                r.program,
+                d.program,
                 r.particle_steps_per_s / d.particle_steps_per_s
             );
         }
     }
-    for prog in ["surfzone", "DualSPHysics 4.2 CPU"] {
+    let mut programs: Vec<&str> = rows.iter().map(|r| r.program.as_str()).collect();
+    programs.dedup();
+    programs.sort();
+    programs.dedup();
+    for prog in programs {
         let two_d: Vec<&Row> = rows
             .iter()
             .filter(|r| r.program == prog && r.case.starts_with("dambreak2d"))

@@ -1,5 +1,6 @@
 //! surfzone-server: the `surfzone` command line (run, check, validate, bench) over the engine.
 
+pub mod backends;
 pub mod bench;
 pub mod check;
 pub mod error;

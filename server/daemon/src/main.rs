@@ -2,6 +2,7 @@
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
+use surfzone_server::backends::BackendChoice;
 use surfzone_server::{CliError, bench, check, run, validate};
 
 #[derive(Parser)]
@@ -35,7 +36,15 @@ enum Cmd {
         /// No progress output.
         #[arg(long)]
         quiet: bool,
+        /// Compute backend.
+        #[arg(long, value_enum, default_value = "cpu")]
+        backend: BackendChoice,
+        /// GPU adapter, by index or part of its name (see `surfzone adapters`).
+        #[arg(long)]
+        adapter: Option<String>,
     },
+    /// List the GPU adapters this machine offers (for --adapter).
+    Adapters,
     /// Validate a scene without running it and print what it would run.
     Check {
         scene: PathBuf,
@@ -78,6 +87,12 @@ enum Cmd {
         /// Also write the rows as JSON to this file.
         #[arg(long)]
         json: Option<PathBuf>,
+        /// Compute backend(s) to measure: cpu, gpu, or both (cpu,gpu).
+        #[arg(long, value_enum, value_delimiter = ',', default_value = "cpu")]
+        backend: Vec<BackendChoice>,
+        /// GPU adapter, by index or part of its name.
+        #[arg(long)]
+        adapter: Option<String>,
     },
 }
 
@@ -105,6 +120,8 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             tmax,
             tout,
             quiet,
+            backend,
+            adapter,
         } => {
             let s = run::run(&run::RunOptions {
                 scene,
@@ -114,16 +131,28 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 tout,
                 quiet,
                 no_snapshots: false,
+                backend: Some(backend),
+                adapter,
             })?;
             println!(
-                "completed {} steps to t = {:.4} s: {} particles, {:.3e} particle-steps/s on {} threads, {:.1} s",
+                "completed {} steps to t = {:.4} s: {} particles, {:.3e} particle-steps/s on {}, {:.1} s",
                 s.steps,
                 s.time_simulated_s,
                 s.n_fluid + s.n_boundary,
                 s.particle_steps_per_s,
-                s.threads,
+                s.device,
                 s.wall_s
             );
+            Ok(())
+        }
+        Cmd::Adapters => {
+            let list = surfzone_gpu::list_adapters();
+            if list.is_empty() {
+                println!("no GPU adapters (install Mesa's lavapipe, Debian mesa-vulkan-drivers, for a CPU one)");
+            }
+            for a in list {
+                println!("{a}");
+            }
             Ok(())
         }
         Cmd::Check { scene, json } => {
@@ -184,6 +213,8 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             dualsphysics,
             scale,
             json,
+            backend,
+            adapter,
         } => {
             let threads = threads_or_all(threads);
             let wanted: Vec<&bench::Case> = match &cases {
@@ -215,15 +246,17 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             let work = std::env::temp_dir().join(format!("surfzone-bench-{}", std::process::id()));
             let mut rows = Vec::new();
             for c in wanted {
-                let mut best_s: Option<bench::Row> = None;
+                let mut best_s: Vec<Option<bench::Row>> = vec![None; backend.len()];
                 let mut best_d: Option<bench::Row> = None;
                 for _ in 0..repeat.max(1) {
-                    let r = bench::run_surfzone(c, threads, 1, scale)?;
-                    if best_s
-                        .as_ref()
-                        .is_none_or(|b| r.particle_steps_per_s > b.particle_steps_per_s)
-                    {
-                        best_s = Some(r);
+                    for (k, &b) in backend.iter().enumerate() {
+                        let r = bench::run_surfzone(c, threads, scale, b, adapter.as_deref())?;
+                        if best_s[k]
+                            .as_ref()
+                            .is_none_or(|x| r.particle_steps_per_s > x.particle_steps_per_s)
+                        {
+                            best_s[k] = Some(r);
+                        }
                     }
                     if let Some(bin) = &dsph {
                         let r = bench::run_dualsphysics(c, bin, &work, threads, scale)?;
@@ -235,7 +268,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                         }
                     }
                 }
-                rows.extend(best_s);
+                rows.extend(best_s.into_iter().flatten());
                 rows.extend(best_d);
             }
             let _ = std::fs::remove_dir_all(&work);

@@ -12,7 +12,9 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 use surfzone_engine::gauges::GaugeClock;
 use surfzone_engine::scene::params::StepAlgorithm;
-use surfzone_engine::{Scene, Simulation};
+use surfzone_engine::{Backend, Scene};
+
+use crate::backends::{BackendChoice, open_backend};
 
 /// What `surfzone run` was asked to do.
 #[derive(Debug, Clone, Default)]
@@ -26,6 +28,10 @@ pub struct RunOptions {
     pub quiet: bool,
     /// Skip particle snapshots (benchmarks).
     pub no_snapshots: bool,
+    /// `--backend`; None: the scene's choice, else the CPU.
+    pub backend: Option<BackendChoice>,
+    /// `--adapter`: GPU adapter by name (substring) or index.
+    pub adapter: Option<String>,
 }
 
 /// The default output folder: `<scene stem>_out` beside the scene.
@@ -126,12 +132,14 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
     for w in &scene.warnings {
         tracing::warn!("{w}");
     }
-    let mut sim = Simulation::new(scene).map_err(|e| CliError::BadInput(format!("{}: {e}", scene.file)))?;
-    let eos = sim.consts.eos;
+    let choice = opts.backend.unwrap_or(BackendChoice::Cpu);
+    let mut sim = open_backend(scene, choice, opts.adapter.as_deref())?;
+    tracing::info!(backend = sim.backend_name(), device = %sim.device_name(), "backend");
+    let eos = sim.constants().eos;
     let mut files: Vec<GaugeFile> = scene.gauges.iter().map(|g| GaugeFile::new(out, g)).collect();
     let mut clocks = vec![GaugeClock::new(); scene.gauges.len()];
     let mut pvd: Vec<(f64, String)> = Vec::new();
-    let snapshot = |sim: &mut Simulation, pvd: &mut Vec<(f64, String)>| -> Result<(), CliError> {
+    let snapshot = |sim: &mut Box<dyn Backend>, pvd: &mut Vec<(f64, String)>| -> Result<(), CliError> {
         if opts.no_snapshots {
             return Ok(());
         }
@@ -140,27 +148,32 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
         for subset in [Subset::Fluid, Subset::Bound] {
             let name = format!("{}_{k:04}.vtu", subset.stem());
             let path = out.join("parts").join(&name);
-            write_snapshot(&path, sim.particles(), subset, t, &eos, p.save_pos_double).map_err(|e| io_err(&path, e))?;
+            let parts = sim.particles().map_err(|e| CliError::Numerical(e.to_string()))?;
+            write_snapshot(&path, parts, subset, t, &eos, p.save_pos_double).map_err(|e| io_err(&path, e))?;
         }
         pvd.push((t, format!("{:04}", k)));
         tracing::info!(part = k, time = t, steps = sim.steps(), "snapshot");
         Ok(())
     };
-    let mut gauges = |sim: &mut Simulation, files: &mut Vec<GaugeFile>| {
+    let gauges = |sim: &mut Box<dyn Backend>,
+                  files: &mut Vec<GaugeFile>,
+                  clocks: &mut Vec<GaugeClock>|
+     -> Result<(), CliError> {
         let t = sim.time();
         let due: Vec<usize> = (0..scene.gauges.len())
             .filter(|&i| clocks[i].compute_due(&scene.gauges[i].timing, t))
             .collect();
         if due.is_empty() {
-            return;
+            return Ok(());
         }
         let defs: Vec<_> = due.iter().map(|&i| scene.gauges[i].clone()).collect();
-        let values = sim.measure(&defs);
+        let values = sim.measure(&defs).map_err(|e| CliError::Numerical(e.to_string()))?;
         for (k, &i) in due.iter().enumerate() {
             if clocks[i].output_due(&scene.gauges[i].timing, t) {
                 files[i].push(row(&scene.gauges[i], t, &values[k]));
             }
         }
+        Ok(())
     };
     let flush = |files: &mut Vec<GaugeFile>| -> Result<(), CliError> {
         for (f, g) in files.iter_mut().zip(&scene.gauges) {
@@ -172,7 +185,7 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
         Ok(())
     };
 
-    gauges(&mut sim, &mut files);
+    gauges(&mut sim, &mut files, &mut clocks)?;
     snapshot(&mut sim, &mut pvd)?;
     flush(&mut files)?;
     let mut next_out = p.time_out;
@@ -181,14 +194,20 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
     let loop_start = Instant::now();
     let mut failure = None;
     while sim.time() < p.time_max {
-        match sim.step() {
-            Ok(_) => {}
-            Err(e) => {
-                failure = Some(e);
-                break;
-            }
+        // Run to the next event (a gauge falling due, a snapshot, the end): a backend may then
+        // record many steps at once without missing one.
+        let next_gauge = scene
+            .gauges
+            .iter()
+            .zip(&clocks)
+            .map(|(g, c)| c.next_compute(&g.timing))
+            .fold(f64::INFINITY, f64::min);
+        let until = next_gauge.min(next_out).min(p.time_max);
+        if let Err(e) = sim.advance(until) {
+            failure = Some(e);
+            break;
         }
-        gauges(&mut sim, &mut files);
+        gauges(&mut sim, &mut files, &mut clocks)?;
         if sim.time() >= next_out || sim.time() >= p.time_max {
             snapshot(&mut sim, &mut pvd)?;
             flush(&mut files)?;
@@ -229,12 +248,11 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
             sim.dt_raised_count()
         ));
     }
-    let t = sim.timings;
-    let phase_seconds = BTreeMap::from([
-        ("sort".to_string(), t.sort.as_secs_f64()),
-        ("forces".to_string(), t.forces.as_secs_f64()),
-        ("integrate".to_string(), t.integrate.as_secs_f64()),
-    ]);
+    let phase_seconds: BTreeMap<String, f64> = sim
+        .phase_times()
+        .into_iter()
+        .map(|(k, d)| (k, d.as_secs_f64()))
+        .collect();
     let summary = Summary {
         scene: scene.file.clone(),
         status: if failure.is_some() {
@@ -249,14 +267,15 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
         c0: scene.c0,
         n_fluid: scene.n_fluid(),
         n_boundary: scene.n_boundary(),
-        n_fluid_final: sim.particles().n_fluid(),
+        n_fluid_final: sim.particles().map(|p| p.n_fluid()).unwrap_or(0),
         steps: sim.steps(),
         time_simulated_s: sim.time(),
         wall_s: wall.elapsed().as_secs_f64(),
         loop_s,
         particle_steps_per_s: n_total as f64 * sim.steps() as f64 / loop_s.max(1e-12),
         threads,
-        backend: "cpu".into(),
+        backend: sim.backend_name().into(),
+        device: sim.device_name(),
         step_algorithm: match p.step_algorithm {
             StepAlgorithm::Symplectic => "symplectic".into(),
             StepAlgorithm::Verlet => "verlet".into(),

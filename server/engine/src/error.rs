@@ -37,4 +37,7 @@ pub enum NumericalError {
         time: f64,
         step: u64,
     },
+    /// The compute device failed (a GPU lost, a read-back refused).
+    #[error("the compute device failed: {what}, at t = {time:.6} s, step {step}")]
+    Device { what: String, time: f64, step: u64 },
 }

@@ -3,6 +3,7 @@
 //! Pure physics: it reads scene text it is handed and advances particle arrays. No async
 //! runtime, GPU or network here; files, clocks for users and transports live in the daemon.
 
+pub mod backend;
 pub mod error;
 pub mod gauges;
 pub mod motion;
@@ -12,6 +13,7 @@ pub mod scene;
 pub mod simulation;
 pub mod sph;
 
+pub use backend::Backend;
 pub use error::{NumericalError, SceneError};
 pub use scene::Scene;
 pub use simulation::Simulation;

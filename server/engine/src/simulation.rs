@@ -88,6 +88,38 @@ pub struct Simulation {
     pub timings: PhaseTimes,
 }
 
+/// Measures `gauges` on a sorted particle state (`inputs` filled where a force gauge is asked):
+/// the CPU backend's and, on downloaded state, the GPU backend's gauges.
+pub fn measure_gauges(
+    c: &SphConstants,
+    grid: &CellGrid,
+    sort: &CellSort,
+    particles: &Particles,
+    inputs: &KernelInputs,
+    domain_min_z: f64,
+    gauges: &[GaugeDef],
+) -> Vec<GaugeValue> {
+    let probe = Probe {
+        particles,
+        grid,
+        sort,
+        h: c.h,
+        mass_fluid: c.mass_fluid,
+        three_d: c.three_d,
+        domain_min_z,
+    };
+    gauges
+        .iter()
+        .map(|g| {
+            probe.measure(&g.kind, |mk| {
+                let which: Vec<usize> = (0..sort.n_boundary()).filter(|&i| particles.mk[i] == mk).collect();
+                let ace = interaction::boundary_accelerations(c, grid, sort, inputs, &which);
+                ace.iter().map(|a| Vec3::from_array(*a).as_dvec3()).sum::<DVec3>() * c.mass_bound
+            })
+        })
+        .collect()
+}
+
 impl Simulation {
     /// Builds the run from a scene (with `time_max` from the scene's parameters).
     pub fn new(scene: &Scene) -> Result<Simulation, String> {
@@ -252,41 +284,9 @@ impl Simulation {
 
     /// Fills the kernel inputs from the host state: cell offsets, velocity + density, pressure.
     fn prepare_inputs(&mut self) {
-        let n = self.particles.len();
-        let eos = self.consts.eos;
-        let grid = self.grid;
-        let p = &self.particles;
-        let sort = &self.sort;
-        for a in &mut self.inputs.posc {
-            a.resize(n, 0.0);
-        }
-        self.inputs.velrho.resize(n, [0.0; 4]);
-        self.inputs.press.resize(n, 0.0);
-        self.inputs.pq.resize(n, [0.0; 2]);
-        self.inputs.cells.resize(n, [0; 3]);
-        let [px, py, pz, pw] = &mut self.inputs.posc;
-        px.par_iter_mut()
-            .zip(py.par_iter_mut())
-            .zip(pz.par_iter_mut())
-            .zip(pw.par_iter_mut())
-            .zip(self.inputs.velrho.par_iter_mut())
-            .zip(self.inputs.press.par_iter_mut())
-            .zip(self.inputs.pq.par_iter_mut())
-            .zip(self.inputs.cells.par_iter_mut())
-            .enumerate()
-            .with_min_len(1024)
-            .for_each(|(i, (((((((ox, oy), oz), ow), vr), pr), pq), cc))| {
-                let c = grid.coords(sort.cell[i]);
-                *cc = c;
-                let o = grid.offset_in(c, p.pos[i]);
-                (*ox, *oy, *oz, *ow) = (o.x, o.y, o.z, c[0] as f32);
-                let v = p.vel[i];
-                let rho = p.rho[i];
-                *vr = [v.x, v.y, v.z, rho];
-                *pr = eos.pressure(rho);
-                *pq = [*pr / rho, 1.0 / rho];
-            });
-        self.deriv.resize(n, [0.0; 4]);
+        self.inputs
+            .fill(&self.grid, &self.sort, &self.particles, &self.consts.eos);
+        self.deriv.resize(self.particles.len(), [0.0; 4]);
     }
 
     fn forces(&mut self) -> ForceSummary {
@@ -466,33 +466,81 @@ impl Simulation {
         if needs_force {
             self.prepare_inputs();
         }
-        let probe = Probe {
-            particles: &self.particles,
-            grid: &self.grid,
-            sort: &self.sort,
-            h: self.consts.h,
-            mass_fluid: self.consts.mass_fluid,
-            three_d: self.consts.three_d,
-            domain_min_z: self.domain.0.z,
-        };
-        let c = &self.consts;
-        gauges
-            .iter()
-            .map(|g| {
-                probe.measure(&g.kind, |mk| {
-                    let which: Vec<usize> = (0..self.sort.n_boundary())
-                        .filter(|&i| self.particles.mk[i] == mk)
-                        .collect();
-                    let ace = interaction::boundary_accelerations(c, &self.grid, &self.sort, &self.inputs, &which);
-                    ace.iter().map(|a| Vec3::from_array(*a).as_dvec3()).sum::<DVec3>() * c.mass_bound
-                })
-            })
-            .collect()
+        measure_gauges(
+            &self.consts,
+            &self.grid,
+            &self.sort,
+            &self.particles,
+            &self.inputs,
+            self.domain.0.z,
+            gauges,
+        )
     }
 
     /// Total fluid mass now (particles still in the run).
     pub fn fluid_mass(&self) -> f64 {
         let pending = self.pending_out.len();
         (self.particles.n_fluid() - pending) as f64 * self.consts.mass_fluid
+    }
+}
+
+impl crate::backend::Backend for Simulation {
+    fn backend_name(&self) -> &'static str {
+        "cpu"
+    }
+
+    fn device_name(&self) -> String {
+        format!("CPU, {} threads", rayon::current_num_threads())
+    }
+
+    fn constants(&self) -> &SphConstants {
+        &self.consts
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    fn advance(&mut self, until: f64) -> Result<u64, NumericalError> {
+        let mut n = 0;
+        loop {
+            self.step()?;
+            n += 1;
+            if self.time >= until {
+                return Ok(n);
+            }
+        }
+    }
+
+    fn particles(&mut self) -> Result<&Particles, NumericalError> {
+        Ok(Simulation::particles(self))
+    }
+
+    fn measure(&mut self, gauges: &[GaugeDef]) -> Result<Vec<GaugeValue>, NumericalError> {
+        Ok(Simulation::measure(self, gauges))
+    }
+
+    fn excluded(&self) -> &[ExcludedParticle] {
+        &self.excluded
+    }
+
+    fn dt_raised_count(&self) -> u64 {
+        self.dt_raised_count
+    }
+
+    fn fluid_mass(&self) -> f64 {
+        Simulation::fluid_mass(self)
+    }
+
+    fn phase_times(&self) -> Vec<(String, Duration)> {
+        vec![
+            ("sort".into(), self.timings.sort),
+            ("forces".into(), self.timings.forces),
+            ("integrate".into(), self.timings.integrate),
+        ]
     }
 }

@@ -27,6 +27,8 @@ pub struct Summary {
     pub particle_steps_per_s: f64,
     pub threads: usize,
     pub backend: String,
+    /// The device the backend ran on: CPU threads, or the GPU adapter's name and driver.
+    pub device: String,
     pub step_algorithm: String,
     pub fluid_mass_initial_kg: f64,
     pub fluid_mass_final_kg: f64,

@@ -96,6 +96,12 @@ impl GaugeClock {
     }
 
     /// Whether a computed sample at time t is written; if so the clock moves on.
+    /// The earliest time at which the next computation can fall due (infinite past the end).
+    pub fn next_compute(&self, t: &GaugeTiming) -> f64 {
+        let next = self.compute_next.max(t.compute_start);
+        if next <= t.compute_end { next } else { f64::INFINITY }
+    }
+
     pub fn output_due(&mut self, t: &GaugeTiming, time: f64) -> bool {
         if t.output && time >= self.output_next && time >= t.output_start && time <= t.output_end {
             self.output_next = next_multiple(t.output_dt, time);

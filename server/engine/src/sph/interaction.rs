@@ -11,8 +11,10 @@
 //! domain the pair is.
 
 use super::SphConstants;
+use super::eos::Tait;
 use super::kernel::{CubicSpline, Kernel, Wendland};
 use crate::nsearch::{CellGrid, CellSort, for_each_neighbour_row};
+use crate::particles::Particles;
 use crate::scene::params::{DensityDiffusion, KernelKind, ViscoKind};
 use rayon::prelude::*;
 
@@ -32,6 +34,40 @@ pub struct KernelInputs {
 }
 
 impl KernelInputs {
+    /// Fills the inputs from a sorted host state: cell offsets, velocity + density, pressure.
+    pub fn fill(&mut self, grid: &CellGrid, sort: &CellSort, p: &Particles, eos: &Tait) {
+        let n = p.len();
+        for a in &mut self.posc {
+            a.resize(n, 0.0);
+        }
+        self.velrho.resize(n, [0.0; 4]);
+        self.press.resize(n, 0.0);
+        self.pq.resize(n, [0.0; 2]);
+        self.cells.resize(n, [0; 3]);
+        let [px, py, pz, pw] = &mut self.posc;
+        px.par_iter_mut()
+            .zip(py.par_iter_mut())
+            .zip(pz.par_iter_mut())
+            .zip(pw.par_iter_mut())
+            .zip(self.velrho.par_iter_mut())
+            .zip(self.press.par_iter_mut())
+            .zip(self.pq.par_iter_mut())
+            .zip(self.cells.par_iter_mut())
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(i, (((((((ox, oy), oz), ow), vr), pr), pq), cc))| {
+                let c = grid.coords(sort.cell[i]);
+                *cc = c;
+                let o = grid.offset_in(c, p.pos[i]);
+                (*ox, *oy, *oz, *ow) = (o.x, o.y, o.z, c[0] as f32);
+                let v = p.vel[i];
+                let rho = p.rho[i];
+                *vr = [v.x, v.y, v.z, rho];
+                *pr = eos.pressure(rho);
+                *pq = [*pr / rho, 1.0 / rho];
+            });
+    }
+
     /// Offset (x, y, z) and cell x index of sorted particle `i`.
     #[inline(always)]
     pub fn posc(&self, i: usize) -> [f32; 4] {

@@ -34,6 +34,13 @@ impl Wendland {
     }
 }
 
+impl Wendland {
+    /// (1/h, a_D, −5 a_D/h²), the f32 coefficients a device kernel needs.
+    pub fn coefficients(&self) -> [f32; 3] {
+        [self.inv_h, self.ad, self.bwen]
+    }
+}
+
 impl Kernel for Wendland {
     #[inline(always)]
     fn w(&self, r2: f32) -> f32 {
@@ -74,6 +81,13 @@ impl CubicSpline {
             inv_h: (1.0 / h) as f32,
             ad: ad as f32,
         }
+    }
+}
+
+impl CubicSpline {
+    /// (1/h, a_D), the f32 coefficients a device kernel needs.
+    pub fn coefficients(&self) -> [f32; 2] {
+        [self.inv_h, self.ad]
     }
 }
 

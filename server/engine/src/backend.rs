@@ -1,0 +1,58 @@
+//! What a compute backend does for a run: the interface the daemon drives, implemented by the
+//! CPU [`Simulation`](crate::Simulation) here and by the wgpu backend in `surfzone-gpu`.
+
+use crate::error::NumericalError;
+use crate::gauges::{GaugeDef, GaugeValue};
+use crate::particles::Particles;
+use crate::simulation::ExcludedParticle;
+use crate::sph::SphConstants;
+use std::collections::BTreeMap;
+use std::time::Duration;
+
+/// A running simulation on some device.
+pub trait Backend {
+    /// `"cpu"` or `"gpu"`, as `summary.json` reports it.
+    fn backend_name(&self) -> &'static str;
+
+    /// The device it runs on, in words (threads, or the adapter's name).
+    fn device_name(&self) -> String;
+
+    fn constants(&self) -> &SphConstants;
+
+    /// Simulated time now.
+    fn time(&self) -> f64;
+
+    /// Completed time steps (a Symplectic predictor–corrector pair is one).
+    fn steps(&self) -> u64;
+
+    /// Advances at least one time step, and more while the time is below `until`: it stops after
+    /// the first step that reaches or passes `until`. Returns the steps done.
+    fn advance(&mut self, until: f64) -> Result<u64, NumericalError>;
+
+    /// The current particles (sorted order; excluded particles are gone).
+    fn particles(&mut self) -> Result<&Particles, NumericalError>;
+
+    /// Measures gauges on the current state.
+    fn measure(&mut self, gauges: &[GaugeDef]) -> Result<Vec<GaugeValue>, NumericalError>;
+
+    /// Particles removed so far, in the order they were removed (by id within a step).
+    fn excluded(&self) -> &[ExcludedParticle];
+
+    /// Excluded particle counts by reason.
+    fn excluded_counts(&self) -> BTreeMap<&'static str, usize> {
+        let mut m = BTreeMap::new();
+        for e in self.excluded() {
+            *m.entry(e.reason.as_str()).or_insert(0) += 1;
+        }
+        m
+    }
+
+    /// Force evaluations whose time step was raised to dt_min.
+    fn dt_raised_count(&self) -> u64;
+
+    /// Total fluid mass now.
+    fn fluid_mass(&self) -> f64;
+
+    /// Wall time per phase of the loop, by name (summary.json's `phase_seconds`).
+    fn phase_times(&self) -> Vec<(String, Duration)>;
+}

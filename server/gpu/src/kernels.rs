@@ -1,0 +1,181 @@
+//! The compute pipelines: each `.wgsl` file in `shaders/` (with `common.wgsl` in front), its
+//! entry points, and the override constants the scene fixes (2D/3D, kernel, viscosity, density
+//! diffusion). CPU twins of the sort and the scan, which the tests hold the kernels to, are in
+//! [`twins`].
+
+use crate::context::GpuError;
+use surfzone_engine::scene::params::{DensityDiffusion, KernelKind, ViscoKind};
+use surfzone_engine::sph::SphConstants;
+
+const COMMON: &str = include_str!("shaders/common.wgsl");
+const SORT: &str = include_str!("shaders/sort.wgsl");
+const SCAN: &str = include_str!("shaders/scan.wgsl");
+const FORCES: &str = include_str!("shaders/forces.wgsl");
+const REDUCE: &str = include_str!("shaders/reduce.wgsl");
+const INTEGRATE: &str = include_str!("shaders/integrate.wgsl");
+
+/// Storage buffers bound in `common.wgsl` (bindings 1–25).
+pub const STORAGE_BUFFERS: u32 = 25;
+
+/// Every pipeline of a run.
+pub struct Kernels {
+    pub layout: wgpu::BindGroupLayout,
+    pub bin_keys: wgpu::ComputePipeline,
+    pub clear_counts: wgpu::ComputePipeline,
+    pub count_bins: wgpu::ComputePipeline,
+    pub scan_local: wgpu::ComputePipeline,
+    pub scan_sums: wgpu::ComputePipeline,
+    pub scan_add: wgpu::ComputePipeline,
+    pub scatter: wgpu::ComputePipeline,
+    pub sort_bins: wgpu::ComputePipeline,
+    pub gather: wgpu::ComputePipeline,
+    pub copy_back: wgpu::ComputePipeline,
+    pub set_count: wgpu::ComputePipeline,
+    pub forces: wgpu::ComputePipeline,
+    pub reduce_partial: wgpu::ComputePipeline,
+    /// reduce_dt with MODE 0 (predictor), 1 (corrector), 2 (Verlet).
+    pub reduce_dt: [wgpu::ComputePipeline; 3],
+    pub save: wgpu::ComputePipeline,
+    pub predictor: wgpu::ComputePipeline,
+    pub corrector: wgpu::ComputePipeline,
+    pub verlet: wgpu::ComputePipeline,
+    /// apply_motion for the half step (0) and the end of the step (1).
+    pub motion: [wgpu::ComputePipeline; 2],
+    pub check: wgpu::ComputePipeline,
+    pub end_step: wgpu::ComputePipeline,
+}
+
+fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let mut entries = vec![wgpu::BindGroupLayoutEntry {
+        binding: 0,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }];
+    for b in 1..=STORAGE_BUFFERS {
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: b,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: false },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        });
+    }
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("surfzone"),
+        entries: &entries,
+    })
+}
+
+impl Kernels {
+    pub fn new(device: &wgpu::Device, c: &SphConstants) -> Result<Kernels, GpuError> {
+        let layout = layout(device);
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("surfzone"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = |name: &str, src: &str| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(name),
+                source: wgpu::ShaderSource::Wgsl(format!("{COMMON}\n{src}").into()),
+            })
+        };
+        let sort = module("sort", SORT);
+        let scan = module("scan", SCAN);
+        let forces = module("forces", FORCES);
+        let reduce = module("reduce", REDUCE);
+        let integrate = module("integrate", INTEGRATE);
+        let pipe = |m: &wgpu::ShaderModule, entry: &str, constants: &[(&str, f64)]| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(&pl),
+                module: m,
+                entry_point: Some(entry),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants,
+                    zero_initialize_workgroup_memory: true,
+                },
+                cache: None,
+            })
+        };
+        let b = |v: bool| if v { 1.0 } else { 0.0 };
+        let ddt = match c.density_dt {
+            DensityDiffusion::None => 0.0,
+            DensityDiffusion::Molteni => 1.0,
+            DensityDiffusion::Fourtakas => 2.0,
+            DensityDiffusion::FourtakasFull => 3.0,
+        };
+        let kernel = match c.kernel {
+            KernelKind::Wendland => 0.0,
+            KernelKind::CubicSpline => 1.0,
+        };
+        let force_consts = [
+            ("D3", b(c.three_d)),
+            ("KERNEL", kernel),
+            ("LAM", b(c.visco_kind == ViscoKind::Laminar)),
+            ("DDT", ddt),
+        ];
+        let k = Kernels {
+            bin_keys: pipe(&sort, "bin_keys", &[]),
+            clear_counts: pipe(&sort, "clear_counts", &[]),
+            count_bins: pipe(&sort, "count_bins", &[]),
+            scan_local: pipe(&scan, "scan_local", &[]),
+            scan_sums: pipe(&scan, "scan_sums", &[]),
+            scan_add: pipe(&scan, "scan_add", &[]),
+            scatter: pipe(&sort, "scatter", &[]),
+            sort_bins: pipe(&sort, "sort_bins", &[]),
+            gather: pipe(&sort, "gather", &[]),
+            copy_back: pipe(&sort, "copy_back", &[]),
+            set_count: pipe(&sort, "set_count", &[]),
+            forces: pipe(&forces, "forces", &force_consts),
+            reduce_partial: pipe(&reduce, "reduce_partial", &[]),
+            reduce_dt: [0.0, 1.0, 2.0].map(|m| pipe(&reduce, "reduce_dt", &[("MODE", m)])),
+            save: pipe(&integrate, "save", &[]),
+            predictor: pipe(&integrate, "predictor", &[]),
+            corrector: pipe(&integrate, "corrector", &[]),
+            verlet: pipe(&integrate, "verlet", &[]),
+            motion: [0.0, 1.0].map(|m| pipe(&integrate, "apply_motion", &[("MOTION_AT", m)])),
+            check: pipe(&integrate, "check", &[]),
+            end_step: pipe(&integrate, "end_step", &[]),
+            layout,
+        };
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Device(format!("the GPU refused surfzone's kernels: {e}")));
+        }
+        Ok(k)
+    }
+}
+
+/// CPU twins of the sort kernels: what `bin_keys` → `count_bins` → scan → `scatter` →
+/// `sort_bins` must produce, written the plain way.
+pub mod twins {
+    /// Exclusive prefix sum.
+    pub fn exclusive_scan(counts: &[u32]) -> Vec<u32> {
+        let mut run = 0u32;
+        counts
+            .iter()
+            .map(|&c| {
+                let b = run;
+                run += c;
+                b
+            })
+            .collect()
+    }
+
+    /// The sorted order of particles given their bin keys (`out_bin` drops a particle) and ids:
+    /// by bin, then by id inside a bin.
+    pub fn sorted_order(keys: &[u32], idp: &[u32], out_bin: u32) -> Vec<u32> {
+        let mut order: Vec<u32> = (0..keys.len() as u32).filter(|&i| keys[i as usize] < out_bin).collect();
+        order.sort_by_key(|&i| (keys[i as usize], idp[i as usize]));
+        order
+    }
+}

@@ -1,0 +1,82 @@
+//! The host mirrors of the WGSL structs in `shaders/common.wgsl` (same field order and padding).
+
+use bytemuck::{Pod, Zeroable};
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct Params {
+    pub n_cap: u32,
+    pub dims_x: u32,
+    pub dims_y: u32,
+    pub dims_z: u32,
+    pub n_cells: u32,
+    pub n_motion: u32,
+    pub verlet_steps: u32,
+    pub n_chunks: u32,
+    pub cell: f32,
+    pub h: f32,
+    pub eta2: f32,
+    pub four_h2: f32,
+    pub mass_f: f32,
+    pub mass_b: f32,
+    pub c0: f32,
+    pub visco: f32,
+    pub visco_b: f32,
+    pub ddt_coef: f32,
+    pub rho0: f32,
+    pub ddt_gz: f32,
+    pub gravity: [f32; 4],
+    pub inv_gamma: f32,
+    pub eos_b: f32,
+    pub gamma: f32,
+    pub cfl: f32,
+    pub dt_min: f32,
+    pub dt_fixed: f32,
+    pub rhop_min: f32,
+    pub rhop_max: f32,
+    pub kernel_ad: f32,
+    pub kernel_inv_h: f32,
+    pub kernel_bwen: f32,
+    pub pad0: f32,
+    pub dom_hi: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
+pub struct State {
+    pub n: u32,
+    pub n_bound: u32,
+    pub step: u32,
+    pub k: u32,
+    pub dt: f32,
+    pub dt_next: f32,
+    pub dt_p: f32,
+    pub raised: u32,
+    pub n_excluded: u32,
+    pub n_nonfinite: u32,
+    pub first_bad_idp: u32,
+    pub pad: u32,
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct Excluded {
+    pub idp: u32,
+    pub reason: u32,
+    pub step: u32,
+    pub pad: u32,
+    pub posc: [f32; 4],
+    pub velrho: [f32; 4],
+    pub cell: u32,
+    pub pad1: [u32; 3],
+}
+
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct Motion {
+    pub delta: [f32; 4],
+    pub vel: [f32; 4],
+}
+
+/// Kind codes in the low byte of a particle's code (the mk sits above).
+pub const KIND_OUT: u32 = 255;

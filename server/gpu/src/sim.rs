@@ -1,0 +1,770 @@
+//! A run on the GPU: the particle state lives on the device; the host records batches of steps
+//! (sort → forces → time step → integrate → check, all on the device, dt included) and reads
+//! back a few numbers per batch. Particle data comes back only for outputs and gauges.
+
+use crate::context::{self, Gpu, GpuError};
+use crate::kernels::{Kernels, STORAGE_BUFFERS};
+use crate::layout::{Excluded, KIND_OUT, Motion, Params, State};
+use glam::{DVec3, Vec3};
+use std::time::{Duration, Instant};
+use surfzone_engine::backend::Backend;
+use surfzone_engine::error::NumericalError;
+use surfzone_engine::gauges::{GaugeDef, GaugeKind, GaugeValue};
+use surfzone_engine::motion::MotionTimeline;
+use surfzone_engine::nsearch::{CellGrid, CellSort};
+use surfzone_engine::particles::{Kind, Particles};
+use surfzone_engine::scene::Scene;
+use surfzone_engine::scene::params::{KernelKind, Parameters, StepAlgorithm};
+use surfzone_engine::simulation::{ExcludedParticle, ExclusionReason, measure_gauges};
+use surfzone_engine::sph::SphConstants;
+use surfzone_engine::sph::interaction::KernelInputs;
+use surfzone_engine::sph::kernel::{CubicSpline, Wendland};
+use wgpu::util::DeviceExt;
+
+/// Most steps recorded in one submission.
+const MAX_BATCH: u32 = 256;
+const WG: u32 = 128;
+
+struct Buffers {
+    _params: wgpu::Buffer,
+    state: wgpu::Buffer,
+    posc: wgpu::Buffer,
+    cell: wgpu::Buffer,
+    velrho: wgpu::Buffer,
+    ident: wgpu::Buffer,
+    begin: wgpu::Buffer,
+    records: wgpu::Buffer,
+    excluded: wgpu::Buffer,
+    motion: wgpu::Buffer,
+    bind: wgpu::BindGroup,
+}
+
+/// The GPU backend's run.
+pub struct GpuSimulation {
+    gpu: Gpu,
+    k: Kernels,
+    b: Buffers,
+    consts: SphConstants,
+    params: Parameters,
+    grid: CellGrid,
+    n_cap: u32,
+    n_bins: u32,
+    n_chunks: u32,
+    motions: Vec<(MotionTimeline, u16, DVec3)>,
+    domain_min_z: f64,
+    time: f64,
+    steps: u64,
+    /// The state read back after the last batch.
+    state: State,
+    excluded: Vec<ExcludedParticle>,
+    mass_fluid_count: usize,
+    n_fluid_initial: usize,
+    host: Option<Particles>,
+    loop_time: Duration,
+    readback_time: Duration,
+}
+
+fn storage(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: bytes.max(16),
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+fn init(device: &wgpu::Device, label: &str, data: &[u8]) -> wgpu::Buffer {
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: data,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+    })
+}
+
+fn groups(n: u32, per: u32) -> (u32, u32) {
+    let g = n.div_ceil(per).max(1);
+    if g <= 65535 { (g, 1) } else { (65535, g.div_ceil(65535)) }
+}
+
+impl GpuSimulation {
+    /// Uploads a scene to the adapter `adapter` (see [`context::open`]).
+    pub fn new(scene: &Scene, adapter: Option<&str>) -> Result<GpuSimulation, GpuError> {
+        let p = &scene.params;
+        let consts = SphConstants::new(
+            scene.three_d,
+            scene.dp,
+            scene.h,
+            scene.c0,
+            scene.rho0,
+            scene.gamma,
+            scene.gravity,
+            scene.cfl,
+            p,
+        );
+        let grid = CellGrid::covering(scene.domain_min, scene.domain_max, 2.0 * scene.h, !scene.three_d);
+        let parts = &scene.particles;
+        let n = parts.len();
+        let n_cap = n.max(1) as u32;
+        let n_cells = grid.n_cells();
+        let n_bins = 2 * n_cells as u64 + 1;
+        if n_bins > u32::MAX as u64 / 2 {
+            return Err(GpuError::Limit(format!(
+                "the domain has {n_cells} cells of 2h; the GPU backend indexes bins with 32 bits"
+            )));
+        }
+        let n_bins = n_bins as u32;
+        let n_chunks = n_bins.div_ceil(1024);
+        let largest = (n_cap as u64 * 16).max(n_bins as u64 * 4);
+        let gpu = context::open(adapter, largest, STORAGE_BUFFERS)?;
+        let k = Kernels::new(&gpu.device, &consts)?;
+        let mut motions = Vec::new();
+        for m in &scene.motions {
+            let tl = MotionTimeline::build(m, p.time_max, !scene.three_d).map_err(GpuError::Device)?;
+            let mk = scene
+                .mk_of_mkbound(m.mkbound)
+                .ok_or_else(|| GpuError::Device(format!("no particles for mkbound {}", m.mkbound)))?;
+            motions.push((tl, mk, DVec3::ZERO));
+        }
+
+        // Initial state, unsorted: the first sort puts it in order.
+        let mut posc = Vec::with_capacity(n);
+        let mut cell = Vec::with_capacity(n);
+        for &x in &parts.pos {
+            let r = (x - grid.origin) / grid.cell;
+            let c = [0, 1, 2].map(|a| {
+                if a == 1 && grid.dims[1] == 1 {
+                    0
+                } else {
+                    (r[a].floor().max(0.0) as u32).min(grid.dims[a] - 1)
+                }
+            });
+            let o = grid.offset_in(c, x);
+            posc.push([o.x, o.y, o.z, c[0] as f32]);
+            cell.push(grid.linear(c));
+        }
+        let velrho: Vec<[f32; 4]> = (0..n)
+            .map(|i| {
+                let v = parts.vel[i];
+                [v.x, v.y, v.z, parts.rho[i]]
+            })
+            .collect();
+        let ident: Vec<[u32; 2]> = (0..n)
+            .map(|i| [parts.idp[i], parts.kind[i] as u32 | ((parts.mk[i] as u32) << 8)])
+            .collect();
+        let dt0 = p.dt_fixed.or(p.dt_ini).unwrap_or(consts.dt_default());
+        let state0 = State {
+            n: n as u32,
+            n_bound: 0,
+            step: 0,
+            k: 0,
+            dt: dt0 as f32,
+            dt_next: dt0 as f32,
+            dt_p: 0.0,
+            raised: 0,
+            n_excluded: 0,
+            n_nonfinite: 0,
+            first_bad_idp: u32::MAX,
+            pad: 0,
+        };
+        let params = params_of(&consts, p, &grid, n_cap, n_chunks, motions.len() as u32, scene);
+        let d = &gpu.device;
+        let n64 = n_cap as u64;
+        let b16 = |label| storage(d, label, n64 * 16);
+        let prm = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("params"),
+            contents: bytemuck::bytes_of(&params),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let state = init(d, "state", bytemuck::bytes_of(&state0));
+        let posc_buf = init(d, "posc", bytemuck::cast_slice(&posc));
+        let cell_buf = init(d, "cell", bytemuck::cast_slice(&cell));
+        let velrho_buf = init(d, "velrho", bytemuck::cast_slice(&velrho));
+        let ident_buf = init(d, "ident", bytemuck::cast_slice(&ident));
+        let prev = init(d, "prev", bytemuck::cast_slice(&velrho));
+        let posc_b = b16("posc_b");
+        let cell_b = storage(d, "cell_b", n64 * 4);
+        let velrho_b = b16("velrho_b");
+        let ident_b = storage(d, "ident_b", n64 * 8);
+        let prev_b = b16("prev_b");
+        let pre_posc = b16("pre_posc");
+        let pre_velrho = b16("pre_velrho");
+        let ace = b16("ace");
+        let red = b16("red");
+        let keys = storage(d, "keys", n64 * 4);
+        let ranks = storage(d, "ranks", n64 * 4);
+        let counts = storage(d, "counts", n_bins as u64 * 4);
+        let begin = storage(d, "begin", n_bins as u64 * 4);
+        let order = storage(d, "order", n64 * 4);
+        let sums = storage(d, "sums", n_chunks as u64 * 4);
+        let partials = storage(d, "partials", 256 * 16);
+        let records = storage(d, "records", MAX_BATCH as u64 * 8);
+        let n_fluid = parts.n_fluid().max(1) as u64;
+        let excluded = storage(d, "excluded", n_fluid * std::mem::size_of::<Excluded>() as u64);
+        let motion = storage(d, "motion", (2 * motions.len().max(1)) as u64 * 32);
+        let all = [
+            &prm,
+            &state,
+            &posc_buf,
+            &cell_buf,
+            &velrho_buf,
+            &ident_buf,
+            &prev,
+            &posc_b,
+            &cell_b,
+            &velrho_b,
+            &ident_b,
+            &prev_b,
+            &pre_posc,
+            &pre_velrho,
+            &ace,
+            &red,
+            &keys,
+            &ranks,
+            &counts,
+            &begin,
+            &order,
+            &sums,
+            &partials,
+            &records,
+            &excluded,
+            &motion,
+        ];
+        let entries: Vec<wgpu::BindGroupEntry> = all
+            .iter()
+            .enumerate()
+            .map(|(i, buf)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: buf.as_entire_binding(),
+            })
+            .collect();
+        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("surfzone"),
+            layout: &k.layout,
+            entries: &entries,
+        });
+        let b = Buffers {
+            _params: prm,
+            state,
+            posc: posc_buf,
+            cell: cell_buf,
+            velrho: velrho_buf,
+            ident: ident_buf,
+            begin,
+            records,
+            excluded,
+            motion,
+            bind,
+        };
+        let mut sim = GpuSimulation {
+            gpu,
+            k,
+            b,
+            consts,
+            params: p.clone(),
+            grid,
+            n_cap,
+            n_bins,
+            n_chunks,
+            motions,
+            domain_min_z: scene.domain_min.z,
+            time: 0.0,
+            steps: 0,
+            state: state0,
+            excluded: Vec::new(),
+            mass_fluid_count: parts.n_fluid(),
+            n_fluid_initial: parts.n_fluid(),
+            host: None,
+            loop_time: Duration::ZERO,
+            readback_time: Duration::ZERO,
+        };
+        // Sorted from the start, as the CPU backend is before its first step.
+        let mut enc = sim.encoder();
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            pass.set_bind_group(0, &sim.b.bind, &[]);
+            sim.encode_sort(&mut pass);
+        }
+        sim.gpu.queue.submit([enc.finish()]);
+        sim.read_state()?;
+        Ok(sim)
+    }
+
+    /// The adapter this run uses.
+    pub fn adapter(&self) -> String {
+        self.gpu.describe()
+    }
+
+    fn encoder(&self) -> wgpu::CommandEncoder {
+        self.gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("surfzone"),
+        })
+    }
+
+    fn dispatch(&self, pass: &mut wgpu::ComputePass, pipe: &wgpu::ComputePipeline, n: u32, per: u32) {
+        pass.set_pipeline(pipe);
+        let (x, y) = groups(n, per);
+        pass.dispatch_workgroups(x, y, 1);
+    }
+
+    fn encode_sort(&self, pass: &mut wgpu::ComputePass) {
+        let k = &self.k;
+        let n = self.n_cap;
+        self.dispatch(pass, &k.bin_keys, n, WG);
+        self.dispatch(pass, &k.clear_counts, self.n_bins, WG);
+        self.dispatch(pass, &k.count_bins, n, WG);
+        self.dispatch(pass, &k.scan_local, self.n_chunks * 1024, 1024);
+        self.dispatch(pass, &k.scan_sums, 1, 1);
+        self.dispatch(pass, &k.scan_add, self.n_chunks * 1024, 1024);
+        self.dispatch(pass, &k.scatter, n, WG);
+        self.dispatch(pass, &k.sort_bins, self.n_bins, WG);
+        self.dispatch(pass, &k.gather, n, WG);
+        self.dispatch(pass, &k.copy_back, n, WG);
+        self.dispatch(pass, &k.set_count, 1, 1);
+    }
+
+    fn encode_forces(&self, pass: &mut wgpu::ComputePass, mode: usize) {
+        let k = &self.k;
+        self.dispatch(pass, &k.forces, self.n_cap, WG);
+        pass.set_pipeline(&k.reduce_partial);
+        pass.dispatch_workgroups(256, 1, 1);
+        pass.set_pipeline(&k.reduce_dt[mode]);
+        pass.dispatch_workgroups(1, 1, 1);
+    }
+
+    /// Records one whole step; `motion` applies the predictor's half-step body positions.
+    fn encode_step(&self, pass: &mut wgpu::ComputePass, motion: bool) {
+        let k = &self.k;
+        let n = self.n_cap;
+        self.encode_sort(pass);
+        match self.params.step_algorithm {
+            StepAlgorithm::Symplectic => {
+                self.encode_forces(pass, 0);
+                self.dispatch(pass, &k.save, n, WG);
+                self.dispatch(pass, &k.predictor, n, WG);
+                if motion {
+                    self.dispatch(pass, &k.motion[0], n, WG);
+                }
+                self.encode_forces(pass, 1);
+                self.dispatch(pass, &k.corrector, n, WG);
+            }
+            StepAlgorithm::Verlet => {
+                self.encode_forces(pass, 2);
+                self.dispatch(pass, &k.verlet, n, WG);
+            }
+        }
+        self.dispatch(pass, &k.check, n, WG);
+        pass.set_pipeline(&k.end_step);
+        pass.dispatch_workgroups(1, 1, 1);
+    }
+
+    /// Copies `bytes` bytes of `src` from the device.
+    fn read(&self, src: &wgpu::Buffer, offset: u64, bytes: u64) -> Result<Vec<u8>, GpuError> {
+        let bytes = bytes.max(4).div_ceil(4) * 4;
+        let staging = self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = self.encoder();
+        enc.copy_buffer_to_buffer(src, offset, &staging, 0, bytes);
+        self.gpu.queue.submit([enc.finish()]);
+        let slice = staging.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.gpu
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| GpuError::Device(format!("the GPU stopped answering: {e}")))?;
+        rx.recv()
+            .map_err(|_| GpuError::Device("a read-back never completed".into()))?
+            .map_err(|e| GpuError::Device(format!("cannot read back from the GPU: {e}")))?;
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| GpuError::Device(format!("cannot map a read-back buffer: {e}")))?
+            .to_vec();
+        staging.unmap();
+        Ok(data)
+    }
+
+    fn read_state(&mut self) -> Result<State, GpuError> {
+        let raw = self.read(&self.b.state, 0, std::mem::size_of::<State>() as u64)?;
+        self.state = *bytemuck::from_bytes(&raw[..std::mem::size_of::<State>()]);
+        Ok(self.state)
+    }
+
+    /// Moves the prescribed bodies to time t (entries at `slot`: 0 half step, 1 end of step).
+    fn motion_table(&mut self, t: f64, slot: usize) {
+        let nm = self.motions.len();
+        let mut table = vec![
+            Motion {
+                delta: [0.0; 4],
+                vel: [0.0; 4],
+            };
+            2 * nm
+        ];
+        for (m, (tl, mk, applied)) in self.motions.iter_mut().enumerate() {
+            let d = tl.displacement(t);
+            let delta = (d - *applied).as_vec3();
+            *applied = d;
+            let v = tl.velocity(t).as_vec3();
+            table[slot * nm + m] = Motion {
+                delta: [delta.x, delta.y, delta.z, *mk as f32],
+                vel: [v.x, v.y, v.z, 0.0],
+            };
+        }
+        let bytes = bytemuck::cast_slice(&table[slot * nm..(slot + 1) * nm]);
+        self.gpu
+            .queue
+            .write_buffer(&self.b.motion, (slot * nm * 32) as u64, bytes);
+    }
+
+    /// Applies the end-of-step motion for time t now (its own small submission).
+    fn move_bodies_to(&mut self, t: f64) {
+        self.motion_table(t, 1);
+        let mut enc = self.encoder();
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            pass.set_bind_group(0, &self.b.bind, &[]);
+            self.dispatch(&mut pass, &self.k.motion[1], self.n_cap, WG);
+        }
+        self.gpu.queue.submit([enc.finish()]);
+    }
+
+    /// The largest time step the next steps can take (the rule's bound, or the next step's dt
+    /// when that is larger, as DtIni can be): a batch that short cannot pass `until`.
+    fn dt_bound(&self) -> f64 {
+        let rule = self.params.dt_fixed;
+        let dt_min = self
+            .params
+            .dt_min
+            .unwrap_or(self.params.coef_dt_min * self.consts.h / self.consts.c0);
+        match rule {
+            Some(dt) => dt,
+            None => (self.consts.cfl * self.consts.h / self.consts.c0)
+                .max(dt_min)
+                .max(self.state.dt as f64),
+        }
+    }
+
+    /// Runs one batch of `steps` steps and folds its records into the host's view.
+    fn batch(&mut self, steps: u32) -> Result<(), NumericalError> {
+        let t0 = Instant::now();
+        let with_motion = !self.motions.is_empty();
+        if with_motion {
+            let dt = self.state.dt as f64;
+            self.motion_table(self.time + 0.5 * dt, 0);
+        }
+        // Reset the batch counter.
+        self.gpu
+            .queue
+            .write_buffer(&self.b.state, 12, bytemuck::bytes_of(&0u32));
+        let mut enc = self.encoder();
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            pass.set_bind_group(0, &self.b.bind, &[]);
+            for _ in 0..steps {
+                self.encode_step(&mut pass, with_motion);
+            }
+        }
+        self.gpu.queue.submit([enc.finish()]);
+        let t1 = Instant::now();
+        let (time, step) = (self.time, self.steps);
+        let numerical = move |e: GpuError| NumericalError::Device {
+            what: e.to_string(),
+            time,
+            step,
+        };
+        let before = self.state;
+        let st = self.read_state().map_err(numerical)?;
+        let rec = self.read(&self.b.records, 0, st.k as u64 * 8).map_err(numerical)?;
+        let rec: &[[u32; 2]] = bytemuck::cast_slice(&rec[..st.k as usize * 8]);
+        let mut times = Vec::with_capacity(rec.len());
+        for r in rec {
+            self.time += f32::from_bits(r[0]) as f64;
+            times.push(self.time);
+        }
+        self.steps += st.k as u64;
+        if st.n_excluded > before.n_excluded {
+            let size = std::mem::size_of::<Excluded>() as u64;
+            let raw = self
+                .read(
+                    &self.b.excluded,
+                    before.n_excluded as u64 * size,
+                    (st.n_excluded - before.n_excluded) as u64 * size,
+                )
+                .map_err(numerical)?;
+            let n_new = (st.n_excluded - before.n_excluded) as usize;
+            let mut new: Vec<Excluded> = bytemuck::cast_slice::<u8, Excluded>(&raw[..n_new * size as usize]).to_vec();
+            new.sort_by_key(|e| (e.step, e.idp));
+            let first_step = before.step;
+            for e in new {
+                let kk = (e.step.saturating_sub(first_step) as usize).min(times.len().saturating_sub(1));
+                let c = self.grid.coords(e.cell);
+                let pos = self.grid.cell_origin(c) + Vec3::new(e.posc[0], e.posc[1], e.posc[2]).as_dvec3();
+                self.excluded.push(ExcludedParticle {
+                    idp: e.idp,
+                    time: times.get(kk).copied().unwrap_or(self.time),
+                    reason: if e.reason == 0 {
+                        ExclusionReason::Position
+                    } else {
+                        ExclusionReason::Density
+                    },
+                    pos,
+                    vel: Vec3::new(e.velrho[0], e.velrho[1], e.velrho[2]),
+                    rho: e.velrho[3],
+                });
+            }
+            self.mass_fluid_count = self.n_fluid_initial - self.excluded.len();
+        }
+        self.host = None;
+        self.readback_time += t1.elapsed();
+        self.loop_time += t0.elapsed();
+        if with_motion {
+            self.move_bodies_to(self.time);
+        }
+        if st.n_nonfinite > 0 {
+            return Err(NumericalError::NonFinite {
+                what: format!(
+                    "particle idp {} (and {} values in all)",
+                    st.first_bad_idp, st.n_nonfinite
+                ),
+                time: self.time,
+                step: self.steps,
+            });
+        }
+        let out = self.excluded.len();
+        let n0 = self.n_fluid_initial;
+        if self.params.parts_out_max < 1.0 && out as f64 > self.params.parts_out_max * n0 as f64 {
+            return Err(NumericalError::TooManyExcluded {
+                excluded: out,
+                initial: n0,
+                limit: self.params.parts_out_max,
+                rule: "PartsOutMax",
+                time: self.time,
+                step: self.steps,
+            });
+        }
+        if self.params.min_fluid_stop > 0.0 && ((n0 - out) as f64) < self.params.min_fluid_stop * n0 as f64 {
+            return Err(NumericalError::TooManyExcluded {
+                excluded: out,
+                initial: n0,
+                limit: 1.0 - self.params.min_fluid_stop,
+                rule: "MinFluidStop",
+                time: self.time,
+                step: self.steps,
+            });
+        }
+        Ok(())
+    }
+
+    /// The device state as host particles, in the device's sorted order. `keep_out`: keep the
+    /// particles marked for removal at the next sort (as fluid), as the CPU backend's gauges see
+    /// them; else drop them. Also returns the cells of the last sort and the bin starts.
+    fn download(&self, keep_out: bool) -> Result<(Particles, Vec<u32>, Vec<u32>), GpuError> {
+        let n = self.state.n as u64;
+        let posc: Vec<[f32; 4]> =
+            bytemuck::cast_slice(&self.read(&self.b.posc, 0, n * 16)?[..n as usize * 16]).to_vec();
+        let cell: Vec<u32> = bytemuck::cast_slice(&self.read(&self.b.cell, 0, n * 4)?[..n as usize * 4]).to_vec();
+        let velrho: Vec<[f32; 4]> =
+            bytemuck::cast_slice(&self.read(&self.b.velrho, 0, n * 16)?[..n as usize * 16]).to_vec();
+        let ident: Vec<[u32; 2]> =
+            bytemuck::cast_slice(&self.read(&self.b.ident, 0, n * 8)?[..n as usize * 8]).to_vec();
+        let nb = self.n_bins as u64;
+        let begin: Vec<u32> = bytemuck::cast_slice(&self.read(&self.b.begin, 0, nb * 4)?[..nb as usize * 4]).to_vec();
+        let mut p = Particles::default();
+        let mut cells = Vec::with_capacity(n as usize);
+        for i in 0..n as usize {
+            let code = ident[i][1];
+            let kind = match code & 0xff {
+                0 => Kind::Fixed,
+                1 => Kind::Moving,
+                KIND_OUT if !keep_out => continue,
+                _ => Kind::Fluid,
+            };
+            let c = self.grid.coords(cell[i]);
+            let o = posc[i];
+            p.idp.push(ident[i][0]);
+            p.kind.push(kind);
+            p.mk.push((code >> 8) as u16);
+            p.pos
+                .push(self.grid.cell_origin(c) + Vec3::new(o[0], o[1], o[2]).as_dvec3());
+            let v = velrho[i];
+            p.vel.push(Vec3::new(v[0], v[1], v[2]));
+            p.rho.push(v[3]);
+            cells.push(cell[i]);
+        }
+        Ok((p, cells, begin))
+    }
+}
+
+impl GpuSimulation {
+    fn device_error(&self, e: GpuError) -> NumericalError {
+        NumericalError::Device {
+            what: e.to_string(),
+            time: self.time,
+            step: self.steps,
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn params_of(
+    c: &SphConstants,
+    p: &Parameters,
+    grid: &CellGrid,
+    n_cap: u32,
+    n_chunks: u32,
+    n_motion: u32,
+    scene: &Scene,
+) -> Params {
+    let (inv_h, ad, bwen) = match c.kernel {
+        KernelKind::Wendland => {
+            let [a, b, w] = Wendland::new(c.h, c.three_d).coefficients();
+            (a, b, w)
+        }
+        KernelKind::CubicSpline => {
+            let [a, b] = CubicSpline::new(c.h, c.three_d).coefficients();
+            (a, b, 0.0)
+        }
+    };
+    let hi = scene.domain_max - grid.origin;
+    Params {
+        n_cap,
+        dims_x: grid.dims[0],
+        dims_y: grid.dims[1],
+        dims_z: grid.dims[2],
+        n_cells: grid.n_cells() as u32,
+        n_motion,
+        verlet_steps: p.verlet_steps.max(1),
+        n_chunks,
+        cell: grid.cell as f32,
+        h: c.h as f32,
+        eta2: c.eta2 as f32,
+        four_h2: (4.0 * c.h * c.h) as f32,
+        mass_f: c.mass_fluid as f32,
+        mass_b: c.mass_bound as f32,
+        c0: c.c0 as f32,
+        visco: c.visco as f32,
+        visco_b: (c.visco * c.visco_bound_factor) as f32,
+        ddt_coef: (2.0 * c.h * c.delta * c.c0) as f32,
+        rho0: c.rho0() as f32,
+        ddt_gz: (c.rho0() * c.gravity.z.abs() / c.eos.b) as f32,
+        gravity: [c.gravity.x as f32, c.gravity.y as f32, c.gravity.z as f32, 0.0],
+        inv_gamma: (1.0 / c.eos.gamma) as f32,
+        eos_b: c.eos.b as f32,
+        gamma: c.eos.gamma as f32,
+        cfl: c.cfl as f32,
+        dt_min: p.dt_min.unwrap_or(p.coef_dt_min * c.h / c.c0) as f32,
+        dt_fixed: p.dt_fixed.unwrap_or(0.0) as f32,
+        rhop_min: p.rhop_out_min as f32,
+        rhop_max: p.rhop_out_max as f32,
+        kernel_ad: ad,
+        kernel_inv_h: inv_h,
+        kernel_bwen: bwen,
+        pad0: 0.0,
+        dom_hi: [hi.x as f32, hi.y as f32, hi.z as f32, 0.0],
+    }
+}
+
+impl Backend for GpuSimulation {
+    fn backend_name(&self) -> &'static str {
+        "gpu"
+    }
+
+    fn device_name(&self) -> String {
+        self.adapter()
+    }
+
+    fn constants(&self) -> &SphConstants {
+        &self.consts
+    }
+
+    fn time(&self) -> f64 {
+        self.time
+    }
+
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    fn advance(&mut self, until: f64) -> Result<u64, NumericalError> {
+        if self.steps == 0 && !self.motions.is_empty() {
+            self.move_bodies_to(self.time);
+        }
+        let start = self.steps;
+        loop {
+            let bound = self.dt_bound();
+            // Steps that cannot pass `until` at the largest dt, at least one; one at a time with
+            // moving bodies (the host places them each step).
+            let room = ((until - self.time) / bound).floor();
+            let mut n = if room.is_finite() && room > 1.0 {
+                (room as u32).min(MAX_BATCH)
+            } else {
+                1
+            };
+            if !self.motions.is_empty() {
+                n = 1;
+            }
+            self.batch(n)?;
+            if self.time >= until {
+                return Ok(self.steps - start);
+            }
+        }
+    }
+
+    fn particles(&mut self) -> Result<&Particles, NumericalError> {
+        if self.host.is_none() {
+            let (p, _, _) = self.download(false).map_err(|e| self.device_error(e))?;
+            self.host = Some(p);
+        }
+        Ok(self.host.as_ref().expect("downloaded just above"))
+    }
+
+    fn measure(&mut self, gauges: &[GaugeDef]) -> Result<Vec<GaugeValue>, NumericalError> {
+        let (p, cells, begin) = self.download(true).map_err(|e| self.device_error(e))?;
+        let sort = CellSort {
+            order: (0..p.len() as u32).collect(),
+            begin,
+            cell: cells,
+            n_cells: self.grid.n_cells(),
+        };
+        let mut inputs = KernelInputs::default();
+        if gauges.iter().any(|g| matches!(g.kind, GaugeKind::Force { .. })) {
+            inputs.fill(&self.grid, &sort, &p, &self.consts.eos);
+        }
+        Ok(measure_gauges(
+            &self.consts,
+            &self.grid,
+            &sort,
+            &p,
+            &inputs,
+            self.domain_min_z,
+            gauges,
+        ))
+    }
+
+    fn excluded(&self) -> &[ExcludedParticle] {
+        &self.excluded
+    }
+
+    fn dt_raised_count(&self) -> u64 {
+        self.state.raised as u64
+    }
+
+    fn fluid_mass(&self) -> f64 {
+        self.mass_fluid_count as f64 * self.consts.mass_fluid
+    }
+
+    fn phase_times(&self) -> Vec<(String, Duration)> {
+        vec![
+            (
+                "device_and_submit".into(),
+                self.loop_time.saturating_sub(self.readback_time),
+            ),
+            ("wait_and_readback".into(), self.readback_time),
+        ]
+    }
+}
