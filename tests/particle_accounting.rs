@@ -2,7 +2,7 @@
 //! or recorded as excluded with its reason, and a run past PartsOutMax stops with a clear error.
 
 use std::collections::BTreeSet;
-use surfzone_engine::{NumericalError, Scene, Simulation};
+use surfzone_engine::{Backend, NumericalError, Scene, Simulation};
 
 /// The small dam break with its domain cut at x = 0.5 m: the surge leaves through the cut and
 /// those particles are excluded by position.

@@ -54,6 +54,9 @@ pub const CASES: &[Case] = &[
     },
 ];
 
+/// The peer's name in the table.
+const DSPH: &str = "DualSPHysics 4.2 CPU";
+
 /// The physics both programs run: Symplectic, Wendland, artificial viscosity 0.01, Molteni
 /// density diffusion 0.1 (DualSPHysics 4.2's DeltaSPH), CFL 0.2, coefsound 20.
 fn physics(c: &Case) -> Physics {
@@ -198,7 +201,7 @@ pub fn run_dualsphysics(c: &Case, bin: &Path, work: &Path, threads: usize, scale
     let ps = n as f64 * steps / loop_s;
     Ok(Row {
         case: c.name.into(),
-        program: "DualSPHysics 4.2 CPU".into(),
+        program: DSPH.into(),
         particles: n,
         steps: steps as u64,
         loop_s,
@@ -241,22 +244,26 @@ pub fn print_table(rows: &[Row]) {
 /// Prints surfzone / DualSPHysics per case and how the cost per step grows with N (the
 /// exponent of steps-time ∝ N^k between the smallest and largest 2D cases).
 pub fn print_ratios_and_scaling(rows: &[Row]) {
+    // Each surfzone backend against DualSPHysics, and the GPU against the CPU backend.
+    let find = |case: &str, prog: &str| rows.iter().find(|r| r.case == case && r.program == prog);
     for r in rows.iter().filter(|r| r.program.starts_with("surfzone")) {
-        for d in rows.iter().filter(|d| d.case == r.case && d.program != r.program) {
-            if d.program.starts_with("surfzone") && d.program > r.program {
-                continue;
+        let mut peers = vec![DSPH];
+        if r.program == "surfzone gpu" {
+            peers.push("surfzone cpu");
+        }
+        for peer in peers {
+            if let Some(d) = find(&r.case, peer) {
+                println!(
+                    "{:<18} {} / {} = {:.2}x",
+                    r.case,
+                    r.program,
+                    d.program,
+                    r.particle_steps_per_s / d.particle_steps_per_s
+                );
             }
-            println!(
-                "{:<18} {} / {} = {:.2}x",
-                r.case,
-                r.program,
-                d.program,
-                r.particle_steps_per_s / d.particle_steps_per_s
-            );
         }
     }
     let mut programs: Vec<&str> = rows.iter().map(|r| r.program.as_str()).collect();
-    programs.dedup();
     programs.sort();
     programs.dedup();
     for prog in programs {

@@ -75,8 +75,7 @@ pub fn check(scene: &Scene) -> CheckReport {
     if !scene.gauges.is_empty() {
         modules.push(format!("gauges: {}", scene.gauges.len()));
     }
-    let grid =
-        surfzone_engine::nsearch::CellGrid::covering(scene.domain_min, scene.domain_max, 2.0 * scene.h, !scene.three_d);
+    let grid = scene.grid();
     let n = scene.particles.len();
     let cells = grid.n_cells();
     CheckReport {
@@ -89,7 +88,7 @@ pub fn check(scene: &Scene) -> CheckReport {
         h: scene.h,
         c0: scene.c0,
         hswl: scene.hswl,
-        dt_first_s: p.dt_fixed.or(p.dt_ini).unwrap_or(scene.h / scene.c0),
+        dt_first_s: scene.first_dt(),
         time_max_s: p.time_max,
         time_out_s: p.time_out,
         modules,

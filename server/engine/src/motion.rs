@@ -188,6 +188,45 @@ impl MotionTimeline {
     }
 }
 
+/// A prescribed body during a run: its timeline, the mk of its particles, and the displacement
+/// already applied to them.
+#[derive(Debug, Clone)]
+pub struct BodyTrack {
+    pub timeline: MotionTimeline,
+    pub mk: u16,
+    applied: DVec3,
+}
+
+impl BodyTrack {
+    /// The bodies of a scene, with nothing applied yet.
+    pub fn of_scene(scene: &crate::scene::Scene) -> Result<Vec<BodyTrack>, String> {
+        scene
+            .motions
+            .iter()
+            .map(|m| {
+                let timeline = MotionTimeline::build(m, scene.params.time_max, !scene.three_d)?;
+                let mk = scene
+                    .mk_of_mkbound(m.mkbound)
+                    .ok_or_else(|| format!("no particles for mkbound {}", m.mkbound))?;
+                Ok(BodyTrack {
+                    timeline,
+                    mk,
+                    applied: DVec3::ZERO,
+                })
+            })
+            .collect()
+    }
+
+    /// Moves the body to time t: the displacement its particles must still make, and their
+    /// velocity at t.
+    pub fn move_to(&mut self, t: f64) -> (DVec3, DVec3) {
+        let d = self.timeline.displacement(t);
+        let delta = d - self.applied;
+        self.applied = d;
+        (delta, self.timeline.velocity(t))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

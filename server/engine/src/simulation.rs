@@ -4,7 +4,7 @@
 use crate::error::NumericalError;
 use crate::gauges::measure::Probe;
 use crate::gauges::{GaugeDef, GaugeKind, GaugeValue};
-use crate::motion::MotionTimeline;
+use crate::motion::BodyTrack;
 use crate::nsearch::{CellGrid, CellSort, SortClass};
 use crate::particles::{Kind, Particles};
 use crate::scene::Scene;
@@ -15,7 +15,6 @@ use crate::sph::interaction::{self, ForceSummary, KernelInputs};
 use crate::sph::timestep::TimeStepRule;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
-use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
 /// Why a fluid particle was removed from the run.
@@ -74,7 +73,7 @@ pub struct Simulation {
     inputs: KernelInputs,
     deriv: Vec<[f32; 4]>,
     saved: SavedState,
-    motions: Vec<(MotionTimeline, u16, DVec3)>,
+    motions: Vec<BodyTrack>,
     domain: (DVec3, DVec3),
     rule: TimeStepRule,
     time: f64,
@@ -86,6 +85,39 @@ pub struct Simulation {
     n_fluid_initial: usize,
     dt_raised_count: u64,
     pub timings: PhaseTimes,
+}
+
+/// Stops a run whose excluded fluid (`out` of `initial`) passes PartsOutMax or leaves less than
+/// MinFluidStop: the rule every backend applies after its steps.
+pub fn check_exclusion_limits(
+    p: &Parameters,
+    out: usize,
+    initial: usize,
+    time: f64,
+    step: u64,
+) -> Result<(), NumericalError> {
+    let n0 = initial;
+    if p.parts_out_max < 1.0 && out as f64 > p.parts_out_max * n0 as f64 {
+        return Err(NumericalError::TooManyExcluded {
+            excluded: out,
+            initial: n0,
+            limit: p.parts_out_max,
+            rule: "PartsOutMax",
+            time,
+            step,
+        });
+    }
+    if p.min_fluid_stop > 0.0 && ((n0 - out) as f64) < p.min_fluid_stop * n0 as f64 {
+        return Err(NumericalError::TooManyExcluded {
+            excluded: out,
+            initial: n0,
+            limit: 1.0 - p.min_fluid_stop,
+            rule: "MinFluidStop",
+            time,
+            step,
+        });
+    }
+    Ok(())
 }
 
 /// Measures `gauges` on a sorted particle state (`inputs` filled where a force gauge is asked):
@@ -123,39 +155,16 @@ pub fn measure_gauges(
 impl Simulation {
     /// Builds the run from a scene (with `time_max` from the scene's parameters).
     pub fn new(scene: &Scene) -> Result<Simulation, String> {
-        let consts = SphConstants::new(
-            scene.three_d,
-            scene.dp,
-            scene.h,
-            scene.c0,
-            scene.rho0,
-            scene.gamma,
-            scene.gravity,
-            scene.cfl,
-            &scene.params,
-        );
+        let consts = SphConstants::of_scene(scene);
         let p = &scene.params;
-        let grid = CellGrid::covering(scene.domain_min, scene.domain_max, 2.0 * scene.h, !scene.three_d);
-        let mut motions = Vec::new();
-        for m in &scene.motions {
-            let tl = MotionTimeline::build(m, p.time_max, !scene.three_d)?;
-            let mk = scene
-                .mk_of_mkbound(m.mkbound)
-                .ok_or_else(|| format!("no particles for mkbound {}", m.mkbound))?;
-            motions.push((tl, mk, DVec3::ZERO));
-        }
-        let rule = TimeStepRule {
-            h: scene.h,
-            c0: scene.c0,
-            cfl: scene.cfl,
-            dt_min: p.dt_min.unwrap_or(p.coef_dt_min * scene.h / scene.c0),
-            dt_fixed: p.dt_fixed,
-        };
+        let grid = scene.grid();
+        let motions = BodyTrack::of_scene(scene)?;
+        let rule = TimeStepRule::of_scene(scene);
         let particles = scene.particles.clone();
         let n_fluid_initial = particles.n_fluid();
         let saved = SavedState::of(&particles);
         Ok(Simulation {
-            dt_next: p.dt_fixed.or(p.dt_ini).unwrap_or(consts.dt_default()),
+            dt_next: scene.first_dt(),
             consts,
             params: p.clone(),
             particles,
@@ -195,15 +204,6 @@ impl Simulation {
 
     pub fn excluded(&self) -> &[ExcludedParticle] {
         &self.excluded
-    }
-
-    /// Excluded particle counts by reason.
-    pub fn excluded_counts(&self) -> BTreeMap<&'static str, usize> {
-        let mut m = BTreeMap::new();
-        for e in &self.excluded {
-            *m.entry(e.reason.as_str()).or_insert(0) += 1;
-        }
-        m
     }
 
     /// Steps whose dt was raised to dt_min.
@@ -320,13 +320,11 @@ impl Simulation {
 
     /// Moves the prescribed bodies to their position and velocity at time t.
     fn set_moving(&mut self, t: f64) {
-        for (tl, mk, applied) in &mut self.motions {
-            let d = tl.displacement(t);
-            let delta = d - *applied;
-            *applied = d;
-            let v = tl.velocity(t).as_vec3();
+        for body in &mut self.motions {
+            let (delta, v) = body.move_to(t);
+            let v = v.as_vec3();
             for i in 0..self.particles.len() {
-                if self.particles.mk[i] == *mk && self.particles.kind[i] == Kind::Moving {
+                if self.particles.mk[i] == body.mk && self.particles.kind[i] == Kind::Moving {
                     self.particles.pos[i] += delta;
                     self.particles.vel[i] = v;
                 }
@@ -432,28 +430,7 @@ impl Simulation {
             }
         }
         let out = self.excluded.len() + self.pending_out.len();
-        let n0 = self.n_fluid_initial;
-        if self.params.parts_out_max < 1.0 && out as f64 > self.params.parts_out_max * n0 as f64 {
-            return Err(NumericalError::TooManyExcluded {
-                excluded: out,
-                initial: n0,
-                limit: self.params.parts_out_max,
-                rule: "PartsOutMax",
-                time: self.time,
-                step: self.steps,
-            });
-        }
-        if self.params.min_fluid_stop > 0.0 && ((n0 - out) as f64) < self.params.min_fluid_stop * n0 as f64 {
-            return Err(NumericalError::TooManyExcluded {
-                excluded: out,
-                initial: n0,
-                limit: 1.0 - self.params.min_fluid_stop,
-                rule: "MinFluidStop",
-                time: self.time,
-                step: self.steps,
-            });
-        }
-        Ok(())
+        check_exclusion_limits(&self.params, out, self.n_fluid_initial, self.time, self.steps)
     }
 
     /// Measures the gauges on the current state (sorted order and cells of the last step, as

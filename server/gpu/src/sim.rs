@@ -5,20 +5,21 @@
 use crate::context::{self, Gpu, GpuError};
 use crate::kernels::{Kernels, STORAGE_BUFFERS};
 use crate::layout::{Excluded, KIND_OUT, Motion, Params, State};
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 use std::time::{Duration, Instant};
 use surfzone_engine::backend::Backend;
 use surfzone_engine::error::NumericalError;
 use surfzone_engine::gauges::{GaugeDef, GaugeKind, GaugeValue};
-use surfzone_engine::motion::MotionTimeline;
+use surfzone_engine::motion::BodyTrack;
 use surfzone_engine::nsearch::{CellGrid, CellSort};
 use surfzone_engine::particles::{Kind, Particles};
 use surfzone_engine::scene::Scene;
 use surfzone_engine::scene::params::{KernelKind, Parameters, StepAlgorithm};
-use surfzone_engine::simulation::{ExcludedParticle, ExclusionReason, measure_gauges};
+use surfzone_engine::simulation::{ExcludedParticle, ExclusionReason, check_exclusion_limits, measure_gauges};
 use surfzone_engine::sph::SphConstants;
-use surfzone_engine::sph::interaction::KernelInputs;
+use surfzone_engine::sph::interaction::{Coefs, KernelInputs};
 use surfzone_engine::sph::kernel::{CubicSpline, Wendland};
+use surfzone_engine::sph::timestep::TimeStepRule;
 use wgpu::util::DeviceExt;
 
 /// Most steps recorded in one submission.
@@ -36,6 +37,8 @@ struct Buffers {
     records: wgpu::Buffer,
     excluded: wgpu::Buffer,
     motion: wgpu::Buffer,
+    /// Read-back of the state and a batch's records, reused every batch.
+    staging: wgpu::Buffer,
     bind: wgpu::BindGroup,
 }
 
@@ -50,14 +53,14 @@ pub struct GpuSimulation {
     n_cap: u32,
     n_bins: u32,
     n_chunks: u32,
-    motions: Vec<(MotionTimeline, u16, DVec3)>,
+    motions: Vec<BodyTrack>,
+    rule: TimeStepRule,
     domain_min_z: f64,
     time: f64,
     steps: u64,
     /// The state read back after the last batch.
     state: State,
     excluded: Vec<ExcludedParticle>,
-    mass_fluid_count: usize,
     n_fluid_initial: usize,
     host: Option<Particles>,
     loop_time: Duration,
@@ -81,6 +84,15 @@ fn init(device: &wgpu::Device, label: &str, data: &[u8]) -> wgpu::Buffer {
     })
 }
 
+fn readback_buffer(device: &wgpu::Device, bytes: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("readback"),
+        size: bytes.max(4),
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
 fn groups(n: u32, per: u32) -> (u32, u32) {
     let g = n.div_ceil(per).max(1);
     if g <= 65535 { (g, 1) } else { (65535, g.div_ceil(65535)) }
@@ -90,18 +102,9 @@ impl GpuSimulation {
     /// Uploads a scene to the adapter `adapter` (see [`context::open`]).
     pub fn new(scene: &Scene, adapter: Option<&str>) -> Result<GpuSimulation, GpuError> {
         let p = &scene.params;
-        let consts = SphConstants::new(
-            scene.three_d,
-            scene.dp,
-            scene.h,
-            scene.c0,
-            scene.rho0,
-            scene.gamma,
-            scene.gravity,
-            scene.cfl,
-            p,
-        );
-        let grid = CellGrid::covering(scene.domain_min, scene.domain_max, 2.0 * scene.h, !scene.three_d);
+        let consts = SphConstants::of_scene(scene);
+        let grid = scene.grid();
+        let rule = TimeStepRule::of_scene(scene);
         let parts = &scene.particles;
         let n = parts.len();
         let n_cap = n.max(1) as u32;
@@ -117,14 +120,7 @@ impl GpuSimulation {
         let largest = (n_cap as u64 * 16).max(n_bins as u64 * 4);
         let gpu = context::open(adapter, largest, STORAGE_BUFFERS)?;
         let k = Kernels::new(&gpu.device, &consts)?;
-        let mut motions = Vec::new();
-        for m in &scene.motions {
-            let tl = MotionTimeline::build(m, p.time_max, !scene.three_d).map_err(GpuError::Device)?;
-            let mk = scene
-                .mk_of_mkbound(m.mkbound)
-                .ok_or_else(|| GpuError::Device(format!("no particles for mkbound {}", m.mkbound)))?;
-            motions.push((tl, mk, DVec3::ZERO));
-        }
+        let motions = BodyTrack::of_scene(scene).map_err(GpuError::Device)?;
 
         // Initial state, unsorted: the first sort puts it in order.
         let mut posc = Vec::with_capacity(n);
@@ -151,7 +147,7 @@ impl GpuSimulation {
         let ident: Vec<[u32; 2]> = (0..n)
             .map(|i| [parts.idp[i], parts.kind[i] as u32 | ((parts.mk[i] as u32) << 8)])
             .collect();
-        let dt0 = p.dt_fixed.or(p.dt_ini).unwrap_or(consts.dt_default());
+        let dt0 = scene.first_dt();
         let state0 = State {
             n: n as u32,
             n_bound: 0,
@@ -166,7 +162,7 @@ impl GpuSimulation {
             first_bad_idp: u32::MAX,
             pad: 0,
         };
-        let params = params_of(&consts, p, &grid, n_cap, n_chunks, motions.len() as u32, scene);
+        let params = params_of(&consts, &rule, scene, n_cap, n_chunks, motions.len() as u32);
         let d = &gpu.device;
         let n64 = n_cap as u64;
         let b16 = |label| storage(d, label, n64 * 16);
@@ -253,6 +249,7 @@ impl GpuSimulation {
             records,
             excluded,
             motion,
+            staging: readback_buffer(d, std::mem::size_of::<State>() as u64 + MAX_BATCH as u64 * 8),
             bind,
         };
         let mut sim = GpuSimulation {
@@ -266,12 +263,12 @@ impl GpuSimulation {
             n_bins,
             n_chunks,
             motions,
+            rule,
             domain_min_z: scene.domain_min.z,
             time: 0.0,
             steps: 0,
             state: state0,
             excluded: Vec::new(),
-            mass_fluid_count: parts.n_fluid(),
             n_fluid_initial: parts.n_fluid(),
             host: None,
             loop_time: Duration::ZERO,
@@ -285,7 +282,7 @@ impl GpuSimulation {
             sim.encode_sort(&mut pass);
         }
         sim.gpu.queue.submit([enc.finish()]);
-        sim.read_state()?;
+        sim.read_state(0)?;
         Ok(sim)
     }
 
@@ -357,19 +354,31 @@ impl GpuSimulation {
         pass.dispatch_workgroups(1, 1, 1);
     }
 
-    /// Copies `bytes` bytes of `src` from the device.
-    fn read(&self, src: &wgpu::Buffer, offset: u64, bytes: u64) -> Result<Vec<u8>, GpuError> {
-        let bytes = bytes.max(4).div_ceil(4) * 4;
-        let staging = self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+    /// Copies regions (buffer, byte offset, bytes) from the device in one submission and one
+    /// wait, through `staging` where given (it must hold them all), else a buffer made for it.
+    fn read(
+        &self,
+        staging: Option<&wgpu::Buffer>,
+        regions: &[(&wgpu::Buffer, u64, u64)],
+    ) -> Result<Vec<Vec<u8>>, GpuError> {
+        let sizes: Vec<u64> = regions.iter().map(|r| r.2.max(4).div_ceil(4) * 4).collect();
+        let total: u64 = sizes.iter().sum();
+        let made;
+        let staging = match staging {
+            Some(s) => s,
+            None => {
+                made = readback_buffer(&self.gpu.device, total);
+                &made
+            }
+        };
         let mut enc = self.encoder();
-        enc.copy_buffer_to_buffer(src, offset, &staging, 0, bytes);
+        let mut at = 0;
+        for ((src, offset, _), &size) in regions.iter().zip(&sizes) {
+            enc.copy_buffer_to_buffer(src, *offset, staging, at, size);
+            at += size;
+        }
         self.gpu.queue.submit([enc.finish()]);
-        let slice = staging.slice(..);
+        let slice = staging.slice(..total);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
@@ -386,39 +395,45 @@ impl GpuSimulation {
             .map_err(|e| GpuError::Device(format!("cannot map a read-back buffer: {e}")))?
             .to_vec();
         staging.unmap();
-        Ok(data)
+        let mut out = Vec::with_capacity(regions.len());
+        let mut at = 0;
+        for (r, &size) in regions.iter().zip(&sizes) {
+            out.push(data[at as usize..(at + r.2) as usize].to_vec());
+            at += size;
+        }
+        Ok(out)
     }
 
-    fn read_state(&mut self) -> Result<State, GpuError> {
-        let raw = self.read(&self.b.state, 0, std::mem::size_of::<State>() as u64)?;
-        self.state = *bytemuck::from_bytes(&raw[..std::mem::size_of::<State>()]);
-        Ok(self.state)
+    /// Reads the device state and the records of the last `steps` steps (one round trip,
+    /// through the run's own staging buffer).
+    fn read_state(&mut self, steps: u32) -> Result<Vec<[u32; 2]>, GpuError> {
+        let state_bytes = std::mem::size_of::<State>() as u64;
+        let r = self.read(
+            Some(&self.b.staging),
+            &[(&self.b.state, 0, state_bytes), (&self.b.records, 0, steps as u64 * 8)],
+        )?;
+        self.state = bytemuck::pod_read_unaligned(&r[0]);
+        Ok(bytemuck::pod_collect_to_vec(&r[1]))
     }
 
     /// Moves the prescribed bodies to time t (entries at `slot`: 0 half step, 1 end of step).
     fn motion_table(&mut self, t: f64, slot: usize) {
-        let nm = self.motions.len();
-        let mut table = vec![
-            Motion {
-                delta: [0.0; 4],
-                vel: [0.0; 4],
-            };
-            2 * nm
-        ];
-        for (m, (tl, mk, applied)) in self.motions.iter_mut().enumerate() {
-            let d = tl.displacement(t);
-            let delta = (d - *applied).as_vec3();
-            *applied = d;
-            let v = tl.velocity(t).as_vec3();
-            table[slot * nm + m] = Motion {
-                delta: [delta.x, delta.y, delta.z, *mk as f32],
-                vel: [v.x, v.y, v.z, 0.0],
-            };
-        }
-        let bytes = bytemuck::cast_slice(&table[slot * nm..(slot + 1) * nm]);
+        let table: Vec<Motion> = self
+            .motions
+            .iter_mut()
+            .map(|body| {
+                let (delta, v) = body.move_to(t);
+                let (delta, v) = (delta.as_vec3(), v.as_vec3());
+                Motion {
+                    delta: [delta.x, delta.y, delta.z, body.mk as f32],
+                    vel: [v.x, v.y, v.z, 0.0],
+                }
+            })
+            .collect();
+        let offset = (slot * table.len() * std::mem::size_of::<Motion>()) as u64;
         self.gpu
             .queue
-            .write_buffer(&self.b.motion, (slot * nm * 32) as u64, bytes);
+            .write_buffer(&self.b.motion, offset, bytemuck::cast_slice(&table));
     }
 
     /// Applies the end-of-step motion for time t now (its own small submission).
@@ -436,17 +451,7 @@ impl GpuSimulation {
     /// The largest time step the next steps can take (the rule's bound, or the next step's dt
     /// when that is larger, as DtIni can be): a batch that short cannot pass `until`.
     fn dt_bound(&self) -> f64 {
-        let rule = self.params.dt_fixed;
-        let dt_min = self
-            .params
-            .dt_min
-            .unwrap_or(self.params.coef_dt_min * self.consts.h / self.consts.c0);
-        match rule {
-            Some(dt) => dt,
-            None => (self.consts.cfl * self.consts.h / self.consts.c0)
-                .max(dt_min)
-                .max(self.state.dt as f64),
-        }
+        self.rule.max_dt().max(self.state.dt as f64)
     }
 
     /// Runs one batch of `steps` steps and folds its records into the host's view.
@@ -478,11 +483,10 @@ impl GpuSimulation {
             step,
         };
         let before = self.state;
-        let st = self.read_state().map_err(numerical)?;
-        let rec = self.read(&self.b.records, 0, st.k as u64 * 8).map_err(numerical)?;
-        let rec: &[[u32; 2]] = bytemuck::cast_slice(&rec[..st.k as usize * 8]);
+        let rec = self.read_state(steps).map_err(numerical)?;
+        let st = self.state;
         let mut times = Vec::with_capacity(rec.len());
-        for r in rec {
+        for r in &rec {
             self.time += f32::from_bits(r[0]) as f64;
             times.push(self.time);
         }
@@ -491,13 +495,15 @@ impl GpuSimulation {
             let size = std::mem::size_of::<Excluded>() as u64;
             let raw = self
                 .read(
-                    &self.b.excluded,
-                    before.n_excluded as u64 * size,
-                    (st.n_excluded - before.n_excluded) as u64 * size,
+                    None,
+                    &[(
+                        &self.b.excluded,
+                        before.n_excluded as u64 * size,
+                        (st.n_excluded - before.n_excluded) as u64 * size,
+                    )],
                 )
                 .map_err(numerical)?;
-            let n_new = (st.n_excluded - before.n_excluded) as usize;
-            let mut new: Vec<Excluded> = bytemuck::cast_slice::<u8, Excluded>(&raw[..n_new * size as usize]).to_vec();
+            let mut new: Vec<Excluded> = bytemuck::pod_collect_to_vec(&raw[0]);
             new.sort_by_key(|e| (e.step, e.idp));
             let first_step = before.step;
             for e in new {
@@ -517,7 +523,6 @@ impl GpuSimulation {
                     rho: e.velrho[3],
                 });
             }
-            self.mass_fluid_count = self.n_fluid_initial - self.excluded.len();
         }
         self.host = None;
         self.readback_time += t1.elapsed();
@@ -535,29 +540,13 @@ impl GpuSimulation {
                 step: self.steps,
             });
         }
-        let out = self.excluded.len();
-        let n0 = self.n_fluid_initial;
-        if self.params.parts_out_max < 1.0 && out as f64 > self.params.parts_out_max * n0 as f64 {
-            return Err(NumericalError::TooManyExcluded {
-                excluded: out,
-                initial: n0,
-                limit: self.params.parts_out_max,
-                rule: "PartsOutMax",
-                time: self.time,
-                step: self.steps,
-            });
-        }
-        if self.params.min_fluid_stop > 0.0 && ((n0 - out) as f64) < self.params.min_fluid_stop * n0 as f64 {
-            return Err(NumericalError::TooManyExcluded {
-                excluded: out,
-                initial: n0,
-                limit: 1.0 - self.params.min_fluid_stop,
-                rule: "MinFluidStop",
-                time: self.time,
-                step: self.steps,
-            });
-        }
-        Ok(())
+        check_exclusion_limits(
+            &self.params,
+            self.excluded.len(),
+            self.n_fluid_initial,
+            self.time,
+            self.steps,
+        )
     }
 
     /// The device state as host particles, in the device's sorted order. `keep_out`: keep the
@@ -565,15 +554,21 @@ impl GpuSimulation {
     /// them; else drop them. Also returns the cells of the last sort and the bin starts.
     fn download(&self, keep_out: bool) -> Result<(Particles, Vec<u32>, Vec<u32>), GpuError> {
         let n = self.state.n as u64;
-        let posc: Vec<[f32; 4]> =
-            bytemuck::cast_slice(&self.read(&self.b.posc, 0, n * 16)?[..n as usize * 16]).to_vec();
-        let cell: Vec<u32> = bytemuck::cast_slice(&self.read(&self.b.cell, 0, n * 4)?[..n as usize * 4]).to_vec();
-        let velrho: Vec<[f32; 4]> =
-            bytemuck::cast_slice(&self.read(&self.b.velrho, 0, n * 16)?[..n as usize * 16]).to_vec();
-        let ident: Vec<[u32; 2]> =
-            bytemuck::cast_slice(&self.read(&self.b.ident, 0, n * 8)?[..n as usize * 8]).to_vec();
-        let nb = self.n_bins as u64;
-        let begin: Vec<u32> = bytemuck::cast_slice(&self.read(&self.b.begin, 0, nb * 4)?[..nb as usize * 4]).to_vec();
+        let r = self.read(
+            None,
+            &[
+                (&self.b.posc, 0, n * 16),
+                (&self.b.cell, 0, n * 4),
+                (&self.b.velrho, 0, n * 16),
+                (&self.b.ident, 0, n * 8),
+                (&self.b.begin, 0, self.n_bins as u64 * 4),
+            ],
+        )?;
+        let posc: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&r[0]);
+        let cell: Vec<u32> = bytemuck::pod_collect_to_vec(&r[1]);
+        let velrho: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&r[2]);
+        let ident: Vec<[u32; 2]> = bytemuck::pod_collect_to_vec(&r[3]);
+        let begin: Vec<u32> = bytemuck::pod_collect_to_vec(&r[4]);
         let mut p = Particles::default();
         let mut cells = Vec::with_capacity(n as usize);
         for i in 0..n as usize {
@@ -610,16 +605,12 @@ impl GpuSimulation {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn params_of(
-    c: &SphConstants,
-    p: &Parameters,
-    grid: &CellGrid,
-    n_cap: u32,
-    n_chunks: u32,
-    n_motion: u32,
-    scene: &Scene,
-) -> Params {
+/// The uniform block of a run: the interaction coefficients the CPU loops use
+/// ([`Coefs`]), the grid, the time-step rule and the exclusion limits.
+fn params_of(c: &SphConstants, rule: &TimeStepRule, scene: &Scene, n_cap: u32, n_chunks: u32, n_motion: u32) -> Params {
+    let grid = scene.grid();
+    let p = &scene.params;
+    let k = Coefs::new(c, &grid);
     let (inv_h, ad, bwen) = match c.kernel {
         KernelKind::Wendland => {
             let [a, b, w] = Wendland::new(c.h, c.three_d).coefficients();
@@ -631,6 +622,7 @@ fn params_of(
         }
     };
     let hi = scene.domain_max - grid.origin;
+    let [gx, gy, gz] = k.gravity;
     Params {
         n_cap,
         dims_x: grid.dims[0],
@@ -640,25 +632,25 @@ fn params_of(
         n_motion,
         verlet_steps: p.verlet_steps.max(1),
         n_chunks,
-        cell: grid.cell as f32,
-        h: c.h as f32,
-        eta2: c.eta2 as f32,
-        four_h2: (4.0 * c.h * c.h) as f32,
-        mass_f: c.mass_fluid as f32,
-        mass_b: c.mass_bound as f32,
-        c0: c.c0 as f32,
-        visco: c.visco as f32,
-        visco_b: (c.visco * c.visco_bound_factor) as f32,
-        ddt_coef: (2.0 * c.h * c.delta * c.c0) as f32,
-        rho0: c.rho0() as f32,
-        ddt_gz: (c.rho0() * c.gravity.z.abs() / c.eos.b) as f32,
-        gravity: [c.gravity.x as f32, c.gravity.y as f32, c.gravity.z as f32, 0.0],
-        inv_gamma: (1.0 / c.eos.gamma) as f32,
+        cell: k.cell,
+        h: k.h,
+        eta2: k.eta2,
+        four_h2: k.four_h2,
+        mass_f: k.mass_f,
+        mass_b: k.mass_b,
+        c0: k.c0,
+        visco: k.visco,
+        visco_b: k.visco_b,
+        ddt_coef: k.ddt,
+        rho0: k.rho0,
+        ddt_gz: k.ddt_gz,
+        gravity: [gx, gy, gz, 0.0],
+        inv_gamma: k.inv_gamma,
         eos_b: c.eos.b as f32,
         gamma: c.eos.gamma as f32,
-        cfl: c.cfl as f32,
-        dt_min: p.dt_min.unwrap_or(p.coef_dt_min * c.h / c.c0) as f32,
-        dt_fixed: p.dt_fixed.unwrap_or(0.0) as f32,
+        cfl: rule.cfl as f32,
+        dt_min: rule.dt_min as f32,
+        dt_fixed: rule.dt_fixed.unwrap_or(0.0) as f32,
         rhop_min: p.rhop_out_min as f32,
         rhop_max: p.rhop_out_max as f32,
         kernel_ad: ad,
@@ -755,7 +747,7 @@ impl Backend for GpuSimulation {
     }
 
     fn fluid_mass(&self) -> f64 {
-        self.mass_fluid_count as f64 * self.consts.mass_fluid
+        (self.n_fluid_initial - self.excluded.len()) as f64 * self.consts.mass_fluid
     }
 
     fn phase_times(&self) -> Vec<(String, Duration)> {

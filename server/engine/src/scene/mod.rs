@@ -58,6 +58,17 @@ impl Scene {
         self.particles.n_boundary()
     }
 
+    /// The cell grid (cells of 2h) over the simulation domain.
+    pub fn grid(&self) -> crate::nsearch::CellGrid {
+        crate::nsearch::CellGrid::covering(self.domain_min, self.domain_max, 2.0 * self.h, !self.three_d)
+    }
+
+    /// The first time step: DtFixed, else DtIni, else DualSPHysics's h / c0.
+    pub fn first_dt(&self) -> f64 {
+        let p = &self.params;
+        p.dt_fixed.or(p.dt_ini).unwrap_or(self.h / self.c0)
+    }
+
     /// The mk a boundary `mkbound` has in outputs, if that mkbound exists.
     pub fn mk_of_mkbound(&self, mkbound: u16) -> Option<u16> {
         self.bound_mks.iter().find(|(_, b)| *b == mkbound).map(|(mk, _)| *mk)

@@ -65,12 +65,12 @@ impl SphConstants {
         }
     }
 
-    pub fn rho0(&self) -> f64 {
-        self.eos.rho0
+    /// The constants of a parsed scene.
+    pub fn of_scene(s: &crate::scene::Scene) -> Self {
+        Self::new(s.three_d, s.dp, s.h, s.c0, s.rho0, s.gamma, s.gravity, s.cfl, &s.params)
     }
 
-    /// DualSPHysics's default first time step, h / c0.
-    pub fn dt_default(&self) -> f64 {
-        self.h / self.c0
+    pub fn rho0(&self) -> f64 {
+        self.eos.rho0
     }
 }

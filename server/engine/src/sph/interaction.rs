@@ -84,26 +84,31 @@ pub struct ForceSummary {
     pub ace_max: f32,
 }
 
-/// Coefficients of the interaction loops, in f32.
+/// Coefficients of the interaction loops, in f32 (the GPU backend's kernels get the same).
 #[derive(Debug, Clone, Copy)]
-struct Coefs {
-    cell: f32,
-    h: f32,
-    eta2: f32,
-    four_h2: f32,
-    mass_f: f32,
-    mass_b: f32,
-    c0: f32,
-    visco: f32,
-    visco_b: f32,
-    ddt: f32,
-    rho0: f32,
-    ddt_gz: f32,
-    gravity: [f32; 3],
+pub struct Coefs {
+    /// Cell side, 2h.
+    pub cell: f32,
+    pub h: f32,
+    pub eta2: f32,
+    pub four_h2: f32,
+    pub mass_f: f32,
+    pub mass_b: f32,
+    pub c0: f32,
+    pub visco: f32,
+    /// Visco · ViscoBoundFactor, for fluid–boundary pairs.
+    pub visco_b: f32,
+    /// Density diffusion coefficient 2 h δ c0.
+    pub ddt: f32,
+    pub rho0: f32,
+    /// ρ0 |g| / B: Fourtakas's hydrostatic density ratio is (1 + ddt_gz Δz)^(1/γ).
+    pub ddt_gz: f32,
+    pub gravity: [f32; 3],
+    pub inv_gamma: f32,
 }
 
 impl Coefs {
-    fn new(c: &SphConstants, grid: &CellGrid) -> Self {
+    pub fn new(c: &SphConstants, grid: &CellGrid) -> Self {
         Coefs {
             cell: grid.cell as f32,
             h: c.h as f32,
@@ -118,6 +123,7 @@ impl Coefs {
             rho0: c.rho0() as f32,
             ddt_gz: (c.rho0() * c.gravity.z.abs() / c.eos.b) as f32,
             gravity: c.gravity.as_vec3().to_array(),
+            inv_gamma: (1.0 / c.eos.gamma) as f32,
         }
     }
 }
@@ -139,8 +145,8 @@ fn hydrostatic_ratio_m1(x: f32, inv_gamma: f32) -> f32 {
     }
 }
 
-/// What a fluid particle brings to its pair sums: its offset in the neighbour row's frame (y, z
-/// shifted; x in its own cell, with the cell's x index in the fourth lane).
+/// What a fluid particle brings to its pair sums: its offset in its own cell (the cell's x index
+/// in the fourth lane; each row's y, z shift is added when that row is screened).
 struct Side {
     p: [f32; 4],
     v: [f32; 3],
@@ -203,7 +209,6 @@ fn lane(v: &[f32; NB_CAP], g: usize) -> &[f32; LANES] {
 struct Ctx<'a, K> {
     k: K,
     c: Coefs,
-    inv_gamma: f32,
     grid: &'a CellGrid,
     sort: &'a CellSort,
     inp: &'a KernelInputs,
@@ -214,7 +219,6 @@ impl<'a, K: Kernel> Ctx<'a, K> {
         Ctx {
             k,
             c: Coefs::new(c, grid),
-            inv_gamma: (1.0 / c.eos.gamma) as f32,
             grid,
             sort,
             inp,
@@ -361,7 +365,7 @@ impl<'a, K: Kernel> Ctx<'a, K> {
             nb.qb[k] = q_b;
             nb.invb[k] = inv_b;
             if with_hyd {
-                nb.hyd[k] = c.rho0 * hydrostatic_ratio_m1(c.ddt_gz * nb.dr[2][k], self.inv_gamma);
+                nb.hyd[k] = c.rho0 * hydrostatic_ratio_m1(c.ddt_gz * nb.dr[2][k], self.c.inv_gamma);
             }
         }
         for g in (0..np).step_by(LANES) {

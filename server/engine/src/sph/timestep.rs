@@ -13,6 +13,24 @@ pub struct TimeStepRule {
 }
 
 impl TimeStepRule {
+    /// The rule of a parsed scene: dt_min = DtMin, else CoefDtMin · h / c0.
+    pub fn of_scene(s: &crate::scene::Scene) -> Self {
+        let p = &s.params;
+        TimeStepRule {
+            h: s.h,
+            c0: s.c0,
+            cfl: s.cfl,
+            dt_min: p.dt_min.unwrap_or(p.coef_dt_min * s.h / s.c0),
+            dt_fixed: p.dt_fixed,
+        }
+    }
+
+    /// The largest time step the rule can give: CFL · h / c0 (the viscous term and |v| only
+    /// shorten it), or dt_min where that is larger, or DtFixed.
+    pub fn max_dt(&self) -> f64 {
+        self.dt_fixed.unwrap_or((self.cfl * self.h / self.c0).max(self.dt_min))
+    }
+
     /// The time step after a force evaluation, and whether it was raised to dt_min.
     pub fn dt(&self, ace_max: f64, vel_max: f64, visc_dt_max: f64) -> (f64, bool) {
         if let Some(dt) = self.dt_fixed {

@@ -45,6 +45,18 @@ fn hydrostatic_ratio_m1(x: f32) -> f32 {
     return exp(a * log(1.0 + x)) - 1.0;
 }
 
+// r_a − r_b (xyz) and its square (w): x across the cells of the row by their x indices; y, z
+// in the row's frame (pa already shifted); y is 0 in 2D.
+fn separation(pa: vec4<f32>, pb: vec4<f32>) -> vec4<f32> {
+    let drx = (pa.x - pb.x) + (pa.w - pb.w) * P.cell;
+    var dry = 0.0;
+    if (D3) {
+        dry = pa.y - pb.y;
+    }
+    let drz = pa.z - pb.z;
+    return vec4<f32>(drx, dry, drz, drx * drx + dry * dry + drz * drz);
+}
+
 struct Acc {
     a: vec4<f32>,
     viscdt: f32,
@@ -60,14 +72,11 @@ fn fluid_pairs(pa: vec4<f32>, va: vec4<f32>, qa: f32, inva: f32, lo: u32, hi: u3
         visco = P.visco;
     }
     for (var b = lo; b < hi; b++) {
-        let pb = posc[b];
-        let drx = (pa.x - pb.x) + (pa.w - pb.w) * P.cell;
-        var dry = 0.0;
-        if (D3) {
-            dry = pa.y - pb.y;
-        }
-        let drz = pa.z - pb.z;
-        let rr2 = drx * drx + dry * dry + drz * drz;
+        let dr = separation(pa, posc[b]);
+        let drx = dr.x;
+        let dry = dr.y;
+        let drz = dr.z;
+        let rr2 = dr.w;
         if (rr2 >= P.four_h2 || rr2 < 1e-18) {
             continue;
         }
@@ -123,14 +132,11 @@ fn fluid_pairs(pa: vec4<f32>, va: vec4<f32>, qa: f32, inva: f32, lo: u32, hi: u3
 fn boundary_pairs(pa: vec4<f32>, va: vec4<f32>, lo: u32, hi: u32, arho_in: f32) -> f32 {
     var arho = arho_in;
     for (var b = lo; b < hi; b++) {
-        let pb = posc[b];
-        let drx = (pa.x - pb.x) + (pa.w - pb.w) * P.cell;
-        var dry = 0.0;
-        if (D3) {
-            dry = pa.y - pb.y;
-        }
-        let drz = pa.z - pb.z;
-        let rr2 = drx * drx + dry * dry + drz * drz;
+        let dr = separation(pa, posc[b]);
+        let drx = dr.x;
+        let dry = dr.y;
+        let drz = dr.z;
+        let rr2 = dr.w;
         if (rr2 >= P.four_h2 || rr2 < 1e-18) {
             continue;
         }
