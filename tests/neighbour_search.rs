@@ -1,9 +1,10 @@
 //! The cell-linked list finds exactly the pairs a brute-force search finds, on random clouds and
-//! on particles lying on cell faces, in 2D and 3D, and far from the origin.
+//! on particles lying on cell faces, in 2D and 3D, and far from the origin: through whole rows
+//! of cells, and through the windows of x slabs the CPU's force loop screens.
 
 use glam::DVec3;
 use surfzone_engine::nsearch::brute::pairs_within;
-use surfzone_engine::nsearch::{CellGrid, CellSort, SortClass, for_each_neighbour_row};
+use surfzone_engine::nsearch::{CellGrid, CellSort, SortClass, for_each_neighbour_row, for_each_neighbour_window};
 
 /// Deterministic pseudo-random numbers in [0, 1) (SplitMix64).
 fn rng(seed: &mut u64) -> f64 {
@@ -15,9 +16,10 @@ fn rng(seed: &mut u64) -> f64 {
 }
 
 /// Pairs found through the grid the way the interaction kernels find them: f32 offsets in
-/// each particle's cell, rows of three cells, y and z shifted into the row's frame and x
-/// corrected by the difference of cell indices.
-fn grid_pairs(pos: &[DVec3], radius: f64, three_d: bool, origin: Option<DVec3>) -> Vec<(u32, u32)> {
+/// each particle's cell, rows of three cells (`slabs` 0) or windows of x slabs cut to the
+/// sphere (`slabs` ≥ 1), y and z shifted into the row's frame and x corrected by the
+/// difference of cell indices.
+fn grid_pairs(pos: &[DVec3], radius: f64, three_d: bool, origin: Option<DVec3>, slabs: u32) -> Vec<(u32, u32)> {
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
     for p in pos {
         lo = lo.min(*p);
@@ -28,8 +30,12 @@ fn grid_pairs(pos: &[DVec3], radius: f64, three_d: bool, origin: Option<DVec3>) 
         .iter()
         .map(|p| grid.linear(grid.cell_of(*p).expect("inside")))
         .collect();
+    let slab: Vec<u8> = pos
+        .iter()
+        .map(|p| grid.slab_of(grid.cell_of(*p).expect("inside"), *p, slabs.max(1)))
+        .collect();
     let class = vec![SortClass::Fluid; pos.len()];
-    let sort = CellSort::build(&grid, &class, &cells);
+    let sort = CellSort::build_with_slabs(&grid, &class, &cells, &slab, slabs.max(1));
     let sorted: Vec<DVec3> = sort.order.iter().map(|&i| pos[i as usize]).collect();
     let off: Vec<[f32; 4]> = (0..sorted.len())
         .map(|i| {
@@ -43,7 +49,12 @@ fn grid_pairs(pos: &[DVec3], radius: f64, three_d: bool, origin: Option<DVec3>) 
     let mut out = Vec::new();
     for i in 0..sorted.len() {
         let visit = |first: u32, last: u32, sh: [f32; 3], out: &mut Vec<(u32, u32)>| {
-            for j in sort.fluid_run(first, last) {
+            let range = if slabs == 0 {
+                sort.fluid_run(first, last)
+            } else {
+                sort.fluid_window(first, last)
+            };
+            for j in range {
                 let mut d = [0, 1, 2].map(|k| off[i][k] + sh[k] - off[j][k]);
                 d[0] += (off[i][3] - off[j][3]) * cs;
                 let dy = if three_d { d[1] } else { 0.0 };
@@ -52,14 +63,17 @@ fn grid_pairs(pos: &[DVec3], radius: f64, three_d: bool, origin: Option<DVec3>) 
                 }
             }
         };
-        if three_d {
-            for_each_neighbour_row::<true>(&grid, grid.coords(sort.cell[i]), cs, |a, b, sh| {
-                visit(a, b, sh, &mut out)
-            });
-        } else {
-            for_each_neighbour_row::<false>(&grid, grid.coords(sort.cell[i]), cs, |a, b, sh| {
-                visit(a, b, sh, &mut out)
-            });
+        let own = grid.coords(sort.cell[i]);
+        let o = [off[i][0], off[i][1], off[i][2]];
+        match (slabs, three_d) {
+            (0, true) => for_each_neighbour_row::<true>(&grid, own, cs, |a, b, sh| visit(a, b, sh, &mut out)),
+            (0, false) => for_each_neighbour_row::<false>(&grid, own, cs, |a, b, sh| visit(a, b, sh, &mut out)),
+            (_, true) => {
+                for_each_neighbour_window::<true>(&grid, own, o, slabs, cs, |a, b, sh| visit(a, b, sh, &mut out))
+            }
+            (_, false) => {
+                for_each_neighbour_window::<false>(&grid, own, o, slabs, cs, |a, b, sh| visit(a, b, sh, &mut out))
+            }
         }
     }
     out.sort_unstable();
@@ -77,9 +91,12 @@ fn without_borderline(pairs: Vec<(u32, u32)>, pos: &[DVec3], radius: f64) -> Vec
 
 fn check(pos: &[DVec3], radius: f64, three_d: bool, origin: Option<DVec3>) {
     let expect = without_borderline(pairs_within(pos, radius), pos, radius);
-    let got = without_borderline(grid_pairs(pos, radius, three_d, origin), pos, radius);
     assert!(!expect.is_empty());
-    assert_eq!(got, expect);
+    // Whole rows, whole-cell windows, and windows of 3, 4 (the force loop's) and 8 slabs.
+    for slabs in [0, 1, 3, 4, 8] {
+        let got = without_borderline(grid_pairs(pos, radius, three_d, origin, slabs), pos, radius);
+        assert_eq!(got, expect, "{slabs} slabs");
+    }
 }
 
 #[test]

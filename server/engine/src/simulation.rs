@@ -17,6 +17,11 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
+/// Slabs per cell along x in the CPU's sort, in 3D (see `CellSort`): the windows cut to the
+/// sphere then hold about half a 3×3×3 block's particles, and the 3D loop ran 20–30 % faster
+/// (4 beat 2 and 8). In 2D, with a quarter as many candidates, whole cells were as fast.
+const X_SLABS_3D: u32 = 4;
+
 /// Why a fluid particle was removed from the run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum ExclusionReason {
@@ -238,14 +243,18 @@ impl Simulation {
             })
             .collect();
         let grid = self.grid;
+        let slabs = if self.consts.three_d { X_SLABS_3D } else { 1 };
         // u32::MAX marks a particle outside the grid (handled below, serially: they are few).
-        let mut cell: Vec<u32> = self
+        let (mut cell, slab): (Vec<u32>, Vec<u8>) = self
             .particles
             .pos
             .par_iter()
             .with_min_len(4096)
-            .map(|p| grid.cell_of(*p).map_or(u32::MAX, |c| grid.linear(c)))
-            .collect();
+            .map(|p| match grid.cell_of(*p) {
+                None => (u32::MAX, 0),
+                Some(c) => (grid.linear(c), grid.slab_of(c, *p, slabs)),
+            })
+            .unzip();
         for i in 0..n {
             if cell[i] != u32::MAX {
                 continue;
@@ -273,7 +282,7 @@ impl Simulation {
             });
         }
         self.pending_out.clear();
-        self.sort = CellSort::build(&self.grid, &class, &cell);
+        self.sort = CellSort::build_with_slabs(&self.grid, &class, &cell, &slab, slabs);
         self.particles.permute(&self.sort.order);
         if self.params.step_algorithm == StepAlgorithm::Verlet {
             self.saved.permute(&self.sort.order);

@@ -721,7 +721,9 @@ impl Backend for GpuSimulation {
             order: (0..p.len() as u32).collect(),
             begin,
             cell: cells,
+            slab: vec![0; p.len()],
             n_cells: self.grid.n_cells(),
+            slabs: 1,
         };
         let mut inputs = KernelInputs::default();
         if gauges.iter().any(|g| matches!(g.kind, GaugeKind::Force { .. })) {

@@ -63,6 +63,13 @@ impl CellGrid {
         self.origin + DVec3::new(c[0] as f64, c[1] as f64, c[2] as f64) * self.cell
     }
 
+    /// The x slab, of `slabs` per cell, holding position `p` of cell `c` (see `CellSort`): taken
+    /// from the f32 offset the kernels see, so that windows and screening agree.
+    pub fn slab_of(&self, c: [u32; 3], p: DVec3, slabs: u32) -> u8 {
+        let width = (self.cell / slabs as f64) as f32;
+        ((self.offset_in(c, p).x / width) as u32).min(slabs - 1) as u8
+    }
+
     /// A position as the f32 offset from the corner of cell `c` (what kernels see).
     pub fn offset_in(&self, c: [u32; 3], p: DVec3) -> Vec3 {
         (p - self.cell_origin(c)).as_vec3()
@@ -93,6 +100,62 @@ pub fn for_each_neighbour_row<const D3: bool>(
         for y in ylo..=yhi {
             let shift = [0.0, (cy as f32 - y as f32) * cell, (cz as f32 - z as f32) * cell];
             let row = nx * (y + ny * z);
+            f(row + x0, row + x1, shift);
+        }
+    }
+}
+
+/// Visits the windows of candidate neighbours of a particle at offset `off` in cell `own`, when
+/// cells are cut into `slabs` slabs along x (see `CellSort`). For each neighbouring (y, z) row
+/// (3 in 2D, 9 in 3D) it passes the first and last linear bin (`cell·slabs + slab`, consecutive
+/// in the sorted order) and the row's y, z shift as in `for_each_neighbour_row`.
+///
+/// The window is cut to the sphere of radius `cell` (2h): a row whose nearest point lies at
+/// distance d across y and z can only hold neighbours within √(cell² − d²) in x, and a row with
+/// d ≥ cell none. The bounds are widened by a hundredth of a slab, far more than the f32
+/// rounding of the offsets, so no neighbour is ever cut.
+#[inline(always)]
+pub fn for_each_neighbour_window<const D3: bool>(
+    grid: &CellGrid,
+    own: [u32; 3],
+    off: [f32; 3],
+    slabs: u32,
+    cell: f32,
+    mut f: impl FnMut(u32, u32, [f32; 3]),
+) {
+    let [nx, ny, nz] = grid.dims;
+    let [cx, cy, cz] = own;
+    let (ylo, yhi) = if D3 {
+        (cy.saturating_sub(1), (cy + 1).min(ny - 1))
+    } else {
+        (0, 0)
+    };
+    let per_slab = slabs as f32 / cell;
+    // The particle's x in slab units from its cell's corner (kept small: f32 is exact there
+    // even in a long flume), its cell's first slab along the row, and the row's last slab.
+    let local = off[0] * per_slab;
+    let base = (cx * slabs) as i64;
+    let last = (nx * slabs - 1) as i64;
+    let cell2 = cell * cell;
+    // Distance across one axis from the particle to a neighbouring row of cells.
+    let gap = |row: u32, own: u32, o: f32| match row.cmp(&own) {
+        std::cmp::Ordering::Less => o,
+        std::cmp::Ordering::Equal => 0.0,
+        std::cmp::Ordering::Greater => cell - o,
+    };
+    for z in cz.saturating_sub(1)..=(cz + 1).min(nz - 1) {
+        let dz = gap(z, cz, off[2]);
+        for y in ylo..=yhi {
+            let dy = if D3 { gap(y, cy, off[1]) } else { 0.0 };
+            let rest = cell2 - (dy * dy + dz * dz);
+            if rest < -1e-4 * cell2 {
+                continue;
+            }
+            let half = rest.max(0.0).sqrt() * per_slab + 0.01;
+            let x0 = (base + (local - half).floor() as i64).max(0) as u32;
+            let x1 = (base + (local + half).floor() as i64).min(last) as u32;
+            let shift = [0.0, (cy as f32 - y as f32) * cell, (cz as f32 - z as f32) * cell];
+            let row = nx * (y + ny * z) * slabs;
             f(row + x0, row + x1, shift);
         }
     }

@@ -13,7 +13,7 @@
 use super::SphConstants;
 use super::eos::Tait;
 use super::kernel::{CubicSpline, Kernel, Wendland};
-use crate::nsearch::{CellGrid, CellSort, for_each_neighbour_row};
+use crate::nsearch::{CellGrid, CellSort, for_each_neighbour_window};
 use crate::particles::Particles;
 use crate::scene::params::{DensityDiffusion, KernelKind, ViscoKind};
 use rayon::prelude::*;
@@ -225,6 +225,13 @@ impl<'a, K: Kernel> Ctx<'a, K> {
         }
     }
 
+    /// Visits the windows of neighbour candidates of sorted particle `i`, row by row.
+    #[inline(always)]
+    fn windows<const D3: bool>(&self, i: usize, f: impl FnMut(u32, u32, [f32; 3])) {
+        let off = [self.inp.posc[0][i], self.inp.posc[1][i], self.inp.posc[2][i]];
+        for_each_neighbour_window::<D3>(self.grid, self.inp.cells[i], off, self.sort.slabs, self.c.cell, f);
+    }
+
     /// Derivatives of fluid particle `i`: (ace xyz, dρ/dt) and its largest ViscDt term.
     ///
     /// The neighbours are gathered first, all rows together, into the lane arrays of `nb`
@@ -245,15 +252,23 @@ impl<'a, K: Kernel> Ctx<'a, K> {
             inv: inva,
         };
         let mut acc = Acc::default();
-        nb.n = 0;
-        for_each_neighbour_row::<D3>(self.grid, self.inp.cells[i], c.cell, |first, last, sh| {
-            self.screen::<D3, LAM, DDT, true>(&a, sh, self.sort.fluid_run(first, last), nb, &mut acc);
+        // The windows once, for the fluid and the boundary neighbours.
+        let mut rows = [(0u32, 0u32, [0f32; 3]); 9];
+        let mut n_rows = 0;
+        self.windows::<D3>(i, |first, last, sh| {
+            rows[n_rows] = (first, last, sh);
+            n_rows += 1;
         });
+        let rows = &rows[..n_rows];
+        nb.n = 0;
+        for &(first, last, sh) in rows {
+            self.screen::<D3, LAM, DDT, true>(&a, sh, self.sort.fluid_window(first, last), nb, &mut acc);
+        }
         self.pair_terms::<D3, LAM, DDT, true>(&a, nb, &mut acc);
         nb.n = 0;
-        for_each_neighbour_row::<D3>(self.grid, self.inp.cells[i], c.cell, |first, last, sh| {
-            self.screen::<D3, LAM, DDT, false>(&a, sh, self.sort.boundary_run(first, last), nb, &mut acc);
-        });
+        for &(first, last, sh) in rows {
+            self.screen::<D3, LAM, DDT, false>(&a, sh, self.sort.boundary_window(first, last), nb, &mut acc);
+        }
         self.pair_terms::<D3, LAM, DDT, false>(&a, nb, &mut acc);
         let mut sum = [0f32; 4];
         for k in 0..4 {
@@ -290,7 +305,8 @@ impl<'a, K: Kernel> Ctx<'a, K> {
         let lo = 1e-18f32.to_bits();
         let span = c.four_h2.to_bits() - lo;
         let [xs, ys, zs, ws] = &self.inp.posc;
-        for start in range.clone().step_by(CHUNK) {
+        let mut start = range.start;
+        while start < range.end {
             let end = (start + CHUNK).min(range.end);
             let len = end - start;
             if nb.n + CHUNK > NB_CAP {
@@ -319,6 +335,7 @@ impl<'a, K: Kernel> Ctx<'a, K> {
                 nb.rr2[j] = nb.scratch[b - start];
             }
             nb.n = n;
+            start = end;
         }
     }
 
@@ -429,9 +446,9 @@ impl<'a, K: Kernel> Ctx<'a, K> {
         let pa = self.inp.posc(i);
         let [vax, vay, vaz, _] = self.inp.velrho[i];
         let mut arho = 0f32;
-        for_each_neighbour_row::<D3>(self.grid, self.inp.cells[i], c.cell, |first, last, sh| {
+        self.windows::<D3>(i, |first, last, sh| {
             let (py, pz) = (pa[1] + sh[1], pa[2] + sh[2]);
-            for b in self.sort.fluid_run(first, last) {
+            for b in self.sort.fluid_window(first, last) {
                 let pb = self.inp.posc(b);
                 let drx = (pa[0] - pb[0]) + (pa[3] - pb[3]) * c.cell;
                 let dry = if D3 { py - pb[1] } else { 0.0 };
@@ -457,9 +474,9 @@ impl<'a, K: Kernel> Ctx<'a, K> {
         let [vax, vay, vaz, rhoa] = self.inp.velrho[i];
         let pra = self.inp.press[i];
         let mut a = [0f32; 3];
-        for_each_neighbour_row::<D3>(self.grid, self.inp.cells[i], c.cell, |first, last, sh| {
+        self.windows::<D3>(i, |first, last, sh| {
             let (py, pz) = (pa[1] + sh[1], pa[2] + sh[2]);
-            for b in self.sort.fluid_run(first, last) {
+            for b in self.sort.fluid_window(first, last) {
                 let pb = self.inp.posc(b);
                 let dr = [
                     (pa[0] - pb[0]) + (pa[3] - pb[3]) * c.cell,
