@@ -83,9 +83,17 @@ pub struct Row {
     /// sort, forces, integrate; the rest is time step, checks, motion).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub phase_share: Vec<(String, f64)>,
+    /// GPU only: share of the device's own time per stage of a step (sort, forces, integrate,
+    /// checks), from timestamp queries over `KERNEL_TIMING_STEPS` extra steps after the timed
+    /// loop; empty where the adapter has no timestamp queries.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub kernel_share: Vec<(String, f64)>,
     /// The device: CPU threads, or the GPU adapter.
     pub device: String,
 }
+
+/// Steps timed stage by stage on a GPU (timestamp queries) after a benchmark's timed loop.
+pub const KERNEL_TIMING_STEPS: u32 = 16;
 
 /// One surfzone run of a case on a backend.
 pub fn run_surfzone(
@@ -105,21 +113,34 @@ pub fn run_surfzone(
         sim.advance(scene.params.time_max)
             .map_err(|e| CliError::Numerical(e.to_string()))?;
         let s = t0.elapsed().as_secs_f64();
-        let ps = n as f64 * sim.steps() as f64 / s;
+        let steps = sim.steps();
+        let ps = n as f64 * steps as f64 / s;
+        let phase_share = sim
+            .phase_times()
+            .into_iter()
+            .map(|(k, d)| (k, d.as_secs_f64() / s))
+            .collect();
+        // After the timed loop, so that timing kernel by kernel does not slow the figure.
+        let kernel = sim
+            .kernel_times(KERNEL_TIMING_STEPS)
+            .map_err(|e| CliError::Numerical(e.to_string()))?;
+        let total: f64 = kernel.iter().map(|(_, d)| d.as_secs_f64()).sum();
+        let kernel_share = kernel
+            .into_iter()
+            .filter(|_| total > 0.0)
+            .map(|(k, d)| (k, d.as_secs_f64() / total))
+            .collect();
         Ok(Row {
             case: c.name.into(),
             program: format!("surfzone {}", backend.as_str()),
             device: sim.device_name(),
             particles: n,
-            steps: sim.steps(),
+            steps,
             loop_s: s,
             particle_steps_per_s: ps,
             ns_per_particle_step: 1e9 / ps,
-            phase_share: sim
-                .phase_times()
-                .into_iter()
-                .map(|(k, d)| (k, d.as_secs_f64() / s))
-                .collect(),
+            phase_share,
+            kernel_share,
         })
     })
 }
@@ -208,6 +229,7 @@ pub fn run_dualsphysics(c: &Case, bin: &Path, work: &Path, threads: usize, scale
         particle_steps_per_s: ps,
         ns_per_particle_step: 1e9 / ps,
         phase_share: Vec::new(),
+        kernel_share: Vec::new(),
         device: format!("CPU, {threads} threads"),
     })
 }
@@ -237,6 +259,19 @@ pub fn print_table(rows: &[Row]) {
             parts.join(", "),
             100.0 * rest,
             r.device
+        );
+    }
+    for r in rows.iter().filter(|r| !r.kernel_share.is_empty()) {
+        let parts: Vec<String> = r
+            .kernel_share
+            .iter()
+            .map(|(k, v)| format!("{k} {:.1} %", 100.0 * v))
+            .collect();
+        println!(
+            "{:<18} {} device time per stage (timestamp queries, {KERNEL_TIMING_STEPS} steps): {}",
+            r.case,
+            r.program,
+            parts.join(", ")
         );
     }
 }

@@ -55,4 +55,12 @@ pub trait Backend {
 
     /// Wall time per phase of the loop, by name (summary.json's `phase_seconds`).
     fn phase_times(&self) -> Vec<(String, Duration)>;
+
+    /// Advances about `steps` time steps timing each group of kernels on the device itself
+    /// (GPU timestamp queries), and returns the device time per group. Empty where the device
+    /// cannot time kernels (the CPU's phases are in [`Backend::phase_times`]).
+    fn kernel_times(&mut self, steps: u32) -> Result<Vec<(String, Duration)>, NumericalError> {
+        let _ = steps;
+        Ok(Vec::new())
+    }
 }

@@ -29,6 +29,8 @@ pub struct Gpu {
     pub queue: wgpu::Queue,
     pub info: wgpu::AdapterInfo,
     pub limits: wgpu::Limits,
+    /// Whether the device writes timestamps around compute passes (per-kernel timing).
+    pub timestamps: bool,
 }
 
 impl Gpu {
@@ -116,9 +118,11 @@ pub fn open(which: Option<&str>, largest_binding: u64, storage_buffers: u32) -> 
             per_binding / 16
         )));
     }
+    // Timestamp queries only where the adapter has them: they time kernels, nothing needs them.
+    let optional = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("surfzone"),
-        required_features: wgpu::Features::empty(),
+        required_features: optional,
         required_limits: have.clone(),
         ..Default::default()
     }))
@@ -128,5 +132,6 @@ pub fn open(which: Option<&str>, largest_binding: u64, storage_buffers: u32) -> 
         queue,
         info,
         limits: have,
+        timestamps: optional.contains(wgpu::Features::TIMESTAMP_QUERY),
     })
 }

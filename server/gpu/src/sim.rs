@@ -42,6 +42,76 @@ struct Buffers {
     bind: wgpu::BindGroup,
 }
 
+/// The stages of a step, as `kernel_times` reports them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Stage {
+    /// Bin keys, counts, scan, scatter, in-bin order, gather.
+    Sort,
+    /// Pair interactions and the dt reductions.
+    Forces,
+    /// Save, predictor, corrector or Verlet, body motion.
+    Integrate,
+    /// Exclusion marks, non-finite checks and the end-of-step record.
+    Checks,
+}
+
+const STAGES: [(Stage, &str); 4] = [
+    (Stage::Sort, "sort"),
+    (Stage::Forces, "forces"),
+    (Stage::Integrate, "integrate"),
+    (Stage::Checks, "checks"),
+];
+
+/// Where `encode_step` records a stage's dispatches.
+trait Recorder {
+    fn stage(&mut self, stage: Stage, record: &dyn Fn(&mut wgpu::ComputePass<'_>));
+}
+
+/// All stages into one compute pass (the normal run).
+struct OnePass<'a, 'p>(&'a mut wgpu::ComputePass<'p>);
+
+impl Recorder for OnePass<'_, '_> {
+    fn stage(&mut self, _: Stage, record: &dyn Fn(&mut wgpu::ComputePass<'_>)) {
+        record(self.0)
+    }
+}
+
+/// Each stage in its own pass, with timestamps written at its start and end.
+struct Timed<'a> {
+    enc: &'a mut wgpu::CommandEncoder,
+    set: &'a wgpu::QuerySet,
+    bind: &'a wgpu::BindGroup,
+    stages: Vec<Stage>,
+}
+
+impl Recorder for Timed<'_> {
+    fn stage(&mut self, stage: Stage, record: &dyn Fn(&mut wgpu::ComputePass<'_>)) {
+        let q = 2 * self.stages.len() as u32;
+        let mut pass = self.enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some("timed stage"),
+            timestamp_writes: Some(wgpu::ComputePassTimestampWrites {
+                query_set: self.set,
+                beginning_of_pass_write_index: Some(q),
+                end_of_pass_write_index: Some(q + 1),
+            }),
+        });
+        pass.set_bind_group(0, self.bind, &[]);
+        record(&mut pass);
+        self.stages.push(stage);
+    }
+}
+
+/// Timestamp queries for one timed batch, and the device time summed per stage.
+struct Profiler {
+    set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    period_ns: f64,
+    times: [Duration; 4],
+}
+
+/// Most stages a step records (Symplectic: sort, forces, integrate, forces, integrate, checks).
+const STAGES_PER_STEP: u32 = 6;
+
 /// The GPU backend's run.
 pub struct GpuSimulation {
     gpu: Gpu,
@@ -328,30 +398,35 @@ impl GpuSimulation {
         pass.dispatch_workgroups(1, 1, 1);
     }
 
-    /// Records one whole step; `motion` applies the predictor's half-step body positions.
-    fn encode_step(&self, pass: &mut wgpu::ComputePass, motion: bool) {
+    /// Records one whole step, stage by stage, through `rec`; `motion` applies the
+    /// predictor's half-step body positions.
+    fn encode_step(&self, rec: &mut impl Recorder, motion: bool) {
         let k = &self.k;
         let n = self.n_cap;
-        self.encode_sort(pass);
+        rec.stage(Stage::Sort, &|p| self.encode_sort(p));
         match self.params.step_algorithm {
             StepAlgorithm::Symplectic => {
-                self.encode_forces(pass, 0);
-                self.dispatch(pass, &k.save, n, WG);
-                self.dispatch(pass, &k.predictor, n, WG);
-                if motion {
-                    self.dispatch(pass, &k.motion[0], n, WG);
-                }
-                self.encode_forces(pass, 1);
-                self.dispatch(pass, &k.corrector, n, WG);
+                rec.stage(Stage::Forces, &|p| self.encode_forces(p, 0));
+                rec.stage(Stage::Integrate, &|p| {
+                    self.dispatch(p, &k.save, n, WG);
+                    self.dispatch(p, &k.predictor, n, WG);
+                    if motion {
+                        self.dispatch(p, &k.motion[0], n, WG);
+                    }
+                });
+                rec.stage(Stage::Forces, &|p| self.encode_forces(p, 1));
+                rec.stage(Stage::Integrate, &|p| self.dispatch(p, &k.corrector, n, WG));
             }
             StepAlgorithm::Verlet => {
-                self.encode_forces(pass, 2);
-                self.dispatch(pass, &k.verlet, n, WG);
+                rec.stage(Stage::Forces, &|p| self.encode_forces(p, 2));
+                rec.stage(Stage::Integrate, &|p| self.dispatch(p, &k.verlet, n, WG));
             }
         }
-        self.dispatch(pass, &k.check, n, WG);
-        pass.set_pipeline(&k.end_step);
-        pass.dispatch_workgroups(1, 1, 1);
+        rec.stage(Stage::Checks, &|p| {
+            self.dispatch(p, &k.check, n, WG);
+            p.set_pipeline(&k.end_step);
+            p.dispatch_workgroups(1, 1, 1);
+        });
     }
 
     /// Copies regions (buffer, byte offset, bytes) from the device in one submission and one
@@ -456,6 +531,12 @@ impl GpuSimulation {
 
     /// Runs one batch of `steps` steps and folds its records into the host's view.
     fn batch(&mut self, steps: u32) -> Result<(), NumericalError> {
+        self.batch_timed(steps, None)
+    }
+
+    /// `batch`, and with `profiler` each stage of each step in its own compute pass between
+    /// two timestamps, whose device time is added to `profiler.times`.
+    fn batch_timed(&mut self, steps: u32, profiler: Option<&mut Profiler>) -> Result<(), NumericalError> {
         let t0 = Instant::now();
         let with_motion = !self.motions.is_empty();
         if with_motion {
@@ -467,11 +548,28 @@ impl GpuSimulation {
             .queue
             .write_buffer(&self.b.state, 12, bytemuck::bytes_of(&0u32));
         let mut enc = self.encoder();
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-            pass.set_bind_group(0, &self.b.bind, &[]);
-            for _ in 0..steps {
-                self.encode_step(&mut pass, with_motion);
+        let mut timed_stages = Vec::new();
+        match &profiler {
+            None => {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+                pass.set_bind_group(0, &self.b.bind, &[]);
+                let mut rec = OnePass(&mut pass);
+                for _ in 0..steps {
+                    self.encode_step(&mut rec, with_motion);
+                }
+            }
+            Some(prof) => {
+                let mut rec = Timed {
+                    enc: &mut enc,
+                    set: &prof.set,
+                    bind: &self.b.bind,
+                    stages: Vec::new(),
+                };
+                for _ in 0..steps {
+                    self.encode_step(&mut rec, with_motion);
+                }
+                timed_stages = rec.stages;
+                enc.resolve_query_set(&prof.set, 0..2 * timed_stages.len() as u32, &prof.resolve, 0);
             }
         }
         self.gpu.queue.submit([enc.finish()]);
@@ -522,6 +620,16 @@ impl GpuSimulation {
                     vel: Vec3::new(e.velrho[0], e.velrho[1], e.velrho[2]),
                     rho: e.velrho[3],
                 });
+            }
+        }
+        if let Some(prof) = profiler {
+            let raw = self
+                .read(None, &[(&prof.resolve, 0, 16 * timed_stages.len() as u64)])
+                .map_err(numerical)?;
+            let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&raw[0]);
+            for (k, stage) in timed_stages.iter().enumerate() {
+                let ns = ticks[2 * k + 1].saturating_sub(ticks[2 * k]) as f64 * prof.period_ns;
+                prof.times[*stage as usize] += Duration::from_secs_f64(ns * 1e-9);
             }
         }
         self.host = None;
@@ -750,6 +858,38 @@ impl Backend for GpuSimulation {
 
     fn fluid_mass(&self) -> f64 {
         (self.n_fluid_initial - self.excluded.len()) as f64 * self.consts.mass_fluid
+    }
+
+    fn kernel_times(&mut self, steps: u32) -> Result<Vec<(String, Duration)>, NumericalError> {
+        if !self.gpu.timestamps {
+            return Ok(Vec::new());
+        }
+        let steps = if self.motions.is_empty() {
+            steps.clamp(1, MAX_BATCH)
+        } else {
+            1
+        };
+        let count = 2 * STAGES_PER_STEP * steps;
+        let mut prof = Profiler {
+            set: self.gpu.device.create_query_set(&wgpu::QuerySetDescriptor {
+                label: Some("stage timestamps"),
+                ty: wgpu::QueryType::Timestamp,
+                count,
+            }),
+            resolve: self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("stage timestamps"),
+                size: 8 * count as u64,
+                usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            }),
+            period_ns: self.gpu.queue.get_timestamp_period() as f64,
+            times: [Duration::ZERO; 4],
+        };
+        self.batch_timed(steps, Some(&mut prof))?;
+        Ok(STAGES
+            .iter()
+            .map(|(stage, name)| (name.to_string(), prof.times[*stage as usize]))
+            .collect())
     }
 
     fn phase_times(&self) -> Vec<(String, Duration)> {
