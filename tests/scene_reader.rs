@@ -148,3 +148,23 @@ fn mk_numbering_follows_mkconfig() {
     assert!(s.particles.kind[first_fluid..].iter().all(|k| k.is_fluid()));
     assert!(s.particles.idp.iter().enumerate().all(|(i, &id)| id as usize == i));
 }
+
+/// `<execution><surfzone><backend>` names the backend (and adapter) a scene runs on; a value
+/// outside cpu|gpu, an adapter for the CPU and an unknown child are errors with their line.
+#[test]
+fn scene_may_name_its_backend() {
+    let with = |inner: &str| base().replace("<execution>", &format!("<execution>\n<surfzone>{inner}</surfzone>"));
+    assert_eq!(Scene::from_xml(&base(), "case.xml").expect("scene").backend, None);
+    let s = Scene::from_xml(&with(r#"<backend value="gpu" adapter="llvmpipe" />"#), "case.xml").expect("scene");
+    let b = s.backend.expect("backend");
+    assert_eq!((b.name.as_str(), b.adapter.as_deref()), ("gpu", Some("llvmpipe")));
+    let xml = with(r#"<backend value="cuda" />"#);
+    let e = err(&xml);
+    assert!(
+        e.starts_with(&format!("case.xml:{}:", line_of(&xml, "<backend"))),
+        "{e}"
+    );
+    assert!(e.contains("'cuda' is not one of cpu, gpu"), "{e}");
+    assert!(err(&with(r#"<backend value="cpu" adapter="0" />"#)).contains("gpu backend only"));
+    assert!(err(&with(r#"<threads value="2" />"#)).contains("<threads>"));
+}

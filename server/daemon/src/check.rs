@@ -75,6 +75,13 @@ pub fn check(scene: &Scene) -> CheckReport {
     if !scene.gauges.is_empty() {
         modules.push(format!("gauges: {}", scene.gauges.len()));
     }
+    if let Some(b) = &scene.backend {
+        let adapter = b.adapter.as_ref().map(|a| format!(", adapter {a}")).unwrap_or_default();
+        modules.push(format!(
+            "backend: {}{adapter} (the scene's choice; --backend overrides it)",
+            b.name
+        ));
+    }
     let grid = scene.grid();
     let n = scene.particles.len();
     let cells = grid.n_cells();

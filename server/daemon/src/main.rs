@@ -36,9 +36,9 @@ enum Cmd {
         /// No progress output.
         #[arg(long)]
         quiet: bool,
-        /// Compute backend.
-        #[arg(long, value_enum, default_value = "cpu")]
-        backend: BackendChoice,
+        /// Compute backend [default: the scene's <execution><surfzone><backend>, else cpu].
+        #[arg(long, value_enum)]
+        backend: Option<BackendChoice>,
         /// GPU adapter, by index or part of its name (see `surfzone adapters`).
         #[arg(long)]
         adapter: Option<String>,
@@ -131,7 +131,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 tout,
                 quiet,
                 no_snapshots: false,
-                backend: Some(backend),
+                backend,
                 adapter,
             })?;
             println!(

@@ -15,5 +15,5 @@ pub mod sph;
 
 pub use backend::Backend;
 pub use error::{NumericalError, SceneError};
-pub use scene::Scene;
+pub use scene::{BackendRequest, Scene};
 pub use simulation::Simulation;

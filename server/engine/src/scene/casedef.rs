@@ -3,7 +3,7 @@
 use super::geometry::{BoxFaces, DrawMode, Lattice, Material};
 use super::params::{Parameters, read_parameters};
 use super::xml::{El, Result, unknown_element};
-use super::{Scene, gauges_xml, motion_xml};
+use super::{BackendRequest, Scene, gauges_xml, motion_xml};
 use crate::error::SceneError;
 use crate::particles::{Kind, Particles};
 use crate::sph::eos::Tait;
@@ -187,6 +187,7 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
     // Execution.
     let mut params = Parameters::default();
     let mut gauge_el = None;
+    let mut backend = None;
     if let Some(exe) = root.child("execution")? {
         exe.check_attrs(&[])?;
         for c in exe.children()? {
@@ -207,7 +208,8 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
                         }
                     }
                 }
-                _ => return Err(unknown_element(&c, &exe, &["parameters", "special"])),
+                "surfzone" => backend = read_surfzone(&c)?,
+                _ => return Err(unknown_element(&c, &exe, &["parameters", "special", "surfzone"])),
             }
         }
     } else {
@@ -275,6 +277,7 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
         gauges,
         domain_min: dmin,
         domain_max: dmax,
+        backend,
         warnings,
     })
 }
@@ -743,4 +746,32 @@ fn box_size(c: &El, p: DVec3) -> Result<DVec3> {
         (None, Some(e)) => Ok(e.xyz()? - p),
         _ => Err(c.err(format!("<{}> needs exactly one of <size> or <endpoint>", c.name()))),
     }
+}
+
+/// `<execution><surfzone>`: settings only surfzone reads (DualSPHysics takes its device from the
+/// command line). `<backend value="cpu|gpu" [adapter="NAME|INDEX"] />` picks the compute backend.
+fn read_surfzone(el: &El) -> Result<Option<BackendRequest>> {
+    el.check_attrs(&[])?;
+    let mut backend = None;
+    for c in el.children()? {
+        match c.name() {
+            "backend" => {
+                c.check_attrs(&["value", "adapter"])?;
+                let name = c.req_attr("value")?;
+                if name != "cpu" && name != "gpu" {
+                    return Err(c.attr_err("value", format!("backend '{name}' is not one of cpu, gpu")));
+                }
+                let adapter = c.attr("adapter").map(str::to_string);
+                if adapter.is_some() && name != "gpu" {
+                    return Err(c.attr_err("adapter", "an adapter applies to the gpu backend only"));
+                }
+                backend = Some(BackendRequest {
+                    name: name.to_string(),
+                    adapter,
+                });
+            }
+            _ => return Err(unknown_element(&c, el, &["backend"])),
+        }
+    }
+    Ok(backend)
 }

@@ -40,8 +40,20 @@ pub struct Scene {
     pub gauges: Vec<GaugeDef>,
     pub domain_min: DVec3,
     pub domain_max: DVec3,
+    /// The compute backend the scene asks for (`<execution><surfzone><backend>`); the command
+    /// line's `--backend` and `--adapter` override it.
+    pub backend: Option<BackendRequest>,
     /// Things the user should know that do not stop the run.
     pub warnings: Vec<String>,
+}
+
+/// Which backend a scene asks to run on.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BackendRequest {
+    /// `"cpu"` or `"gpu"`.
+    pub name: String,
+    /// GPU adapter by index or part of its name.
+    pub adapter: Option<String>,
 }
 
 impl Scene {
