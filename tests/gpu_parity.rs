@@ -282,3 +282,56 @@ fn dam_break_front_and_gauges_follow_the_cpu_to_t3() {
         );
     }
 }
+
+/// The sort kernels against their CPU twins (`surfzone_gpu::kernels::twins`) on a dam break
+/// whose particles have moved since their last sort: every bin key as `bin_keys`' twin gives it
+/// (except a particle within 1e-5 of a cell face, where the device's f32 division may round to
+/// either side), the counts, the bin starts as the exclusive scan of the counts, and the sorted
+/// order (by bin, then by id) exactly.
+#[test]
+fn sort_kernels_match_their_cpu_twins() {
+    use surfzone_gpu::kernels::twins;
+    let xml = dam_break(0.2, 0.8, 0.01, None, &Physics::default(), 1.0, 1.0, "");
+    let scene = Scene::from_xml(&xml, "dam.xml").expect("scene");
+    let Some(mut g) = gpu(&scene) else { return };
+    g.advance(0.05).expect("gpu run");
+    let probe = g.probe_sort().expect("sort probe");
+    let grid = *g.grid();
+    let n_bins = 2 * grid.n_cells() + 1;
+    let side = grid.cell as f32;
+    let mut checked = 0;
+    for i in 0..probe.keys.len() {
+        let o = probe.posc[i];
+        // y is not an axis of a 2D grid (one cell deep).
+        let near_face = (0..3).filter(|&a| grid.dims[a] > 1).any(|a| {
+            let f = (o[a] / side).fract().abs();
+            f < 1e-5 || f > 1.0 - 1e-5
+        });
+        if !near_face {
+            let twin = twins::bin_key(&grid, o, probe.cell[i], probe.ident[i][1]);
+            assert_eq!(
+                probe.keys[i], twin,
+                "bin key of particle {i} (id {})",
+                probe.ident[i][0]
+            );
+            checked += 1;
+        }
+    }
+    // Wall particles of the lattice often sit on cell faces; most of the rest do not.
+    assert!(
+        checked > probe.keys.len() / 2,
+        "only {checked} of {} keys checked",
+        probe.keys.len()
+    );
+    assert_eq!(probe.counts, twins::bin_counts(&probe.keys, n_bins), "bin counts");
+    assert_eq!(probe.begin, twins::exclusive_scan(&probe.counts), "bin starts");
+    let ids: Vec<u32> = probe.ident.iter().map(|x| x[0]).collect();
+    let want: Vec<u32> = twins::sorted_order(&probe.keys, &ids, (n_bins - 1) as u32)
+        .into_iter()
+        .map(|i| ids[i as usize])
+        .collect();
+    let got: Vec<u32> = probe.sorted_ident.iter().map(|x| x[0]).collect();
+    assert_eq!(got, want, "sorted order");
+    // The state is still a valid one: the run goes on.
+    g.advance(0.06).expect("gpu run after the probe");
+}

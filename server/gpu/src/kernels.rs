@@ -156,8 +156,46 @@ impl Kernels {
 }
 
 /// CPU twins of the sort kernels: what `bin_keys` → `count_bins` → scan → `scatter` →
-/// `sort_bins` must produce, written the plain way.
+/// `sort_bins` must produce, written the plain way (tested against the kernels in
+/// `tests/gpu_parity.rs`).
 pub mod twins {
+    use crate::layout::KIND_OUT;
+    use surfzone_engine::nsearch::CellGrid;
+
+    /// `bin_keys`: the bin of a particle at offset `o` (x, y, z, cell x) from the corner of cell
+    /// `cell`, after moving it into the cell it has drifted to: boundary bins `0..nc`, fluid
+    /// bins `nc..2nc`, and `2nc` for a removed particle or a fluid one that left the grid (a
+    /// boundary one is clamped into the edge cell).
+    pub fn bin_key(grid: &CellGrid, o: [f32; 4], cell: u32, code: u32) -> u32 {
+        let nc = grid.n_cells() as u32;
+        let kind = code & 0xff;
+        if kind == KIND_OUT {
+            return 2 * nc;
+        }
+        let fluid = kind == 2;
+        let c = grid.coords(cell);
+        let side = grid.cell as f32;
+        let mut moved = [0u32; 3];
+        for a in 0..3 {
+            let to = c[a] as i64 + (o[a] / side).floor() as i64;
+            if (to < 0 || to >= grid.dims[a] as i64) && fluid {
+                return 2 * nc;
+            }
+            moved[a] = to.clamp(0, grid.dims[a] as i64 - 1) as u32;
+        }
+        let lin = grid.linear(moved);
+        if fluid { nc + lin } else { lin }
+    }
+
+    /// `count_bins`: particles per bin (`n_bins` bins, the last one for removed particles).
+    pub fn bin_counts(keys: &[u32], n_bins: usize) -> Vec<u32> {
+        let mut c = vec![0u32; n_bins];
+        for &k in keys {
+            c[k as usize] += 1;
+        }
+        c
+    }
+
     /// Exclusive prefix sum.
     pub fn exclusive_scan(counts: &[u32]) -> Vec<u32> {
         let mut run = 0u32;

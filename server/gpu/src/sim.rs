@@ -33,6 +33,8 @@ struct Buffers {
     cell: wgpu::Buffer,
     velrho: wgpu::Buffer,
     ident: wgpu::Buffer,
+    keys: wgpu::Buffer,
+    counts: wgpu::Buffer,
     begin: wgpu::Buffer,
     records: wgpu::Buffer,
     excluded: wgpu::Buffer,
@@ -111,6 +113,22 @@ struct Profiler {
 
 /// Most stages a step records (Symplectic: sort, forces, integrate, forces, integrate, checks).
 const STAGES_PER_STEP: u32 = 6;
+
+/// What one run of the sort kernels read and wrote, for the tests against their CPU twins
+/// ([`crate::kernels::twins`]).
+#[derive(Debug, Clone)]
+pub struct SortProbe {
+    /// Before the sort: offsets (x, y, z, cell x), cells and (id, kind code) of each particle.
+    pub posc: Vec<[f32; 4]>,
+    pub cell: Vec<u32>,
+    pub ident: Vec<[u32; 2]>,
+    /// What `bin_keys` gave each particle, the bin counts and the bin starts (the scan).
+    pub keys: Vec<u32>,
+    pub counts: Vec<u32>,
+    pub begin: Vec<u32>,
+    /// (id, kind code) in the sorted order.
+    pub sorted_ident: Vec<[u32; 2]>,
+}
 
 /// The GPU backend's run.
 pub struct GpuSimulation {
@@ -315,6 +333,8 @@ impl GpuSimulation {
             cell: cell_buf,
             velrho: velrho_buf,
             ident: ident_buf,
+            keys,
+            counts,
             begin,
             records,
             excluded,
@@ -527,6 +547,58 @@ impl GpuSimulation {
     /// when that is larger, as DtIni can be): a batch that short cannot pass `until`.
     fn dt_bound(&self) -> f64 {
         self.rule.max_dt().max(self.state.dt as f64)
+    }
+
+    /// Runs the sort kernels once on the current state and returns what they read and wrote
+    /// (for the kernels' twin tests). The state stays a valid one: the next step sorts again,
+    /// and particles this sort removes are reported by the next batch as usual.
+    pub fn probe_sort(&mut self) -> Result<SortProbe, GpuError> {
+        let n = self.state.n as u64;
+        let before = self.read(
+            None,
+            &[
+                (&self.b.posc, 0, n * 16),
+                (&self.b.cell, 0, n * 4),
+                (&self.b.ident, 0, n * 8),
+            ],
+        )?;
+        let mut enc = self.encoder();
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            pass.set_bind_group(0, &self.b.bind, &[]);
+            self.encode_sort(&mut pass);
+        }
+        self.gpu.queue.submit([enc.finish()]);
+        let nb = self.n_bins as u64 * 4;
+        let after = self.read(
+            None,
+            &[
+                (&self.b.keys, 0, n * 4),
+                (&self.b.counts, 0, nb),
+                (&self.b.begin, 0, nb),
+                (&self.b.state, 0, std::mem::size_of::<State>() as u64),
+            ],
+        )?;
+        let mut state: State = bytemuck::pod_read_unaligned(&after[3]);
+        // Left for the next batch to read back, as for any exclusion.
+        state.n_excluded = self.state.n_excluded;
+        self.state = state;
+        let sorted = self.read(None, &[(&self.b.ident, 0, state.n as u64 * 8)])?;
+        self.host = None;
+        Ok(SortProbe {
+            posc: bytemuck::pod_collect_to_vec(&before[0]),
+            cell: bytemuck::pod_collect_to_vec(&before[1]),
+            ident: bytemuck::pod_collect_to_vec(&before[2]),
+            keys: bytemuck::pod_collect_to_vec(&after[0]),
+            counts: bytemuck::pod_collect_to_vec(&after[1]),
+            begin: bytemuck::pod_collect_to_vec(&after[2]),
+            sorted_ident: bytemuck::pod_collect_to_vec(&sorted[0]),
+        })
+    }
+
+    /// The grid the device sorts on.
+    pub fn grid(&self) -> &CellGrid {
+        &self.grid
     }
 
     /// Runs one batch of `steps` steps and folds its records into the host's view.
