@@ -305,7 +305,7 @@ fn sort_kernels_match_their_cpu_twins() {
         // y is not an axis of a 2D grid (one cell deep).
         let near_face = (0..3).filter(|&a| grid.dims[a] > 1).any(|a| {
             let f = (o[a] / side).fract().abs();
-            f < 1e-5 || f > 1.0 - 1e-5
+            !(1e-5..=1.0 - 1e-5).contains(&f)
         });
         if !near_face {
             let twin = twins::bin_key(&grid, o, probe.cell[i], probe.ident[i][1]);
