@@ -335,3 +335,80 @@ fn sort_kernels_match_their_cpu_twins() {
     // The state is still a valid one: the run goes on.
     g.advance(0.06).expect("gpu run after the probe");
 }
+
+/// The dam break with a paddle (mk 1) standing against the water column and oscillating
+/// (mvrectsinu, 2 Hz, 1 cm) into it.
+fn paddle_scene(step_algorithm: u8) -> Scene {
+    let paddle = r#"                    <setmkbound mk="1" />
+                    <drawbox>
+                        <boxfill>solid</boxfill>
+                        <point x="0.23" y="-1" z="0.02" />
+                        <size x="0.02" y="2" z="0.15" />
+                    </drawbox>
+                </mainlist>"#;
+    let motion = r#"        <motion>
+            <objreal ref="1">
+                <begin mov="1" start="0" />
+                <mvrectsinu id="1" duration="10" anglesunits="radians">
+                    <freq x="2" y="0" z="0" />
+                    <ampl x="-0.01" y="0" z="0" />
+                    <phase x="0" y="0" z="0" />
+                </mvrectsinu>
+            </objreal>
+        </motion>
+    </casedef>"#;
+    let physics = Physics {
+        step_algorithm,
+        ..Default::default()
+    };
+    let xml = dam_break(0.2, 0.8, 0.01, None, &physics, 1.0, 1.0, "")
+        .replace("                </mainlist>", paddle)
+        .replace("    </casedef>", motion);
+    Scene::from_xml(&xml, "paddle.xml").expect("scene")
+}
+
+/// Moving boundaries on the device, many steps per submission: after three steps every field
+/// as in the other parity tests, and over 0.2 s (about 700 steps, in batches) the paddle's
+/// particles where the CPU puts them, with the CPU's velocity to 1e-4 of its largest value.
+/// Position bound: the CPU adds each step's increments in f64, the device adds two per step to
+/// f32 offsets of up to 2h, each rounded by up to ε·2h/2 (ε = f32::EPSILON), so at most
+/// 2·steps·ε·2h/2 apart (9.5e-6 m by 0.2 s; measured 7e-8 m); a motion off by half a step
+/// (|v|·dt/2, about 1.4e-5 m here) would show.
+#[test]
+fn moving_paddle_matches_cpu_symplectic_and_verlet() {
+    for algo in [2u8, 1] {
+        let scene = paddle_scene(algo);
+        let label = if algo == 2 { "Symplectic" } else { "Verlet" };
+        one_step(&scene, &format!("paddle, {label}"));
+        let Some(mut g) = gpu(&scene) else { return };
+        let mut c = Simulation::new(&scene).expect("cpu");
+        let mk = scene.mk_of_mkbound(1).expect("paddle mk");
+        for t in [0.05, 0.1, 0.2] {
+            c.advance(t).expect("cpu");
+            g.advance(t).expect("gpu");
+            assert_eq!(c.steps(), g.steps(), "{label}: steps by t = {t}");
+            let pc = c.particles().clone();
+            let pg = g.particles().expect("download").clone();
+            let ig = by_id(&pg);
+            let (mut dx, mut dv, mut vmax) = (0f64, 0f64, 0f64);
+            for i in (0..pc.len()).filter(|&i| pc.mk[i] == mk) {
+                let j = ig[&pc.idp[i]];
+                dx = dx.max((pc.pos[i] - pg.pos[j]).length());
+                dv = dv.max((pc.vel[i] - pg.vel[j]).length() as f64);
+                vmax = vmax.max(pc.vel[i].length() as f64);
+            }
+            let bound = c.steps() as f64 * f32::EPSILON as f64 * c.grid().cell;
+            eprintln!(
+                "{label} t = {t}: paddle position gap {dx:.2e} m (bound {bound:.1e}), velocity gap {dv:.2e} (max {vmax:.3})"
+            );
+            assert!(
+                dx <= bound,
+                "{label}: paddle particles {dx:.2e} m from the CPU's at t = {t}"
+            );
+            assert!(
+                dv <= 1e-4 * vmax,
+                "{label}: paddle velocity differs by {dv:.2e} at t = {t}"
+            );
+        }
+    }
+}

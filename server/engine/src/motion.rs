@@ -217,6 +217,11 @@ impl BodyTrack {
             .collect()
     }
 
+    /// The displacement applied to its particles so far.
+    pub fn applied(&self) -> DVec3 {
+        self.applied
+    }
+
     /// Moves the body to time t: the displacement its particles must still make, and their
     /// velocity at t.
     pub fn move_to(&mut self, t: f64) -> (DVec3, DVec3) {

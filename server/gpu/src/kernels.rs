@@ -39,8 +39,9 @@ pub struct Kernels {
     pub predictor: wgpu::ComputePipeline,
     pub corrector: wgpu::ComputePipeline,
     pub verlet: wgpu::ComputePipeline,
-    /// apply_motion for the half step (0) and the end of the step (1).
-    pub motion: [wgpu::ComputePipeline; 2],
+    /// apply_motion: Symplectic half step (0), rest of the step (1), placement at the start
+    /// (2), Verlet step (3).
+    pub motion: [wgpu::ComputePipeline; 4],
     pub check: wgpu::ComputePipeline,
     pub end_step: wgpu::ComputePipeline,
 }
@@ -143,7 +144,7 @@ impl Kernels {
             predictor: pipe(&integrate, "predictor", &[]),
             corrector: pipe(&integrate, "corrector", &[]),
             verlet: pipe(&integrate, "verlet", &[]),
-            motion: [0.0, 1.0].map(|m| pipe(&integrate, "apply_motion", &[("MOTION_AT", m)])),
+            motion: [0.0, 1.0, 2.0, 3.0].map(|m| pipe(&integrate, "apply_motion", &[("MOTION_AT", m)])),
             check: pipe(&integrate, "check", &[]),
             end_step: pipe(&integrate, "end_step", &[]),
             layout,

@@ -55,7 +55,8 @@ pub struct State {
     pub n_excluded: u32,
     pub n_nonfinite: u32,
     pub first_bad_idp: u32,
-    pub pad: u32,
+    /// Simulated time since the batch began (the moving bodies' clock).
+    pub t_batch: f32,
 }
 
 #[repr(C)]
@@ -71,6 +72,9 @@ pub struct Excluded {
     pub pad1: [u32; 3],
 }
 
+/// One sample of a prescribed body's motion table: displacement since the batch began (xyz;
+/// w: the body's mk) and velocity, at time `k·tau` into the batch. Entry 0 of the table is a
+/// header instead: delta = (tau, samples per body, 0, 0).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct Motion {

@@ -24,6 +24,18 @@ use wgpu::util::DeviceExt;
 
 /// Most steps recorded in one submission.
 const MAX_BATCH: u32 = 256;
+/// Samples of a body's motion table per step of a batch (at the largest dt: finer at any
+/// other). Linear interpolation of a sinusoid of period T between samples dt/4 apart is off by
+/// (2π dt/4T)²/8 of its amplitude, below 1e-7 for dt < T/1000.
+const MOTION_SAMPLES_PER_STEP: u32 = 4;
+
+/// Byte offset of `State::t_batch`.
+const T_BATCH_OFFSET: u64 = std::mem::offset_of!(State, t_batch) as u64;
+
+/// Samples in a batch's motion table per body.
+fn motion_samples(steps: u32) -> u32 {
+    MOTION_SAMPLES_PER_STEP * steps + 2
+}
 const WG: u32 = 128;
 
 struct Buffers {
@@ -248,7 +260,7 @@ impl GpuSimulation {
             n_excluded: 0,
             n_nonfinite: 0,
             first_bad_idp: u32::MAX,
-            pad: 0,
+            t_batch: 0.0,
         };
         let params = params_of(&consts, &rule, scene, n_cap, n_chunks, motions.len() as u32);
         let d = &gpu.device;
@@ -284,7 +296,8 @@ impl GpuSimulation {
         let records = storage(d, "records", MAX_BATCH as u64 * 8);
         let n_fluid = parts.n_fluid().max(1) as u64;
         let excluded = storage(d, "excluded", n_fluid * std::mem::size_of::<Excluded>() as u64);
-        let motion = storage(d, "motion", (2 * motions.len().max(1)) as u64 * 32);
+        let motion_entries = 1 + motions.len().max(1) as u64 * motion_samples(MAX_BATCH) as u64;
+        let motion = storage(d, "motion", motion_entries * std::mem::size_of::<Motion>() as u64);
         let all = [
             &prm,
             &state,
@@ -418,8 +431,8 @@ impl GpuSimulation {
         pass.dispatch_workgroups(1, 1, 1);
     }
 
-    /// Records one whole step, stage by stage, through `rec`; `motion` applies the
-    /// predictor's half-step body positions.
+    /// Records one whole step, stage by stage, through `rec`; `motion` moves the prescribed
+    /// bodies at the predictor's half step and at the end of the step.
     fn encode_step(&self, rec: &mut impl Recorder, motion: bool) {
         let k = &self.k;
         let n = self.n_cap;
@@ -435,11 +448,21 @@ impl GpuSimulation {
                     }
                 });
                 rec.stage(Stage::Forces, &|p| self.encode_forces(p, 1));
-                rec.stage(Stage::Integrate, &|p| self.dispatch(p, &k.corrector, n, WG));
+                rec.stage(Stage::Integrate, &|p| {
+                    self.dispatch(p, &k.corrector, n, WG);
+                    if motion {
+                        self.dispatch(p, &k.motion[1], n, WG);
+                    }
+                });
             }
             StepAlgorithm::Verlet => {
                 rec.stage(Stage::Forces, &|p| self.encode_forces(p, 2));
-                rec.stage(Stage::Integrate, &|p| self.dispatch(p, &k.verlet, n, WG));
+                rec.stage(Stage::Integrate, &|p| {
+                    self.dispatch(p, &k.verlet, n, WG);
+                    if motion {
+                        self.dispatch(p, &k.motion[3], n, WG);
+                    }
+                });
             }
         }
         rec.stage(Stage::Checks, &|p| {
@@ -511,36 +534,51 @@ impl GpuSimulation {
         Ok(bytemuck::pod_collect_to_vec(&r[1]))
     }
 
-    /// Moves the prescribed bodies to time t (entries at `slot`: 0 half step, 1 end of step).
-    fn motion_table(&mut self, t: f64, slot: usize) {
-        let table: Vec<Motion> = self
-            .motions
-            .iter_mut()
-            .map(|body| {
-                let (delta, v) = body.move_to(t);
-                let (delta, v) = (delta.as_vec3(), v.as_vec3());
-                Motion {
-                    delta: [delta.x, delta.y, delta.z, body.mk as f32],
+    /// Uploads the bodies' motion tables for a batch of up to `steps` steps from the current
+    /// time: each body's displacement still to make (beyond what its particles have had) and
+    /// velocity, sampled from the host's f64 timeline over the longest time the batch can span.
+    fn motion_table(&mut self, steps: u32) {
+        let samples = motion_samples(steps);
+        let tau = steps as f64 * self.dt_bound() / (samples - 2) as f64;
+        let mut table = vec![Motion {
+            delta: [tau as f32, samples as f32, 0.0, 0.0],
+            vel: [0.0; 4],
+        }];
+        for body in &self.motions {
+            let applied = body.applied();
+            for k in 0..samples {
+                let t = self.time + k as f64 * tau;
+                let d = (body.timeline.displacement(t) - applied).as_vec3();
+                let v = body.timeline.velocity(t).as_vec3();
+                table.push(Motion {
+                    delta: [d.x, d.y, d.z, body.mk as f32],
                     vel: [v.x, v.y, v.z, 0.0],
-                }
-            })
-            .collect();
-        let offset = (slot * table.len() * std::mem::size_of::<Motion>()) as u64;
+                });
+            }
+        }
         self.gpu
             .queue
-            .write_buffer(&self.b.motion, offset, bytemuck::cast_slice(&table));
+            .write_buffer(&self.b.motion, 0, bytemuck::cast_slice(&table));
     }
 
-    /// Applies the end-of-step motion for time t now (its own small submission).
-    fn move_bodies_to(&mut self, t: f64) {
-        self.motion_table(t, 1);
+    /// Places the bodies where their motion has them at the start of the run (its own small
+    /// submission).
+    fn place_bodies(&mut self) {
+        self.motion_table(1);
+        self.gpu
+            .queue
+            .write_buffer(&self.b.state, T_BATCH_OFFSET, bytemuck::bytes_of(&0f32));
         let mut enc = self.encoder();
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
             pass.set_bind_group(0, &self.b.bind, &[]);
-            self.dispatch(&mut pass, &self.k.motion[1], self.n_cap, WG);
+            self.dispatch(&mut pass, &self.k.motion[2], self.n_cap, WG);
         }
         self.gpu.queue.submit([enc.finish()]);
+        let t = self.time;
+        for body in &mut self.motions {
+            body.move_to(t);
+        }
     }
 
     /// The largest time step the next steps can take (the rule's bound, or the next step's dt
@@ -612,13 +650,15 @@ impl GpuSimulation {
         let t0 = Instant::now();
         let with_motion = !self.motions.is_empty();
         if with_motion {
-            let dt = self.state.dt as f64;
-            self.motion_table(self.time + 0.5 * dt, 0);
+            self.motion_table(steps);
         }
-        // Reset the batch counter.
+        // Reset the batch's step counter and clock.
         self.gpu
             .queue
             .write_buffer(&self.b.state, 12, bytemuck::bytes_of(&0u32));
+        self.gpu
+            .queue
+            .write_buffer(&self.b.state, T_BATCH_OFFSET, bytemuck::bytes_of(&0f32));
         let mut enc = self.encoder();
         let mut timed_stages = Vec::new();
         match &profiler {
@@ -707,8 +747,10 @@ impl GpuSimulation {
         self.host = None;
         self.readback_time += t1.elapsed();
         self.loop_time += t0.elapsed();
-        if with_motion {
-            self.move_bodies_to(self.time);
+        // The device moved the bodies to the batch's end: the host's record follows.
+        let t = self.time;
+        for body in &mut self.motions {
+            body.move_to(t);
         }
         if st.n_nonfinite > 0 {
             return Err(NumericalError::NonFinite {
@@ -864,22 +906,18 @@ impl Backend for GpuSimulation {
 
     fn advance(&mut self, until: f64) -> Result<u64, NumericalError> {
         if self.steps == 0 && !self.motions.is_empty() {
-            self.move_bodies_to(self.time);
+            self.place_bodies();
         }
         let start = self.steps;
         loop {
             let bound = self.dt_bound();
-            // Steps that cannot pass `until` at the largest dt, at least one; one at a time with
-            // moving bodies (the host places them each step).
+            // Steps that cannot pass `until` at the largest dt, at least one.
             let room = ((until - self.time) / bound).floor();
-            let mut n = if room.is_finite() && room > 1.0 {
+            let n = if room.is_finite() && room > 1.0 {
                 (room as u32).min(MAX_BATCH)
             } else {
                 1
             };
-            if !self.motions.is_empty() {
-                n = 1;
-            }
             self.batch(n)?;
             if self.time >= until {
                 return Ok(self.steps - start);

@@ -55,7 +55,8 @@ struct State {
     n_excluded: atomic<u32>,
     n_nonfinite: atomic<u32>,
     first_bad_idp: atomic<u32>,
-    pad: u32,
+    // Simulated time since the batch began (the moving bodies' clock).
+    t_batch: f32,
 }
 
 // A fluid particle leaving the run: reason 0 position, 1 density.

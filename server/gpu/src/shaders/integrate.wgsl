@@ -2,7 +2,10 @@
 // surfzone_engine::sph::integrator): fluid moves; boundaries integrate density only, clamped at
 // ρ0 (DBC). Offsets may leave their cell during a step; the next sort moves them back.
 
-// 0: the motion for the predictor's half step, 1: for the end of the step.
+// Which motion `apply_motion` makes, from the body's motion table (see layout::Motion):
+// 0 the Symplectic predictor's half step, t → t + dt/2; 1 the rest of a Symplectic step,
+// t + dt/2 → t + dt; 2 the placement at the start of the run (the table's first sample);
+// 3 a whole Verlet step, t → t + dt. t is the batch's clock S.t_batch.
 override MOTION_AT: u32 = 0u;
 // Verlet's periodic Euler step is decided on the device from the step count.
 
@@ -84,7 +87,21 @@ fn verlet(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
-// Prescribed bodies: displacement since their last update and velocity now.
+// A body's displacement since the batch began and velocity at time t into the batch, linear
+// between the samples of its table.
+fn body_at(body: u32, t: f32) -> array<vec3<f32>, 2> {
+    let tau = motion[0].delta.x;
+    let samples = u32(motion[0].delta.y);
+    let u = max(t / tau, 0.0);
+    let k = min(u32(floor(u)), samples - 2u);
+    let f = min(u - f32(k), 1.0);
+    let a = motion[1u + body * samples + k];
+    let b = motion[2u + body * samples + k];
+    return array<vec3<f32>, 2>(mix(a.delta.xyz, b.delta.xyz, f), mix(a.vel.xyz, b.vel.xyz, f));
+}
+
+// Prescribed bodies: moved by their displacement over the interval MOTION_AT names, and given
+// their velocity at its end.
 @compute @workgroup_size(128)
 fn apply_motion(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = index(gid);
@@ -96,12 +113,28 @@ fn apply_motion(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let mk = code >> 8u;
+    let samples = u32(motion[0].delta.y);
+    let t = S.t_batch;
+    var t_from = t;
+    var t_to = t + S.dt;
+    if (MOTION_AT == 0u) {
+        t_to = t + 0.5 * S.dt;
+    } else if (MOTION_AT == 1u) {
+        t_from = t + 0.5 * S.dt;
+    } else if (MOTION_AT == 2u) {
+        t_to = t;
+    }
     for (var m = 0u; m < P.n_motion; m++) {
-        let e = motion[MOTION_AT * P.n_motion + m];
-        if (u32(e.delta.w) == mk) {
-            posc[i] = vec4<f32>(posc[i].xyz + e.delta.xyz, posc[i].w);
-            velrho[i] = vec4<f32>(e.vel.xyz, velrho[i].w);
+        if (u32(motion[1u + m * samples].delta.w) != mk) {
+            continue;
         }
+        let end = body_at(m, t_to);
+        var delta = end[0] - body_at(m, t_from)[0];
+        if (MOTION_AT == 2u) {
+            delta = end[0];
+        }
+        posc[i] = vec4<f32>(posc[i].xyz + delta, posc[i].w);
+        velrho[i] = vec4<f32>(end[1], velrho[i].w);
     }
 }
 
@@ -144,5 +177,6 @@ fn check(@builtin(global_invocation_id) gid: vec3<u32>) {
 fn end_step() {
     S.k += 1u;
     S.step += 1u;
+    S.t_batch += S.dt;
     S.dt = S.dt_next;
 }
