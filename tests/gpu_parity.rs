@@ -211,7 +211,12 @@ fn dam_break_front_and_gauges_follow_the_cpu_to_t3() {
                 </swl>
                 <force name="walls">
                     <target mkbound="0" />
-                </force>"#;
+                </force>
+                <maxz name="Column">
+                    <point0 x="0.1" y="0" z="0.0" />
+                    <height value="0.5" />
+                    <distlimit coefdp="1.5" />
+                </maxz>"#;
     let (a, dp) = (0.2, 0.01);
     let physics = Physics::default();
     let xml = dam_break(a, 0.8, dp, None, &physics, 1.0, 1.0, gauges);
@@ -408,6 +413,59 @@ fn moving_paddle_matches_cpu_symplectic_and_verlet() {
             assert!(
                 dv <= 1e-4 * vmax,
                 "{label}: paddle velocity differs by {dv:.2e} at t = {t}"
+            );
+        }
+    }
+}
+
+/// The gauge kernels (`gauges.wgsl`) against their CPU twin, the engine's `Probe`, on the same
+/// device state (downloaded): SWL, point velocity, MaxZ and force gauges, mid-surge. Bounds:
+/// the kernels sum in f32 what the twin sums in f64, a relative 1e-6 per sum; 1e-4 of each
+/// gauge's scale (dp for positions, the largest value for velocity and force) leaves room for
+/// the SWL crossing's interpolation and for the sum orders.
+#[test]
+fn gauge_kernels_match_their_cpu_twin() {
+    let gauges = r#"<velocity name="Toe">
+                    <point x="0.25" y="0" z="0.02" />
+                </velocity>
+                <swl name="Front">
+                    <pointdp coefdp="0.5" />
+                    <point0 x="0.35" y="0" z="0.0" />
+                    <point2 x="0.35" y="0" z="0.3" />
+                </swl>
+                <swl name="Along">
+                    <pointdp coefdp="0.5" />
+                    <point0 x="-0.005" y="0" z="0.01" />
+                    <point2 x="0.8" y="0" z="0.01" />
+                </swl>
+                <force name="walls">
+                    <target mkbound="0" />
+                </force>
+                <maxz name="Column">
+                    <point0 x="0.1" y="0" z="0.0" />
+                    <height value="0.5" />
+                    <distlimit coefdp="1.5" />
+                </maxz>"#;
+    let dp = 0.01;
+    let xml = dam_break(0.2, 0.8, dp, None, &Physics::default(), 1.0, 1.0, gauges);
+    let scene = Scene::from_xml(&xml, "dam.xml").expect("scene");
+    let Some(mut g) = gpu(&scene) else { return };
+    for t in [0.1, 0.2] {
+        g.advance(t).expect("gpu run");
+        let dev = g.measure(&scene.gauges).expect("device gauges");
+        let host = g.measure_on_host(&scene.gauges).expect("host twin");
+        for (k, (d, h)) in dev.iter().zip(&host).enumerate() {
+            let (nd, nh) = (numbers(d), numbers(h));
+            let scale = match d {
+                GaugeValue::Swl(_) | GaugeValue::MaxZ(_) => dp,
+                _ => nh.iter().fold(0f64, |m, v| m.max(v.abs())),
+            };
+            let gap = nd.iter().zip(&nh).fold(0f64, |m, (a, b)| m.max((a - b).abs()));
+            eprintln!("t = {t}, gauge {}: device {nd:?}, twin {nh:?}", scene.gauges[k].name);
+            assert!(
+                gap <= 1e-4 * scale,
+                "gauge {}: {gap:.2e} apart (scale {scale:.2e})",
+                scene.gauges[k].name
             );
         }
     }

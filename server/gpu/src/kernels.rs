@@ -13,6 +13,7 @@ const SCAN: &str = include_str!("shaders/scan.wgsl");
 const FORCES: &str = include_str!("shaders/forces.wgsl");
 const REDUCE: &str = include_str!("shaders/reduce.wgsl");
 const INTEGRATE: &str = include_str!("shaders/integrate.wgsl");
+const GAUGES: &str = include_str!("shaders/gauges.wgsl");
 
 /// Storage buffers bound in `common.wgsl` (bindings 1–25).
 pub const STORAGE_BUFFERS: u32 = 25;
@@ -44,6 +45,11 @@ pub struct Kernels {
     pub motion: [wgpu::ComputePipeline; 4],
     pub check: wgpu::ComputePipeline,
     pub end_step: wgpu::ComputePipeline,
+    /// Gauges (`gauges.wgsl`), with the measurement's buffer in bind group 1.
+    pub gauge_layout: wgpu::BindGroupLayout,
+    pub probe_points: wgpu::ComputePipeline,
+    pub probe_maxz: wgpu::ComputePipeline,
+    pub probe_force: wgpu::ComputePipeline,
 }
 
 fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
@@ -83,6 +89,24 @@ impl Kernels {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
+        let gauge_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("gauges"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Storage { read_only: false },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let gauge_pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("gauges"),
+            bind_group_layouts: &[Some(&layout), Some(&gauge_layout)],
+            immediate_size: 0,
+        });
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = |name: &str, src: &str| {
             device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -95,10 +119,12 @@ impl Kernels {
         let forces = module("forces", FORCES);
         let reduce = module("reduce", REDUCE);
         let integrate = module("integrate", INTEGRATE);
-        let pipe = |m: &wgpu::ShaderModule, entry: &str, constants: &[(&str, f64)]| {
+        // The gauges reuse the pair separation, kernel gradient and EOS of the forces.
+        let gauges = module("gauges", &format!("{FORCES}\n{GAUGES}"));
+        let pipe_in = |pl: &wgpu::PipelineLayout, m: &wgpu::ShaderModule, entry: &str, constants: &[(&str, f64)]| {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(entry),
-                layout: Some(&pl),
+                layout: Some(pl),
                 module: m,
                 entry_point: Some(entry),
                 compilation_options: wgpu::PipelineCompilationOptions {
@@ -108,6 +134,7 @@ impl Kernels {
                 cache: None,
             })
         };
+        let pipe = |m: &wgpu::ShaderModule, entry: &str, constants: &[(&str, f64)]| pipe_in(&pl, m, entry, constants);
         let b = |v: bool| if v { 1.0 } else { 0.0 };
         let ddt = match c.density_dt {
             DensityDiffusion::None => 0.0,
@@ -147,6 +174,10 @@ impl Kernels {
             motion: [0.0, 1.0, 2.0, 3.0].map(|m| pipe(&integrate, "apply_motion", &[("MOTION_AT", m)])),
             check: pipe(&integrate, "check", &[]),
             end_step: pipe(&integrate, "end_step", &[]),
+            probe_points: pipe_in(&gauge_pl, &gauges, "probe_points", &force_consts),
+            probe_maxz: pipe_in(&gauge_pl, &gauges, "probe_maxz", &force_consts),
+            probe_force: pipe_in(&gauge_pl, &gauges, "probe_force", &force_consts),
+            gauge_layout,
             layout,
         };
         if let Some(e) = pollster::block_on(scope.pop()) {

@@ -5,10 +5,11 @@
 use crate::context::{self, Gpu, GpuError};
 use crate::kernels::{Kernels, STORAGE_BUFFERS};
 use crate::layout::{Excluded, KIND_OUT, Motion, Params, State};
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use std::time::{Duration, Instant};
 use surfzone_engine::backend::Backend;
 use surfzone_engine::error::NumericalError;
+use surfzone_engine::gauges::measure::{swl_from_masses, swl_points};
 use surfzone_engine::gauges::{GaugeDef, GaugeKind, GaugeValue};
 use surfzone_engine::motion::BodyTrack;
 use surfzone_engine::nsearch::{CellGrid, CellSort};
@@ -817,7 +818,174 @@ impl GpuSimulation {
     }
 }
 
+/// Bits of a u32 in an f32 lane (the gauge buffer's counts and cell indices).
+fn bits(u: u32) -> f32 {
+    f32::from_bits(u)
+}
+
 impl GpuSimulation {
+    /// The gauges measured on the host from a download of the device state, by the CPU's
+    /// `Probe`: the twin the device's gauge kernels are tested against.
+    pub fn measure_on_host(&self, gauges: &[GaugeDef]) -> Result<Vec<GaugeValue>, GpuError> {
+        let (p, cells, begin) = self.download(true)?;
+        let sort = CellSort {
+            order: (0..p.len() as u32).collect(),
+            begin,
+            cell: cells,
+            slab: vec![0; p.len()],
+            n_cells: self.grid.n_cells(),
+            slabs: 1,
+        };
+        let mut inputs = KernelInputs::default();
+        if gauges.iter().any(|g| matches!(g.kind, GaugeKind::Force { .. })) {
+            inputs.fill(&self.grid, &sort, &p, &self.consts.eos);
+        }
+        Ok(measure_gauges(
+            &self.consts,
+            &self.grid,
+            &sort,
+            &p,
+            &inputs,
+            self.domain_min_z,
+            gauges,
+        ))
+    }
+
+    /// A point as (offset from its cell's corner, cell index bits), or u32::MAX outside the grid.
+    fn gauge_point(&self, p: DVec3) -> ([f32; 4], Option<[u32; 3]>) {
+        match self.grid.cell_of(p) {
+            Some(c) => {
+                let o = self.grid.offset_in(c, p);
+                ([o.x, o.y, o.z, bits(self.grid.linear(c))], Some(c))
+            }
+            None => ([0.0, 0.0, 0.0, bits(u32::MAX)], None),
+        }
+    }
+
+    /// Measures the gauges with the kernels of `gauges.wgsl`: the device sums over the particles
+    /// near each gauge and only those sums come back (the CPU's `Probe` is the twin).
+    fn measure_on_device(&mut self, gauges: &[GaugeDef]) -> Result<Vec<GaugeValue>, GpuError> {
+        // Inputs: every sample point of SWL and velocity gauges, MaxZ lines, force mks.
+        let mut points: Vec<DVec3> = Vec::new();
+        let mut first_point = Vec::with_capacity(gauges.len());
+        let (mut maxz, mut force) = (Vec::new(), Vec::new());
+        for g in gauges {
+            first_point.push(points.len());
+            match &g.kind {
+                GaugeKind::Swl {
+                    point0,
+                    point2,
+                    point_dp,
+                    ..
+                } => points.extend(swl_points(*point0, *point2, *point_dp)),
+                GaugeKind::Velocity { point } => points.push(*point),
+                GaugeKind::MaxZ { .. } => maxz.push(g),
+                GaugeKind::Force { mk, .. } => force.push(*mk),
+            }
+        }
+        let (np, nz, nf) = (points.len(), maxz.len(), force.len());
+        let h = self.consts.h;
+        let ad = if self.consts.three_d {
+            21.0 / (16.0 * std::f64::consts::PI * h * h * h)
+        } else {
+            7.0 / (4.0 * std::f64::consts::PI * h * h)
+        };
+        let mut io: Vec<[f32; 4]> = vec![
+            [bits(np as u32), bits(nz as u32), bits(nf as u32), 0.0],
+            [ad as f32, (1.0 / h) as f32, 0.0, 0.0],
+        ];
+        io.extend(points.iter().map(|p| self.gauge_point(*p).0));
+        let mut maxz_cells = Vec::with_capacity(nz);
+        for g in &maxz {
+            if let GaugeKind::MaxZ {
+                point0,
+                height,
+                dist_limit,
+            } = g.kind
+            {
+                let (pt, c) = self.gauge_point(point0);
+                io.push(pt);
+                io.push([dist_limit as f32, height as f32, 0.0, 0.0]);
+                maxz_cells.push(c);
+            }
+        }
+        io.extend(force.iter().map(|&mk| [bits(mk as u32), 0.0, 0.0, 0.0]));
+        let out_at = io.len();
+        io.resize(out_at + np + nz + nf, [0.0; 4]);
+        let buf = init(&self.gpu.device, "gauges", bytemuck::cast_slice(&io));
+        let bind = self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("gauges"),
+            layout: &self.k.gauge_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: buf.as_entire_binding(),
+            }],
+        });
+        let mut enc = self.encoder();
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            pass.set_bind_group(0, &self.b.bind, &[]);
+            pass.set_bind_group(1, &bind, &[]);
+            if np > 0 {
+                pass.set_pipeline(&self.k.probe_points);
+                pass.dispatch_workgroups((np as u32).div_ceil(64), 1, 1);
+            }
+            if nz > 0 {
+                pass.set_pipeline(&self.k.probe_maxz);
+                pass.dispatch_workgroups((nz as u32).div_ceil(64), 1, 1);
+            }
+            if nf > 0 {
+                pass.set_pipeline(&self.k.probe_force);
+                pass.dispatch_workgroups(nf as u32, 1, 1);
+            }
+        }
+        self.gpu.queue.submit([enc.finish()]);
+        let size = std::mem::size_of::<[f32; 4]>() as u64;
+        let raw = self.read(None, &[(&buf, out_at as u64 * size, (np + nz + nf) as u64 * size)])?;
+        let out: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&raw[0]);
+        let (at_points, rest) = out.split_at(np);
+        let (at_maxz, at_force) = rest.split_at(nz);
+        let (mut kz, mut kf) = (0, 0);
+        let values = gauges
+            .iter()
+            .zip(&first_point)
+            .map(|(g, &first)| match &g.kind {
+                GaugeKind::Swl {
+                    point0,
+                    point2,
+                    point_dp,
+                    mass_limit,
+                } => {
+                    let pts = swl_points(*point0, *point2, *point_dp);
+                    let masses: Vec<f64> = at_points[first..first + pts.len()]
+                        .iter()
+                        .map(|o| o[0] as f64)
+                        .collect();
+                    GaugeValue::Swl(swl_from_masses(&pts, &masses, *mass_limit))
+                }
+                GaugeKind::Velocity { .. } => {
+                    let o = at_points[first];
+                    GaugeValue::Velocity(DVec3::new(o[1] as f64, o[2] as f64, o[3] as f64))
+                }
+                GaugeKind::MaxZ { .. } => {
+                    let (o, c) = (at_maxz[kz], maxz_cells[kz]);
+                    kz += 1;
+                    let z = match c {
+                        Some(c) if o[0] > 0.0 => self.grid.cell_origin(c).z + o[1] as f64,
+                        _ => f64::NEG_INFINITY,
+                    };
+                    GaugeValue::MaxZ(z.max(self.domain_min_z))
+                }
+                GaugeKind::Force { .. } => {
+                    let o = at_force[kf];
+                    kf += 1;
+                    GaugeValue::Force(Vec3::new(o[0], o[1], o[2]).as_dvec3() * self.consts.mass_bound)
+                }
+            })
+            .collect();
+        Ok(values)
+    }
+
     fn device_error(&self, e: GpuError) -> NumericalError {
         NumericalError::Device {
             what: e.to_string(),
@@ -934,28 +1102,7 @@ impl Backend for GpuSimulation {
     }
 
     fn measure(&mut self, gauges: &[GaugeDef]) -> Result<Vec<GaugeValue>, NumericalError> {
-        let (p, cells, begin) = self.download(true).map_err(|e| self.device_error(e))?;
-        let sort = CellSort {
-            order: (0..p.len() as u32).collect(),
-            begin,
-            cell: cells,
-            slab: vec![0; p.len()],
-            n_cells: self.grid.n_cells(),
-            slabs: 1,
-        };
-        let mut inputs = KernelInputs::default();
-        if gauges.iter().any(|g| matches!(g.kind, GaugeKind::Force { .. })) {
-            inputs.fill(&self.grid, &sort, &p, &self.consts.eos);
-        }
-        Ok(measure_gauges(
-            &self.consts,
-            &self.grid,
-            &sort,
-            &p,
-            &inputs,
-            self.domain_min_z,
-            gauges,
-        ))
+        self.measure_on_device(gauges).map_err(|e| self.device_error(e))
     }
 
     fn excluded(&self) -> &[ExcludedParticle] {

@@ -61,29 +61,11 @@ impl Probe<'_> {
         v
     }
 
-    /// The surface along point0 → point2: where the mass first drops below the limit after
-    /// having been above it, interpolated linearly; point2 if it never drops, point0 if it was
-    /// never above.
+    /// The surface along point0 → point2 (see [`swl_from_masses`]).
     pub fn swl(&self, point0: DVec3, point2: DVec3, point_dp: f64, mass_limit: f64) -> DVec3 {
-        let len = (point2 - point0).length();
-        let mut n = (len / point_dp).floor() as usize;
-        if len - n as f64 * point_dp >= 0.1 * point_dp {
-            n += 1;
-        }
-        let n = n.max(1);
-        let d = (point2 - point0) / n as f64;
-        let mut mpre = 0.0;
-        for k in 0..=n {
-            let p = point0 + d * k as f64;
-            let m = self.mass_at(p);
-            if m > mass_limit {
-                mpre = m;
-            } else if m < mass_limit && mpre != 0.0 {
-                let f = (mass_limit - mpre) / (m - mpre) - 1.0;
-                return p + d * f;
-            }
-        }
-        if mpre != 0.0 { point2 } else { point0 }
+        let points = swl_points(point0, point2, point_dp);
+        let masses: Vec<f64> = points.iter().map(|p| self.mass_at(*p)).collect();
+        swl_from_masses(&points, &masses, mass_limit)
     }
 
     /// Highest fluid z within `dist_limit` horizontally of point0, between point0.z and
@@ -117,5 +99,44 @@ impl Probe<'_> {
             } => GaugeValue::MaxZ(self.max_z(point0, height, dist_limit)),
             GaugeKind::Force { mk, .. } => GaugeValue::Force(force(mk)),
         }
+    }
+}
+
+/// The points an SWL gauge samples from point0 to point2, about `point_dp` apart: the first at
+/// point0, the last at point2 (DualSPHysics's count: a remainder of a tenth of `point_dp` or
+/// more adds a point).
+pub fn swl_points(point0: DVec3, point2: DVec3, point_dp: f64) -> Vec<DVec3> {
+    let len = (point2 - point0).length();
+    let mut n = (len / point_dp).floor() as usize;
+    if len - n as f64 * point_dp >= 0.1 * point_dp {
+        n += 1;
+    }
+    let n = n.max(1);
+    let d = (point2 - point0) / n as f64;
+    (0..=n).map(|k| point0 + d * k as f64).collect()
+}
+
+/// The surface along the points of [`swl_points`] given the kernel-summed mass at each: where the
+/// mass first drops below `mass_limit` after having been above it, interpolated linearly; the
+/// last point if it never drops, the first if it was never above.
+pub fn swl_from_masses(points: &[DVec3], masses: &[f64], mass_limit: f64) -> DVec3 {
+    let d = if points.len() > 1 {
+        points[1] - points[0]
+    } else {
+        DVec3::ZERO
+    };
+    let mut mpre = 0.0;
+    for (p, &m) in points.iter().zip(masses) {
+        if m > mass_limit {
+            mpre = m;
+        } else if m < mass_limit && mpre != 0.0 {
+            let f = (mass_limit - mpre) / (m - mpre) - 1.0;
+            return *p + d * f;
+        }
+    }
+    if mpre != 0.0 {
+        points[points.len() - 1]
+    } else {
+        points[0]
     }
 }
