@@ -37,7 +37,8 @@ pub enum GaugeKind {
         height: f64,
         dist_limit: f64,
     },
-    /// Force of the fluid on the boundary particles of `mkbound` (pressure term).
+    /// Force of the fluid on the boundary particles of `mkbound`: Σ m a, from the pressure and
+    /// viscous terms.
     Force { mkbound: u16, mk: u16 },
 }
 
