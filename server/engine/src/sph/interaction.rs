@@ -13,7 +13,7 @@
 use super::SphConstants;
 use super::eos::Tait;
 use super::kernel::{CubicSpline, Kernel, Wendland};
-use crate::nsearch::{CellGrid, CellSort, for_each_neighbour_window};
+use crate::nsearch::{CellGrid, CellSort, for_each_neighbour_row, for_each_neighbour_window};
 use crate::particles::Particles;
 use crate::scene::params::{DensityDiffusion, KernelKind, ViscoKind};
 use rayon::prelude::*;
@@ -225,11 +225,19 @@ impl<'a, K: Kernel> Ctx<'a, K> {
         }
     }
 
-    /// Visits the windows of neighbour candidates of sorted particle `i`, row by row.
+    /// Visits the windows of neighbour candidates of sorted particle `i`, row by row (first and
+    /// last bin). In 3D they are cut to the kernel's sphere; in 2D, with a quarter as many
+    /// candidates, cutting them did not pay (measured) and the windows are whole rows of cells
+    /// (a 2D sort has one slab per cell, so bins are cells).
     #[inline(always)]
     fn windows<const D3: bool>(&self, i: usize, f: impl FnMut(u32, u32, [f32; 3])) {
-        let off = [self.inp.posc[0][i], self.inp.posc[1][i], self.inp.posc[2][i]];
-        for_each_neighbour_window::<D3>(self.grid, self.inp.cells[i], off, self.sort.slabs, self.c.cell, f);
+        if D3 {
+            let off = [self.inp.posc[0][i], self.inp.posc[1][i], self.inp.posc[2][i]];
+            for_each_neighbour_window::<D3>(self.grid, self.inp.cells[i], off, self.sort.slabs, self.c.cell, f);
+        } else {
+            debug_assert_eq!(self.sort.slabs, 1, "2D sorts whole cells");
+            for_each_neighbour_row::<D3>(self.grid, self.inp.cells[i], self.c.cell, f);
+        }
     }
 
     /// Derivatives of fluid particle `i`: (ace xyz, dρ/dt) and its largest ViscDt term.
