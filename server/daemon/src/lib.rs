@@ -1,4 +1,4 @@
-//! surfzone-server: the `surfzone` command line (run, check, validate, bench) over the engine.
+//! surfzone-server: the `surfzone` command line (run, check, validate, bench, waves) over the engine.
 
 pub mod backends;
 pub mod bench;
@@ -9,5 +9,6 @@ pub mod progress;
 pub mod run;
 pub mod scenes;
 pub mod validate;
+pub mod waves;
 
 pub use error::CliError;

@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use surfzone_server::backends::BackendChoice;
-use surfzone_server::{CliError, bench, check, run, validate};
+use surfzone_server::{CliError, bench, check, run, validate, waves};
 
 #[derive(Parser)]
 #[command(
@@ -45,6 +45,11 @@ enum Cmd {
     },
     /// List the GPU adapters this machine offers (for --adapter).
     Adapters,
+    /// Wave theory for designing a test: regular waves and paddle strokes, spectra.
+    Waves {
+        #[command(subcommand)]
+        what: WavesCmd,
+    },
     /// Validate a scene without running it and print what it would run.
     Check {
         scene: PathBuf,
@@ -93,6 +98,66 @@ enum Cmd {
         /// GPU adapter, by index or part of its name.
         #[arg(long)]
         adapter: Option<String>,
+    },
+}
+
+#[derive(Subcommand)]
+enum WavesCmd {
+    /// A regular wave: length, celerities, and the paddle stroke that makes it (Biesel).
+    #[command(allow_negative_numbers = true)]
+    Regular {
+        /// Still water depth at the paddle (m).
+        #[arg(long)]
+        depth: f64,
+        /// Wave period (s).
+        #[arg(long)]
+        period: f64,
+        /// Wave height (m).
+        #[arg(long)]
+        height: f64,
+        /// Wave generation order: 1 (linear) or 2 (Stokes 2nd, Madsen's paddle correction).
+        #[arg(long, default_value_t = 1)]
+        order: u8,
+        /// piston or flap.
+        #[arg(long, default_value = "piston")]
+        paddle: String,
+        /// Flap hinge height above the bed (m), as DualSPHysics's variabledraft [default: 0].
+        #[arg(long)]
+        hinge: Option<f64>,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// A JONSWAP or Pierson-Moskowitz spectrum, normalised so that 4 sqrt(m0) = Hs.
+    #[command(allow_negative_numbers = true)]
+    Spectrum {
+        /// jonswap or pm.
+        #[arg(long)]
+        spectrum: String,
+        /// Significant wave height (m).
+        #[arg(long)]
+        hs: f64,
+        /// Peak period (s).
+        #[arg(long)]
+        tp: f64,
+        /// JONSWAP peak enhancement [default: 3.3].
+        #[arg(long)]
+        gamma: Option<f64>,
+        /// Lowest frequency (Hz) [default: where S falls to 1 % of its peak].
+        #[arg(long)]
+        fmin: Option<f64>,
+        /// Highest frequency (Hz) [default: where S falls to 1 % of its peak].
+        #[arg(long)]
+        fmax: Option<f64>,
+        /// Frequency bins.
+        #[arg(long, default_value_t = 200)]
+        n: usize,
+        /// Print JSON.
+        #[arg(long, conflicts_with = "csv")]
+        json: bool,
+        /// Print CSV (f [Hz];S [m2/Hz]).
+        #[arg(long)]
+        csv: bool,
     },
 }
 
@@ -145,6 +210,52 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             );
             Ok(())
         }
+        Cmd::Waves { what } => match what {
+            WavesCmd::Regular {
+                depth,
+                period,
+                height,
+                order,
+                paddle,
+                hinge,
+                json,
+            } => {
+                let r = waves::regular(depth, period, height, order, &paddle, hinge)?;
+                if json {
+                    println!(
+                        "{}",
+                        serde_json::to_string_pretty(&r).map_err(|e| CliError::Other(e.to_string()))?
+                    );
+                } else {
+                    waves::print_regular(&r);
+                }
+                Ok(())
+            }
+            WavesCmd::Spectrum {
+                spectrum,
+                hs,
+                tp,
+                gamma,
+                fmin,
+                fmax,
+                n,
+                json,
+                csv,
+            } => {
+                let r = waves::spectrum(&spectrum, hs, tp, gamma, fmin, fmax, n)?;
+                if json {
+                    println!(
+                        "{}",
+                        serde_json::to_string_pretty(&r).map_err(|e| CliError::Other(e.to_string()))?
+                    );
+                } else if csv {
+                    print!("{}", waves::spectrum_csv(&r));
+                } else {
+                    waves::print_spectrum(&r);
+                }
+                Ok(())
+            }
+        },
         Cmd::Adapters => {
             let list = surfzone_gpu::list_adapters();
             if list.is_empty() {

@@ -12,6 +12,7 @@ pub mod particles;
 pub mod scene;
 pub mod simulation;
 pub mod sph;
+pub mod waves;
 
 pub use backend::Backend;
 pub use error::{NumericalError, SceneError};

@@ -1,0 +1,238 @@
+//! `surfzone waves`: the wave toolbox for designing a test before running it — a regular
+//! wave's length, celerities and paddle stroke, and the spectra of irregular seas.
+
+use crate::error::CliError;
+use serde::Serialize;
+use surfzone_engine::waves::spectrum::{Spectrum, SpectrumKind, discretise};
+use surfzone_engine::waves::{Paddle, RegularWave};
+
+const G: f64 = 9.81;
+
+/// `surfzone waves regular`: what linear (or 2nd-order) theory and Biesel say about one wave.
+#[derive(Debug, Clone, Serialize)]
+pub struct RegularReport {
+    pub depth_m: f64,
+    pub period_s: f64,
+    pub height_m: f64,
+    pub order: u8,
+    pub paddle: String,
+    /// Hinge height above the bed (flap), as DualSPHysics's `variabledraft`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hinge_m: Option<f64>,
+    pub wavelength_m: f64,
+    pub k_rad_per_m: f64,
+    pub kd: f64,
+    pub celerity_m_s: f64,
+    pub group_celerity_m_s: f64,
+    pub stroke_m: f64,
+    pub height_to_stroke: f64,
+    /// 2nd order: amplitude of Madsen's second-harmonic paddle correction.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub second_order_amplitude_m: Option<f64>,
+    pub warnings: Vec<String>,
+}
+
+fn positive(name: &str, v: f64) -> Result<f64, CliError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(CliError::BadInput(format!(
+            "--{name} must be a positive number, got {v}"
+        )))
+    }
+}
+
+pub fn regular(
+    depth: f64,
+    period: f64,
+    height: f64,
+    order: u8,
+    paddle: &str,
+    hinge: Option<f64>,
+) -> Result<RegularReport, CliError> {
+    let (depth, period, height) = (
+        positive("depth", depth)?,
+        positive("period", period)?,
+        positive("height", height)?,
+    );
+    if order != 1 && order != 2 {
+        return Err(CliError::BadInput(format!("--order must be 1 or 2, got {order}")));
+    }
+    let p = match (paddle, hinge) {
+        ("piston", None) => Paddle::Piston,
+        ("piston", Some(_)) => return Err(CliError::BadInput("--hinge applies to --paddle flap only".into())),
+        ("flap", h) => {
+            let hinge = h.unwrap_or(0.0);
+            if !hinge.is_finite() || hinge >= depth {
+                return Err(CliError::BadInput(format!(
+                    "--hinge {hinge} m must lie below the still water level (depth {depth} m)"
+                )));
+            }
+            Paddle::Flap { hinge }
+        }
+        (other, _) => {
+            return Err(CliError::BadInput(format!(
+                "--paddle must be piston or flap, got '{other}'"
+            )));
+        }
+    };
+    let w = RegularWave::new(depth, period, height, G);
+    let mut warnings = w.warnings(order);
+    let second = if order == 2 {
+        let a = w.madsen_amplitude(p);
+        if a.is_none() {
+            warnings.push(
+                "Madsen's 2nd-order correction does not hold for a flap hinged above the bed; \
+                 no second-order paddle amplitude is given"
+                    .into(),
+            );
+        }
+        a
+    } else {
+        None
+    };
+    Ok(RegularReport {
+        depth_m: depth,
+        period_s: period,
+        height_m: height,
+        order,
+        paddle: paddle.into(),
+        hinge_m: match p {
+            Paddle::Flap { hinge } => Some(hinge),
+            Paddle::Piston => None,
+        },
+        wavelength_m: w.wavelength(),
+        k_rad_per_m: w.k,
+        kd: w.k * depth,
+        celerity_m_s: w.celerity(),
+        group_celerity_m_s: w.group_celerity(),
+        stroke_m: w.stroke(p),
+        height_to_stroke: w.height_to_stroke(p),
+        second_order_amplitude_m: second,
+        warnings,
+    })
+}
+
+pub fn print_regular(r: &RegularReport) {
+    println!(
+        "regular wave: d = {} m, T = {} s, H = {} m (order {})",
+        r.depth_m, r.period_s, r.height_m, r.order
+    );
+    println!(
+        "  wavelength {:.6} m, k {:.6} rad/m, kd {:.4}",
+        r.wavelength_m, r.k_rad_per_m, r.kd
+    );
+    println!(
+        "  celerity {:.6} m/s, group celerity {:.6} m/s",
+        r.celerity_m_s, r.group_celerity_m_s
+    );
+    let hinge = r
+        .hinge_m
+        .map(|h| format!(" hinged {h} m above the bed"))
+        .unwrap_or_default();
+    println!(
+        "  {}{hinge}: stroke {:.6} m (H/S = {:.5})",
+        r.paddle, r.stroke_m, r.height_to_stroke
+    );
+    if let Some(a) = r.second_order_amplitude_m {
+        println!("  2nd-order paddle correction (Madsen): amplitude {a:.6} m at 2ω");
+    }
+    for w in &r.warnings {
+        println!("  warning: {w}");
+    }
+}
+
+/// `surfzone waves spectrum`: the spectrum the generator would use, normalised to Hs.
+#[derive(Debug, Clone, Serialize)]
+pub struct SpectrumReport {
+    pub spectrum: String,
+    pub hs_m: f64,
+    pub hm0_m: f64,
+    pub tp_s: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gamma: Option<f64>,
+    /// What the published formula was multiplied by so that 4·sqrt(m0) = Hs over the band.
+    pub normalisation_factor: f64,
+    pub f_hz: Vec<f64>,
+    pub s_m2_per_hz: Vec<f64>,
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn spectrum(
+    kind: &str,
+    hs: f64,
+    tp: f64,
+    gamma: Option<f64>,
+    fmin: Option<f64>,
+    fmax: Option<f64>,
+    n: usize,
+) -> Result<SpectrumReport, CliError> {
+    let (hs, tp) = (positive("hs", hs)?, positive("tp", tp)?);
+    let kind = match (kind, gamma) {
+        ("jonswap", g) => SpectrumKind::Jonswap {
+            gamma: positive("gamma", g.unwrap_or(3.3))?,
+        },
+        ("pm", None) => SpectrumKind::PiersonMoskowitz,
+        ("pm", Some(_)) => return Err(CliError::BadInput("--gamma applies to --spectrum jonswap only".into())),
+        (other, _) => {
+            return Err(CliError::BadInput(format!(
+                "--spectrum must be jonswap or pm, got '{other}'"
+            )));
+        }
+    };
+    if n < 2 {
+        return Err(CliError::BadInput(format!("--n must be at least 2, got {n}")));
+    }
+    let spec = Spectrum { kind, hs, tp };
+    // By default the band where S is at least 1 % of its peak (PHYSICS.md).
+    let (lo, hi) = spec.band(0.01);
+    let fmin = fmin.map(|f| positive("fmin", f)).transpose()?.unwrap_or(lo);
+    let fmax = fmax.map(|f| positive("fmax", f)).transpose()?.unwrap_or(hi);
+    if fmax <= fmin {
+        return Err(CliError::BadInput(format!("--fmax {fmax} must exceed --fmin {fmin}")));
+    }
+    let d = discretise(&spec, fmin, fmax, n);
+    Ok(SpectrumReport {
+        spectrum: match kind {
+            SpectrumKind::Jonswap { .. } => "jonswap".into(),
+            SpectrumKind::PiersonMoskowitz => "pm".into(),
+        },
+        hs_m: hs,
+        hm0_m: d.hm0(),
+        tp_s: tp,
+        gamma: match kind {
+            SpectrumKind::Jonswap { gamma } => Some(gamma),
+            SpectrumKind::PiersonMoskowitz => None,
+        },
+        normalisation_factor: d.scale,
+        f_hz: d.f,
+        s_m2_per_hz: d.s,
+    })
+}
+
+pub fn spectrum_csv(r: &SpectrumReport) -> String {
+    let mut s = String::from("f [Hz];S [m2/Hz]\n");
+    for (f, v) in r.f_hz.iter().zip(&r.s_m2_per_hz) {
+        s.push_str(&format!("{f};{v}\n"));
+    }
+    s
+}
+
+pub fn print_spectrum(r: &SpectrumReport) {
+    println!(
+        "{} spectrum: Hs = {} m, Tp = {} s{}",
+        r.spectrum,
+        r.hs_m,
+        r.tp_s,
+        r.gamma.map(|g| format!(", gamma {g}")).unwrap_or_default()
+    );
+    println!(
+        "  {} bins over {:.4} .. {:.4} Hz; Hm0 = 4 sqrt(m0) = {:.6} m after scaling the formula by {:.5}",
+        r.f_hz.len(),
+        r.f_hz.first().copied().unwrap_or(0.0),
+        r.f_hz.last().copied().unwrap_or(0.0),
+        r.hm0_m,
+        r.normalisation_factor
+    );
+    println!("  (--json or --csv for the values)");
+}

@@ -1,0 +1,87 @@
+//! `surfzone waves regular|spectrum`: the JSON keys users' scripts read, the figures of
+//! `shared/reference/wave_checks.md`, and bad input refused with the flag named.
+
+use surfzone_server::waves;
+
+#[test]
+fn regular_piston_reports_the_hand_values_under_the_issue_keys() {
+    let r = waves::regular(0.266, 1.3, 0.1, 1, "piston", None).expect("report");
+    let v = serde_json::to_value(&r).expect("json");
+    for key in [
+        "wavelength_m",
+        "k_rad_per_m",
+        "celerity_m_s",
+        "group_celerity_m_s",
+        "stroke_m",
+        "height_to_stroke",
+        "warnings",
+    ] {
+        assert!(v.get(key).is_some(), "missing JSON key {key}");
+    }
+    // wave_checks.md: L = 1.8774 m, H/S = 0.87961, S = 0.113686 m.
+    assert!((r.wavelength_m - 1.8774).abs() < 1e-4);
+    assert!((r.height_to_stroke - 0.87961).abs() < 5e-6);
+    assert!((r.stroke_m - 0.113686).abs() < 5e-7);
+    assert!(r.warnings.is_empty());
+}
+
+#[test]
+fn flap_and_second_order_and_warnings() {
+    let r = waves::regular(0.5, 1.4, 0.05, 2, "flap", Some(0.0)).expect("flap on the bed");
+    assert!(r.stroke_m > 0.05 / 2.0 && r.second_order_amplitude_m.is_some());
+    let above = waves::regular(0.5, 1.4, 0.05, 2, "flap", Some(0.1)).expect("flap above the bed");
+    assert!(above.second_order_amplitude_m.is_none());
+    assert!(above.warnings.iter().any(|w| w.contains("Madsen")));
+    let breaking = waves::regular(0.3, 2.0, 0.26, 1, "piston", None).expect("report");
+    assert!(
+        breaking.warnings.iter().any(|w| w.contains("McCowan")),
+        "{:?}",
+        breaking.warnings
+    );
+}
+
+#[test]
+fn bad_input_names_the_flag() {
+    let e = |r: Result<waves::RegularReport, surfzone_server::CliError>| r.expect_err("refused").to_string();
+    assert!(e(waves::regular(-1.0, 1.3, 0.1, 1, "piston", None)).contains("--depth"));
+    assert!(e(waves::regular(0.3, f64::NAN, 0.1, 1, "piston", None)).contains("--period"));
+    assert!(e(waves::regular(0.3, 1.3, 0.1, 3, "piston", None)).contains("--order"));
+    assert!(e(waves::regular(0.3, 1.3, 0.1, 1, "wedge", None)).contains("--paddle"));
+    assert!(e(waves::regular(0.3, 1.3, 0.1, 1, "piston", Some(0.1))).contains("--hinge"));
+    assert!(e(waves::regular(0.3, 1.3, 0.1, 1, "flap", Some(0.4))).contains("--hinge"));
+    let s = waves::spectrum("jonswap", 0.1, 1.5, None, Some(2.0), Some(1.0), 100).expect_err("band");
+    assert!(s.to_string().contains("--fmax"));
+    assert!(waves::spectrum("tma", 0.1, 1.5, None, None, None, 100).is_err());
+}
+
+/// The spectrum the generator would use: 4·sqrt(m0) = Hs within the issue's 1 % (exact here by
+/// construction of the scale, so this checks the keys, the band and the normalisation), the peak
+/// at 1/Tp, and the keys hm0_m, tp_s, f_hz, s_m2_per_hz.
+#[test]
+fn spectrum_is_normalised_and_peaks_at_fp() {
+    for (kind, gamma) in [("jonswap", Some(3.3)), ("jonswap", Some(1.0)), ("pm", None)] {
+        let r = waves::spectrum(kind, 0.12, 1.6, gamma, None, None, 400).expect("spectrum");
+        let v = serde_json::to_value(&r).expect("json");
+        for key in ["hm0_m", "tp_s", "f_hz", "s_m2_per_hz"] {
+            assert!(v.get(key).is_some(), "missing JSON key {key}");
+        }
+        assert!((r.hm0_m - 0.12).abs() <= 0.01 * 0.12);
+        let df = r.f_hz[1] - r.f_hz[0];
+        let m0: f64 = r.s_m2_per_hz.iter().sum::<f64>() * df;
+        assert!((4.0 * m0.sqrt() - 0.12).abs() <= 0.01 * 0.12);
+        let peak = r
+            .s_m2_per_hz
+            .iter()
+            .enumerate()
+            .fold((0, 0.0), |m, (i, &s)| if s > m.1 { (i, s) } else { m })
+            .0;
+        assert!(
+            (r.f_hz[peak] - 1.0 / 1.6).abs() <= df,
+            "{kind}: peak at {} Hz",
+            r.f_hz[peak]
+        );
+        // The default band ends where S is 1 % of the peak.
+        let smax = r.s_m2_per_hz[peak];
+        assert!(r.s_m2_per_hz[0] < 0.05 * smax && r.s_m2_per_hz[r.s_m2_per_hz.len() - 1] < 0.05 * smax);
+    }
+}
