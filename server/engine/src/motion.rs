@@ -21,6 +21,50 @@ pub enum Movement {
         ampl: DVec3,
         phase: Option<DVec3>,
     },
+    /// A wavemaker's piston stroke (`<special><wavepaddles><piston>`).
+    Paddle(PaddleMotion),
+}
+
+/// A piston wavemaker's motion along `dir`, τ after it starts:
+/// X(τ) = R(τ/τ_r) [A sin(ωτ + φ) + a2 sin(2ωτ + 2φ)] − X(0), with the ramp
+/// R(s) = 6s² − 8s³ + 3s⁴ for s < 1 (1 after; 1 throughout without a ramp), whose slope is 0 at
+/// both ends. A = gain·S/2 from Biesel, a2 Madsen's 2nd-order amplitude (0 at first order).
+/// Measured from the start (−X(0)), as DualSPHysics's sinusoids, so a phase makes no jump.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaddleMotion {
+    pub dir: DVec3,
+    pub amplitude: f64,
+    pub second: f64,
+    pub omega: f64,
+    pub phase: f64,
+    /// Ramp duration (s); 0: none.
+    pub ramp: f64,
+}
+
+impl PaddleMotion {
+    /// Stroke position (along `dir`, not yet relative to the start) and its rate, τ after start.
+    fn stroke(&self, tau: f64) -> (f64, f64) {
+        let (r, dr) = if self.ramp > 0.0 && tau < self.ramp {
+            let s = tau / self.ramp;
+            (
+                s * s * (6.0 - 8.0 * s + 3.0 * s * s),
+                12.0 * s * (1.0 - s) * (1.0 - s) / self.ramp,
+            )
+        } else {
+            (1.0, 0.0)
+        };
+        let (a1, a2) = (self.omega * tau + self.phase, 2.0 * (self.omega * tau + self.phase));
+        let x = self.amplitude * a1.sin() + self.second * a2.sin();
+        let v = self.omega * (self.amplitude * a1.cos() + 2.0 * self.second * a2.cos());
+        (r * x, dr * x + r * v)
+    }
+
+    /// Displacement from the position at the start, and velocity, τ after the start.
+    pub fn eval(&self, tau: f64) -> (DVec3, DVec3) {
+        let (x, v) = self.stroke(tau);
+        let (x0, _) = self.stroke(0.0);
+        (self.dir * (x - x0), self.dir * v)
+    }
 }
 
 /// A movement as written in the scene: id, duration (`None`: endless), next id (0: none).
@@ -64,6 +108,7 @@ enum SegmentKind {
     Velocity(DVec3),
     Acceleration(DVec3),
     Sinusoid { omega: DVec3, ampl: DVec3, phase: DVec3 },
+    Paddle(PaddleMotion),
 }
 
 impl Segment {
@@ -84,6 +129,7 @@ impl Segment {
                 let c = DVec3::new(arg.x.cos(), arg.y.cos(), arg.z.cos());
                 (*ampl * s, *ampl * *omega * c)
             }
+            SegmentKind::Paddle(p) => p.eval(tau),
         }
     }
 }
@@ -139,6 +185,13 @@ impl MotionTimeline {
                             phase: ph,
                         }
                     }
+                    Movement::Paddle(p) => {
+                        let mut p = *p;
+                        if two_d {
+                            p.dir.y = 0.0;
+                        }
+                        SegmentKind::Paddle(p)
+                    }
                 };
                 let mut seg = Segment {
                     t0: t,
@@ -151,7 +204,7 @@ impl MotionTimeline {
                     match &mut seg.kind {
                         SegmentKind::Velocity(v) | SegmentKind::Acceleration(v) => v.y = 0.0,
                         SegmentKind::Sinusoid { ampl, .. } => ampl.y = 0.0,
-                        SegmentKind::Rest => {}
+                        SegmentKind::Rest | SegmentKind::Paddle(_) => {}
                     }
                 }
                 if t1.is_finite() {

@@ -3,8 +3,9 @@
 use super::geometry::{BoxFaces, DrawMode, Lattice, Material};
 use super::params::{Parameters, read_parameters};
 use super::xml::{El, Result, unknown_element};
-use super::{BackendRequest, Scene, gauges_xml, motion_xml};
+use super::{BackendRequest, Scene, gauges_xml, motion_xml, wavepaddles_xml};
 use crate::error::SceneError;
+use crate::motion::{Begin, Movement, MovementDef};
 use crate::particles::{Kind, Particles};
 use crate::sph::eos::Tait;
 use glam::{DVec3, Vec3};
@@ -17,7 +18,6 @@ const MAX_LATTICE_NODES: usize = 500_000_000;
 /// "not implemented" rather than "unknown".
 const CASEDEF_UNIMPLEMENTED: &[&str] = &["initials", "floatings", "properties", "normals", "patterns"];
 const SPECIAL_UNIMPLEMENTED: &[&str] = &[
-    "wavepaddles",
     "damping",
     "inout",
     "relaxationzones",
@@ -187,6 +187,7 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
     // Execution.
     let mut params = Parameters::default();
     let mut gauge_el = None;
+    let mut paddles_el = None;
     let mut backend = None;
     if let Some(exe) = root.child("execution")? {
         exe.check_attrs(&[])?;
@@ -199,12 +200,14 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
                         let n = s.name();
                         if n == "gauges" {
                             gauge_el = Some(s);
+                        } else if n == "wavepaddles" {
+                            paddles_el = Some(s);
                         } else if SPECIAL_UNIMPLEMENTED.contains(&n) {
                             return Err(s.err(format!(
                                 "<special><{n}> is a DualSPHysics feature surfzone does not implement yet"
                             )));
                         } else {
-                            return Err(unknown_element(&s, &c, &["gauges"]));
+                            return Err(unknown_element(&s, &c, &["gauges", "wavepaddles"]));
                         }
                     }
                 }
@@ -240,6 +243,34 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
                 dmax[a],
                 ["x", "y", "z"][a]
             ));
+        }
+    }
+
+    // Wavemakers drive the motion of their mk, which <motion> must declare (as DualSPHysics).
+    let mut motions = motions;
+    if let Some(el) = paddles_el {
+        for (piston, at) in wavepaddles_xml::read_wavepaddles(&el, k.gravity.length(), !three_d)? {
+            let Some((body, _)) = motions.iter_mut().find(|(m, _)| m.mkbound == piston.mkbound) else {
+                return Err(at.err(format!(
+                    "<piston> drives mkbound {0}, which has no <objreal ref=\"{0}\"> in <motion> \
+                     (DualSPHysics needs one, with <mvnull>)",
+                    piston.mkbound
+                )));
+            };
+            body.begins = vec![Begin {
+                mov: 1,
+                start: piston.start,
+                finish: piston.finish,
+            }];
+            body.movements = vec![MovementDef {
+                id: 1,
+                duration: None,
+                next: 0,
+                movement: Movement::Paddle(piston.motion),
+            }];
+            for w in piston.wave.warnings(piston.order) {
+                warnings.push(format!("wave paddle of mkbound {}: {w}", piston.mkbound));
+            }
         }
     }
 

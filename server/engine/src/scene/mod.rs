@@ -8,6 +8,7 @@ mod gauges_xml;
 pub mod geometry;
 mod motion_xml;
 pub mod params;
+pub mod wavepaddles_xml;
 pub mod xml;
 
 use crate::error::SceneError;

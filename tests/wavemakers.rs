@@ -1,0 +1,131 @@
+//! Wavemakers from `<special><wavepaddles>`: a regular-wave piston moves its mk as Biesel's
+//! stroke and the ramp say, on the CPU run, and bad wavemaker input is refused by name and line.
+
+use surfzone_engine::Scene;
+use surfzone_engine::motion::BodyTrack;
+use surfzone_server::scenes::{Physics, still_tank};
+
+/// A 2 m flume of still water 0.266 m deep with a piston (mkbound 1) near its left wall, driven
+/// by `piston` (the body of `<piston>`).
+fn flume(piston: &str) -> String {
+    let paddle = r#"                    <setmkbound mk="1" />
+                    <drawbox>
+                        <boxfill>solid</boxfill>
+                        <point x="0.04" y="-1" z="0.02" />
+                        <size x="0.04" y="2" z="0.4" />
+                    </drawbox>
+                    <setmkfluid mk="0" />"#;
+    let motion = r#"        <motion>
+            <objreal ref="1">
+                <begin mov="1" start="0" />
+                <mvnull id="1" />
+            </objreal>
+        </motion>
+    </casedef>"#;
+    let special = format!(
+        "<execution>\n        <special>\n            <wavepaddles>\n                <piston>\n{piston}\n                </piston>\n            </wavepaddles>\n        </special>"
+    );
+    // TimeMax 6 s (the timeline ends there); the run test stops at 0.2 s.
+    let xml = still_tank(0.266, 2.0, 0.02, None, &Physics::default(), 6.0, 0.1);
+    assert!(xml.contains("<setmkfluid mk=\"0\" />") && xml.contains("<execution>"));
+    xml.replacen("                    <setmkfluid mk=\"0\" />", paddle, 1)
+        .replacen("    </casedef>", motion, 1)
+        .replacen("<execution>", &special, 1)
+}
+
+const PISTON: &str = r#"                    <mkbound value="1" />
+                    <start value="0" />
+                    <duration value="0" />
+                    <depth value="0.266" />
+                    <pistondir x="1" y="0" z="0" />
+                    <waveorder value="1" />
+                    <waveheight value="0.1" />
+                    <waveperiod value="1.3" />
+                    <gainstroke value="1" />
+                    <phase value="0" />
+                    <ramp value="2" />"#;
+
+/// wave_checks.md: d = 0.266 m, T = 1.3 s, H = 0.1 m → stroke S = 0.113686 m. After a ramp of
+/// two periods the piston is at +S/2 a quarter period later, at rest at the start, and its
+/// velocity is the derivative of its position.
+#[test]
+fn piston_follows_biesel_and_the_ramp() {
+    let scene = Scene::from_xml(&flume(PISTON), "flume.xml").expect("scene");
+    let body = &BodyTrack::of_scene(&scene).expect("bodies")[0];
+    let t = |periods: f64| periods * 1.3;
+    let x = |tt: f64| body.timeline.displacement(tt).x;
+    assert!((x(t(2.25)) - 0.113686 / 2.0).abs() < 1e-6, "x = {}", x(t(2.25)));
+    assert!((x(t(3.75)) + 0.113686 / 2.0).abs() < 1e-6);
+    assert!(x(1e-4).abs() < 1e-9 && body.timeline.velocity(1e-4).x.abs() < 1e-4);
+    for tt in [0.3, 1.0, 2.0, 3.1, 4.0] {
+        let h = 1e-6;
+        let fd = (x(tt + h) - x(tt - h)) / (2.0 * h);
+        assert!((body.timeline.velocity(tt).x - fd).abs() < 1e-6, "t = {tt}");
+        assert_eq!(body.timeline.displacement(tt).z, 0.0);
+    }
+}
+
+/// The CPU run moves the piston's particles by the timeline's displacement, and nothing else.
+#[test]
+fn a_run_moves_the_piston_particles() {
+    let scene = Scene::from_xml(&flume(PISTON), "flume.xml").expect("scene");
+    let mk = scene.mk_of_mkbound(1).expect("piston mk");
+    let body = BodyTrack::of_scene(&scene).expect("bodies")[0].clone();
+    let mut sim = surfzone_engine::Simulation::new(&scene).expect("sim");
+    while sim.time() < 0.2 {
+        sim.step().expect("step");
+    }
+    let t = sim.time();
+    let want = body.timeline.displacement(t);
+    assert!(want.x > 1e-4, "the piston has moved by t = {t}: {want}");
+    let by_id: std::collections::HashMap<u32, glam::DVec3> = scene
+        .particles
+        .idp
+        .iter()
+        .zip(&scene.particles.pos)
+        .map(|(i, p)| (*i, *p))
+        .collect();
+    let p = sim.particles();
+    let mut n = 0;
+    for i in (0..p.len()).filter(|&i| p.mk[i] == mk) {
+        let moved = p.pos[i] - by_id[&p.idp[i]];
+        assert!(
+            (moved - want).length() < 1e-9,
+            "particle {}: {moved} vs {want}",
+            p.idp[i]
+        );
+        n += 1;
+    }
+    assert!(n > 0);
+}
+
+/// Refused with the element named: a piston whose mk has no motion object, wavemakers and
+/// options not implemented yet, an order other than 1 or 2, a non-positive height.
+#[test]
+fn bad_wavemakers_are_errors() {
+    let err = |xml: String| Scene::from_xml(&xml, "flume.xml").expect_err("refused").to_string();
+    let no_object = flume(PISTON).replace(
+        "            <objreal ref=\"1\">\n                <begin mov=\"1\" start=\"0\" />\n                <mvnull id=\"1\" />\n            </objreal>\n",
+        "",
+    );
+    assert!(!no_object.contains("objreal"));
+    let e = err(no_object);
+    assert!(e.contains("no <objreal ref=\"1\">"), "{e}");
+    assert!(e.starts_with("flume.xml:"), "{e}");
+    let e = err(flume(&format!("{PISTON}\n<savemotion xpos=\"0\" zpos=\"-0.1\" />")));
+    assert!(e.contains("<savemotion> is not implemented"), "{e}");
+    let e = err(flume(PISTON)
+        .replace("<piston>", "<flap>")
+        .replace("</piston>", "</flap>"));
+    assert!(e.contains("<flap>") && e.contains("does not implement yet"), "{e}");
+    let e = err(flume(
+        &PISTON.replace("<waveorder value=\"1\" />", "<waveorder value=\"3\" />"),
+    ));
+    assert!(e.contains("must be 1 or 2"), "{e}");
+    let e = err(flume(
+        &PISTON.replace("<waveheight value=\"0.1\" />", "<waveheight value=\"-0.1\" />"),
+    ));
+    assert!(e.contains("<waveheight> must be > 0"), "{e}");
+    let e = err(flume(&PISTON.replace("<ramp value=\"2\" />", "<ramps value=\"2\" />")));
+    assert!(e.contains("<ramps>"), "{e}");
+}
