@@ -129,3 +129,42 @@ fn bad_wavemakers_are_errors() {
     let e = err(flume(&PISTON.replace("<ramp value=\"2\" />", "<ramps value=\"2\" />")));
     assert!(e.contains("<ramps>"), "{e}");
 }
+
+/// On the GPU backend the piston moves the same way (many steps per submission, the motion
+/// table interpolated on the device): its particles within f32 rounding of the timeline's
+/// displacement (the bound of the paddle parity test: steps · ε · 2h).
+#[test]
+fn the_gpu_moves_the_piston_too() {
+    use surfzone_engine::Backend;
+    let scene = Scene::from_xml(&flume(PISTON), "flume.xml").expect("scene");
+    let mut g = match surfzone_gpu::GpuSimulation::new(&scene, None) {
+        Ok(g) => g,
+        Err(surfzone_gpu::GpuError::NoAdapter(m)) if std::env::var_os("SURFZONE_REQUIRE_GPU").is_none() => {
+            eprintln!("skipping the GPU test: {m}");
+            return;
+        }
+        Err(e) => panic!("GPU backend: {e}"),
+    };
+    let mk = scene.mk_of_mkbound(1).expect("piston mk");
+    let body = BodyTrack::of_scene(&scene).expect("bodies")[0].clone();
+    g.advance(0.2).expect("gpu run");
+    let want = body.timeline.displacement(g.time());
+    let bound = g.steps() as f64 * f32::EPSILON as f64 * g.grid().cell;
+    let by_id: std::collections::HashMap<u32, glam::DVec3> = scene
+        .particles
+        .idp
+        .iter()
+        .zip(&scene.particles.pos)
+        .map(|(i, p)| (*i, *p))
+        .collect();
+    let p = g.particles().expect("download");
+    let mut worst = 0f64;
+    for i in (0..p.len()).filter(|&i| p.mk[i] == mk) {
+        worst = worst.max((p.pos[i] - by_id[&p.idp[i]] - want).length());
+    }
+    assert!(want.x > 1e-4);
+    assert!(
+        worst <= bound,
+        "piston particles {worst:.2e} m off the timeline (bound {bound:.1e})"
+    );
+}

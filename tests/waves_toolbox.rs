@@ -85,3 +85,31 @@ fn spectrum_is_normalised_and_peaks_at_fp() {
         assert!(r.s_m2_per_hz[0] < 0.05 * smax && r.s_m2_per_hz[r.s_m2_per_hz.len() - 1] < 0.05 * smax);
     }
 }
+
+/// `surfzone waves series` on the bundled piston flume: DualSPHysics-style columns, and after
+/// the two-period ramp a stroke of ±S/2 (Biesel, 0.0568 m) with the elevation at the paddle
+/// reaching ±H/2 a quarter period ahead of it.
+#[test]
+fn series_of_the_bundled_piston_flume() {
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/scenes/piston_flume.xml");
+    let out = std::env::temp_dir().join(format!("surfzone_series_{}", std::process::id()));
+    let files = waves::series(&scene, Some(&out)).expect("series");
+    assert_eq!(files.len(), 1);
+    let text = std::fs::read_to_string(&files[0]).expect("csv");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("time [s];stroke [m];velocity [m/s];eta [m]"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(';').map(|v| v.parse().expect("number")).collect())
+        .collect();
+    let after: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] > 3.0 * 1.3).collect();
+    let max = |k: usize| after.iter().fold(0f64, |m, r| m.max(r[k].abs()));
+    assert!((max(1) - 0.113686 / 2.0).abs() < 2e-4, "stroke amplitude {}", max(1));
+    assert!((max(3) - 0.05).abs() < 2e-4, "eta amplitude {}", max(3));
+    // Where the stroke crosses zero going forward, eta is at its crest.
+    let k = after
+        .iter()
+        .position(|r| r[1].abs() < 1e-6 && r[2] > 0.0)
+        .expect("zero crossing");
+    assert!((after[k][3] - 0.05).abs() < 1e-6);
+    let _ = std::fs::remove_dir_all(&out);
+}

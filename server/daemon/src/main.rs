@@ -128,6 +128,13 @@ enum WavesCmd {
         #[arg(long)]
         json: bool,
     },
+    /// The paddle motion and theoretical elevation a scene's wavemakers produce, without SPH.
+    Series {
+        scene: PathBuf,
+        /// Output folder [default: <scene stem>_out beside the scene].
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// A JONSWAP or Pierson-Moskowitz spectrum, normalised so that 4 sqrt(m0) = Hs.
     #[command(allow_negative_numbers = true)]
     Spectrum {
@@ -228,6 +235,12 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                     );
                 } else {
                     waves::print_regular(&r);
+                }
+                Ok(())
+            }
+            WavesCmd::Series { scene, out } => {
+                for f in waves::series(&scene, out.as_deref())? {
+                    println!("wrote {}", f.display());
                 }
                 Ok(())
             }

@@ -236,3 +236,79 @@ pub fn print_spectrum(r: &SpectrumReport) {
     );
     println!("  (--json or --csv for the values)");
 }
+
+/// `surfzone waves series SCENE.xml [--out DIR]`: for each wavemaker of the scene, without
+/// running SPH, the paddle's motion and the theoretical elevation at the paddle, from 0 to
+/// TimeMax, 20 samples per wave period: `DIR/WavePiston_mkbound<N>.csv` with columns
+/// `time [s];stroke [m];velocity [m/s];eta [m]` (stroke along pistondir from where the paddle
+/// starts; eta by Airy, plus Stokes's second harmonic at order 2, under the same ramp: in a
+/// progressive wave the water at the paddle moves with it, so eta follows the paddle's
+/// velocity, a quarter period ahead of its stroke). Returns the files written.
+pub fn series(
+    scene_path: &std::path::Path,
+    out: Option<&std::path::Path>,
+) -> Result<Vec<std::path::PathBuf>, CliError> {
+    use surfzone_engine::Scene;
+    use surfzone_engine::motion::MotionTimeline;
+    let text = std::fs::read_to_string(scene_path)
+        .map_err(|e| CliError::BadInput(format!("{}: cannot read: {e}", scene_path.display())))?;
+    let name = scene_path.display().to_string();
+    let scene = Scene::from_xml(&text, &name)?;
+    if scene.wave_paddles.is_empty() {
+        return Err(CliError::BadInput(format!(
+            "{name}: the scene has no <special><wavepaddles>"
+        )));
+    }
+    let dir = match out {
+        Some(d) => d.to_path_buf(),
+        None => {
+            let stem = scene_path.file_stem().and_then(|s| s.to_str()).unwrap_or("scene");
+            scene_path.with_file_name(format!("{stem}_out"))
+        }
+    };
+    std::fs::create_dir_all(&dir).map_err(|e| CliError::Other(format!("{}: {e}", dir.display())))?;
+    let mut written = Vec::new();
+    for piston in &scene.wave_paddles {
+        let body = scene
+            .motions
+            .iter()
+            .find(|m| m.mkbound == piston.mkbound)
+            .ok_or_else(|| CliError::Other(format!("no motion for mkbound {}", piston.mkbound)))?;
+        let timeline = MotionTimeline::build(body, scene.params.time_max, !scene.three_d).map_err(CliError::Other)?;
+        let m = &piston.motion;
+        let w = &piston.wave;
+        let gain = m.amplitude / (0.5 * w.stroke(Paddle::Piston));
+        let dt = w.period / 20.0;
+        let n = (scene.params.time_max / dt).floor() as usize;
+        let mut csv = String::from("time [s];stroke [m];velocity [m/s];eta [m]\n");
+        for k in 0..=n {
+            let t = k as f64 * dt;
+            let (x, v) = (timeline.displacement(t).dot(m.dir), timeline.velocity(t).dot(m.dir));
+            let active = t >= piston.start && piston.finish.is_none_or(|f| t < f);
+            let eta = if active {
+                let tau = t - piston.start;
+                let ramp = if m.ramp > 0.0 && tau < m.ramp {
+                    let s = tau / m.ramp;
+                    s * s * (6.0 - 8.0 * s + 3.0 * s * s)
+                } else {
+                    1.0
+                };
+                // θ = kx − ωt at x = 0 with η ∝ cos(ωτ + φ): θ = −(ωτ + φ).
+                let theta = -(m.omega * tau + m.phase);
+                let e = if piston.order == 2 {
+                    w.eta2(theta)
+                } else {
+                    w.eta1(theta)
+                };
+                ramp * gain * e
+            } else {
+                0.0
+            };
+            csv.push_str(&format!("{t:.6};{x:.9};{v:.9};{eta:.9}\n"));
+        }
+        let path = dir.join(format!("WavePiston_mkbound{}.csv", piston.mkbound));
+        std::fs::write(&path, csv).map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
+        written.push(path);
+    }
+    Ok(written)
+}

@@ -248,6 +248,7 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
 
     // Wavemakers drive the motion of their mk, which <motion> must declare (as DualSPHysics).
     let mut motions = motions;
+    let mut wave_paddles = Vec::new();
     if let Some(el) = paddles_el {
         for (piston, at) in wavepaddles_xml::read_wavepaddles(&el, k.gravity.length(), !three_d)? {
             let Some((body, _)) = motions.iter_mut().find(|(m, _)| m.mkbound == piston.mkbound) else {
@@ -271,6 +272,7 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
             for w in piston.wave.warnings(piston.order) {
                 warnings.push(format!("wave paddle of mkbound {}: {w}", piston.mkbound));
             }
+            wave_paddles.push(piston);
         }
     }
 
@@ -308,6 +310,7 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
         gauges,
         domain_min: dmin,
         domain_max: dmax,
+        wave_paddles,
         backend,
         warnings,
     })

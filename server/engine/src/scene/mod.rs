@@ -41,6 +41,8 @@ pub struct Scene {
     pub gauges: Vec<GaugeDef>,
     pub domain_min: DVec3,
     pub domain_max: DVec3,
+    /// Wavemakers (`<special><wavepaddles>`): what they make; their motion is in `motions`.
+    pub wave_paddles: Vec<wavepaddles_xml::PistonDef>,
     /// The compute backend the scene asks for (`<execution><surfzone><backend>`); the command
     /// line's `--backend` and `--adapter` override it.
     pub backend: Option<BackendRequest>,
