@@ -157,6 +157,25 @@ fn front(p: &Particles, band: f64, x0: f64) -> f64 {
         .fold(f64::MIN, f64::max)
 }
 
+/// Gauges of the a = 0.2 m dam break: a point velocity in the surge's path, a vertical SWL line
+/// the surge passes, the force on the walls, and the column's top (MaxZ).
+const DAM_GAUGES: &str = r#"<velocity name="Toe">
+                    <point x="0.25" y="0" z="0.02" />
+                </velocity>
+                <swl name="Front">
+                    <pointdp coefdp="0.5" />
+                    <point0 x="0.35" y="0" z="0.0" />
+                    <point2 x="0.35" y="0" z="0.3" />
+                </swl>
+                <force name="walls">
+                    <target mkbound="0" />
+                </force>
+                <maxz name="Column">
+                    <point0 x="0.1" y="0" z="0.0" />
+                    <height value="0.5" />
+                    <distlimit coefdp="1.5" />
+                </maxz>"#;
+
 /// Largest |Δ| and RMS of Δ between two runs' gauge series, per gauge, and the largest value
 /// of the first run's.
 #[derive(Debug, Clone, Default)]
@@ -201,22 +220,7 @@ impl SeriesGap {
 /// summation order could meet 2 % there; the SWL gauge is held to 2 %.
 #[test]
 fn dam_break_front_and_gauges_follow_the_cpu_to_t3() {
-    let gauges = r#"<velocity name="Toe">
-                    <point x="0.25" y="0" z="0.02" />
-                </velocity>
-                <swl name="Front">
-                    <pointdp coefdp="0.5" />
-                    <point0 x="0.35" y="0" z="0.0" />
-                    <point2 x="0.35" y="0" z="0.3" />
-                </swl>
-                <force name="walls">
-                    <target mkbound="0" />
-                </force>
-                <maxz name="Column">
-                    <point0 x="0.1" y="0" z="0.0" />
-                    <height value="0.5" />
-                    <distlimit coefdp="1.5" />
-                </maxz>"#;
+    let gauges = DAM_GAUGES;
     let (a, dp) = (0.2, 0.01);
     let physics = Physics::default();
     let xml = dam_break(a, 0.8, dp, None, &physics, 1.0, 1.0, gauges);
@@ -425,29 +429,17 @@ fn moving_paddle_matches_cpu_symplectic_and_verlet() {
 /// the SWL crossing's interpolation and for the sum orders.
 #[test]
 fn gauge_kernels_match_their_cpu_twin() {
-    let gauges = r#"<velocity name="Toe">
-                    <point x="0.25" y="0" z="0.02" />
-                </velocity>
-                <swl name="Front">
-                    <pointdp coefdp="0.5" />
-                    <point0 x="0.35" y="0" z="0.0" />
-                    <point2 x="0.35" y="0" z="0.3" />
-                </swl>
+    // The dam-break gauges plus an SWL line along the bed (the surge front).
+    let gauges = format!(
+        r#"{DAM_GAUGES}
                 <swl name="Along">
                     <pointdp coefdp="0.5" />
                     <point0 x="-0.005" y="0" z="0.01" />
                     <point2 x="0.8" y="0" z="0.01" />
-                </swl>
-                <force name="walls">
-                    <target mkbound="0" />
-                </force>
-                <maxz name="Column">
-                    <point0 x="0.1" y="0" z="0.0" />
-                    <height value="0.5" />
-                    <distlimit coefdp="1.5" />
-                </maxz>"#;
+                </swl>"#
+    );
     let dp = 0.01;
-    let xml = dam_break(0.2, 0.8, dp, None, &Physics::default(), 1.0, 1.0, gauges);
+    let xml = dam_break(0.2, 0.8, dp, None, &Physics::default(), 1.0, 1.0, &gauges);
     let scene = Scene::from_xml(&xml, "dam.xml").expect("scene");
     let Some(mut g) = gpu(&scene) else { return };
     for t in [0.1, 0.2] {

@@ -33,6 +33,21 @@ fn flume(piston: &str) -> String {
         .replacen("<execution>", &special, 1)
 }
 
+/// (id, displacement from its initial position) of every particle of mk `mk`.
+fn displacements(scene: &Scene, p: &surfzone_engine::particles::Particles, mk: u16) -> Vec<(u32, glam::DVec3)> {
+    let start: std::collections::HashMap<u32, glam::DVec3> = scene
+        .particles
+        .idp
+        .iter()
+        .zip(&scene.particles.pos)
+        .map(|(i, x)| (*i, *x))
+        .collect();
+    (0..p.len())
+        .filter(|&i| p.mk[i] == mk)
+        .map(|i| (p.idp[i], p.pos[i] - start[&p.idp[i]]))
+        .collect()
+}
+
 const PISTON: &str = r#"                    <mkbound value="1" />
                     <start value="0" />
                     <duration value="0" />
@@ -78,25 +93,11 @@ fn a_run_moves_the_piston_particles() {
     let t = sim.time();
     let want = body.timeline.displacement(t);
     assert!(want.x > 1e-4, "the piston has moved by t = {t}: {want}");
-    let by_id: std::collections::HashMap<u32, glam::DVec3> = scene
-        .particles
-        .idp
-        .iter()
-        .zip(&scene.particles.pos)
-        .map(|(i, p)| (*i, *p))
-        .collect();
-    let p = sim.particles();
-    let mut n = 0;
-    for i in (0..p.len()).filter(|&i| p.mk[i] == mk) {
-        let moved = p.pos[i] - by_id[&p.idp[i]];
-        assert!(
-            (moved - want).length() < 1e-9,
-            "particle {}: {moved} vs {want}",
-            p.idp[i]
-        );
-        n += 1;
+    let moved = displacements(&scene, sim.particles(), mk);
+    assert!(!moved.is_empty());
+    for (id, d) in moved {
+        assert!((d - want).length() < 1e-9, "particle {id}: {d} vs {want}");
     }
-    assert!(n > 0);
 }
 
 /// Refused with the element named: a piston whose mk has no motion object, wavemakers and
@@ -150,19 +151,9 @@ fn the_gpu_moves_the_piston_too() {
     g.advance(0.2).expect("gpu run");
     let want = body.timeline.displacement(g.time());
     let bound = g.steps() as f64 * f32::EPSILON as f64 * g.grid().cell;
-    let by_id: std::collections::HashMap<u32, glam::DVec3> = scene
-        .particles
-        .idp
-        .iter()
-        .zip(&scene.particles.pos)
-        .map(|(i, p)| (*i, *p))
-        .collect();
-    let p = g.particles().expect("download");
-    let mut worst = 0f64;
-    for i in (0..p.len()).filter(|&i| p.mk[i] == mk) {
-        worst = worst.max((p.pos[i] - by_id[&p.idp[i]] - want).length());
-    }
-    assert!(want.x > 1e-4);
+    let moved = displacements(&scene, g.particles().expect("download"), mk);
+    let worst = moved.iter().fold(0f64, |m, (_, d)| m.max((*d - want).length()));
+    assert!(want.x > 1e-4 && !moved.is_empty());
     assert!(
         worst <= bound,
         "piston particles {worst:.2e} m off the timeline (bound {bound:.1e})"
