@@ -2,6 +2,13 @@
 //! entry points, and the override constants the scene fixes (2D/3D, kernel, viscosity, density
 //! diffusion). CPU twins of the sort and the scan, which the tests hold the kernels to, are in
 //! [`twins`].
+//!
+//! Each shader and the CPU code it is tested against (`tests/gpu_parity.rs`):
+//! - `sort.wgsl`, `scan.wgsl`: [`twins`] (`sort_kernels_match_their_cpu_twins`);
+//! - `forces.wgsl`, `reduce.wgsl`, `integrate.wgsl`: the engine's `sph::interaction`,
+//!   `sph::timestep` and `sph::integrator` (one-step parity of every field, the dam break, the
+//!   moving paddle);
+//! - `gauges.wgsl`: the engine's `gauges::measure::Probe` (`gauge_kernels_match_their_cpu_twin`).
 
 use crate::context::GpuError;
 use surfzone_engine::scene::params::{DensityDiffusion, KernelKind, ViscoKind};
