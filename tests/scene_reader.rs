@@ -86,8 +86,10 @@ fn parameters_that_switch_on_unimplemented_features_are_errors() {
         "<parameter key=\"XPeriodicIncZ\" value=\"0\" />\n<parameter key=\"CoefDtMin\"",
     );
     assert!(err(&periodic).contains("periodic"));
-    let wave = base().replace("<special>", "<special>\n<wavepaddles />");
-    assert!(err(&wave).contains("not implement"));
+    let flap = base().replace("<special>", "<special>\n<wavepaddles><flap /></wavepaddles>");
+    assert!(err(&flap).contains("<flap> is a DualSPHysics wavemaker surfzone does not implement yet"));
+    let damping = base().replace("<special>", "<special>\n<damping />");
+    assert!(err(&damping).contains("not implement"));
 }
 
 #[test]
