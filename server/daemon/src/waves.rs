@@ -277,7 +277,6 @@ pub fn series(
         let timeline = MotionTimeline::build(body, scene.params.time_max, !scene.three_d).map_err(CliError::Other)?;
         let m = &piston.motion;
         let w = &piston.wave;
-        let gain = m.amplitude / (0.5 * w.stroke(Paddle::Piston));
         let dt = w.period / 20.0;
         let n = (scene.params.time_max / dt).floor() as usize;
         let mut csv = String::from("time [s];stroke [m];velocity [m/s];eta [m]\n");
@@ -287,12 +286,7 @@ pub fn series(
             let active = t >= piston.start && piston.finish.is_none_or(|f| t < f);
             let eta = if active {
                 let tau = t - piston.start;
-                let ramp = if m.ramp > 0.0 && tau < m.ramp {
-                    let s = tau / m.ramp;
-                    s * s * (6.0 - 8.0 * s + 3.0 * s * s)
-                } else {
-                    1.0
-                };
+                let ramp = m.ramp_at(tau).0;
                 // θ = kx − ωt at x = 0 with η ∝ cos(ωτ + φ): θ = −(ωτ + φ).
                 let theta = -(m.omega * tau + m.phase);
                 let e = if piston.order == 2 {
@@ -300,7 +294,7 @@ pub fn series(
                 } else {
                     w.eta1(theta)
                 };
-                ramp * gain * e
+                ramp * piston.gain * e
             } else {
                 0.0
             };

@@ -42,9 +42,9 @@ pub struct PaddleMotion {
 }
 
 impl PaddleMotion {
-    /// Stroke position (along `dir`, not yet relative to the start) and its rate, τ after start.
-    fn stroke(&self, tau: f64) -> (f64, f64) {
-        let (r, dr) = if self.ramp > 0.0 && tau < self.ramp {
+    /// The ramp R and its rate dR/dτ, τ after the start.
+    pub fn ramp_at(&self, tau: f64) -> (f64, f64) {
+        if self.ramp > 0.0 && tau < self.ramp {
             let s = tau / self.ramp;
             (
                 s * s * (6.0 - 8.0 * s + 3.0 * s * s),
@@ -52,7 +52,12 @@ impl PaddleMotion {
             )
         } else {
             (1.0, 0.0)
-        };
+        }
+    }
+
+    /// Stroke position (along `dir`, not yet relative to the start) and its rate, τ after start.
+    fn stroke(&self, tau: f64) -> (f64, f64) {
+        let (r, dr) = self.ramp_at(tau);
         let (a1, a2) = (self.omega * tau + self.phase, 2.0 * (self.omega * tau + self.phase));
         let x = self.amplitude * a1.sin() + self.second * a2.sin();
         let v = self.omega * (self.amplitude * a1.cos() + 2.0 * self.second * a2.cos());

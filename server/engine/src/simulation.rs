@@ -252,7 +252,7 @@ impl Simulation {
             .with_min_len(4096)
             .map(|p| match grid.cell_of(*p) {
                 None => (u32::MAX, 0),
-                Some(c) => (grid.linear(c), grid.slab_of(c, *p, slabs)),
+                Some(c) => (grid.linear(c), if slabs > 1 { grid.slab_of(c, *p, slabs) } else { 0 }),
             })
             .unzip();
         for i in 0..n {

@@ -166,6 +166,9 @@ pub struct GpuSimulation {
     host: Option<Particles>,
     loop_time: Duration,
     readback_time: Duration,
+    /// The gauges' input/output buffer and its bind group, kept between measurements (grown
+    /// when a measurement needs more).
+    gauge_io: Option<(wgpu::Buffer, wgpu::BindGroup)>,
 }
 
 fn storage(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buffer {
@@ -377,6 +380,7 @@ impl GpuSimulation {
             host: None,
             loop_time: Duration::ZERO,
             readback_time: Duration::ZERO,
+            gauge_io: None,
         };
         // Sorted from the start, as the CPU backend is before its first step.
         let mut enc = sim.encoder();
@@ -868,6 +872,7 @@ impl GpuSimulation {
         // Inputs: every sample point of SWL and velocity gauges, MaxZ lines, force mks.
         let mut points: Vec<DVec3> = Vec::new();
         let mut first_point = Vec::with_capacity(gauges.len());
+        let mut swl_lines = Vec::new();
         let (mut maxz, mut force) = (Vec::new(), Vec::new());
         for g in gauges {
             first_point.push(points.len());
@@ -877,7 +882,11 @@ impl GpuSimulation {
                     point2,
                     point_dp,
                     ..
-                } => points.extend(swl_points(*point0, *point2, *point_dp)),
+                } => {
+                    let line = swl_points(*point0, *point2, *point_dp);
+                    points.extend(&line);
+                    swl_lines.push(line);
+                }
                 GaugeKind::Velocity { point } => points.push(*point),
                 GaugeKind::MaxZ { .. } => maxz.push(g),
                 GaugeKind::Force { mk, .. } => force.push(*mk),
@@ -912,20 +921,28 @@ impl GpuSimulation {
         io.extend(force.iter().map(|&mk| [bits(mk as u32), 0.0, 0.0, 0.0]));
         let out_at = io.len();
         io.resize(out_at + np + nz + nf, [0.0; 4]);
-        let buf = init(&self.gpu.device, "gauges", bytemuck::cast_slice(&io));
-        let bind = self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("gauges"),
-            layout: &self.k.gauge_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: buf.as_entire_binding(),
-            }],
-        });
+        let bytes: &[u8] = bytemuck::cast_slice(&io);
+        match &self.gauge_io {
+            Some((buf, _)) if buf.size() >= bytes.len() as u64 => self.gpu.queue.write_buffer(buf, 0, bytes),
+            _ => {
+                let buf = init(&self.gpu.device, "gauges", bytes);
+                let bind = self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("gauges"),
+                    layout: &self.k.gauge_layout,
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: buf.as_entire_binding(),
+                    }],
+                });
+                self.gauge_io = Some((buf, bind));
+            }
+        }
+        let (buf, bind) = self.gauge_io.as_ref().expect("made just above");
         let mut enc = self.encoder();
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
             pass.set_bind_group(0, &self.b.bind, &[]);
-            pass.set_bind_group(1, &bind, &[]);
+            pass.set_bind_group(1, bind, &[]);
             if np > 0 {
                 pass.set_pipeline(&self.k.probe_points);
                 pass.dispatch_workgroups((np as u32).div_ceil(64), 1, 1);
@@ -941,27 +958,23 @@ impl GpuSimulation {
         }
         self.gpu.queue.submit([enc.finish()]);
         let size = std::mem::size_of::<[f32; 4]>() as u64;
-        let raw = self.read(None, &[(&buf, out_at as u64 * size, (np + nz + nf) as u64 * size)])?;
+        let raw = self.read(None, &[(buf, out_at as u64 * size, (np + nz + nf) as u64 * size)])?;
         let out: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&raw[0]);
         let (at_points, rest) = out.split_at(np);
         let (at_maxz, at_force) = rest.split_at(nz);
-        let (mut kz, mut kf) = (0, 0);
+        let (mut kz, mut kf, mut ks) = (0, 0, 0);
         let values = gauges
             .iter()
             .zip(&first_point)
             .map(|(g, &first)| match &g.kind {
-                GaugeKind::Swl {
-                    point0,
-                    point2,
-                    point_dp,
-                    mass_limit,
-                } => {
-                    let pts = swl_points(*point0, *point2, *point_dp);
-                    let masses: Vec<f64> = at_points[first..first + pts.len()]
+                GaugeKind::Swl { mass_limit, .. } => {
+                    let line = &swl_lines[ks];
+                    ks += 1;
+                    let masses: Vec<f64> = at_points[first..first + line.len()]
                         .iter()
                         .map(|o| o[0] as f64)
                         .collect();
-                    GaugeValue::Swl(swl_from_masses(&pts, &masses, *mass_limit))
+                    GaugeValue::Swl(swl_from_masses(line, &masses, *mass_limit))
                 }
                 GaugeKind::Velocity { .. } => {
                     let o = at_points[first];

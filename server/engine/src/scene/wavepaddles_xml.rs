@@ -17,6 +17,8 @@ pub struct PistonDef {
     pub finish: Option<f64>,
     pub motion: PaddleMotion,
     pub wave: RegularWave,
+    /// `gainstroke`: the stroke's factor over Biesel's (the wave made is `gain` times `wave`).
+    pub gain: f64,
     pub order: u8,
 }
 
@@ -154,6 +156,7 @@ fn read_piston(el: &El, g: f64, two_d: bool) -> Result<PistonDef> {
             ramp: ramp_periods * period,
         },
         wave,
+        gain,
         order,
     })
 }
