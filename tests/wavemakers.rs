@@ -8,6 +8,11 @@ use surfzone_server::scenes::{Physics, still_tank};
 /// A 2 m flume of still water 0.266 m deep with a piston (mkbound 1) near its left wall, driven
 /// by `piston` (the body of `<piston>`).
 fn flume(piston: &str) -> String {
+    flume_with("piston", piston)
+}
+
+/// The same flume, its wavemaker element named `tag` (`piston`, `piston_spectrum`).
+fn flume_with(tag: &str, piston: &str) -> String {
     let paddle = r#"                    <setmkbound mk="1" />
                     <drawbox>
                         <boxfill>solid</boxfill>
@@ -23,7 +28,7 @@ fn flume(piston: &str) -> String {
         </motion>
     </casedef>"#;
     let special = format!(
-        "<execution>\n        <special>\n            <wavepaddles>\n                <piston>\n{piston}\n                </piston>\n            </wavepaddles>\n        </special>"
+        "<execution>\n        <special>\n            <wavepaddles>\n                <{tag}>\n{piston}\n                </{tag}>\n            </wavepaddles>\n        </special>"
     );
     // TimeMax 6 s (the timeline ends there); the run test stops at 0.2 s.
     let xml = still_tank(0.266, 2.0, 0.02, None, &Physics::default(), 6.0, 0.1);
@@ -129,6 +134,81 @@ fn bad_wavemakers_are_errors() {
     assert!(e.contains("<waveheight> must be > 0"), "{e}");
     let e = err(flume(&PISTON.replace("<ramp value=\"2\" />", "<ramps value=\"2\" />")));
     assert!(e.contains("<ramps>"), "{e}");
+}
+
+const SPECTRUM: &str = r#"                    <mkbound value="1" />
+                    <depth value="0.266" />
+                    <pistondir x="1" y="0" z="0" />
+                    <spectrum value="jonswap" />
+                    <discretization value="regular" />
+                    <waveorder value="1" />
+                    <waveheight value="0.05" />
+                    <waveperiod value="1.5" />
+                    <peakcoef value="3.3" />
+                    <waves value="40" />
+                    <randomseed value="5" />
+                    <serieini value="0" autofit="true" />
+                    <ramptime value="0" />"#;
+
+/// An irregular piston (`<piston_spectrum>`, JONSWAP Hs 0.05 m, Tp 1.5 s, 40 regular bins):
+/// the components carry Hs (1e-6, the band integral's accuracy); autofit starts the paddle at a
+/// zero crossing, so its displacement is the plain sum of the components' Biesel strokes
+/// (1e-9 m); and the theoretical elevation at the paddle has the variance m0 over the repeat
+/// period 1/Δf of the bins, where every difference-frequency cross term integrates to zero (the
+/// sum-frequency terms leave about 1 %, so 2 % on Hm0).
+#[test]
+fn piston_spectrum_makes_the_sea_of_its_components() {
+    use surfzone_engine::scene::wavepaddles_xml::PaddleSea;
+    let scene = Scene::from_xml(&flume_with("piston_spectrum", SPECTRUM), "flume.xml").expect("scene");
+    let def = &scene.wave_paddles[0];
+    let PaddleSea::Irregular(sea) = &def.sea else {
+        panic!("not an irregular sea: {:?}", def.sea)
+    };
+    assert_eq!(sea.components.len(), 40);
+    assert!((4.0 * sea.m0().sqrt() / 0.05 - 1.0).abs() < 1e-6);
+    let body = &BodyTrack::of_scene(&scene).expect("bodies")[0];
+    let strokes = sea.paddle_amplitudes(surfzone_engine::waves::Paddle::Piston, 9.81);
+    for t in [0.0, 0.7, 3.3, 5.9] {
+        let want: f64 = sea
+            .components
+            .iter()
+            .zip(&strokes)
+            .map(|(c, a)| a * (c.omega * t + c.phase).sin())
+            .sum();
+        let got = body.timeline.displacement(t).x;
+        assert!((got - want).abs() < 1e-9, "t = {t}: {got} vs {want}");
+    }
+    let df = sea.components[1].f - sea.components[0].f;
+    let (period, n) = (1.0 / df, 20_000);
+    let var = (0..n)
+        .map(|i| def.eta(0.0, (i as f64 + 0.5) * period / n as f64).powi(2))
+        .sum::<f64>()
+        / n as f64;
+    let hm0 = 4.0 * var.sqrt();
+    assert!((hm0 / 0.05 - 1.0).abs() < 0.02, "Hm0 of the series {hm0}");
+}
+
+/// Irregular wavemaker input refused with the element named: an unknown spectrum or
+/// discretisation (listing the valid ones), 2nd order (not implemented, and said so), a typo.
+#[test]
+fn bad_spectrum_wavemakers_are_errors() {
+    let err = |body: String| {
+        Scene::from_xml(&flume_with("piston_spectrum", &body), "flume.xml")
+            .expect_err("refused")
+            .to_string()
+    };
+    let e = err(SPECTRUM.replace("\"jonswap\"", "\"jonswop\""));
+    assert!(e.contains("jonswop") && e.contains("pierson-moskowitz"), "{e}");
+    let e = err(SPECTRUM.replace("\"regular\"", "\"stretchd\""));
+    assert!(e.contains("cosstretched"), "{e}");
+    let e = err(SPECTRUM.replace("<waveorder value=\"1\" />", "<waveorder value=\"2\" />"));
+    assert!(e.contains("bound long waves"), "{e}");
+    let e = err(SPECTRUM.replace("<waves value=\"40\" />", "<wave value=\"40\" />"));
+    assert!(e.contains("<wave>") && e.contains("waves"), "{e}");
+    let e = err(format!(
+        "{SPECTRUM}\n<saveseriwaves timemin=\"0\" timemax=\"10\" xpos=\"0\" />"
+    ));
+    assert!(e.contains("<saveseriewaves> is not implemented"), "{e}");
 }
 
 /// On the GPU backend the piston moves the same way (many steps per submission, the motion

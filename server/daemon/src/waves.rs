@@ -239,11 +239,12 @@ pub fn print_spectrum(r: &SpectrumReport) {
 
 /// `surfzone waves series SCENE.xml [--out DIR]`: for each wavemaker of the scene, without
 /// running SPH, the paddle's motion and the theoretical elevation at the paddle, from 0 to
-/// TimeMax, 20 samples per wave period: `DIR/WavePiston_mkbound<N>.csv` with columns
-/// `time [s];stroke [m];velocity [m/s];eta [m]` (stroke along pistondir from where the paddle
-/// starts; eta by Airy, plus Stokes's second harmonic at order 2, under the same ramp: in a
-/// progressive wave the water at the paddle moves with it, so eta follows the paddle's
-/// velocity, a quarter period ahead of its stroke). Returns the files written.
+/// TimeMax, 20 samples per wave period (the peak period of a spectrum):
+/// `DIR/WavePiston_mkbound<N>.csv` with columns `time [s];stroke [m];velocity [m/s];eta [m]`
+/// (stroke along pistondir from where the paddle starts; eta under the same ramp and gain: by
+/// Airy, plus Stokes's second harmonic at order 2, or the sum of an irregular sea's linear
+/// components. In a progressive wave the water at the paddle moves with it, so eta follows the
+/// paddle's velocity, a quarter period ahead of its stroke). Returns the files written.
 pub fn series(
     scene_path: &std::path::Path,
     out: Option<&std::path::Path>,
@@ -275,29 +276,15 @@ pub fn series(
             .find(|m| m.mkbound == piston.mkbound)
             .ok_or_else(|| CliError::Other(format!("no motion for mkbound {}", piston.mkbound)))?;
         let timeline = MotionTimeline::build(body, scene.params.time_max, !scene.three_d).map_err(CliError::Other)?;
-        let m = &piston.motion;
-        let w = &piston.wave;
-        let dt = w.period / 20.0;
+        let dir_p = piston.motion.dir;
+        let dt = piston.period() / 20.0;
         let n = (scene.params.time_max / dt).floor() as usize;
         let mut csv = String::from("time [s];stroke [m];velocity [m/s];eta [m]\n");
         for k in 0..=n {
             let t = k as f64 * dt;
-            let (x, v) = (timeline.displacement(t).dot(m.dir), timeline.velocity(t).dot(m.dir));
+            let (x, v) = (timeline.displacement(t).dot(dir_p), timeline.velocity(t).dot(dir_p));
             let active = t >= piston.start && piston.finish.is_none_or(|f| t < f);
-            let eta = if active {
-                let tau = t - piston.start;
-                let ramp = m.ramp_at(tau).0;
-                // θ = kx − ωt at x = 0 with η ∝ cos(ωτ + φ): θ = −(ωτ + φ).
-                let theta = -(m.omega * tau + m.phase);
-                let e = if piston.order == 2 {
-                    w.eta2(theta)
-                } else {
-                    w.eta1(theta)
-                };
-                ramp * piston.gain * e
-            } else {
-                0.0
-            };
+            let eta = if active { piston.eta(0.0, t - piston.start) } else { 0.0 };
             csv.push_str(&format!("{t:.6};{x:.9};{v:.9};{eta:.9}\n"));
         }
         let path = dir.join(format!("WavePiston_mkbound{}.csv", piston.mkbound));

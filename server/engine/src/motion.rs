@@ -25,18 +25,24 @@ pub enum Movement {
     Paddle(PaddleMotion),
 }
 
-/// A piston wavemaker's motion along `dir`, τ after it starts:
-/// X(τ) = R(τ/τ_r) [A sin(ωτ + φ) + a2 sin(2ωτ + 2φ)] − X(0), with the ramp
-/// R(s) = 6s² − 8s³ + 3s⁴ for s < 1 (1 after; 1 throughout without a ramp), whose slope is 0 at
-/// both ends. A = gain·S/2 from Biesel, a2 Madsen's 2nd-order amplitude (0 at first order).
-/// Measured from the start (−X(0)), as DualSPHysics's sinusoids, so a phase makes no jump.
+/// One harmonic of a paddle's stroke: A sin(ωτ + φ).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PaddleMotion {
-    pub dir: DVec3,
+pub struct Harmonic {
     pub amplitude: f64,
-    pub second: f64,
     pub omega: f64,
     pub phase: f64,
+}
+
+/// A piston wavemaker's motion along `dir`, τ after it starts:
+/// X(τ) = R(τ/τ_r) Σ A_i sin(ω_i τ + φ_i) − X(0), with the ramp R(s) = 6s² − 8s³ + 3s⁴ for
+/// s < 1 (1 after; 1 throughout without a ramp), whose slope is 0 at both ends. A regular wave
+/// has one harmonic (A = gain·S/2 from Biesel) and, at 2nd order, Madsen's at 2ω and 2φ; an
+/// irregular sea one per component. Measured from the start (−X(0)), as DualSPHysics's
+/// sinusoids, so a phase makes no jump.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaddleMotion {
+    pub dir: DVec3,
+    pub harmonics: Vec<Harmonic>,
     /// Ramp duration (s); 0: none.
     pub ramp: f64,
 }
@@ -58,9 +64,12 @@ impl PaddleMotion {
     /// Stroke position (along `dir`, not yet relative to the start) and its rate, τ after start.
     fn stroke(&self, tau: f64) -> (f64, f64) {
         let (r, dr) = self.ramp_at(tau);
-        let (a1, a2) = (self.omega * tau + self.phase, 2.0 * (self.omega * tau + self.phase));
-        let x = self.amplitude * a1.sin() + self.second * a2.sin();
-        let v = self.omega * (self.amplitude * a1.cos() + 2.0 * self.second * a2.cos());
+        let (mut x, mut v) = (0.0, 0.0);
+        for h in &self.harmonics {
+            let (s, c) = (h.omega * tau + h.phase).sin_cos();
+            x += h.amplitude * s;
+            v += h.amplitude * h.omega * c;
+        }
         (r * x, dr * x + r * v)
     }
 
@@ -191,7 +200,7 @@ impl MotionTimeline {
                         }
                     }
                     Movement::Paddle(p) => {
-                        let mut p = *p;
+                        let mut p = p.clone();
                         if two_d {
                             p.dir.y = 0.0;
                         }

@@ -253,9 +253,9 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
         for (piston, at) in wavepaddles_xml::read_wavepaddles(&el, k.gravity.length(), !three_d)? {
             let Some((body, _)) = motions.iter_mut().find(|(m, _)| m.mkbound == piston.mkbound) else {
                 return Err(at.err(format!(
-                    "<piston> drives mkbound {0}, which has no <objreal ref=\"{0}\"> in <motion> \
+                    "<{0}> drives mkbound {1}, which has no <objreal ref=\"{1}\"> in <motion> \
                      (DualSPHysics needs one, with <mvnull>)",
-                    piston.mkbound
+                    piston.element, piston.mkbound
                 )));
             };
             body.begins = vec![Begin {
@@ -267,9 +267,9 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
                 id: 1,
                 duration: None,
                 next: 0,
-                movement: Movement::Paddle(piston.motion),
+                movement: Movement::Paddle(piston.motion.clone()),
             }];
-            for w in piston.wave.warnings(piston.order) {
+            for w in &piston.warnings {
                 warnings.push(format!("wave paddle of mkbound {}: {w}", piston.mkbound));
             }
             wave_paddles.push(piston);

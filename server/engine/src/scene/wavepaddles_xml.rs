@@ -1,28 +1,77 @@
 //! `<special><wavepaddles>`: wavemakers that drive a boundary mk (which `<motion>` declares, with
-//! `mvnull`, as DualSPHysics requires). Regular-wave pistons (`<piston>`) with DualSPHysics's
-//! parameters (`_FmtXML_WavePaddles.xml`): mkbound, start, duration, depth, pistondir,
-//! waveorder, waveheight, waveperiod, gainstroke, phase (in units of π), ramp (in periods).
+//! `mvnull`, as DualSPHysics requires), with DualSPHysics's parameters
+//! (`_FmtXML_WavePaddles.xml`):
+//! - `<piston>`, regular waves: mkbound, start, duration, depth, pistondir, waveorder,
+//!   waveheight, waveperiod, gainstroke, phase (in units of π), ramp (in periods);
+//! - `<piston_spectrum>`, irregular waves: mkbound, start, duration, depth, pistondir, spectrum
+//!   (jonswap, pierson-moskowitz), discretization (default stretched), waveorder (1),
+//!   waveheight (Hs), waveperiod (Tp), gainstroke, peakcoef (γ, default 3.3), waves (components,
+//!   default 50), randomseed, serieini (value, autofit), ramptime (seconds).
 
 use super::xml::{El, Result, unknown_element};
-use crate::motion::PaddleMotion;
+use crate::motion::{Harmonic, PaddleMotion};
+use crate::waves::irregular::{Discretisation, IrregularSea};
+use crate::waves::spectrum::{Spectrum, SpectrumKind};
 use crate::waves::{Paddle, RegularWave};
 use glam::DVec3;
+
+/// What a wavemaker makes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PaddleSea {
+    /// A regular wave, made at 1st or 2nd order.
+    Regular { wave: RegularWave, order: u8 },
+    /// An irregular sea from a spectrum, at 1st order; phases already shifted to `serieini`.
+    Irregular(IrregularSea),
+}
 
 /// A piston wavemaker read from the scene.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PistonDef {
+    /// The element it came from: `piston` or `piston_spectrum`.
+    pub element: &'static str,
     pub mkbound: u16,
     pub start: f64,
     /// End of the motion (`None`: the end of the run; DualSPHysics's duration 0).
     pub finish: Option<f64>,
     pub motion: PaddleMotion,
-    pub wave: RegularWave,
-    /// `gainstroke`: the stroke's factor over Biesel's (the wave made is `gain` times `wave`).
+    pub sea: PaddleSea,
+    /// `gainstroke`: the stroke's factor over Biesel's (the wave made is `gain` times `sea`).
     pub gain: f64,
-    pub order: u8,
+    /// Validity and breaking warnings, and aliases used.
+    pub warnings: Vec<String>,
 }
 
-const PISTON_CHILDREN: &[&str] = &[
+impl PistonDef {
+    /// The theoretical elevation the paddle makes, x from the paddle's rest position, τ after it
+    /// starts, under the same ramp and gain (what `saveserie` and `waves series` write).
+    pub fn eta(&self, x: f64, tau: f64) -> f64 {
+        let ramp = self.motion.ramp_at(tau).0;
+        let e = match &self.sea {
+            PaddleSea::Regular { wave, order } => {
+                // η ∝ cos(ωτ + φ) at the paddle: θ = kx − ωτ − φ.
+                let phase = self.motion.harmonics[0].phase;
+                let theta = wave.k * x - wave.omega * tau - phase;
+                if *order == 2 {
+                    wave.eta2(theta)
+                } else {
+                    wave.eta1(theta)
+                }
+            }
+            PaddleSea::Irregular(sea) => sea.eta(x, tau),
+        };
+        ramp * self.gain * e
+    }
+
+    /// A period to sample the motion with: the wave's, or the sea's peak period.
+    pub fn period(&self) -> f64 {
+        match &self.sea {
+            PaddleSea::Regular { wave, .. } => wave.period,
+            PaddleSea::Irregular(sea) => sea.spectrum.tp,
+        }
+    }
+}
+
+const COMMON_CHILDREN: &[&str] = &[
     "mkbound",
     "start",
     "duration",
@@ -32,13 +81,30 @@ const PISTON_CHILDREN: &[&str] = &[
     "waveheight",
     "waveperiod",
     "gainstroke",
-    "phase",
-    "ramp",
+];
+const PISTON_CHILDREN: &[&str] = &["phase", "ramp"];
+const SPECTRUM_CHILDREN: &[&str] = &[
+    "spectrum",
+    "discretization",
+    "peakcoef",
+    "waves",
+    "randomseed",
+    "serieini",
+    "ramptime",
 ];
 
 /// Wavemakers and options of DualSPHysics that surfzone does not have yet: refused by name.
-const UNIMPLEMENTED: &[&str] = &["flap", "piston_spectrum", "flap_spectrum", "piston_solitary"];
-const PISTON_UNIMPLEMENTED: &[&str] = &["savemotion", "usefiledata", "awas_zsurf"];
+const UNIMPLEMENTED: &[&str] = &["flap", "flap_spectrum", "piston_solitary", "piston_focused"];
+const OPTIONS_UNIMPLEMENTED: &[&str] = &[
+    "savemotion",
+    "saveserie",
+    "saveseriewaves",
+    "calcserielength",
+    "usefiledata",
+    "awas_zsurf",
+];
+/// The seed's spellings of DualSPHysics names (SCENES.md): accepted with a warning.
+const ALIASES: &[(&str, &str)] = &[("saveseriwaves", "saveseriewaves")];
 
 fn value<'a>(el: &El<'a>, name: &str) -> Result<Option<(f64, El<'a>)>> {
     match el.child(name)? {
@@ -62,62 +128,84 @@ pub fn read_wavepaddles<'a>(el: &El<'a>, g: f64, two_d: bool) -> Result<Vec<(Pis
         let name = c.name();
         if UNIMPLEMENTED.contains(&name) {
             return Err(c.err(format!(
-                "<wavepaddles><{name}> is a DualSPHysics wavemaker surfzone does not implement yet (implemented: piston)"
+                "<wavepaddles><{name}> is a DualSPHysics wavemaker surfzone does not implement yet \
+                 (implemented: piston, piston_spectrum)"
             )));
         }
-        if name != "piston" {
-            return Err(unknown_element(&c, el, &["piston"]));
-        }
-        out.push((read_piston(&c, g, two_d)?, c));
+        let def = match name {
+            "piston" => read_piston(&c, g, two_d, false)?,
+            "piston_spectrum" => read_piston(&c, g, two_d, true)?,
+            _ => return Err(unknown_element(&c, el, &["piston", "piston_spectrum"])),
+        };
+        out.push((def, c));
     }
     Ok(out)
 }
 
-fn read_piston(el: &El, g: f64, two_d: bool) -> Result<PistonDef> {
+/// A number that must be > 0 and finite; `default` when the element is absent (None: required).
+fn positive(el: &El, name: &str, default: Option<f64>) -> Result<f64> {
+    let (v, at) = match value(el, name)? {
+        Some((v, c)) => (v, Some(c)),
+        None => match default {
+            Some(d) => (d, None),
+            None => return Err(el.err(format!("<{}>: missing required element <{name}>", el.name()))),
+        },
+    };
+    if !(v > 0.0 && v.is_finite()) {
+        let msg = format!("<{}><{name}> must be > 0, got {v}", el.name());
+        return Err(match at {
+            Some(c) => c.attr_err("value", msg),
+            None => el.err(msg),
+        });
+    }
+    Ok(v)
+}
+
+/// A number that must be ≥ 0 and finite, 0 when absent.
+fn non_negative(el: &El, name: &str) -> Result<f64> {
+    match value(el, name)? {
+        None => Ok(0.0),
+        Some((v, _)) if v >= 0.0 && v.is_finite() => Ok(v),
+        Some((v, c)) => Err(c.attr_err(
+            "value",
+            format!("<{}><{name}> must be a finite number >= 0, got {v}", el.name()),
+        )),
+    }
+}
+
+fn read_piston(el: &El, g: f64, two_d: bool, spectrum: bool) -> Result<PistonDef> {
     el.check_attrs(&[])?;
+    let tag = el.name();
+    let own = if spectrum { SPECTRUM_CHILDREN } else { PISTON_CHILDREN };
+    let allowed: Vec<&str> = COMMON_CHILDREN.iter().chain(own).copied().collect();
+    let mut warnings = Vec::new();
     for c in el.children()? {
         let n = c.name();
-        if PISTON_UNIMPLEMENTED.contains(&n) {
-            return Err(c.err(format!("<piston><{n}> is not implemented yet")));
+        let n = match ALIASES.iter().find(|(alias, _)| *alias == n) {
+            Some((alias, proper)) => {
+                let msg = format!("<{tag}><{alias}> is read as DualSPHysics's <{proper}>");
+                warnings.push(c.err(msg).to_string());
+                *proper
+            }
+            None => n,
+        };
+        if OPTIONS_UNIMPLEMENTED.contains(&n) {
+            return Err(c.err(format!("<{tag}><{n}> is not implemented yet")));
         }
-        if !PISTON_CHILDREN.contains(&n) {
-            return Err(unknown_element(&c, el, PISTON_CHILDREN));
+        if !allowed.contains(&n) {
+            return Err(unknown_element(&c, el, &allowed));
         }
     }
     let (mk, mk_el) = required(el, "mkbound")?;
     if !(0.0..=u16::MAX as f64).contains(&mk) || mk.fract() != 0.0 {
         return Err(mk_el.attr_err("value", format!("mkbound {mk} is not a valid mkbound")));
     }
-    let positive = |name: &str, default: Option<f64>| -> Result<f64> {
-        let (v, at) = match value(el, name)? {
-            Some((v, c)) => (v, Some(c)),
-            None => match default {
-                Some(d) => (d, None),
-                None => return Err(el.err(format!("<piston>: missing required element <{name}>"))),
-            },
-        };
-        if !(v > 0.0 && v.is_finite()) {
-            let msg = format!("<piston><{name}> must be > 0, got {v}");
-            return Err(match at {
-                Some(c) => c.attr_err("value", msg),
-                None => el.err(msg),
-            });
-        }
-        Ok(v)
-    };
-    let depth = positive("depth", None)?;
-    let height = positive("waveheight", None)?;
-    let period = positive("waveperiod", None)?;
-    let gain = positive("gainstroke", Some(1.0))?;
-    let start = value(el, "start")?.map_or(0.0, |v| v.0);
-    let duration = value(el, "duration")?.map_or(0.0, |v| v.0);
-    let phase = value(el, "phase")?.map_or(0.0, |v| v.0) * std::f64::consts::PI;
-    let ramp_periods = value(el, "ramp")?.map_or(0.0, |v| v.0);
-    for (name, v) in [("start", start), ("duration", duration), ("ramp", ramp_periods)] {
-        if !(v >= 0.0 && v.is_finite()) {
-            return Err(el.err(format!("<piston><{name}> must be a finite number >= 0, got {v}")));
-        }
-    }
+    let depth = positive(el, "depth", None)?;
+    let height = positive(el, "waveheight", None)?;
+    let period = positive(el, "waveperiod", None)?;
+    let gain = positive(el, "gainstroke", Some(1.0))?;
+    let start = non_negative(el, "start")?;
+    let duration = non_negative(el, "duration")?;
     let order = match value(el, "waveorder")? {
         None => 1,
         Some((v, _)) if v == 1.0 || v == 2.0 => v as u8,
@@ -134,29 +222,135 @@ fn read_piston(el: &El, g: f64, two_d: bool) -> Result<PistonDef> {
         dir.y = 0.0;
     }
     if !(dir.length() > 0.0 && dir.is_finite()) {
-        return Err(el.err("<piston><pistondir> must be a non-zero direction (in 2D, one with an x or z part)"));
+        return Err(el.err(format!(
+            "<{tag}><pistondir> must be a non-zero direction (in 2D, one with an x or z part)"
+        )));
     }
-    let wave = RegularWave::new(depth, period, height, g);
-    let amplitude = 0.5 * gain * wave.stroke(Paddle::Piston);
-    let second = if order == 2 {
-        gain * wave.madsen_amplitude(Paddle::Piston).unwrap_or(0.0)
+    let (sea, harmonics, ramp) = if spectrum {
+        if order == 2 {
+            let c = el.req_child("waveorder")?;
+            return Err(c.attr_err(
+                "value",
+                "<piston_spectrum> at waveorder 2 needs the bound long waves of irregular seas, \
+                 which surfzone does not implement yet: use waveorder 1",
+            ));
+        }
+        let (sea, amplitudes) = read_sea(el, g, depth, height, period)?;
+        let harmonics = sea
+            .components
+            .iter()
+            .zip(&amplitudes)
+            .map(|(c, a)| Harmonic {
+                amplitude: gain * a,
+                omega: c.omega,
+                phase: c.phase,
+            })
+            .collect();
+        let ramp = non_negative(el, "ramptime")?;
+        (PaddleSea::Irregular(sea), harmonics, ramp)
     } else {
-        0.0
+        let wave = RegularWave::new(depth, period, height, g);
+        let phase = value(el, "phase")?.map_or(0.0, |v| v.0) * std::f64::consts::PI;
+        let ramp = non_negative(el, "ramp")? * period;
+        let mut harmonics = vec![Harmonic {
+            amplitude: 0.5 * gain * wave.stroke(Paddle::Piston),
+            omega: wave.omega,
+            phase,
+        }];
+        if order == 2 {
+            harmonics.push(Harmonic {
+                amplitude: gain * wave.madsen_amplitude(Paddle::Piston).unwrap_or(0.0),
+                omega: 2.0 * wave.omega,
+                phase: 2.0 * phase,
+            });
+        }
+        warnings.extend(wave.warnings(order));
+        (PaddleSea::Regular { wave, order }, harmonics, ramp)
     };
     Ok(PistonDef {
+        element: if spectrum { "piston_spectrum" } else { "piston" },
         mkbound: mk as u16,
         start,
         finish: (duration > 0.0).then_some(start + duration),
         motion: PaddleMotion {
             dir: dir.normalize(),
-            amplitude,
-            second,
-            omega: wave.omega,
-            phase,
-            ramp: ramp_periods * period,
+            harmonics,
+            ramp,
         },
-        wave,
+        sea,
         gain,
-        order,
+        warnings,
     })
+}
+
+/// The spectrum, its components and the series start of a `<piston_spectrum>`; returns the sea
+/// (phases shifted to the series start) and each component's stroke amplitude.
+fn read_sea(el: &El, g: f64, depth: f64, hs: f64, tp: f64) -> Result<(IrregularSea, Vec<f64>)> {
+    let kind_el = el.req_child("spectrum")?;
+    kind_el.check_attrs(&["value"])?;
+    let kind = match kind_el.req_attr("value")? {
+        "jonswap" => SpectrumKind::Jonswap {
+            gamma: positive(el, "peakcoef", Some(3.3))?,
+        },
+        "pierson-moskowitz" => SpectrumKind::PiersonMoskowitz,
+        other => {
+            return Err(kind_el.attr_err(
+                "value",
+                format!("<spectrum> \"{other}\" is not a spectrum (jonswap, pierson-moskowitz)"),
+            ));
+        }
+    };
+    let disc = match el.child("discretization")? {
+        None => Discretisation::Stretched,
+        Some(c) => {
+            c.check_attrs(&["value"])?;
+            let v = c.req_attr("value")?;
+            Discretisation::parse(v).ok_or_else(|| {
+                c.attr_err(
+                    "value",
+                    format!(
+                        "<discretization> \"{v}\" is not one of {}",
+                        Discretisation::NAMES.join(", ")
+                    ),
+                )
+            })?
+        }
+    };
+    let waves = match value(el, "waves")? {
+        None => 50,
+        Some((v, _)) if (1.0..=100_000.0).contains(&v) && v.fract() == 0.0 => v as usize,
+        Some((v, c)) => {
+            return Err(c.attr_err(
+                "value",
+                format!("<waves> must be a whole number of components >= 1, got {v}"),
+            ));
+        }
+    };
+    let seed = match el.child("randomseed")? {
+        None => 0,
+        Some(c) => {
+            c.check_attrs(&["value"])?;
+            let v = c.i64("value")?;
+            u64::try_from(v).map_err(|_| c.attr_err("value", format!("<randomseed> must be >= 0, got {v}")))?
+        }
+    };
+    let spectrum = Spectrum { kind, hs, tp };
+    let mut sea = IrregularSea::new(spectrum, depth, g, waves, disc, seed);
+    let amplitudes = sea.paddle_amplitudes(Paddle::Piston, g);
+    if let Some(c) = el.child("serieini")? {
+        c.check_attrs(&["value", "autofit"])?;
+        let t0 = c.opt_f64("value")?.unwrap_or(0.0);
+        if !(t0 >= 0.0 && t0.is_finite()) {
+            return Err(c.attr_err("value", format!("<serieini> must be a finite time >= 0, got {t0}")));
+        }
+        let start = if c.opt_bool("autofit")?.unwrap_or(false) {
+            sea.zero_crossing(&amplitudes, t0).ok_or_else(|| {
+                c.err("<serieini autofit>: the paddle's motion has no zero crossing within 20 peak periods")
+            })?
+        } else {
+            t0
+        };
+        sea.shift(start);
+    }
+    Ok((sea, amplitudes))
 }
