@@ -88,8 +88,8 @@ fn parameters_that_switch_on_unimplemented_features_are_errors() {
     assert!(err(&periodic).contains("periodic"));
     let flap = base().replace("<special>", "<special>\n<wavepaddles><flap /></wavepaddles>");
     assert!(err(&flap).contains("<flap> is a DualSPHysics wavemaker surfzone does not implement yet"));
-    let damping = base().replace("<special>", "<special>\n<damping />");
-    assert!(err(&damping).contains("not implement"));
+    let relax = base().replace("<special>", "<special>\n<relaxationzones />");
+    assert!(err(&relax).contains("not implement"));
 }
 
 #[test]

@@ -75,6 +75,12 @@ pub fn check(scene: &Scene) -> CheckReport {
     if !scene.gauges.is_empty() {
         modules.push(format!("gauges: {}", scene.gauges.len()));
     }
+    for p in &scene.wave_paddles {
+        modules.push(format!("wavemaker: <{}> on mkbound {}", p.element, p.mkbound));
+    }
+    if !scene.damping.is_empty() {
+        modules.push(format!("damping: {} zones", scene.damping.len()));
+    }
     if let Some(b) = &scene.backend {
         let adapter = b.adapter.as_ref().map(|a| format!(", adapter {a}")).unwrap_or_default();
         modules.push(format!(

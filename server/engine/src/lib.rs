@@ -4,6 +4,7 @@
 //! runtime, GPU or network here; files, clocks for users and transports live in the daemon.
 
 pub mod backend;
+pub mod damping;
 pub mod error;
 pub mod gauges;
 pub mod motion;

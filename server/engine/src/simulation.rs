@@ -79,6 +79,7 @@ pub struct Simulation {
     deriv: Vec<[f32; 4]>,
     saved: SavedState,
     motions: Vec<BodyTrack>,
+    damping: Vec<crate::damping::DampingZone>,
     domain: (DVec3, DVec3),
     rule: TimeStepRule,
     time: f64,
@@ -180,6 +181,7 @@ impl Simulation {
             deriv: Vec::new(),
             saved,
             motions,
+            damping: scene.damping.clone(),
             domain: (scene.domain_min, scene.domain_max),
             rule,
             time: 0.0,
@@ -381,6 +383,9 @@ impl Simulation {
                 self.dt_next = dt;
             }
         }
+        let t0 = Instant::now();
+        crate::damping::apply(&self.damping, &mut self.particles, dt);
+        self.timings.integrate += t0.elapsed();
         self.time += dt;
         self.set_moving(self.time);
         self.steps += 1;

@@ -7,7 +7,7 @@
 //! - `sort.wgsl`, `scan.wgsl`: [`twins`] (`sort_kernels_match_their_cpu_twins`);
 //! - `forces.wgsl`, `reduce.wgsl`, `integrate.wgsl`: the engine's `sph::interaction`,
 //!   `sph::timestep` and `sph::integrator` (one-step parity of every field, the dam break, the
-//!   moving paddle);
+//!   moving paddle), and `damping` (`damping_matches_the_cpu`);
 //! - `gauges.wgsl`: the engine's `gauges::measure::Probe` (`gauge_kernels_match_their_cpu_twin`).
 
 use crate::context::GpuError;
@@ -22,8 +22,8 @@ const REDUCE: &str = include_str!("shaders/reduce.wgsl");
 const INTEGRATE: &str = include_str!("shaders/integrate.wgsl");
 const GAUGES: &str = include_str!("shaders/gauges.wgsl");
 
-/// Storage buffers bound in `common.wgsl` (bindings 1–25).
-pub const STORAGE_BUFFERS: u32 = 25;
+/// Storage buffers bound in `common.wgsl` (bindings 1–26).
+pub const STORAGE_BUFFERS: u32 = 26;
 
 /// Every pipeline of a run.
 pub struct Kernels {
@@ -47,6 +47,7 @@ pub struct Kernels {
     pub predictor: wgpu::ComputePipeline,
     pub corrector: wgpu::ComputePipeline,
     pub verlet: wgpu::ComputePipeline,
+    pub damp: wgpu::ComputePipeline,
     /// apply_motion: Symplectic half step (0), rest of the step (1), placement at the start
     /// (2), Verlet step (3).
     pub motion: [wgpu::ComputePipeline; 4],
@@ -172,6 +173,7 @@ impl Kernels {
             predictor: pipe(&integrate, "predictor", &[]),
             corrector: pipe(&integrate, "corrector", &[]),
             verlet: pipe(&integrate, "verlet", &[]),
+            damp: pipe(&integrate, "damp", &[]),
             motion: [0.0, 1.0, 2.0, 3.0].map(|m| pipe(&integrate, "apply_motion", &[("MOTION_AT", m)])),
             check: pipe(&integrate, "check", &[]),
             end_step: pipe(&integrate, "end_step", &[]),

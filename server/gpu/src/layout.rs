@@ -37,7 +37,8 @@ pub struct Params {
     pub kernel_ad: f32,
     pub kernel_inv_h: f32,
     pub kernel_bwen: f32,
-    pub pad0: f32,
+    /// Damping zones in the `damping` buffer.
+    pub n_damping: u32,
     pub dom_hi: [f32; 4],
 }
 
@@ -80,6 +81,25 @@ pub struct Excluded {
 pub struct Motion {
     pub delta: [f32; 4],
     pub vel: [f32; 4],
+}
+
+/// A damping zone (surfzone_engine::damping), positions relative to the grid origin:
+/// kind 0 plane (a: origin, w width; b: unit normal, w 1 with a prism domain; c: zmin, zmax;
+/// quad: its x–y corners), 1 box (a, b: inner min, max; c, d: outer min, max; `faces` bits
+/// −x +x −y +y −z +z), 2 cylinder (a: axis point; b: unit axis; c: rmin, rmax).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, Default)]
+pub struct Damping {
+    pub kind: u32,
+    pub faces: u32,
+    pub redumax: f32,
+    pub overlimit: f32,
+    pub a: [f32; 4],
+    pub b: [f32; 4],
+    pub c: [f32; 4],
+    pub d: [f32; 4],
+    pub factor: [f32; 4],
+    pub quad: [[f32; 4]; 2],
 }
 
 /// Kind codes in the low byte of a particle's code (the mk sits above).

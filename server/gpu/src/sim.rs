@@ -4,7 +4,7 @@
 
 use crate::context::{self, Gpu, GpuError};
 use crate::kernels::{Kernels, STORAGE_BUFFERS};
-use crate::layout::{Excluded, KIND_OUT, Motion, Params, State};
+use crate::layout::{Damping, Excluded, KIND_OUT, Motion, Params, State};
 use glam::{DVec3, Vec3};
 use std::time::{Duration, Instant};
 use surfzone_engine::backend::Backend;
@@ -155,6 +155,8 @@ pub struct GpuSimulation {
     n_bins: u32,
     n_chunks: u32,
     motions: Vec<BodyTrack>,
+    /// Damping zones the device applies after each step.
+    n_damping: usize,
     rule: TimeStepRule,
     domain_min_z: f64,
     time: f64,
@@ -302,6 +304,7 @@ impl GpuSimulation {
         let excluded = storage(d, "excluded", n_fluid * std::mem::size_of::<Excluded>() as u64);
         let motion_entries = 1 + motions.len().max(1) as u64 * motion_samples(MAX_BATCH) as u64;
         let motion = storage(d, "motion", motion_entries * std::mem::size_of::<Motion>() as u64);
+        let damping = init(d, "damping", bytemuck::cast_slice(&damping_table(scene, &grid)));
         let all = [
             &prm,
             &state,
@@ -329,6 +332,7 @@ impl GpuSimulation {
             &records,
             &excluded,
             &motion,
+            &damping,
         ];
         let entries: Vec<wgpu::BindGroupEntry> = all
             .iter()
@@ -370,6 +374,7 @@ impl GpuSimulation {
             n_bins,
             n_chunks,
             motions,
+            n_damping: scene.damping.len(),
             rule,
             domain_min_z: scene.domain_min.z,
             time: 0.0,
@@ -440,6 +445,7 @@ impl GpuSimulation {
     /// bodies at the predictor's half step and at the end of the step.
     fn encode_step(&self, rec: &mut impl Recorder, motion: bool) {
         let k = &self.k;
+        let damping = self.n_damping > 0;
         let n = self.n_cap;
         rec.stage(Stage::Sort, &|p| self.encode_sort(p));
         match self.params.step_algorithm {
@@ -455,6 +461,9 @@ impl GpuSimulation {
                 rec.stage(Stage::Forces, &|p| self.encode_forces(p, 1));
                 rec.stage(Stage::Integrate, &|p| {
                     self.dispatch(p, &k.corrector, n, WG);
+                    if damping {
+                        self.dispatch(p, &k.damp, n, WG);
+                    }
                     if motion {
                         self.dispatch(p, &k.motion[1], n, WG);
                     }
@@ -464,6 +473,9 @@ impl GpuSimulation {
                 rec.stage(Stage::Forces, &|p| self.encode_forces(p, 2));
                 rec.stage(Stage::Integrate, &|p| {
                     self.dispatch(p, &k.verlet, n, WG);
+                    if damping {
+                        self.dispatch(p, &k.damp, n, WG);
+                    }
                     if motion {
                         self.dispatch(p, &k.motion[3], n, WG);
                     }
@@ -1008,6 +1020,72 @@ impl GpuSimulation {
     }
 }
 
+/// The scene's damping zones for the device, relative to the grid origin (one empty entry when
+/// there are none: a binding cannot be empty).
+fn damping_table(scene: &Scene, grid: &CellGrid) -> Vec<Damping> {
+    use surfzone_engine::damping::DampingShape;
+    let o = grid.origin;
+    let v4 = |v: DVec3, w: f64| [v.x as f32, v.y as f32, v.z as f32, w as f32];
+    let mut table: Vec<Damping> = scene
+        .damping
+        .iter()
+        .map(|z| {
+            let mut g = Damping {
+                redumax: z.redumax as f32,
+                overlimit: z.overlimit as f32,
+                factor: v4(z.factor, 0.0),
+                ..Damping::default()
+            };
+            match &z.shape {
+                DampingShape::Plane {
+                    origin,
+                    normal,
+                    width,
+                    domain,
+                } => {
+                    g.kind = 0;
+                    g.a = v4(*origin - o, *width);
+                    g.b = v4(*normal, if domain.is_some() { 1.0 } else { 0.0 });
+                    if let Some(dm) = domain {
+                        // Unbounded z limits stay infinite-like in f32.
+                        let clamp = |z: f64| (z - o.z).clamp(-1e30, 1e30) as f32;
+                        g.c = [clamp(dm.zmin), clamp(dm.zmax), 0.0, 0.0];
+                        let q = dm.quad.map(|p| [(p.x - o.x) as f32, (p.y - o.y) as f32]);
+                        g.quad = [
+                            [q[0][0], q[0][1], q[1][0], q[1][1]],
+                            [q[2][0], q[2][1], q[3][0], q[3][1]],
+                        ];
+                    }
+                }
+                DampingShape::Box { inner, outer, faces } => {
+                    g.kind = 1;
+                    g.faces = faces.iter().enumerate().map(|(k, on)| u32::from(*on) << k).sum();
+                    g.a = v4(inner.0 - o, 0.0);
+                    g.b = v4(inner.1 - o, 0.0);
+                    g.c = v4(outer.0 - o, 0.0);
+                    g.d = v4(outer.1 - o, 0.0);
+                }
+                DampingShape::Cylinder {
+                    point,
+                    axis,
+                    rmin,
+                    rmax,
+                } => {
+                    g.kind = 2;
+                    g.a = v4(*point - o, 0.0);
+                    g.b = v4(*axis, 0.0);
+                    g.c = [*rmin as f32, *rmax as f32, 0.0, 0.0];
+                }
+            }
+            g
+        })
+        .collect();
+    if table.is_empty() {
+        table.push(Damping::default());
+    }
+    table
+}
+
 /// The uniform block of a run: the interaction coefficients the CPU loops use
 /// ([`Coefs`]), the grid, the time-step rule and the exclusion limits.
 fn params_of(c: &SphConstants, rule: &TimeStepRule, scene: &Scene, n_cap: u32, n_chunks: u32, n_motion: u32) -> Params {
@@ -1059,7 +1137,7 @@ fn params_of(c: &SphConstants, rule: &TimeStepRule, scene: &Scene, n_cap: u32, n
         kernel_ad: ad,
         kernel_inv_h: inv_h,
         kernel_bwen: bwen,
-        pad0: 0.0,
+        n_damping: scene.damping.len() as u32,
         dom_hi: [hi.x as f32, hi.y as f32, hi.z as f32, 0.0],
     }
 }

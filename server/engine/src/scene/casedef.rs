@@ -18,7 +18,6 @@ const MAX_LATTICE_NODES: usize = 500_000_000;
 /// "not implemented" rather than "unknown".
 const CASEDEF_UNIMPLEMENTED: &[&str] = &["initials", "floatings", "properties", "normals", "patterns"];
 const SPECIAL_UNIMPLEMENTED: &[&str] = &[
-    "damping",
     "inout",
     "relaxationzones",
     "mlayerpistons",
@@ -188,6 +187,7 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
     let mut params = Parameters::default();
     let mut gauge_el = None;
     let mut paddles_el = None;
+    let mut damping = Vec::new();
     let mut backend = None;
     if let Some(exe) = root.child("execution")? {
         exe.check_attrs(&[])?;
@@ -202,12 +202,14 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
                             gauge_el = Some(s);
                         } else if n == "wavepaddles" {
                             paddles_el = Some(s);
+                        } else if n == "damping" {
+                            damping = super::damping_xml::read_damping(&s)?;
                         } else if SPECIAL_UNIMPLEMENTED.contains(&n) {
                             return Err(s.err(format!(
                                 "<special><{n}> is a DualSPHysics feature surfzone does not implement yet"
                             )));
                         } else {
-                            return Err(unknown_element(&s, &c, &["gauges", "wavepaddles"]));
+                            return Err(unknown_element(&s, &c, &["gauges", "wavepaddles", "damping"]));
                         }
                     }
                 }
@@ -311,6 +313,7 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
         domain_min: dmin,
         domain_max: dmax,
         wave_paddles,
+        damping,
         backend,
         warnings,
     })

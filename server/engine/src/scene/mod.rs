@@ -4,6 +4,7 @@
 //! The engine is handed the scene's text; opening files is the caller's business.
 
 mod casedef;
+mod damping_xml;
 mod gauges_xml;
 pub mod geometry;
 mod motion_xml;
@@ -43,6 +44,8 @@ pub struct Scene {
     pub domain_max: DVec3,
     /// Wavemakers (`<special><wavepaddles>`): what they make; their motion is in `motions`.
     pub wave_paddles: Vec<wavepaddles_xml::PistonDef>,
+    /// Damping zones (`<special><damping>`), applied to the fluid after each step.
+    pub damping: Vec<crate::damping::DampingZone>,
     /// The compute backend the scene asks for (`<execution><surfzone><backend>`); the command
     /// line's `--backend` and `--adapter` override it.
     pub backend: Option<BackendRequest>,

@@ -35,7 +35,7 @@ struct Params {
     kernel_ad: f32,
     kernel_inv_h: f32,
     kernel_bwen: f32,
-    pad0: f32,
+    n_damping: u32,
     // The simulation domain relative to the grid origin (fluid outside is excluded).
     dom_hi: vec4<f32>,
 }
@@ -115,6 +115,20 @@ struct Motion {
 @group(0) @binding(23) var<storage, read_write> records: array<vec2<u32>>;
 @group(0) @binding(24) var<storage, read_write> excluded: array<Excluded>;
 @group(0) @binding(25) var<storage, read_write> motion: array<Motion>;
+@group(0) @binding(26) var<storage, read_write> damping: array<Damping>;
+// A damping zone (layout::Damping): kind 0 plane, 1 box, 2 cylinder.
+struct Damping {
+    kind: u32,
+    faces: u32,
+    redumax: f32,
+    overlimit: f32,
+    a: vec4<f32>,
+    b: vec4<f32>,
+    c: vec4<f32>,
+    d: vec4<f32>,
+    factor: vec4<f32>,
+    quad: array<vec4<f32>, 2>,
+}
 
 const KIND_FIXED: u32 = 0u;
 const KIND_MOVING: u32 = 1u;

@@ -173,6 +173,74 @@ fn check(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
 }
 
+// Damping zones (surfzone_engine::damping, its CPU twin): how far into zone z the point r
+// (relative to the grid origin) is, 0 to 1.
+fn damp_ramp(pen: f32, gap: f32, over: f32) -> f32 {
+    if (pen <= 0.0 || pen > gap + over) {
+        return 0.0;
+    }
+    return min(pen / gap, 1.0);
+}
+
+fn in_quad(z: Damping, r: vec3<f32>) -> bool {
+    if (r.z < z.c.x || r.z > z.c.y) {
+        return false;
+    }
+    let q = array<vec2<f32>, 4>(z.quad[0].xy, z.quad[0].zw, z.quad[1].xy, z.quad[1].zw);
+    var inside = false;
+    for (var i = 0u; i < 4u; i++) {
+        let a = q[i];
+        let b = q[(i + 1u) % 4u];
+        if ((a.y > r.y) != (b.y > r.y) && r.x < a.x + (r.y - a.y) * (b.x - a.x) / (b.y - a.y)) {
+            inside = !inside;
+        }
+    }
+    return inside;
+}
+
+fn damp_fdis(z: Damping, r: vec3<f32>) -> f32 {
+    if (z.kind == 0u) {
+        if (z.b.w > 0.5 && !in_quad(z, r)) {
+            return 0.0;
+        }
+        return damp_ramp(dot(r - z.a.xyz, z.b.xyz), z.a.w, z.overlimit);
+    }
+    if (z.kind == 1u) {
+        var f = 0.0;
+        for (var a = 0u; a < 3u; a++) {
+            if ((z.faces & (1u << (2u * a))) != 0u) {
+                f = max(f, damp_ramp(z.a[a] - r[a], z.a[a] - z.c[a], z.overlimit));
+            }
+            if ((z.faces & (1u << (2u * a + 1u))) != 0u) {
+                f = max(f, damp_ramp(r[a] - z.b[a], z.d[a] - z.b[a], z.overlimit));
+            }
+        }
+        return f;
+    }
+    let rel = r - z.a.xyz;
+    let radial = length(rel - z.b.xyz * dot(rel, z.b.xyz));
+    return damp_ramp(radial - z.c.x, z.c.y - z.c.x, z.overlimit);
+}
+
+// After the step: v ← v · max(0, 1 − dt·redumax·fdis²·factor), zone after zone, fluid only.
+@compute @workgroup_size(128)
+fn damp(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = index(gid);
+    if (i >= S.n || i < S.n_bound || !is_fluid(ident[i].y)) {
+        return;
+    }
+    let r = vec3<f32>(cell_coords(cell[i])) * P.cell + posc[i].xyz;
+    var v = velrho[i].xyz;
+    for (var k = 0u; k < P.n_damping; k++) {
+        let z = damping[k];
+        let f = damp_fdis(z, r);
+        if (f > 0.0) {
+            v = v * max(vec3<f32>(1.0) - z.factor.xyz * (S.dt * z.redumax * f * f), vec3<f32>(0.0));
+        }
+    }
+    velrho[i] = vec4<f32>(v, velrho[i].w);
+}
+
 @compute @workgroup_size(1)
 fn end_step() {
     S.k += 1u;
