@@ -1,5 +1,6 @@
-//! surfzone-server: the `surfzone` command line (run, check, validate, bench, waves) over the engine.
+//! surfzone-server: the `surfzone` command line (run, check, validate, bench, waves, analyse) over the engine.
 
+pub mod analyse;
 pub mod backends;
 pub mod bench;
 pub mod check;

@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use surfzone_server::backends::BackendChoice;
-use surfzone_server::{CliError, bench, check, run, validate, waves};
+use surfzone_server::{CliError, analyse, bench, check, run, validate, waves};
 
 #[derive(Parser)]
 #[command(
@@ -49,6 +49,11 @@ enum Cmd {
     Waves {
         #[command(subcommand)]
         what: WavesCmd,
+    },
+    /// Analyse a run's outputs: incident and reflected waves from SWL gauges.
+    Analyse {
+        #[command(subcommand)]
+        what: AnalyseCmd,
     },
     /// Validate a scene without running it and print what it would run.
     Check {
@@ -98,6 +103,38 @@ enum Cmd {
         /// GPU adapter, by index or part of its name.
         #[arg(long)]
         adapter: Option<String>,
+    },
+}
+
+#[derive(Subcommand)]
+enum AnalyseCmd {
+    /// Incident and reflected wave heights and Kr from 2 (Goda & Suzuki) or 3 (Mansard &
+    /// Funke) vertical SWL gauge CSVs; gauge positions are read from the files.
+    Reflection {
+        /// GaugesSWL_<name>.csv files, 2 or 3.
+        #[arg(num_args = 2..=3, required = true)]
+        gauges: Vec<PathBuf>,
+        /// Still water depth at the gauges (m).
+        #[arg(long)]
+        depth: f64,
+        /// Start of the analysed window (s) [default: where all records begin].
+        #[arg(long)]
+        tmin: Option<f64>,
+        /// End of the analysed window (s) [default: where the first record ends].
+        #[arg(long)]
+        tmax: Option<f64>,
+        /// Lowest frequency analysed (Hz).
+        #[arg(long)]
+        fmin: Option<f64>,
+        /// Highest frequency analysed (Hz).
+        #[arg(long)]
+        fmax: Option<f64>,
+        /// Gravity (m/s²).
+        #[arg(long, default_value_t = 9.81)]
+        gravity: f64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -269,6 +306,38 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 Ok(())
             }
         },
+        Cmd::Analyse {
+            what:
+                AnalyseCmd::Reflection {
+                    gauges,
+                    depth,
+                    tmin,
+                    tmax,
+                    fmin,
+                    fmax,
+                    gravity,
+                    json,
+                },
+        } => {
+            let r = analyse::reflection(&analyse::ReflectionOptions {
+                gauges,
+                depth,
+                tmin,
+                tmax,
+                fmin,
+                fmax,
+                g: gravity,
+            })?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&r).map_err(|e| CliError::Other(e.to_string()))?
+                );
+            } else {
+                analyse::print_reflection(&r);
+            }
+            Ok(())
+        }
         Cmd::Adapters => {
             let list = surfzone_gpu::list_adapters();
             if list.is_empty() {

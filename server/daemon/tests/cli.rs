@@ -90,3 +90,94 @@ fn run_succeeds_into_the_default_folder_and_check_describes_the_scene() {
     let list = String::from_utf8_lossy(&o.stdout);
     assert!(list.contains("dambreak2d") && list.contains("hydrostatic2d") && list.contains("hydrostatic3d"));
 }
+
+/// An SWL gauge CSV (DualSPHysics v5 layout) of a regular incident wave (H 0.1 m, T 1.25 s,
+/// depth 0.5 m) and its reflection (Kr 0.25) at x, over 16 periods at 50 samples per period,
+/// on a still water level of 0.5 m.
+fn synthetic_gauge(dir: &std::path::Path, name: &str, x: f64) -> PathBuf {
+    let (d, t_wave) = (0.5, 1.25);
+    let k = surfzone_engine::waves::wavenumber(t_wave, d, 9.81);
+    let w = std::f64::consts::TAU / t_wave;
+    let mut csv = String::from(
+        "time [s];swlx [m];swly [m];swlz [m];pos0x [m];pos0y [m];pos0z [m];pos2x [m];pos2y [m];pos2z [m]\n",
+    );
+    for i in 0..800 {
+        let t = i as f64 * t_wave / 50.0;
+        let eta = 0.05 * (w * t - k * x).cos() + 0.0125 * (w * t + k * x + 0.4).cos();
+        csv.push_str(&format!("{t:.6};{x};0;{};{x};0;0.1;{x};0;0.8\n", d + eta));
+    }
+    let p = dir.join(format!("GaugesSWL_{name}.csv"));
+    std::fs::write(&p, csv).expect("write gauge");
+    p
+}
+
+/// `analyse reflection` on two and three synthetic gauges: the JSON keys, H and Kr recovered
+/// (to the 6 significant digits the CSV's time column keeps: 1e-4 relative), the method named.
+#[test]
+fn analyse_reflection_recovers_a_synthetic_pair() {
+    let d = scratch("reflection");
+    let g: Vec<PathBuf> = [("a", 3.0), ("b", 3.31), ("c", 3.52)]
+        .iter()
+        .map(|(n, x)| synthetic_gauge(&d, n, *x))
+        .collect();
+    for (count, method) in [(2, "goda-suzuki"), (3, "mansard-funke")] {
+        let o = surfzone()
+            .args(["analyse", "reflection"])
+            .args(&g[..count])
+            .args(["--depth", "0.5", "--json"])
+            .output()
+            .expect("analyse");
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+        assert_eq!(v["method"], method);
+        let h = v["h_incident_m"].as_f64().expect("h_incident_m");
+        let kr = v["kr"].as_f64().expect("kr");
+        assert!((h / 0.1 - 1.0).abs() < 1e-4, "{method}: H_I {h}");
+        assert!((kr / 0.25 - 1.0).abs() < 1e-4, "{method}: Kr {kr}");
+        assert_eq!(v["gauges_x_m"].as_array().map(|a| a.len()), Some(count));
+        for key in ["f_hz", "h_incident_per_f_m", "h_reflected_per_f_m", "kr_per_f"] {
+            assert!(v[key].is_array(), "{key}");
+        }
+    }
+}
+
+/// Bad input exits 2 naming the file: one gauge only, a file that is not an SWL gauge, two
+/// gauges at the same x.
+#[test]
+fn analyse_reflection_refuses_bad_input() {
+    let d = scratch("reflection-bad");
+    let a = synthetic_gauge(&d, "a", 3.0);
+    let o = surfzone()
+        .args(["analyse", "reflection"])
+        .arg(&a)
+        .args(["--depth", "0.5"])
+        .output()
+        .expect("run");
+    assert_eq!(o.status.code(), Some(2));
+    let other = d.join("GaugesVel_v.csv");
+    std::fs::write(
+        &other,
+        "time [s];velx [m/s];vely [m/s];velz [m/s];posx [m];posy [m];posz [m]\n0;0;0;0;1;0;0\n",
+    )
+    .expect("write");
+    let o = surfzone()
+        .args(["analyse", "reflection"])
+        .arg(&a)
+        .arg(&other)
+        .args(["--depth", "0.5"])
+        .output()
+        .expect("run");
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("GaugesVel_v.csv:1") && err.contains("swlz"), "{err}");
+    let same = synthetic_gauge(&d, "same", 3.0);
+    let o = surfzone()
+        .args(["analyse", "reflection"])
+        .arg(&a)
+        .arg(&same)
+        .args(["--depth", "0.5"])
+        .output()
+        .expect("run");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("same x"));
+}

@@ -4,6 +4,7 @@
 //! limits, and the JONSWAP and Pierson–Moskowitz spectra. Pure functions of f64, no state.
 
 pub mod irregular;
+pub mod reflection;
 pub mod spectrum;
 
 use std::f64::consts::PI;
