@@ -211,6 +211,124 @@ fn bad_spectrum_wavemakers_are_errors() {
     assert!(e.contains("<saveseriewaves> is not implemented"), "{e}");
 }
 
+/// `PISTON` with `<awas_zsurf>` (swl 0.27 m, gauge 5 dp in front, acceleration limit `limit`).
+fn awas_piston(limit: f64, extra: &str) -> String {
+    format!(
+        "{PISTON}\n<awas_zsurf>\n<startawas value=\"0.5\" />\n<swl value=\"0.27\" />\n<elevation value=\"1\" />\n<gaugex valuedp=\"5\" />\n<limitace value=\"{limit}\" />\n<savedata value=\"1\" />\n{extra}</awas_zsurf>"
+    )
+}
+
+/// AWAS's update rule on a synthetic measurement: with the surface at the target plus 1 cm
+/// (a reflected crest), the paddle's velocity is the target's minus sqrt(g/d)·0.01 from the
+/// second update on (the first starts the clock), and the correction's displacement is the
+/// trapezoid integral of that (1e-12); before startawas nothing changes; with limitace the total
+/// acceleration stays within limitace·(S/2)ω².
+#[test]
+fn awas_absorbs_what_exceeds_the_target() {
+    let scene = Scene::from_xml(&flume(&awas_piston(0.0, "")), "flume.xml").expect("scene");
+    let mut body = BodyTrack::of_scene(&scene).expect("bodies")[0].clone();
+    let def = scene.wave_paddles[0].clone();
+    let du = -(9.81f64 / 0.266).sqrt() * 0.01;
+    let gauge_x = |b: &BodyTrack, t: f64| match b.awas.as_ref().expect("awas").gauge(b.displacement_at(t).x) {
+        surfzone_engine::gauges::GaugeKind::Swl { point0, .. } => point0.x,
+        other => panic!("not an SWL line: {other:?}"),
+    };
+    // Front of the piston at rest: x = 0.08 (the box 0.04 .. 0.08); the gauge 5 dp = 0.1 m on.
+    assert!(
+        (gauge_x(&body, 0.0) - 0.18).abs() < 1e-9,
+        "gauge at {}",
+        gauge_x(&body, 0.0)
+    );
+    let dt = 1e-3;
+    let mut t = 0.0;
+    while t < 0.5 - 1e-12 {
+        let target = def.eta_of_order(gauge_x(&body, t) - 0.08, t, 1);
+        body.awas_update(t, Some(0.27 + target + 0.01));
+        t += dt;
+    }
+    assert_eq!(
+        body.displacement_at(t),
+        body.timeline.displacement(t),
+        "before startawas"
+    );
+    for k in 0..100 {
+        let target = def.eta_of_order(gauge_x(&body, t) - 0.08, t, 1);
+        body.awas_update(t, Some(0.27 + target + 0.01));
+        let dv = body.velocity_at(t).x - body.timeline.velocity(t).x;
+        let want = if k == 0 { 0.0 } else { du };
+        assert!((dv - want).abs() < 1e-12, "step {k}: correction {dv} vs {want}");
+        t += dt;
+    }
+    // The first update at or after 0.5 s starts the clock; then ΔU rises from 0 to du over
+    // the first interval (trapezoid: half of it) and stays for 98 more.
+    let off = body.displacement_at(t - dt).x - body.timeline.displacement(t - dt).x;
+    assert!((off - 98.5 * dt * du).abs() < 1e-12, "offset {off}");
+
+    let scene = Scene::from_xml(&flume(&awas_piston(2.0, "")), "flume.xml").expect("scene");
+    let mut body = BodyTrack::of_scene(&scene).expect("bodies")[0].clone();
+    let w = surfzone_engine::waves::RegularWave::new(0.266, 1.3, 0.1, 9.81);
+    let ace_max = 2.0 * 0.5 * w.stroke(surfzone_engine::waves::Paddle::Piston) * w.omega * w.omega;
+    let mut t = 0.6;
+    let mut u_prev: Option<f64> = None;
+    for _ in 0..50 {
+        // A 10 cm jump of the surface asks for a velocity change far past the limit.
+        body.awas_update(t, Some(0.37));
+        let u = body.velocity_at(t).x;
+        if let Some(p) = u_prev {
+            assert!(
+                ((u - p) / dt).abs() <= ace_max * (1.0 + 1e-9),
+                "acceleration {}",
+                (u - p) / dt
+            );
+        }
+        u_prev = Some(u);
+        t += dt;
+    }
+    let log = &body.awas.as_ref().expect("awas").log;
+    assert!(log.iter().skip(1).all(|s| s.limited), "the limit acted");
+}
+
+/// A CPU run with AWAS keeps the paddle's particles on the corrected motion (timeline plus
+/// the absorption's correction), and bad AWAS input is refused by name.
+#[test]
+fn awas_runs_and_bad_awas_is_refused() {
+    let scene = Scene::from_xml(&flume(&awas_piston(2.0, "")), "flume.xml").expect("scene");
+    let mk = scene.mk_of_mkbound(1).expect("piston mk");
+    let mut sim = surfzone_engine::Simulation::new(&scene).expect("sim");
+    while sim.time() < 0.7 {
+        sim.step().expect("step");
+    }
+    let logs = surfzone_engine::Backend::awas_logs(&sim);
+    assert_eq!(logs.len(), 1);
+    assert!(!logs[0].1.is_empty() && logs[0].1[0].time >= 0.5);
+    let last = *logs[0].1.last().expect("sample");
+    let body = BodyTrack::of_scene(&scene).expect("bodies")[0].clone();
+    let want = body.timeline.displacement(sim.time()).x + last.offset + last.du * (sim.time() - last.time);
+    let moved = displacements(&scene, sim.particles(), mk);
+    for (id, d) in moved {
+        assert!((d.x - want).abs() < 1e-9, "particle {id}: {} vs {want}", d.x);
+    }
+    let err = |xml: String| match Scene::from_xml(&xml, "flume.xml") {
+        Ok(_) => panic!("accepted"),
+        Err(e) => e.to_string(),
+    };
+    let e = err(flume(
+        &awas_piston(2.0, "<gaugex value=\"0.1\" />\n")
+            .replace("<gaugex valuedp=\"5\" />\n", "")
+            .replace("<gaugex value=\"0.1\" />", "<gaugex value=\"0.1\" valuedp=\"5\" />"),
+    ));
+    assert!(e.contains("exactly one of value"), "{e}");
+    let e = err(flume(&awas_piston(2.0, "").replace("<swl value=\"0.27\" />\n", "")));
+    assert!(e.contains("<swl>"), "{e}");
+    let e = err(flume(&awas_piston(2.0, "<gaugexx value=\"1\" />\n")));
+    assert!(e.contains("gaugexx"), "{e}");
+    let e = err(flume(&awas_piston(2.0, "").replace(
+        "<pistondir x=\"1\" y=\"0\" z=\"0\" />",
+        "<pistondir x=\"-1\" y=\"0\" z=\"0\" />",
+    )));
+    assert!(e.contains("+x"), "{e}");
+}
+
 /// On the GPU backend the piston moves the same way (many steps per submission, the motion
 /// table interpolated on the device): its particles within f32 rounding of the timeline's
 /// displacement (the bound of the paddle parity test: steps · ε · 2h).
@@ -237,5 +355,41 @@ fn the_gpu_moves_the_piston_too() {
     assert!(
         worst <= bound,
         "piston particles {worst:.2e} m off the timeline (bound {bound:.1e})"
+    );
+}
+
+/// AWAS on the GPU (one step per submission, the gauge reduced on the device): over 0.7 s the
+/// correction follows the CPU's. Both measure the same flow in f32 with different summation
+/// orders, a relative 1e-6 per sum that the flow amplifies a little; the bound, 2 % of the
+/// largest correction velocity plus 1e-5 m/s, is far below the correction itself (a device
+/// without the update would differ by all of it).
+#[test]
+fn awas_on_the_gpu_follows_the_cpu() {
+    use surfzone_engine::Backend;
+    let scene = Scene::from_xml(&flume(&awas_piston(2.0, "")), "flume.xml").expect("scene");
+    let mut g = match surfzone_gpu::GpuSimulation::new(&scene, None) {
+        Ok(g) => g,
+        Err(surfzone_gpu::GpuError::NoAdapter(m)) if std::env::var_os("SURFZONE_REQUIRE_GPU").is_none() => {
+            eprintln!("skipping the GPU test: {m}");
+            return;
+        }
+        Err(e) => panic!("GPU backend: {e}"),
+    };
+    let mut c = surfzone_engine::Simulation::new(&scene).expect("sim");
+    c.advance(0.7).expect("cpu");
+    g.advance(0.7).expect("gpu");
+    assert_eq!(c.steps(), g.steps());
+    let (lc, lg) = (c.awas_logs()[0].1.to_vec(), g.awas_logs()[0].1.to_vec());
+    assert_eq!(lc.len(), lg.len());
+    let du_max = lc.iter().fold(0f64, |m, s| m.max(s.du.abs()));
+    let gap = lc.iter().zip(&lg).fold(0f64, |m, (a, b)| m.max((a.du - b.du).abs()));
+    eprintln!(
+        "AWAS correction: largest {du_max:.3e} m/s, CPU-GPU gap {gap:.3e} m/s over {} updates",
+        lc.len()
+    );
+    assert!(du_max > 1e-4, "the correction acted");
+    assert!(
+        gap <= 0.02 * du_max + 1e-5,
+        "GPU correction {gap:.2e} m/s from the CPU's"
     );
 }

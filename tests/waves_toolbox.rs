@@ -113,3 +113,50 @@ fn series_of_the_bundled_piston_flume() {
     assert!((after[k][3] - 0.05).abs() < 1e-6);
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Every bundled example scene reads, and the wave-flume examples have the wavemakers, AWAS and
+/// damping zones they describe.
+#[test]
+fn the_example_scenes_read() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/scenes");
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(&dir).expect("examples/scenes") {
+        let path = entry.expect("entry").path();
+        if path.extension().and_then(|e| e.to_str()) != Some("xml") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).expect("read");
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default()
+            .to_string();
+        let scene = match surfzone_engine::Scene::from_xml(&text, &name) {
+            Ok(s) => s,
+            Err(e) => panic!("{name}: {e}"),
+        };
+        match name.as_str() {
+            "damping_flume.xml" => {
+                assert!(
+                    scene.wave_paddles[0].awas.is_some() && scene.damping.len() == 1,
+                    "{name}"
+                );
+            }
+            "jonswap_awas_flume.xml" => {
+                let p = &scene.wave_paddles[0];
+                assert_eq!(p.element, "piston_spectrum");
+                assert!(p.awas.is_some() && scene.damping.len() == 1, "{name}");
+            }
+            _ => {}
+        }
+        names.push(name);
+    }
+    for want in [
+        "piston_flume.xml",
+        "damping_flume.xml",
+        "jonswap_awas_flume.xml",
+        "dambreak2d.xml",
+    ] {
+        assert!(names.iter().any(|n| n == want), "{want} missing");
+    }
+}

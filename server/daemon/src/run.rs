@@ -241,6 +241,28 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
         snapshot(&mut sim, &mut pvd)?;
     }
     flush(&mut files)?;
+    // AWAS records (`<awas_zsurf><savedata>` > 0), also after a failure.
+    for (mkbound, log) in sim.awas_logs() {
+        if log.is_empty() {
+            continue;
+        }
+        let mut csv =
+            String::from("time [s];gaugex [m];eta_target [m];eta_measured [m];du [m/s];offset [m];acelimited\n");
+        for s in log {
+            csv.push_str(&format!(
+                "{:.6};{:.6};{:.6e};{:.6e};{:.6e};{:.6e};{}\n",
+                s.time,
+                s.gauge_x,
+                s.eta_target,
+                s.eta_measured,
+                s.du,
+                s.offset,
+                u8::from(s.limited)
+            ));
+        }
+        let path = out.join(format!("AWAS_mkbound{mkbound}.csv"));
+        std::fs::write(&path, csv).map_err(|e| io_err(&path, e))?;
+    }
     for subset in [Subset::Fluid, Subset::Bound] {
         let entries: Vec<(f64, String)> = pvd
             .iter()

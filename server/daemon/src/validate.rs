@@ -78,6 +78,12 @@ pub const ALL: &[Validation] = &[
         run: |m, t| hydrostatic(m, t, true),
         scene: |m| hydrostatic_case(m, true).xml,
     },
+    Validation {
+        name: "waves_regular",
+        about: "piston flume, regular waves: incident H within 3 % (H/dp 10), Kr < 5 % with AWAS + damping, >= 3x without",
+        run: crate::validate_waves::waves_regular,
+        scene: crate::validate_waves::scene_xml,
+    },
 ];
 
 pub fn find(name: &str) -> Result<&'static Validation, CliError> {
@@ -87,7 +93,7 @@ pub fn find(name: &str) -> Result<&'static Validation, CliError> {
     })
 }
 
-fn metric(name: &str, value: f64, limit: f64, note: &str) -> Metric {
+pub(crate) fn metric(name: &str, value: f64, limit: f64, note: &str) -> Metric {
     Metric {
         name: name.into(),
         value,
@@ -97,11 +103,11 @@ fn metric(name: &str, value: f64, limit: f64, note: &str) -> Metric {
     }
 }
 
-fn parse(xml: &str, name: &str) -> Result<Scene, CliError> {
+pub(crate) fn parse(xml: &str, name: &str) -> Result<Scene, CliError> {
     Ok(Scene::from_xml(xml, name)?)
 }
 
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T, CliError> {
+pub(crate) fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T, CliError> {
     let pool = crate::run::thread_pool(Some(threads))?;
     Ok(pool.install(f))
 }
@@ -350,7 +356,7 @@ fn hydrostatic_depth(three_d: bool) -> f64 {
     if three_d { 0.3 } else { 0.5 }
 }
 
-fn finish(
+pub(crate) fn finish(
     name: &str,
     mode: Mode,
     setup: String,

@@ -56,6 +56,17 @@ pub trait Backend {
     /// Wall time per phase of the loop, by name (summary.json's `phase_seconds`).
     fn phase_times(&self) -> Vec<(String, Duration)>;
 
+    /// The prescribed bodies' motion, for bodies whose motion the run itself corrects (AWAS).
+    fn bodies(&self) -> &[crate::motion::BodyTrack];
+
+    /// The absorbing wavemakers' records (`<awas_zsurf><savedata>`): (mkbound, samples).
+    fn awas_logs(&self) -> Vec<(u16, &[crate::awas::AwasSample])> {
+        self.bodies()
+            .iter()
+            .filter_map(|b| b.awas.as_ref().map(|a| (b.timeline.mkbound, a.log.as_slice())))
+            .collect()
+    }
+
     /// Advances about `steps` time steps timing each group of kernels on the device itself
     /// (GPU timestamp queries), and returns the device time per group. Empty where the device
     /// cannot time kernels (the CPU's phases are in [`Backend::phase_times`]).

@@ -3,6 +3,7 @@
 //! Pure physics: it reads scene text it is handed and advances particle arrays. No async
 //! runtime, GPU or network here; files, clocks for users and transports live in the daemon.
 
+pub mod awas;
 pub mod backend;
 pub mod damping;
 pub mod error;

@@ -255,13 +255,14 @@ impl MotionTimeline {
     }
 }
 
-/// A prescribed body during a run: its timeline, the mk of its particles, and the displacement
-/// already applied to them.
+/// A prescribed body during a run: its timeline, the mk of its particles, the displacement
+/// already applied to them, and the active absorption correcting a wavemaker's motion.
 #[derive(Debug, Clone)]
 pub struct BodyTrack {
     pub timeline: MotionTimeline,
     pub mk: u16,
     applied: DVec3,
+    pub awas: Option<crate::awas::Awas>,
 }
 
 impl BodyTrack {
@@ -275,10 +276,17 @@ impl BodyTrack {
                 let mk = scene
                     .mk_of_mkbound(m.mkbound)
                     .ok_or_else(|| format!("no particles for mkbound {}", m.mkbound))?;
+                let awas = scene
+                    .wave_paddles
+                    .iter()
+                    .find(|w| w.mkbound == m.mkbound)
+                    .and_then(|w| w.awas.as_ref().map(|a| (w, a)))
+                    .map(|(w, a)| crate::awas::Awas::of_scene(scene, w, a, mk));
                 Ok(BodyTrack {
                     timeline,
                     mk,
                     applied: DVec3::ZERO,
+                    awas,
                 })
             })
             .collect()
@@ -289,13 +297,41 @@ impl BodyTrack {
         self.applied
     }
 
+    /// Displacement from the initial position at time t, with the absorption's correction.
+    pub fn displacement_at(&self, t: f64) -> DVec3 {
+        let c = self.awas.as_ref().map_or(0.0, |a| a.correction(t).0);
+        self.timeline.displacement(t) + DVec3::X * c
+    }
+
+    /// Velocity at time t, with the absorption's correction.
+    pub fn velocity_at(&self, t: f64) -> DVec3 {
+        let c = self.awas.as_ref().map_or(0.0, |a| a.correction(t).1);
+        self.timeline.velocity(t) + DVec3::X * c
+    }
+
     /// Moves the body to time t: the displacement its particles must still make, and their
     /// velocity at t.
     pub fn move_to(&mut self, t: f64) -> (DVec3, DVec3) {
-        let d = self.timeline.displacement(t);
+        let d = self.displacement_at(t);
         let delta = d - self.applied;
         self.applied = d;
-        (delta, self.timeline.velocity(t))
+        (delta, self.velocity_at(t))
+    }
+
+    /// The absorption's gauge, if the body has one and its update at time t needs a
+    /// measurement.
+    pub fn awas_gauge(&self, t: f64) -> Option<crate::gauges::GaugeKind> {
+        let a = self.awas.as_ref()?;
+        a.needs_measurement(t).then(|| a.gauge(self.displacement_at(t).x))
+    }
+
+    /// Feeds the absorption the surface its gauge measured at time t (None where
+    /// [`BodyTrack::awas_gauge`] asked for none).
+    pub fn awas_update(&mut self, t: f64, z_measured: Option<f64>) {
+        let (u, disp) = (self.timeline.velocity(t).x, self.displacement_at(t).x);
+        if let Some(a) = &mut self.awas {
+            a.update(t, z_measured, u, disp);
+        }
     }
 }
 

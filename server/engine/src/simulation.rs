@@ -343,11 +343,42 @@ impl Simulation {
         }
     }
 
+    /// Feeds each absorbing wavemaker the surface its gauge measures now, and places the
+    /// bodies again with the corrected motion.
+    fn update_awas(&mut self) {
+        let probe = Probe {
+            particles: &self.particles,
+            grid: &self.grid,
+            sort: &self.sort,
+            h: self.consts.h,
+            mass_fluid: self.consts.mass_fluid,
+            three_d: self.consts.three_d,
+            domain_min_z: self.domain.0.z,
+        };
+        let t = self.time;
+        for body in self.motions.iter_mut().filter(|b| b.awas.is_some()) {
+            let z = match body.awas_gauge(t) {
+                Some(GaugeKind::Swl {
+                    point0,
+                    point2,
+                    point_dp,
+                    mass_limit,
+                }) => Some(probe.swl(point0, point2, point_dp, mass_limit).z),
+                _ => None,
+            };
+            body.awas_update(t, z);
+        }
+        self.set_moving(t);
+    }
+
     /// Advances one time step.
     pub fn step(&mut self) -> Result<StepReport, NumericalError> {
         self.ensure_sorted();
         if self.steps == 0 {
             self.set_moving(self.time);
+        }
+        if self.motions.iter().any(|b| b.awas.is_some()) {
+            self.update_awas();
         }
         let rho0 = self.consts.rho0() as f32;
         let dt;
@@ -525,6 +556,10 @@ impl crate::backend::Backend for Simulation {
 
     fn fluid_mass(&self) -> f64 {
         Simulation::fluid_mass(self)
+    }
+
+    fn bodies(&self) -> &[BodyTrack] {
+        &self.motions
     }
 
     fn phase_times(&self) -> Vec<(String, Duration)> {

@@ -565,8 +565,8 @@ impl GpuSimulation {
             let applied = body.applied();
             for k in 0..samples {
                 let t = self.time + k as f64 * tau;
-                let d = (body.timeline.displacement(t) - applied).as_vec3();
-                let v = body.timeline.velocity(t).as_vec3();
+                let d = (body.displacement_at(t) - applied).as_vec3();
+                let v = body.velocity_at(t).as_vec3();
                 table.push(Motion {
                     delta: [d.x, d.y, d.z, body.mk as f32],
                     vel: [v.x, v.y, v.z, 0.0],
@@ -576,6 +576,50 @@ impl GpuSimulation {
         self.gpu
             .queue
             .write_buffer(&self.b.motion, 0, bytemuck::cast_slice(&table));
+    }
+
+    /// Feeds each absorbing wavemaker the surface its gauge measures on the device now and
+    /// places the bodies again with the corrected motion (as the CPU backend does each step).
+    fn update_awas(&mut self) -> Result<(), NumericalError> {
+        let t = self.time;
+        let asks: Vec<(usize, GaugeDef)> = self
+            .motions
+            .iter()
+            .enumerate()
+            .filter_map(|(i, b)| {
+                let kind = b.awas_gauge(t)?;
+                Some((
+                    i,
+                    GaugeDef {
+                        name: format!("awas_mkbound{}", b.timeline.mkbound),
+                        kind,
+                        timing: surfzone_engine::gauges::GaugeTiming::every_step(),
+                    },
+                ))
+            })
+            .collect();
+        let defs: Vec<GaugeDef> = asks.iter().map(|(_, d)| d.clone()).collect();
+        let values = if defs.is_empty() {
+            Vec::new()
+        } else {
+            self.measure_on_device(&defs).map_err(|e| self.device_error(e))?
+        };
+        for (i, body) in self.motions.iter_mut().enumerate() {
+            if body.awas.is_none() {
+                continue;
+            }
+            let z = asks
+                .iter()
+                .zip(&values)
+                .find(|((j, _), _)| *j == i)
+                .and_then(|(_, v)| match v {
+                    GaugeValue::Swl(p) => Some(p.z),
+                    _ => None,
+                });
+            body.awas_update(t, z);
+        }
+        self.place_bodies();
+        Ok(())
     }
 
     /// Places the bodies where their motion has them at the start of the run (its own small
@@ -1168,11 +1212,16 @@ impl Backend for GpuSimulation {
             self.place_bodies();
         }
         let start = self.steps;
+        let awas = self.motions.iter().any(|b| b.awas.is_some());
         loop {
             let bound = self.dt_bound();
-            // Steps that cannot pass `until` at the largest dt, at least one.
+            // Steps that cannot pass `until` at the largest dt, at least one; one at a time
+            // where AWAS corrects a paddle from each step's measurement.
             let room = ((until - self.time) / bound).floor();
-            let n = if room.is_finite() && room > 1.0 {
+            let n = if awas {
+                self.update_awas()?;
+                1
+            } else if room.is_finite() && room > 1.0 {
                 (room as u32).min(MAX_BATCH)
             } else {
                 1
@@ -1198,6 +1247,10 @@ impl Backend for GpuSimulation {
 
     fn excluded(&self) -> &[ExcludedParticle] {
         &self.excluded
+    }
+
+    fn bodies(&self) -> &[BodyTrack] {
+        &self.motions
     }
 
     fn dt_raised_count(&self) -> u64 {

@@ -19,6 +19,23 @@ pub struct GaugeTiming {
     pub save_vtk_part: bool,
 }
 
+impl GaugeTiming {
+    /// Computed at every call over the whole run, never written (a gauge used internally, as
+    /// AWAS's).
+    pub fn every_step() -> GaugeTiming {
+        GaugeTiming {
+            compute_dt: 0.0,
+            compute_start: 0.0,
+            compute_end: f64::INFINITY,
+            output: false,
+            output_dt: 0.0,
+            output_start: 0.0,
+            output_end: f64::INFINITY,
+            save_vtk_part: false,
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub enum GaugeKind {
     /// Surface water level: the first point along point0 → point2 where the kernel-summed mass

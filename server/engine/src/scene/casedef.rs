@@ -252,7 +252,7 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
     let mut motions = motions;
     let mut wave_paddles = Vec::new();
     if let Some(el) = paddles_el {
-        for (piston, at) in wavepaddles_xml::read_wavepaddles(&el, k.gravity.length(), !three_d)? {
+        for (piston, at) in wavepaddles_xml::read_wavepaddles(&el, k.gravity.length(), dp, !three_d)? {
             let Some((body, _)) = motions.iter_mut().find(|(m, _)| m.mkbound == piston.mkbound) else {
                 return Err(at.err(format!(
                     "<{0}> drives mkbound {1}, which has no <objreal ref=\"{1}\"> in <motion> \

@@ -6,7 +6,8 @@
 //! - `<piston_spectrum>`, irregular waves: mkbound, start, duration, depth, pistondir, spectrum
 //!   (jonswap, pierson-moskowitz), discretization (default stretched), waveorder (1),
 //!   waveheight (Hs), waveperiod (Tp), gainstroke, peakcoef (γ, default 3.3), waves (components,
-//!   default 50), randomseed, serieini (value, autofit), ramptime (seconds).
+//!   default 50), randomseed, serieini (value, autofit), ramptime (seconds);
+//! - `<awas_zsurf>` inside either (`_FmtXML_WavePaddlesAwas.xml`): active absorption.
 
 use super::xml::{El, Result, unknown_element};
 use crate::motion::{Harmonic, PaddleMotion};
@@ -37,25 +38,85 @@ pub struct PistonDef {
     pub sea: PaddleSea,
     /// `gainstroke`: the stroke's factor over Biesel's (the wave made is `gain` times `sea`).
     pub gain: f64,
+    /// Active absorption (`<awas_zsurf>`), if switched on.
+    pub awas: Option<AwasDef>,
     /// Validity and breaking warnings, and aliases used.
     pub warnings: Vec<String>,
 }
+
+/// Active wave absorption (`<awas_zsurf>`, Schäffer & Klopman 2000 as DualSPHysics applies
+/// it): the elevation measured in front of the paddle corrects its velocity.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AwasDef {
+    /// When the correction starts (default: the end of the ramp).
+    pub start: f64,
+    /// Still water level z (m).
+    pub swl: f64,
+    /// Order of the target elevation: 1 or 2 (2nd order only for regular waves).
+    pub order: u8,
+    /// Gauge distance in front of the paddle's face (m), and its y in 3D.
+    pub gauge_x: f64,
+    pub gauge_y: Option<f64>,
+    /// Vertical extent of the gauge line (default: the simulation domain's).
+    pub gauge_zmin: Option<f64>,
+    pub gauge_zmax: Option<f64>,
+    /// Spacing of the gauge's points (m).
+    pub gauge_dz: f64,
+    /// Surface mass threshold, a fraction of the fluid particle mass (default 0.4 in 2D, 0.5 in 3D).
+    pub coef_mass_limit: Option<f64>,
+    /// Writes `AWAS_mkbound<N>.csv` when > 0.
+    pub save_data: u8,
+    /// Acceleration limit as a factor of (S/2)ω² (0: none).
+    pub limit_ace: f64,
+    pub drift: Option<DriftCorrection>,
+}
+
+/// AWAS's drift correction (`<correction coefstroke coefperiod powerfunc>`): the paddle's
+/// accumulated correction is pulled back toward zero over coefperiod periods, the faster the
+/// closer it comes to coefstroke strokes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriftCorrection {
+    pub coef_stroke: f64,
+    pub coef_period: f64,
+    pub power: f64,
+}
+
+const AWAS_CHILDREN: &[&str] = &[
+    "startawas",
+    "swl",
+    "elevation",
+    "gaugex",
+    "gaugey",
+    "gaugezmin",
+    "gaugezmax",
+    "gaugedp",
+    "coefmasslimit",
+    "savedata",
+    "limitace",
+    "correction",
+];
 
 impl PistonDef {
     /// The theoretical elevation the paddle makes, x from the paddle's rest position, τ after it
     /// starts, under the same ramp and gain (what `saveserie` and `waves series` write).
     pub fn eta(&self, x: f64, tau: f64) -> f64 {
+        let order = match &self.sea {
+            PaddleSea::Regular { order, .. } => *order,
+            PaddleSea::Irregular(_) => 1,
+        };
+        self.eta_of_order(x, tau, order)
+    }
+
+    /// As [`PistonDef::eta`], with a regular wave's elevation taken to `order` (1 or 2) whatever
+    /// order the paddle makes it at (AWAS's `elevation`); an irregular sea's is linear.
+    pub fn eta_of_order(&self, x: f64, tau: f64, order: u8) -> f64 {
         let ramp = self.motion.ramp_at(tau).0;
         let e = match &self.sea {
-            PaddleSea::Regular { wave, order } => {
+            PaddleSea::Regular { wave, .. } => {
                 // η ∝ cos(ωτ + φ) at the paddle: θ = kx − ωτ − φ.
                 let phase = self.motion.harmonics[0].phase;
                 let theta = wave.k * x - wave.omega * tau - phase;
-                if *order == 2 {
-                    wave.eta2(theta)
-                } else {
-                    wave.eta1(theta)
-                }
+                if order == 2 { wave.eta2(theta) } else { wave.eta1(theta) }
             }
             PaddleSea::Irregular(sea) => sea.eta(x, tau),
         };
@@ -82,7 +143,7 @@ const COMMON_CHILDREN: &[&str] = &[
     "waveperiod",
     "gainstroke",
 ];
-const PISTON_CHILDREN: &[&str] = &["phase", "ramp"];
+const PISTON_CHILDREN: &[&str] = &["phase", "ramp", "awas_zsurf"];
 const SPECTRUM_CHILDREN: &[&str] = &[
     "spectrum",
     "discretization",
@@ -91,6 +152,7 @@ const SPECTRUM_CHILDREN: &[&str] = &[
     "randomseed",
     "serieini",
     "ramptime",
+    "awas_zsurf",
 ];
 
 /// Wavemakers and options of DualSPHysics that surfzone does not have yet: refused by name.
@@ -101,7 +163,6 @@ const OPTIONS_UNIMPLEMENTED: &[&str] = &[
     "saveseriewaves",
     "calcserielength",
     "usefiledata",
-    "awas_zsurf",
 ];
 /// The seed's spellings of DualSPHysics names (SCENES.md): accepted with a warning.
 const ALIASES: &[(&str, &str)] = &[("saveseriwaves", "saveseriewaves")];
@@ -121,7 +182,7 @@ fn required<'a>(el: &El<'a>, name: &str) -> Result<(f64, El<'a>)> {
 }
 
 /// Reads the wavemakers; `g` is |gravity|.
-pub fn read_wavepaddles<'a>(el: &El<'a>, g: f64, two_d: bool) -> Result<Vec<(PistonDef, El<'a>)>> {
+pub fn read_wavepaddles<'a>(el: &El<'a>, g: f64, dp: f64, two_d: bool) -> Result<Vec<(PistonDef, El<'a>)>> {
     el.check_attrs(&[])?;
     let mut out = Vec::new();
     for c in el.children()? {
@@ -133,8 +194,8 @@ pub fn read_wavepaddles<'a>(el: &El<'a>, g: f64, two_d: bool) -> Result<Vec<(Pis
             )));
         }
         let def = match name {
-            "piston" => read_piston(&c, g, two_d, false)?,
-            "piston_spectrum" => read_piston(&c, g, two_d, true)?,
+            "piston" => read_piston(&c, g, dp, two_d, false)?,
+            "piston_spectrum" => read_piston(&c, g, dp, two_d, true)?,
             _ => return Err(unknown_element(&c, el, &["piston", "piston_spectrum"])),
         };
         out.push((def, c));
@@ -173,7 +234,7 @@ fn non_negative(el: &El, name: &str) -> Result<f64> {
     }
 }
 
-fn read_piston(el: &El, g: f64, two_d: bool, spectrum: bool) -> Result<PistonDef> {
+fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool) -> Result<PistonDef> {
     el.check_attrs(&[])?;
     let tag = el.name();
     let own = if spectrum { SPECTRUM_CHILDREN } else { PISTON_CHILDREN };
@@ -267,6 +328,17 @@ fn read_piston(el: &El, g: f64, two_d: bool, spectrum: bool) -> Result<PistonDef
         warnings.extend(wave.warnings(order));
         (PaddleSea::Regular { wave, order }, harmonics, ramp)
     };
+    let awas = match el.child("awas_zsurf")? {
+        Some(a) => {
+            if (dir.normalize() - DVec3::X).length() > 1e-9 {
+                return Err(a.err(format!(
+                    "<awas_zsurf> needs a piston moving along +x (pistondir 1 0 0), as DualSPHysics's; got {dir}"
+                )));
+            }
+            Some(read_awas(&a, dp, height, start + ramp, spectrum, &mut warnings)?)
+        }
+        None => None,
+    };
     Ok(PistonDef {
         element: if spectrum { "piston_spectrum" } else { "piston" },
         mkbound: mk as u16,
@@ -279,7 +351,127 @@ fn read_piston(el: &El, g: f64, two_d: bool, spectrum: bool) -> Result<PistonDef
         },
         sea,
         gain,
+        awas,
         warnings,
+    })
+}
+
+/// `<awas_zsurf>`; `height` is the wave height (Hs for a spectrum), `ramp_end` when the ramp
+/// ends (the default start).
+fn read_awas(
+    el: &El,
+    dp: f64,
+    height: f64,
+    ramp_end: f64,
+    spectrum: bool,
+    warnings: &mut Vec<String>,
+) -> Result<AwasDef> {
+    el.check_attrs(&[])?;
+    el.check_children(AWAS_CHILDREN)?;
+    let opt = |name: &str| -> Result<Option<(f64, El)>> { value(el, name) };
+    let start = match opt("startawas")? {
+        None => ramp_end,
+        Some((v, _)) if v >= 0.0 && v.is_finite() => v,
+        Some((v, c)) => return Err(c.attr_err("value", format!("<startawas> must be >= 0, got {v}"))),
+    };
+    let (swl, _) = required(el, "swl")?;
+    let order = match opt("elevation")? {
+        None => {
+            if spectrum {
+                1
+            } else {
+                2
+            }
+        }
+        Some((v, c)) if v == 1.0 || v == 2.0 => {
+            if spectrum && v == 2.0 {
+                warnings.push(c.err("<awas_zsurf><elevation> 2 for an irregular sea is taken as 1:                      surfzone has no 2nd-order irregular theory yet").to_string());
+                1
+            } else {
+                v as u8
+            }
+        }
+        Some((v, c)) => return Err(c.attr_err("value", format!("<elevation> must be 1 or 2, got {v}"))),
+    };
+    let gauge_x = match el.child("gaugex")? {
+        None => 5.0 * dp,
+        Some(c) => {
+            c.check_attrs(&["value", "valueh", "valuedp"])?;
+            let given: Vec<(&str, f64)> = [("value", 1.0), ("valueh", height), ("valuedp", dp)]
+                .into_iter()
+                .filter(|(a, _)| c.attr(a).is_some())
+                .collect();
+            if given.len() != 1 {
+                return Err(c.err("<gaugex> takes exactly one of value (m), valueh (wave heights), valuedp (dp)"));
+            }
+            let (attr, unit) = given[0];
+            let v = c.f64(attr)?;
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(c.attr_err(attr, format!("<gaugex> {attr} must be > 0, got {v}")));
+            }
+            v * unit
+        }
+    };
+    let gauge_y = opt("gaugey")?.map(|v| v.0);
+    let gauge_zmin = opt("gaugezmin")?.map(|v| v.0);
+    let gauge_zmax = opt("gaugezmax")?.map(|v| v.0);
+    if let (Some(a), Some(b)) = (gauge_zmin, gauge_zmax)
+        && a >= b
+    {
+        return Err(el.err(format!("<awas_zsurf>: gaugezmin {a} must be below gaugezmax {b}")));
+    }
+    let gauge_dz = match opt("gaugedp")? {
+        None => 0.1 * dp,
+        Some((v, _)) if v > 0.0 && v.is_finite() => v * dp,
+        Some((v, c)) => return Err(c.attr_err("value", format!("<gaugedp> must be > 0, got {v}"))),
+    };
+    let coef_mass_limit = match opt("coefmasslimit")? {
+        None => None,
+        Some((v, _)) if v > 0.0 && v < 1.0 => Some(v),
+        Some((v, c)) => return Err(c.attr_err("value", format!("<coefmasslimit> must lie in (0, 1), got {v}"))),
+    };
+    let save_data = match opt("savedata")? {
+        None => 0,
+        Some((v, _)) if [0.0, 1.0, 2.0, 3.0].contains(&v) => v as u8,
+        Some((v, c)) => return Err(c.attr_err("value", format!("<savedata> must be 0, 1, 2 or 3, got {v}"))),
+    };
+    let limit_ace = match opt("limitace")? {
+        None => 2.0,
+        Some((v, _)) if v >= 0.0 && v.is_finite() => v,
+        Some((v, c)) => return Err(c.attr_err("value", format!("<limitace> must be >= 0, got {v}"))),
+    };
+    let drift = match el.child("correction")? {
+        None => None,
+        Some(c) => {
+            c.check_attrs(&["coefstroke", "coefperiod", "powerfunc"])?;
+            let get = |a: &str| -> Result<f64> {
+                let v = c.f64(a)?;
+                if v > 0.0 && v.is_finite() {
+                    Ok(v)
+                } else {
+                    Err(c.attr_err(a, format!("<correction> {a} must be > 0, got {v}")))
+                }
+            };
+            Some(DriftCorrection {
+                coef_stroke: get("coefstroke")?,
+                coef_period: get("coefperiod")?,
+                power: get("powerfunc")?,
+            })
+        }
+    };
+    Ok(AwasDef {
+        start,
+        swl,
+        order,
+        gauge_x,
+        gauge_y,
+        gauge_zmin,
+        gauge_zmax,
+        gauge_dz,
+        coef_mass_limit,
+        save_data,
+        limit_ace,
+        drift,
     })
 }
 

@@ -1,0 +1,205 @@
+//! Wave-flume validations: regular waves from a piston, measured against the target height and
+//! for reflection with and without absorption (`surfzone validate waves_regular`).
+
+use crate::error::CliError;
+use crate::scenes::{self, Flume, Physics};
+use crate::validate::{Mode, Report, finish, in_pool, metric, parse};
+use surfzone_engine::gauges::GaugeValue;
+use surfzone_engine::waves::reflection;
+use surfzone_engine::waves::{Paddle, RegularWave};
+use surfzone_engine::{Scene, Simulation};
+
+const G: f64 = 9.81;
+
+/// The seed's regular wave: H = 0.1 m, T = 1.3 s in d = 0.266 m (L = 1.877 m); the flume's
+/// depth is the nearest whole number of dp.
+const DEPTH: f64 = 0.266;
+const HEIGHT: f64 = 0.1;
+const PERIOD: f64 = 1.3;
+
+/// The flume of `waves_regular`: the piston, 2 L of water in front of it, three SWL gauges 1.0 L,
+/// 1.1 L and 1.25 L from the paddle (Mansard & Funke's spacings: x12 ≈ L/10, L/6 < x13 < L/3
+/// away from L/5 and 3L/10), and with `absorbing` a damping zone over the last 0.6 L and AWAS at the
+/// piston. Full: dp = 0.01 m (H/dp = 10); reduced: dp = 0.02 m (H/dp = 5).
+pub fn flume(mode: Mode, absorbing: bool) -> (Flume, (f64, f64)) {
+    let dp = if mode == Mode::Full { 0.01 } else { 0.02 };
+    let w = RegularWave::new((DEPTH / dp).round() * dp, PERIOD, HEIGHT, G);
+    let l = w.wavelength();
+    let mut f = Flume {
+        // The lattice's depth: a whole number of dp (0.26 m reduced, 0.27 m full).
+        depth: (DEPTH / dp).round() * dp,
+        length: 0.0,
+        dp,
+        wave_height: HEIGHT,
+        wave_period: PERIOD,
+        ramp_periods: 2.0,
+        awas: absorbing,
+        damping: None,
+        gauges_x: Vec::new(),
+        gauge_dt: 0.0,
+        time_max: 0.0,
+        time_out: 0.0,
+    };
+    let face = f.piston_face();
+    f.length = ((face + 2.0 * l) / dp).ceil() * dp;
+    if absorbing {
+        f.damping = Some((face + 1.4 * l, f.length));
+    }
+    let x0 = face + l;
+    f.gauges_x = vec![x0, x0 + 0.1 * l, x0 + 0.25 * l];
+    // The analysis window: the wave reflected by the far wall (in the reflecting flume) is at
+    // full height over all gauges once the end of the ramp has travelled to the wall and back at
+    // the group celerity, plus half a period; two periods from there.
+    let cg = w.group_celerity();
+    let t_a = 2.0 * PERIOD + (2.0 * f.length - face - x0) / cg + 0.5 * PERIOD;
+    let window = (t_a, t_a + 2.0 * PERIOD);
+    f.time_max = window.1 + 0.01;
+    f.time_out = f.time_max;
+    (f, window)
+}
+
+/// The physics of the wave flumes: DualSPHysics's defaults for wave cases, with Molteni &
+/// Colagrossi's density diffusion (DualSPHysics 4.2's DeltaSPH, which the 2.1–3.4 % was
+/// measured with). Fourtakas's diffusion, the engine's default, lost 5–10 % more height on this
+/// flume at H/dp = 5 (0.076 against 0.085 m at 1.1 L, gauge zero-crossing heights; measured
+/// here), a difference worth its own study.
+fn physics() -> Physics {
+    Physics {
+        density_dt: 1,
+        ..Physics::default()
+    }
+}
+
+pub fn scene_xml(mode: Mode) -> String {
+    scenes::piston_flume(&flume(mode, true).0, &physics())
+}
+
+/// What a flume run gives: each gauge's surface records (t, z) inside the window, the steps, and
+/// the fluid mass before and after.
+struct FlumeRun {
+    records: Vec<Vec<(f64, f64)>>,
+    steps: u64,
+    mass: (f64, f64),
+}
+
+fn run_flume(scene: &Scene, window: (f64, f64)) -> Result<FlumeRun, CliError> {
+    let mut sim = Simulation::new(scene).map_err(CliError::Other)?;
+    let m0 = sim.fluid_mass();
+    let mut records = vec![Vec::new(); scene.gauges.len()];
+    while sim.time() < window.1 {
+        sim.step().map_err(|e| CliError::Numerical(e.to_string()))?;
+        if sim.time() >= window.0 - 0.1 {
+            for (k, v) in sim.measure(&scene.gauges).into_iter().enumerate() {
+                if let GaugeValue::Swl(p) = v {
+                    records[k].push((sim.time(), p.z));
+                }
+            }
+        }
+    }
+    Ok(FlumeRun {
+        records,
+        steps: sim.steps(),
+        mass: (m0, sim.fluid_mass()),
+    })
+}
+
+/// Records resampled on a uniform time base of `n` samples over the window.
+fn resample(records: &[Vec<(f64, f64)>], window: (f64, f64), n: usize) -> Vec<Vec<f64>> {
+    let dt = (window.1 - window.0) / n as f64;
+    records
+        .iter()
+        .map(|r| {
+            (0..n)
+                .map(|i| {
+                    let t = window.0 + i as f64 * dt;
+                    let j = r.partition_point(|(tt, _)| *tt < t).clamp(1, r.len() - 1);
+                    let ((t0, z0), (t1, z1)) = (r[j - 1], r[j]);
+                    z0 + (z1 - z0) * ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// `waves_regular`: in the absorbing flume (AWAS + damping zone) the incident height at the
+/// gauges within 3 % of the target (full, H/dp = 10, the figure; reduced H/dp = 5: 10 %,
+/// since DBC walls and a coarser lattice lose height there — DualSPHysics 4.2 lost 2.1–3.4 % at
+/// H/dp = 5 on its own flume here, this bound leaves room for our reduced flume's shorter ramp
+/// and window) and Kr below 5 %; the reflecting flume's Kr at least 3 times larger.
+pub fn waves_regular(mode: Mode, threads: usize) -> Result<Report, CliError> {
+    let wall = std::time::Instant::now();
+    let mut results = Vec::new();
+    let mut particles = 0;
+    let mut steps = 0;
+    let mut mass_change: f64 = 0.0;
+    for absorbing in [true, false] {
+        let (f, window) = flume(mode, absorbing);
+        let xml = scenes::piston_flume(&f, &physics());
+        let scene = parse(&xml, "waves_regular.xml")?;
+        particles = particles.max(scene.particles.len());
+        let FlumeRun {
+            records,
+            steps: n_steps,
+            mass: (m0, m1),
+        } = in_pool(threads, || run_flume(&scene, window))??;
+        steps += n_steps;
+        mass_change = mass_change.max(((m1 - m0) / m0).abs());
+        // 50 samples a period over the two-period window: whole periods, so no leakage.
+        let n = 100;
+        let eta = resample(&records, window, n);
+        let dt = (window.1 - window.0) / n as f64;
+        let sep = reflection::separate(
+            &f.gauges_x,
+            &eta,
+            dt,
+            f.depth,
+            G,
+            (Some(0.5 / PERIOD), Some(1.5 / PERIOD)),
+        )
+        .map_err(|e| CliError::Other(format!("reflection analysis: {e}")))?;
+        results.push((sep.regular_heights().0, sep.kr(), window));
+    }
+    let (h_abs, kr_abs, window) = results[0];
+    let (_, kr_refl, _) = results[1];
+    let h_limit = if mode == Mode::Full { 0.03 } else { 0.10 };
+    let w = RegularWave::new(flume(mode, true).0.depth, PERIOD, HEIGHT, G);
+    let metrics = vec![
+        metric(
+            "incident height error (relative)",
+            h_abs / HEIGHT - 1.0,
+            h_limit,
+            &format!("H_I = {h_abs:.4} m at 1.0-1.3 L from the paddle, target {HEIGHT} m"),
+        ),
+        metric(
+            "Kr with AWAS + damping zone",
+            kr_abs,
+            0.05,
+            "Mansard & Funke, three gauges, over the fundamental's band",
+        ),
+        metric(
+            "Kr absorbing / Kr reflecting",
+            kr_abs / kr_refl,
+            1.0 / 3.0,
+            &format!("Kr without absorption (vertical wall at the end) = {kr_refl:.3}"),
+        ),
+        metric("fluid mass change (relative)", mass_change, 1e-12, "both runs"),
+    ];
+    Ok(finish(
+        "waves_regular",
+        mode,
+        format!(
+            "piston, H = {HEIGHT} m, T = {PERIOD} s, d = {} m (L = {:.3} m, stroke {:.4} m), dp = {} m (H/dp = {}), ramp 2 T, window {:.2}-{:.2} s; DBC walls, Symplectic, Wendland, artificial visco 0.01, Molteni DDT 0.1",
+            flume(mode, true).0.depth,
+            w.wavelength(),
+            w.stroke(Paddle::Piston),
+            flume(mode, true).0.dp,
+            HEIGHT / flume(mode, true).0.dp,
+            window.0,
+            window.1
+        ),
+        metrics,
+        wall,
+        particles,
+        steps,
+    ))
+}

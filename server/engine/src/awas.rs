@@ -1,0 +1,219 @@
+//! Active wave absorption at a piston (AWAS; Schäffer & Klopman 2000, as the seed's slide and
+//! PHYSICS.md describe DualSPHysics's): a gauge a little in front of the paddle measures the
+//! elevation η_M; what exceeds the target η_T is a wave coming back, which the paddle absorbs
+//! by moving with it, in shallow-water form ΔU = sqrt(g/d) (η_T − η_M). The paddle's velocity is
+//! U = U_T + ΔU; the correction's displacement is integrated by the trapezoid rule; the total
+//! acceleration is limited to limitace·(S/2)ω²; an optional drift correction pulls the
+//! accumulated correction back toward zero (see [`DriftCorrection`]).
+//!
+//! The measurement is made once per time step on the state at the step's end, and the paddle is
+//! placed again at that instant with the new correction (the next step then moves it on).
+
+use crate::gauges::GaugeKind;
+use crate::scene::wavepaddles_xml::{AwasDef, PaddleSea, PistonDef};
+use glam::DVec3;
+
+pub use crate::scene::wavepaddles_xml::DriftCorrection;
+
+/// One AWAS update, for `savedata`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AwasSample {
+    pub time: f64,
+    /// Gauge x (m).
+    pub gauge_x: f64,
+    pub eta_target: f64,
+    pub eta_measured: f64,
+    /// Velocity correction ΔU and the accumulated correction of the position (m/s, m).
+    pub du: f64,
+    pub offset: f64,
+    /// Whether the acceleration limit cut this update.
+    pub limited: bool,
+}
+
+/// The state of one piston's absorption.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Awas {
+    pub def: AwasDef,
+    paddle: PistonDef,
+    /// The paddle face's position along x at rest.
+    front0: f64,
+    /// The gauge's y (3D; the paddle's mid-width unless `gaugey` is given).
+    gauge_y: f64,
+    /// The gauge line's vertical extent and its mass threshold (kg).
+    zmin: f64,
+    zmax: f64,
+    mass_limit: f64,
+    ace_max: f64,
+    /// Half stroke and period for the drift correction.
+    half_stroke: f64,
+    period: f64,
+    sqrt_g_d: f64,
+    offset: f64,
+    du: f64,
+    t_last: f64,
+    u_last: f64,
+    started: bool,
+    pub log: Vec<AwasSample>,
+}
+
+impl Awas {
+    /// The absorption of `paddle` (its particles carry `mk` in `scene`): the gauge stands in
+    /// front of the particles' face at rest, mid-width unless `gaugey` says, over the domain's
+    /// height unless `gaugezmin`/`gaugezmax` say.
+    pub fn of_scene(scene: &crate::scene::Scene, paddle: &PistonDef, def: &AwasDef, mk: u16) -> Awas {
+        let p = &scene.particles;
+        let mine = (0..p.len()).filter(|&i| p.mk[i] == mk);
+        let front0 = mine.clone().map(|i| p.pos[i].x).fold(f64::NEG_INFINITY, f64::max);
+        let y_range = mine.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), i| {
+            (lo.min(p.pos[i].y), hi.max(p.pos[i].y))
+        });
+        let three_d = scene.three_d;
+        let mass = scene.rho0 * scene.dp.powi(if three_d { 3 } else { 2 });
+        let g = scene.gravity.length();
+        let domain_z = (scene.domain_min.z, scene.domain_max.z);
+        let depth = match &paddle.sea {
+            PaddleSea::Regular { wave, .. } => wave.depth,
+            PaddleSea::Irregular(sea) => sea.depth,
+        };
+        // A regular paddle's (S/2) is its first harmonic; an irregular one's the amplitude of
+        // the regular motion of the same variance, sqrt(Σ A_i²).
+        let half_stroke = match &paddle.sea {
+            PaddleSea::Regular { .. } => paddle.motion.harmonics[0].amplitude,
+            PaddleSea::Irregular(_) => paddle
+                .motion
+                .harmonics
+                .iter()
+                .map(|h| h.amplitude.powi(2))
+                .sum::<f64>()
+                .sqrt(),
+        };
+        let period = paddle.period();
+        let omega = std::f64::consts::TAU / period;
+        let coef = def.coef_mass_limit.unwrap_or(if three_d { 0.5 } else { 0.4 });
+        Awas {
+            front0,
+            gauge_y: def.gauge_y.unwrap_or(0.5 * (y_range.0 + y_range.1)),
+            zmin: def.gauge_zmin.unwrap_or(domain_z.0),
+            zmax: def.gauge_zmax.unwrap_or(domain_z.1),
+            mass_limit: coef * mass,
+            ace_max: if def.limit_ace > 0.0 {
+                def.limit_ace * half_stroke * omega * omega
+            } else {
+                f64::INFINITY
+            },
+            half_stroke,
+            period,
+            sqrt_g_d: (g / depth).sqrt(),
+            offset: 0.0,
+            du: 0.0,
+            t_last: 0.0,
+            u_last: 0.0,
+            started: false,
+            def: def.clone(),
+            paddle: paddle.clone(),
+            log: Vec::new(),
+        }
+    }
+
+    /// Whether the correction acts at time t (after startawas, while the paddle moves).
+    fn active(&self, t: f64) -> bool {
+        t >= self.def.start && t >= self.paddle.start && self.paddle.finish.is_none_or(|f| t < f)
+    }
+
+    /// The extra displacement along x the correction adds at time t (extrapolated from the last
+    /// update with the current ΔU), and its velocity.
+    pub fn correction(&self, t: f64) -> (f64, f64) {
+        if !self.started {
+            return (0.0, 0.0);
+        }
+        (self.offset + self.du * (t - self.t_last).max(0.0), self.du)
+    }
+
+    /// Whether an update at time t uses a measurement (the first one after startawas only
+    /// starts the clock).
+    pub fn needs_measurement(&self, t: f64) -> bool {
+        self.started && self.active(t)
+    }
+
+    /// The gauge line in front of the paddle, whose displacement along x is now `disp`.
+    pub fn gauge(&self, disp: f64) -> GaugeKind {
+        let x = self.gauge_x(disp);
+        GaugeKind::Swl {
+            point0: DVec3::new(x, self.gauge_y, self.zmin),
+            point2: DVec3::new(x, self.gauge_y, self.zmax),
+            point_dp: self.def.gauge_dz,
+            mass_limit: self.mass_limit,
+        }
+    }
+
+    fn gauge_x(&self, disp: f64) -> f64 {
+        self.front0 + disp + self.def.gauge_x
+    }
+
+    /// The target elevation at the gauge (x from the paddle's rest face) at time t.
+    fn eta_target(&self, x: f64, t: f64) -> f64 {
+        self.paddle.eta_of_order(x, t - self.paddle.start, self.def.order)
+    }
+
+    /// One update at time t with the surface `z_measured` at the gauge (needed where
+    /// [`Awas::needs_measurement`] says so; without it the update keeps the current correction),
+    /// the paddle's wave-making velocity `u_target` and its displacement along x `disp` (before
+    /// this update).
+    pub fn update(&mut self, t: f64, z_measured: Option<f64>, u_target: f64, disp: f64) {
+        if !self.active(t) {
+            if self.started {
+                // The paddle stopped: the correction stays where it is.
+                self.offset += self.du * (t - self.t_last).max(0.0);
+                self.du = 0.0;
+                self.t_last = t;
+            }
+            self.u_last = u_target;
+            return;
+        }
+        if !self.started {
+            // The first sample starts the clock: a correction needs an interval to ramp up
+            // within the acceleration limit.
+            self.started = true;
+            self.t_last = t;
+            self.u_last = u_target;
+            return;
+        }
+        let Some(z_measured) = z_measured else {
+            return;
+        };
+        let dt = t - self.t_last;
+        let x_rel = disp + self.def.gauge_x;
+        let eta_t = self.eta_target(x_rel, t);
+        let eta_m = z_measured - self.def.swl;
+        let mut du = self.sqrt_g_d * (eta_t - eta_m);
+        if let Some(dc) = self.def.drift {
+            let reach = dc.coef_stroke * 2.0 * self.half_stroke;
+            let s = (self.offset.abs() / reach).min(1.0);
+            du -= self.offset / (dc.coef_period * self.period) * (1.0 - (1.0 - s).powf(dc.power));
+        }
+        let mut limited = false;
+        if dt > 0.0 {
+            let u = u_target + du;
+            let a = (u - self.u_last) / dt;
+            if a.abs() > self.ace_max {
+                du = self.u_last + self.ace_max * dt * a.signum() - u_target;
+                limited = true;
+            }
+        }
+        self.offset += 0.5 * dt * (self.du + du);
+        self.du = du;
+        self.t_last = t;
+        self.u_last = u_target + du;
+        if self.def.save_data > 0 {
+            self.log.push(AwasSample {
+                time: t,
+                gauge_x: self.gauge_x(disp),
+                eta_target: eta_t,
+                eta_measured: eta_m,
+                du,
+                offset: self.offset,
+                limited,
+            });
+        }
+    }
+}
