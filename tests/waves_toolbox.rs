@@ -160,3 +160,20 @@ fn the_example_scenes_read() {
         assert!(names.iter().any(|n| n == want), "{want} missing");
     }
 }
+
+/// `surfzone waves stream` on raschii's case (wave_checks.md): the crest above the still water
+/// level and the wavelength it was given; the period form gives back its period; both
+/// --period and --length, or neither, is an error naming them.
+#[test]
+fn stream_function_wave_from_the_toolbox() {
+    let r = waves::stream(0.5, 0.25, None, Some(2.0), 20).expect("stream wave");
+    assert!((r.crest_m - (0.67352456 - 0.5)).abs() < 1e-6, "crest {}", r.crest_m);
+    assert!((r.wavelength_m - 2.0).abs() < 1e-9);
+    assert!((r.crest_m - r.trough_m - 0.25).abs() < 1e-9);
+    let p = waves::stream(0.266, 0.1, Some(1.3), None, 20).expect("stream wave");
+    assert!((p.period_s - 1.3).abs() < 1e-9);
+    for (t, l) in [(Some(1.0), Some(2.0)), (None, None)] {
+        let e = waves::stream(0.5, 0.1, t, l, 20).expect_err("refused").to_string();
+        assert!(e.contains("--period") && e.contains("--length"), "{e}");
+    }
+}

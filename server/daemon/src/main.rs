@@ -165,6 +165,27 @@ enum WavesCmd {
         #[arg(long)]
         json: bool,
     },
+    /// A steep regular wave by the stream-function method (Rienecker & Fenton).
+    Stream {
+        /// Still water depth (m).
+        #[arg(long)]
+        depth: f64,
+        /// Wave height (m).
+        #[arg(long)]
+        height: f64,
+        /// Wave period (s); or give --length.
+        #[arg(long)]
+        period: Option<f64>,
+        /// Wavelength (m); or give --period.
+        #[arg(long)]
+        length: Option<f64>,
+        /// Fourier terms.
+        #[arg(long, default_value_t = 20)]
+        terms: usize,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// The paddle motion and theoretical elevation a scene's wavemakers produce, without SPH.
     Series {
         scene: PathBuf,
@@ -272,6 +293,25 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                     );
                 } else {
                     waves::print_regular(&r);
+                }
+                Ok(())
+            }
+            WavesCmd::Stream {
+                depth,
+                height,
+                period,
+                length,
+                terms,
+                json,
+            } => {
+                let r = waves::stream(depth, height, period, length, terms)?;
+                if json {
+                    println!(
+                        "{}",
+                        serde_json::to_string_pretty(&r).map_err(|e| CliError::Other(e.to_string()))?
+                    );
+                } else {
+                    waves::print_stream(&r);
                 }
                 Ok(())
             }

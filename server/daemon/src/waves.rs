@@ -293,3 +293,91 @@ pub fn series(
     }
     Ok(written)
 }
+
+/// `surfzone waves stream`: a steep regular wave by the stream-function method (Rienecker &
+/// Fenton), for checking how far Airy and Stokes 2nd order are from it.
+#[derive(Debug, Clone, Serialize)]
+pub struct StreamReport {
+    pub depth_m: f64,
+    pub height_m: f64,
+    pub period_s: f64,
+    pub wavelength_m: f64,
+    pub k_rad_per_m: f64,
+    pub celerity_m_s: f64,
+    pub terms: usize,
+    /// Crest and trough elevation above the still water level.
+    pub crest_m: f64,
+    pub trough_m: f64,
+    /// Horizontal velocity under the crest at the surface and at the bed.
+    pub u_crest_surface_m_s: f64,
+    pub u_crest_bed_m_s: f64,
+    /// Surface elevation above the still water level over one wavelength from the crest
+    /// (`x_m`, `eta_m`), 40 points.
+    pub x_m: Vec<f64>,
+    pub eta_m: Vec<f64>,
+    pub warnings: Vec<String>,
+}
+
+pub fn stream(
+    depth: f64,
+    height: f64,
+    period: Option<f64>,
+    length: Option<f64>,
+    terms: usize,
+) -> Result<StreamReport, CliError> {
+    use surfzone_engine::waves::stream::{Given, StreamWave};
+    let (depth, height) = (positive("depth", depth)?, positive("height", height)?);
+    let given = match (period, length) {
+        (Some(t), None) => Given::Period(positive("period", t)?),
+        (None, Some(l)) => Given::Wavelength(positive("length", l)?),
+        _ => return Err(CliError::BadInput("give exactly one of --period and --length".into())),
+    };
+    if !(2..=200).contains(&terms) {
+        return Err(CliError::BadInput(format!("--terms must lie in 2..=200, got {terms}")));
+    }
+    let w = StreamWave::solve(height, depth, given, terms, G)
+        .map_err(|e| CliError::BadInput(format!("{e} (a wave this steep may be past breaking)")))?;
+    let lin = RegularWave::new(depth, w.period, height, G);
+    let mut warnings = lin.warnings(2);
+    warnings.retain(|s| !s.contains("2nd-order"));
+    let x_m: Vec<f64> = (0..40).map(|i| i as f64 * w.wavelength / 40.0).collect();
+    let eta_m = x_m.iter().map(|&x| w.surface(x) - depth).collect();
+    Ok(StreamReport {
+        depth_m: depth,
+        height_m: height,
+        period_s: w.period,
+        wavelength_m: w.wavelength,
+        k_rad_per_m: w.k,
+        celerity_m_s: w.celerity,
+        terms,
+        crest_m: w.surface(0.0) - depth,
+        trough_m: w.surface(0.5 * w.wavelength) - depth,
+        u_crest_surface_m_s: w.velocity(0.0, w.surface(0.0)).0,
+        u_crest_bed_m_s: w.velocity(0.0, 0.0).0,
+        x_m,
+        eta_m,
+        warnings,
+    })
+}
+
+pub fn print_stream(r: &StreamReport) {
+    println!(
+        "stream-function wave ({} terms): H = {} m in d = {} m, T = {:.5} s",
+        r.terms, r.height_m, r.depth_m, r.period_s
+    );
+    println!(
+        "  wavelength {:.5} m, k {:.5} rad/m, celerity {:.5} m/s",
+        r.wavelength_m, r.k_rad_per_m, r.celerity_m_s
+    );
+    println!(
+        "  crest {:+.5} m, trough {:+.5} m above the still water level",
+        r.crest_m, r.trough_m
+    );
+    println!(
+        "  u under the crest: {:.5} m/s at the surface, {:.5} m/s at the bed",
+        r.u_crest_surface_m_s, r.u_crest_bed_m_s
+    );
+    for w in &r.warnings {
+        println!("  warning: {w}");
+    }
+}

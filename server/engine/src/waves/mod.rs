@@ -6,6 +6,7 @@
 pub mod irregular;
 pub mod reflection;
 pub mod spectrum;
+pub mod stream;
 
 use std::f64::consts::PI;
 
