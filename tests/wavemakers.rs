@@ -118,8 +118,10 @@ fn bad_wavemakers_are_errors() {
     let e = err(no_object);
     assert!(e.contains("no <objreal ref=\"1\">"), "{e}");
     assert!(e.starts_with("flume.xml:"), "{e}");
-    let e = err(flume(&format!("{PISTON}\n<savemotion xpos=\"0\" zpos=\"-0.1\" />")));
-    assert!(e.contains("<savemotion> is not implemented"), "{e}");
+    let e = err(flume(&format!(
+        "{PISTON}\n<savemotion xpos=\"0\" zpos=\"-0.1\" timedt=\"-1\" />"
+    )));
+    assert!(e.contains("timedt must be > 0"), "{e}");
     let e = err(flume(PISTON)
         .replace("<piston>", "<flap>")
         .replace("</piston>", "</flap>"));

@@ -177,3 +177,70 @@ fn stream_function_wave_from_the_toolbox() {
         assert!(e.contains("--period") && e.contains("--length"), "{e}");
     }
 }
+
+/// `<savemotion>` and `<saveserie>`: `waves series` writes DualSPHysics's `WavePaddle_mkbNNNN`
+/// files; the regular piston's file gives after the ramp an elevation amplitude of H/2 at
+/// order 1 and the Airy velocity amplitude (H/2)ω cosh k(z+d)/sinh kd at zpos; the irregular
+/// serie's elevation is the components' sum at xpos.
+#[test]
+fn savemotion_and_saveserie_files() {
+    let dir = std::env::temp_dir().join(format!("surfzone_savemotion_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("dir");
+    let examples = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/scenes");
+    let regular = std::fs::read_to_string(examples.join("piston_flume.xml")).expect("read").replace(
+        "<ramp value=\"2\" comment=\"Periods of ramp\" />",
+        "<ramp value=\"2\" comment=\"Periods of ramp\" />\n<savemotion time=\"8\" timedt=\"0.01\" xpos=\"0.5\" zpos=\"-0.1\" />",
+    );
+    let scene_path = dir.join("regular.xml");
+    std::fs::write(&scene_path, regular).expect("write");
+    let files = waves::series(&scene_path, Some(&dir)).expect("series");
+    let motion = files
+        .iter()
+        .find(|f| f.ends_with("WavePaddle_mkb0001.csv"))
+        .expect("savemotion file");
+    let text = std::fs::read_to_string(motion).expect("read");
+    let header = "Time [s];Position [m];Elevation_o1 [m];Elevation_o2 [m];Velx_o1 [m/s];Velz_o1 [m/s];Velx_o2 [m/s];Velz_o2 [m/s]";
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip_while(|l| *l != header)
+        .skip(1)
+        .map(|l| l.split(';').map(|v| v.parse().expect("number")).collect())
+        .collect();
+    assert_eq!(rows.len(), 801);
+    let after: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] > 3.0 * 1.3).collect();
+    let max = |k: usize| after.iter().fold(0f64, |m, r| m.max(r[k].abs()));
+    let w = surfzone_engine::waves::RegularWave::new(0.266, 1.3, 0.1, 9.81);
+    let (k, d) = (w.k, 0.266);
+    let u_amp = 0.05 * w.omega * (k * (d - 0.1)).cosh() / (k * d).sinh();
+    assert!((max(2) - 0.05).abs() < 1e-4, "eta_o1 amplitude {}", max(2));
+    assert!(
+        (max(4) - u_amp).abs() < 1e-3 * u_amp,
+        "u_o1 amplitude {} vs {u_amp}",
+        max(4)
+    );
+
+    let jonswap = std::fs::read_to_string(examples.join("jonswap_awas_flume.xml"))
+        .expect("read")
+        .replace(
+            "<ramptime value=\"2.6\" />",
+            "<ramptime value=\"2.6\" />\n<saveserie timemin=\"0\" timemax=\"30\" timedt=\"0.05\" xpos=\"1.5\" />",
+        );
+    let scene_path = dir.join("jonswap.xml");
+    std::fs::write(&scene_path, &jonswap).expect("write");
+    let files = waves::series(&scene_path, Some(&dir)).expect("series");
+    let serie = files
+        .iter()
+        .find(|f| f.ends_with("WavePaddle_mkb0001_serie.csv"))
+        .expect("saveserie file");
+    let scene = surfzone_engine::Scene::from_xml(&jonswap, "jonswap.xml").expect("scene");
+    let p = &scene.wave_paddles[0];
+    let text = std::fs::read_to_string(serie).expect("read");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("Time [s];Position [m];Elevation [m]"));
+    for l in lines.step_by(37) {
+        let v: Vec<f64> = l.split(';').map(|x| x.parse().expect("number")).collect();
+        assert!((v[2] - p.eta(1.5, v[0])).abs() < 1e-6, "t = {}", v[0]);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -149,6 +149,9 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
     for w in &scene.warnings {
         tracing::warn!("{w}");
     }
+    for path in crate::waves::save_paddle_files(scene, out)? {
+        tracing::info!(file = %path.display(), "wavemaker series written");
+    }
     let (choice, adapter) = backend_for(scene, opts);
     let mut sim = open_backend(scene, choice, adapter.as_deref())?;
     tracing::info!(backend = sim.backend_name(), device = %sim.device_name(), "backend");

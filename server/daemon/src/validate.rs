@@ -84,6 +84,18 @@ pub const ALL: &[Validation] = &[
         run: crate::validate_waves::waves_regular,
         scene: crate::validate_waves::scene_xml,
     },
+    Validation {
+        name: "waves_irregular",
+        about: "piston flume, JONSWAP with AWAS: gauge Hm0 within 7 % of the components' linear series, correlation >= 0.9",
+        run: crate::validate_waves::waves_irregular,
+        scene: crate::validate_waves::irregular_scene_xml,
+    },
+    Validation {
+        name: "awas_long",
+        about: "piston with AWAS over 50 (full 100) periods: mean paddle position and water level drift below 1 %, no particle loss",
+        run: crate::validate_waves::awas_long,
+        scene: crate::validate_waves::long_scene_xml,
+    },
 ];
 
 pub fn find(name: &str) -> Result<&'static Validation, CliError> {

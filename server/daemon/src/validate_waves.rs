@@ -34,8 +34,10 @@ pub fn flume(mode: Mode, absorbing: bool) -> (Flume, (f64, f64)) {
         wave_period: PERIOD,
         ramp_periods: 2.0,
         awas: absorbing,
+        awas_drift: None,
         damping: None,
         gauges_x: Vec::new(),
+        jonswap: None,
         gauge_dt: 0.0,
         time_max: 0.0,
         time_out: 0.0,
@@ -200,6 +202,257 @@ pub fn waves_regular(mode: Mode, threads: usize) -> Result<Report, CliError> {
             HEIGHT / flume(mode, true).0.dp,
             window.0,
             window.1
+        ),
+        metrics,
+        wall,
+        particles,
+        steps,
+    ))
+}
+
+/// The sea of `waves_irregular`: JONSWAP Hs = 0.06 m, Tp = 1.3 s, γ 3.3, 50 stretched
+/// components, seed 7, in the seed's depth.
+const HS: f64 = 0.06;
+const TP: f64 = 1.3;
+
+/// The flume of `waves_irregular`: a piston with AWAS making the sea, a gauge 0.5 L_p from the
+/// paddle, 1.5 L_p of water and a damping zone over the last 0.6 L_p (L_p the peak wavelength).
+/// The window: 20 peak periods from when the ramp (2 Tp) has ended and its end has reached the
+/// gauge. Full: dp = 0.01 m (Hs/dp = 6); reduced: dp = 0.02 m (Hs/dp = 3).
+pub fn irregular_flume(mode: Mode) -> (Flume, (f64, f64)) {
+    let dp = if mode == Mode::Full { 0.01 } else { 0.02 };
+    let depth = (DEPTH / dp).round() * dp;
+    let w = RegularWave::new(depth, TP, HS, G);
+    let l = w.wavelength();
+    let mut f = Flume {
+        depth,
+        length: 0.0,
+        dp,
+        wave_height: HS,
+        wave_period: TP,
+        ramp_periods: 2.0,
+        awas: true,
+        awas_drift: None,
+        damping: None,
+        gauges_x: Vec::new(),
+        jonswap: Some(scenes::Jonswap {
+            gamma: 3.3,
+            waves: 50,
+            seed: 7,
+        }),
+        gauge_dt: 0.0,
+        time_max: 0.0,
+        time_out: 0.0,
+    };
+    let face = f.piston_face();
+    f.length = ((face + 1.5 * l) / dp).ceil() * dp;
+    f.damping = Some((face + 0.9 * l, f.length));
+    f.gauges_x = vec![face + 0.5 * l];
+    let t_a = 2.0 * TP + 0.5 * l / w.group_celerity();
+    let window = (t_a, t_a + 20.0 * TP);
+    f.time_max = window.1 + 0.01;
+    f.time_out = f.time_max;
+    (f, window)
+}
+
+pub fn irregular_scene_xml(mode: Mode) -> String {
+    scenes::piston_flume(&irregular_flume(mode).0, &physics())
+}
+
+/// `waves_irregular`: over 20 peak periods the gauge's η(t) against the linear series the
+/// paddle's components make at that position (`PistonDef::eta`, the same components and
+/// phases): Hm0 = 4 std(η) within 7 % of the target's and correlation at least 0.9 (the issue's
+/// figures, full). Reduced (Hs/dp = 3): Hm0 within 20 % (the regular flume loses up to a sixth
+/// of its height by one wavelength at H/dp = 5, in DualSPHysics as here; see `waves_regular`)
+/// and correlation at least 0.8 (the coarse lattice's dispersion shifts the short components'
+/// phases).
+pub fn waves_irregular(mode: Mode, threads: usize) -> Result<Report, CliError> {
+    let wall = std::time::Instant::now();
+    let (f, window) = irregular_flume(mode);
+    let xml = scenes::piston_flume(&f, &physics());
+    let scene = parse(&xml, "waves_irregular.xml")?;
+    let particles = scene.particles.len();
+    let FlumeRun {
+        records,
+        steps,
+        mass: (m0, m1),
+    } = in_pool(threads, || run_flume(&scene, window))??;
+    let n = 40 * 20;
+    let eta_sph = &resample(&records, window, n)[0];
+    let paddle = &scene.wave_paddles[0];
+    let x_rel = f.gauges_x[0] - f.piston_face();
+    let dt = (window.1 - window.0) / n as f64;
+    let target: Vec<f64> = (0..n)
+        .map(|i| paddle.eta(x_rel, window.0 + i as f64 * dt - paddle.start))
+        .collect();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (ms, mt) = (mean(eta_sph), mean(&target));
+    let (mut sst, mut stt, mut sts) = (0.0, 0.0, 0.0);
+    for (a, b) in eta_sph.iter().zip(&target) {
+        sst += (a - ms) * (a - ms);
+        stt += (b - mt) * (b - mt);
+        sts += (a - ms) * (b - mt);
+    }
+    let hm0_sph = 4.0 * (sst / n as f64).sqrt();
+    let hm0_target = 4.0 * (stt / n as f64).sqrt();
+    let corr = sts / (sst * stt).sqrt();
+    let (h_limit, c_limit) = if mode == Mode::Full { (0.07, 0.9) } else { (0.20, 0.8) };
+    let metrics = vec![
+        metric(
+            "Hm0 error (relative)",
+            hm0_sph / hm0_target - 1.0,
+            h_limit,
+            &format!("Hm0 {hm0_sph:.4} m at the gauge vs {hm0_target:.4} m from the components (Hs {HS} m)"),
+        ),
+        metric(
+            "1 - correlation",
+            1.0 - corr,
+            1.0 - c_limit,
+            &format!("correlation {corr:.3} with the linear series at the gauge"),
+        ),
+        metric("fluid mass change (relative)", (m1 - m0) / m0, 1e-12, ""),
+    ];
+    Ok(finish(
+        "waves_irregular",
+        mode,
+        format!(
+            "piston with AWAS, JONSWAP Hs = {HS} m, Tp = {TP} s, gamma 3.3, 50 stretched components, seed 7, d = {} m, dp = {} m (Hs/dp = {}), gauge {:.3} m from the paddle, window {:.2}-{:.2} s (20 Tp); Molteni DDT 0.1",
+            f.depth,
+            f.dp,
+            HS / f.dp,
+            x_rel,
+            window.0,
+            window.1
+        ),
+        metrics,
+        wall,
+        particles,
+        steps,
+    ))
+}
+
+/// Periods of the long AWAS run.
+fn long_periods(mode: Mode) -> f64 {
+    if mode == Mode::Full { 100.0 } else { 50.0 }
+}
+
+/// The flume of `awas_long`: the regular wave of `waves_regular` from a piston with AWAS and the
+/// seed's drift correction (coefstroke 1.8, coefperiod 1, powerfunc 3), 1.5 L of water, a
+/// damping zone over the last 0.6 L, a gauge 0.5 L from the paddle. Full: dp = 0.02 m (H/dp =
+/// 5), 100 periods; reduced: dp = 0.0325 m (d/dp = 8), 50 periods — the coarsest lattice that
+/// still carries the wave, since drift is a slow effect that needs the periods more than
+/// resolution.
+pub fn long_flume(mode: Mode) -> Flume {
+    let dp = if mode == Mode::Full { 0.02 } else { 0.0325 };
+    let depth = (DEPTH / dp).round() * dp;
+    let l = RegularWave::new(depth, PERIOD, HEIGHT, G).wavelength();
+    let mut f = Flume {
+        depth,
+        length: 0.0,
+        dp,
+        wave_height: HEIGHT,
+        wave_period: PERIOD,
+        ramp_periods: 2.0,
+        awas: true,
+        awas_drift: Some((1.8, 1.0, 3.0)),
+        damping: None,
+        gauges_x: Vec::new(),
+        jonswap: None,
+        gauge_dt: 0.0,
+        time_max: long_periods(mode) * PERIOD + 0.01,
+        time_out: 0.0,
+    };
+    f.time_out = f.time_max;
+    let face = f.piston_face();
+    f.length = ((face + 1.5 * l) / dp).ceil() * dp;
+    f.damping = Some((face + 0.9 * l, f.length));
+    f.gauges_x = vec![face + 0.5 * l];
+    f
+}
+
+pub fn long_scene_xml(mode: Mode) -> String {
+    scenes::piston_flume(&long_flume(mode), &physics())
+}
+
+/// `awas_long`: over the last 10 of the run's periods the paddle's mean position stays within
+/// 1 % of its stroke of where it started and the mean water level at the gauge within 1 % of
+/// the depth of its still-water reading; no particle is lost and the mass is exact (the issue's
+/// criteria, the same in both forms: drift does not get smaller at higher resolution).
+pub fn awas_long(mode: Mode, threads: usize) -> Result<Report, CliError> {
+    let wall = std::time::Instant::now();
+    let f = long_flume(mode);
+    let xml = scenes::piston_flume(&f, &physics());
+    let scene = parse(&xml, "awas_long.xml")?;
+    let particles = scene.particles.len();
+    let stroke = RegularWave::new(f.depth, PERIOD, HEIGHT, G).stroke(Paddle::Piston);
+    let t_end = long_periods(mode) * PERIOD;
+    let t_from = t_end - 10.0 * PERIOD;
+    let (paddle, level, level0, steps, mass, excluded) = in_pool(threads, || -> Result<_, CliError> {
+        use surfzone_engine::Backend;
+        let mut sim = Simulation::new(&scene).map_err(CliError::Other)?;
+        let m0 = sim.fluid_mass();
+        let level0 = match sim.measure(&scene.gauges)[0] {
+            GaugeValue::Swl(p) => p.z,
+            _ => f64::NAN,
+        };
+        let (mut paddle, mut level) = (Vec::new(), Vec::new());
+        while sim.time() < t_end {
+            sim.step().map_err(|e| CliError::Numerical(e.to_string()))?;
+            let t = sim.time();
+            if t >= t_from {
+                paddle.push((t, sim.bodies()[0].applied().x));
+                if let GaugeValue::Swl(p) = sim.measure(&scene.gauges)[0] {
+                    level.push((t, p.z));
+                }
+            }
+        }
+        Ok((
+            paddle,
+            level,
+            level0,
+            sim.steps(),
+            (m0, sim.fluid_mass()),
+            sim.excluded().len(),
+        ))
+    })??;
+    // Time means over the last 10 periods (records at every step: weight by the step).
+    let time_mean = |r: &[(f64, f64)]| {
+        let mut num = 0.0;
+        for w in r.windows(2) {
+            num += 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0);
+        }
+        num / (r[r.len() - 1].0 - r[0].0)
+    };
+    let x_mean = time_mean(&paddle);
+    let z_mean = time_mean(&level);
+    let metrics = vec![
+        metric(
+            "mean paddle position / stroke",
+            x_mean / stroke,
+            0.01,
+            &format!(
+                "mean {x_mean:+.5} m over periods {}-{}, stroke {stroke:.4} m",
+                long_periods(mode) - 10.0,
+                long_periods(mode)
+            ),
+        ),
+        metric(
+            "mean water level drift / depth",
+            (z_mean - level0) / f.depth,
+            0.01,
+            &format!("gauge 0.5 L from the paddle: mean {z_mean:.4} m vs {level0:.4} m in still water"),
+        ),
+        metric("fluid particles lost", excluded as f64, 0.0, ""),
+        metric("fluid mass change (relative)", (mass.1 - mass.0) / mass.0, 1e-12, ""),
+    ];
+    Ok(finish(
+        "awas_long",
+        mode,
+        format!(
+            "piston with AWAS and drift correction (1.8, 1, 3), H = {HEIGHT} m, T = {PERIOD} s, d = {} m, dp = {} m, {} periods, damping zone over the last 0.6 L; Molteni DDT 0.1",
+            f.depth,
+            f.dp,
+            long_periods(mode)
         ),
         metrics,
         wall,

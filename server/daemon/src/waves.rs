@@ -291,6 +291,7 @@ pub fn series(
         std::fs::write(&path, csv).map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
         written.push(path);
     }
+    written.extend(save_paddle_files(&scene, &dir)?);
     Ok(written)
 }
 
@@ -380,4 +381,92 @@ pub fn print_stream(r: &StreamReport) {
     for w in &r.warnings {
         println!("  warning: {w}");
     }
+}
+
+/// The files a scene's `<savemotion>` and `<saveserie>` ask for, written into `dir` (by
+/// `surfzone run` before it starts, and by `waves series`):
+/// - `WavePaddle_mkbNNNN.csv` (and `…_2.csv`, … for further `<savemotion>` lines): a header
+///   block describing the paddle, then `Time [s];Position [m];Elevation_o1 [m];Elevation_o2 [m];
+///   Velx_o1 [m/s];Velz_o1 [m/s];Velx_o2 [m/s];Velz_o2 [m/s]`, as DualSPHysics writes it — the
+///   paddle's displacement along pistondir and the theoretical elevation and velocity at
+///   (xpos, zpos) at 1st and 2nd order (an irregular sea: linear in both);
+/// - `WavePaddle_mkbNNNN_serie.csv`: `Time [s];Position [m];Elevation [m]` over the series'
+///   window.
+pub fn save_paddle_files(
+    scene: &surfzone_engine::Scene,
+    dir: &std::path::Path,
+) -> Result<Vec<std::path::PathBuf>, CliError> {
+    use surfzone_engine::motion::MotionTimeline;
+    use surfzone_engine::scene::wavepaddles_xml::PaddleSea;
+    let mut written = Vec::new();
+    for p in &scene.wave_paddles {
+        if p.save_motion.is_empty() && p.save_serie.is_none() {
+            continue;
+        }
+        std::fs::create_dir_all(dir).map_err(|e| crate::error::io_err(dir, e))?;
+        let body = scene
+            .motions
+            .iter()
+            .find(|m| m.mkbound == p.mkbound)
+            .ok_or_else(|| CliError::Other(format!("no motion for mkbound {}", p.mkbound)))?;
+        let timeline = MotionTimeline::build(body, scene.params.time_max, !scene.three_d).map_err(CliError::Other)?;
+        let position = |t: f64| timeline.displacement(t).dot(p.motion.dir);
+        let (depth, kind) = match &p.sea {
+            PaddleSea::Regular { wave, order } => (wave.depth, format!("Piston - Regular, order {order}")),
+            PaddleSea::Irregular(sea) => (
+                sea.depth,
+                format!("Piston - Irregular, {} components", sea.components.len()),
+            ),
+        };
+        for (k, sm) in p.save_motion.iter().enumerate() {
+            let t_end = sm.time.unwrap_or(scene.params.time_max);
+            let dt = sm.dt.unwrap_or(p.period() / 20.0);
+            let mut csv = format!(
+                "Type of paddle: {kind}\nMovement direction: ({}:{}:{})\nStart time: {} [s]\nDepth: {depth} [m]\nGainStroke: {}\nSaveMotion: [time:{t_end} [s]  dt:{dt} [s]  xpos:{} [m]  zpos:{} [m]]\n\nTime [s];Position [m];Elevation_o1 [m];Elevation_o2 [m];Velx_o1 [m/s];Velz_o1 [m/s];Velx_o2 [m/s];Velz_o2 [m/s]\n",
+                p.motion.dir.x, p.motion.dir.y, p.motion.dir.z, p.start, p.gain, sm.xpos, sm.zpos
+            );
+            let n = (t_end / dt + 1e-9).floor() as usize;
+            for i in 0..=n {
+                let t = i as f64 * dt;
+                let tau = t - p.start;
+                let active = tau >= 0.0 && p.finish.is_none_or(|f| t < f);
+                let (e1, e2, v1, v2) = if active {
+                    (
+                        p.eta_of_order(sm.xpos, tau, 1),
+                        p.eta_of_order(sm.xpos, tau, 2),
+                        p.velocity_of_order(sm.xpos, sm.zpos, tau, 1),
+                        p.velocity_of_order(sm.xpos, sm.zpos, tau, 2),
+                    )
+                } else {
+                    (0.0, 0.0, (0.0, 0.0), (0.0, 0.0))
+                };
+                csv.push_str(&format!(
+                    "{t:.6};{:.6};{e1:.6};{e2:.6};{:.6};{:.6};{:.6};{:.6}\n",
+                    position(t),
+                    v1.0,
+                    v1.1,
+                    v2.0,
+                    v2.1
+                ));
+            }
+            let suffix = if k == 0 { String::new() } else { format!("_{}", k + 1) };
+            let path = dir.join(format!("WavePaddle_mkb{:04}{suffix}.csv", p.mkbound));
+            std::fs::write(&path, csv).map_err(|e| crate::error::io_err(&path, e))?;
+            written.push(path);
+        }
+        if let Some(ss) = &p.save_serie {
+            let mut csv = String::from("Time [s];Position [m];Elevation [m]\n");
+            let n = ((ss.tmax - ss.tmin) / ss.dt + 1e-9).floor() as usize;
+            for i in 0..=n {
+                let t = ss.tmin + i as f64 * ss.dt;
+                let tau = t - p.start;
+                let eta = if tau >= 0.0 { p.eta(ss.xpos, tau) } else { 0.0 };
+                csv.push_str(&format!("{t:.6};{:.6};{eta:.6}\n", position(t)));
+            }
+            let path = dir.join(format!("WavePaddle_mkb{:04}_serie.csv", p.mkbound));
+            std::fs::write(&path, csv).map_err(|e| crate::error::io_err(&path, e))?;
+            written.push(path);
+        }
+    }
+    Ok(written)
 }

@@ -40,8 +40,33 @@ pub struct PistonDef {
     pub gain: f64,
     /// Active absorption (`<awas_zsurf>`), if switched on.
     pub awas: Option<AwasDef>,
+    /// `<savemotion>` requests, in order (each writes its own file).
+    pub save_motion: Vec<SaveMotion>,
+    /// `<saveserie>` (irregular waves).
+    pub save_serie: Option<SaveSerie>,
     /// Validity and breaking warnings, and aliases used.
     pub warnings: Vec<String>,
+}
+
+/// `<savemotion time timedt xpos zpos>`: the paddle's position and the theoretical elevation and
+/// velocity at (xpos from the paddle, zpos below the still water level: zpos = −depth of the
+/// point), from 0 to `time` every `timedt` (defaults: TimeMax, T/20; xpos 0, zpos 0).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SaveMotion {
+    pub time: Option<f64>,
+    pub dt: Option<f64>,
+    pub xpos: f64,
+    pub zpos: f64,
+}
+
+/// `<saveserie timemin timemax timedt xpos>`: the irregular series (position, elevation at
+/// xpos) over [timemin, timemax].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SaveSerie {
+    pub tmin: f64,
+    pub tmax: f64,
+    pub dt: f64,
+    pub xpos: f64,
 }
 
 /// Active wave absorption (`<awas_zsurf>`, Schäffer & Klopman 2000 as DualSPHysics applies
@@ -123,6 +148,25 @@ impl PistonDef {
         ramp * self.gain * e
     }
 
+    /// The theoretical velocity (u, w) x from the paddle's rest position and z above the still
+    /// water level, τ after the paddle starts, to `order` (as [`PistonDef::eta_of_order`]).
+    pub fn velocity_of_order(&self, x: f64, z: f64, tau: f64, order: u8) -> (f64, f64) {
+        let ramp = self.motion.ramp_at(tau).0 * self.gain;
+        let (u, w) = match &self.sea {
+            PaddleSea::Regular { wave, .. } => {
+                let phase = self.motion.harmonics[0].phase;
+                let theta = wave.k * x - wave.omega * tau - phase;
+                if order == 2 {
+                    (wave.u2(theta, z), wave.w2(theta, z))
+                } else {
+                    wave.velocity1(theta, z)
+                }
+            }
+            PaddleSea::Irregular(sea) => sea.velocity(x, z, tau),
+        };
+        (ramp * u, ramp * w)
+    }
+
     /// A period to sample the motion with: the wave's, or the sea's peak period.
     pub fn period(&self) -> f64 {
         match &self.sea {
@@ -143,7 +187,7 @@ const COMMON_CHILDREN: &[&str] = &[
     "waveperiod",
     "gainstroke",
 ];
-const PISTON_CHILDREN: &[&str] = &["phase", "ramp", "awas_zsurf"];
+const PISTON_CHILDREN: &[&str] = &["phase", "ramp", "awas_zsurf", "savemotion"];
 const SPECTRUM_CHILDREN: &[&str] = &[
     "spectrum",
     "discretization",
@@ -153,17 +197,13 @@ const SPECTRUM_CHILDREN: &[&str] = &[
     "serieini",
     "ramptime",
     "awas_zsurf",
+    "savemotion",
+    "saveserie",
 ];
 
 /// Wavemakers and options of DualSPHysics that surfzone does not have yet: refused by name.
 const UNIMPLEMENTED: &[&str] = &["flap", "flap_spectrum", "piston_solitary", "piston_focused"];
-const OPTIONS_UNIMPLEMENTED: &[&str] = &[
-    "savemotion",
-    "saveserie",
-    "saveseriewaves",
-    "calcserielength",
-    "usefiledata",
-];
+const OPTIONS_UNIMPLEMENTED: &[&str] = &["saveseriewaves", "calcserielength", "usefiledata"];
 /// The seed's spellings of DualSPHysics names (SCENES.md): accepted with a warning.
 const ALIASES: &[(&str, &str)] = &[("saveseriwaves", "saveseriewaves")];
 
@@ -339,7 +379,51 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool) -> Result<
         }
         None => None,
     };
+    let mut save_motion = Vec::new();
+    let mut save_serie = None;
+    for c in el.children()? {
+        let opt = |a: &str| -> Result<Option<f64>> {
+            match c.opt_f64(a)? {
+                Some(v) if !v.is_finite() => Err(c.attr_err(a, format!("<{}> {a} must be finite", c.name()))),
+                v => Ok(v),
+            }
+        };
+        let positive_opt = |a: &str| -> Result<Option<f64>> {
+            match opt(a)? {
+                Some(v) if v <= 0.0 => Err(c.attr_err(a, format!("<{}> {a} must be > 0, got {v}", c.name()))),
+                v => Ok(v),
+            }
+        };
+        match c.name() {
+            "savemotion" => {
+                c.check_attrs(&["time", "timedt", "xpos", "zpos"])?;
+                save_motion.push(SaveMotion {
+                    time: positive_opt("time")?,
+                    dt: positive_opt("timedt")?,
+                    xpos: opt("xpos")?.unwrap_or(0.0),
+                    zpos: opt("zpos")?.unwrap_or(0.0),
+                });
+            }
+            "saveserie" => {
+                c.check_attrs(&["timemin", "timemax", "timedt", "xpos"])?;
+                let tmin = opt("timemin")?.unwrap_or(0.0);
+                let tmax = c.f64("timemax")?;
+                if tmax <= tmin {
+                    return Err(c.err(format!("<saveserie>: timemax {tmax} must exceed timemin {tmin}")));
+                }
+                save_serie = Some(SaveSerie {
+                    tmin,
+                    tmax,
+                    dt: positive_opt("timedt")?.unwrap_or(0.05),
+                    xpos: opt("xpos")?.unwrap_or(0.0),
+                });
+            }
+            _ => {}
+        }
+    }
     Ok(PistonDef {
+        save_motion,
+        save_serie,
         element: if spectrum { "piston_spectrum" } else { "piston" },
         mkbound: mk as u16,
         start,

@@ -227,6 +227,20 @@ impl IrregularSea {
             .sum()
     }
 
+    /// Linear velocity (u, w) at distance x from the paddle and height z above the still water
+    /// level, t after the series starts.
+    pub fn velocity(&self, x: f64, z: f64, t: f64) -> (f64, f64) {
+        let d = self.depth;
+        self.components.iter().fold((0.0, 0.0), |(u, w), c| {
+            let th = c.k * x - c.omega * t - c.phase;
+            let a = c.amplitude * c.omega / (c.k * d).sinh();
+            (
+                u + a * (c.k * (z + d)).cosh() * th.cos(),
+                w + a * (c.k * (z + d)).sinh() * th.sin(),
+            )
+        })
+    }
+
     /// The paddle's stroke amplitude for each component (half its Biesel stroke): X_i =
     /// (a_i / m1_i) sin(ω_i t + φ_i), so that the paddle makes η_i = a_i cos(ω_i t + φ_i) there.
     pub fn paddle_amplitudes(&self, paddle: Paddle, g: f64) -> Vec<f64> {

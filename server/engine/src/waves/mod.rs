@@ -127,6 +127,14 @@ impl RegularWave {
                 * (2.0 * theta).cos()
     }
 
+    /// Stokes 2nd-order vertical velocity at phase θ and height z above the still water level.
+    pub fn w2(&self, theta: f64, z: f64) -> f64 {
+        let (k, d, h) = (self.k, self.depth, self.height);
+        self.velocity1(theta, z).1
+            + 3.0 / 16.0 * h * h * self.omega * k * (2.0 * k * (z + d)).sinh() / (k * d).sinh().powi(4)
+                * (2.0 * theta).sin()
+    }
+
     /// Amplitude of Madsen's (1971) 2nd-order paddle motion, X2(t) = a2 sin(2ωt + 2φ), which
     /// cancels the free second harmonic: H²/(32 d F)·(3 cosh kd/sinh³ kd − 2/m1), m1 = H/S;
     /// F = 1 for a piston, 1 − d/(2(d + l_b)) for a flap hinged l_b below the bed. None for a
