@@ -86,8 +86,8 @@ fn parameters_that_switch_on_unimplemented_features_are_errors() {
         "<parameter key=\"XPeriodicIncZ\" value=\"0\" />\n<parameter key=\"CoefDtMin\"",
     );
     assert!(err(&periodic).contains("periodic"));
-    let flap = base().replace("<special>", "<special>\n<wavepaddles><flap /></wavepaddles>");
-    assert!(err(&flap).contains("<flap> is a DualSPHysics wavemaker surfzone does not implement yet"));
+    let focused = base().replace("<special>", "<special>\n<wavepaddles><piston_focused /></wavepaddles>");
+    assert!(err(&focused).contains("<piston_focused> is a DualSPHysics wavemaker surfzone does not implement yet"));
     let relax = base().replace("<special>", "<special>\n<relaxationzones />");
     assert!(err(&relax).contains("not implement"));
 }

@@ -106,7 +106,8 @@ fn a_run_moves_the_piston_particles() {
 }
 
 /// Refused with the element named: a piston whose mk has no motion object, wavemakers and
-/// options not implemented yet, an order other than 1 or 2, a non-positive height.
+/// options not implemented yet, a flap with a pistondir or without its hinge axis (or, in 2D,
+/// one not along y), an order other than 1 or 2, a non-positive height.
 #[test]
 fn bad_wavemakers_are_errors() {
     let err = |xml: String| Scene::from_xml(&xml, "flume.xml").expect_err("refused").to_string();
@@ -123,9 +124,27 @@ fn bad_wavemakers_are_errors() {
     )));
     assert!(e.contains("timedt must be > 0"), "{e}");
     let e = err(flume(PISTON)
+        .replace("<piston>", "<piston_solitary>")
+        .replace("</piston>", "</piston_solitary>"));
+    assert!(
+        e.contains("<piston_solitary>") && e.contains("does not implement yet"),
+        "{e}"
+    );
+    // A flap turns about its hinge: no pistondir, and a hinge axis is required.
+    let e = err(flume(PISTON)
         .replace("<piston>", "<flap>")
         .replace("</piston>", "</flap>"));
-    assert!(e.contains("<flap>") && e.contains("does not implement yet"), "{e}");
+    assert!(e.contains("<pistondir> is not supported inside <flap>"), "{e}");
+    let e = err(flume_with(
+        "flap",
+        &FLAP.replace("<flapaxis1 x=\"0.06\" y=\"1\" z=\"0.01\" />", ""),
+    ));
+    assert!(e.contains("<flapaxis1>"), "{e}");
+    let e = err(flume_with(
+        "flap",
+        &FLAP.replace("y=\"1\" z=\"0.01\"", "y=\"0\" z=\"1\""),
+    ));
+    assert!(e.contains("must lie along y"), "{e}");
     let e = err(flume(
         &PISTON.replace("<waveorder value=\"1\" />", "<waveorder value=\"3\" />"),
     ));
@@ -220,9 +239,10 @@ fn awas_piston(limit: f64, extra: &str) -> String {
     )
 }
 
-/// AWAS's update rule on a synthetic measurement: with the surface at the target plus 1 cm
-/// (a reflected crest), the paddle's velocity is the target's minus sqrt(g/d)·0.01 from the
-/// second update on (the first starts the clock), and the correction's displacement is the
+/// AWAS's update rule on a synthetic measurement: after a still-water reading at the swl (the
+/// calibration), with the surface at the target plus 1 cm (a reflected crest), the paddle's
+/// velocity is the target's minus sqrt(g/d)·0.01 from the second update after startawas on
+/// (the first starts the clock), and the correction's displacement is the
 /// trapezoid integral of that (1e-12); before startawas nothing changes; with limitace the total
 /// acceleration stays within limitace·(S/2)ω².
 #[test]
@@ -242,6 +262,9 @@ fn awas_absorbs_what_exceeds_the_target() {
         gauge_x(&body, 0.0)
     );
     let dt = 1e-3;
+    // The first measurement calibrates the gauge: still water at the swl.
+    body.awas_update(0.0, Some(0.27));
+    assert_eq!(body.awas.as_ref().and_then(|a| a.bias()), Some(0.0));
     let mut t = 0.0;
     while t < 0.5 - 1e-12 {
         let target = def.eta_of_order(gauge_x(&body, t) - 0.08, t, 1);
@@ -270,6 +293,7 @@ fn awas_absorbs_what_exceeds_the_target() {
     let mut body = BodyTrack::of_scene(&scene).expect("bodies")[0].clone();
     let w = surfzone_engine::waves::RegularWave::new(0.266, 1.3, 0.1, 9.81);
     let ace_max = 2.0 * 0.5 * w.stroke(surfzone_engine::waves::Paddle::Piston) * w.omega * w.omega;
+    body.awas_update(0.0, Some(0.27));
     let mut t = 0.6;
     let mut u_prev: Option<f64> = None;
     for _ in 0..50 {
@@ -394,4 +418,108 @@ fn awas_on_the_gpu_follows_the_cpu() {
         gap <= 0.02 * du_max + 1e-5,
         "GPU correction {gap:.2e} m/s from the CPU's"
     );
+}
+
+const FLAP: &str = r#"                    <mkbound value="1" />
+                    <start value="0" />
+                    <duration value="0" />
+                    <depth value="0.266" />
+                    <variabledraft value="0" />
+                    <flapaxis0 x="0.06" y="0" z="0.01" />
+                    <flapaxis1 x="0.06" y="1" z="0.01" />
+                    <waveorder value="1" />
+                    <waveheight value="0.05" />
+                    <waveperiod value="1.3" />
+                    <gainstroke value="1" />
+                    <phase value="0" />
+                    <ramp value="0.2" />"#;
+
+/// A flap hinged on the bed: after its ramp its stroke at the still water level swings ±S/2
+/// (Biesel's flap transfer function), its angle is atan(X/d), and a CPU run turns its particles
+/// rigidly about the hinge: each keeps its distance to the axis and has turned by the body's
+/// angle (1e-9), with velocity ω × r.
+#[test]
+fn flap_turns_about_its_hinge() {
+    use surfzone_engine::waves::{Paddle, RegularWave};
+    let scene = Scene::from_xml(&flume_with("flap", FLAP), "flume.xml").expect("scene");
+    let body = BodyTrack::of_scene(&scene).expect("bodies")[0].clone();
+    let w = RegularWave::new(0.266, 1.3, 0.05, 9.81);
+    let half = 0.5 * w.stroke(Paddle::Flap { hinge: 0.0 });
+    // sin(ωτ) = 1 a quarter period after the ramp (0.2 T).
+    let tq = 1.3 * (1.0 + 0.25);
+    let (x, v) = body.stroke_at(tq);
+    assert!((x - half).abs() < 1e-9 && v.abs() < 1e-9, "stroke {x} vs {half}");
+    let (theta, _) = body.angle_at(tq).expect("a flap");
+    assert!((theta - (half / 0.266).atan()).abs() < 1e-12);
+    assert_eq!(body.displacement_at(tq), glam::DVec3::ZERO);
+
+    let mk = scene.mk_of_mkbound(1).expect("flap mk");
+    let mut sim = surfzone_engine::Simulation::new(&scene).expect("sim");
+    while sim.time() < 0.3 {
+        sim.step().expect("step");
+    }
+    let t = sim.time();
+    let (theta, omega) = body.angle_at(t).expect("a flap");
+    assert!(theta.abs() > 1e-3, "the flap has turned by t = {t}: {theta}");
+    let start: std::collections::HashMap<u32, glam::DVec3> = scene
+        .particles
+        .idp
+        .iter()
+        .zip(&scene.particles.pos)
+        .map(|(i, x)| (*i, *x))
+        .collect();
+    let hinge = glam::DVec3::new(0.06, 0.0, 0.01);
+    let p = sim.particles();
+    let mut n = 0;
+    for i in (0..p.len()).filter(|&i| p.mk[i] == mk) {
+        let (a, b) = (start[&p.idp[i]] - hinge, p.pos[i] - hinge);
+        assert!((a.length() - b.length()).abs() < 1e-9, "distance to the hinge changed");
+        if a.length() > 0.05 {
+            // Turning about +y by θ: x' = x cos θ + z sin θ, z' = −x sin θ + z cos θ.
+            let (s, c) = theta.sin_cos();
+            let want = glam::DVec3::new(a.x * c + a.z * s, 0.0, -a.x * s + a.z * c);
+            assert!((b - want).length() < 1e-9, "particle {} off the rotation", p.idp[i]);
+            let vel = glam::DVec3::Y.cross(b) * omega;
+            assert!((p.vel[i].as_dvec3() - vel).length() < 1e-6, "velocity");
+            n += 1;
+        }
+    }
+    assert!(n > 10);
+}
+
+/// On the GPU the flap turns the same way (angle and angular velocity in the motion table,
+/// Rodrigues's rotation on the device): particles within the f32 rounding of a rotation per
+/// half step, 2·steps·ε·|r| with |r| ≤ 0.45 m, of the CPU's.
+#[test]
+fn the_gpu_turns_the_flap_too() {
+    use surfzone_engine::Backend;
+    let scene = Scene::from_xml(&flume_with("flap", FLAP), "flume.xml").expect("scene");
+    let mut g = match surfzone_gpu::GpuSimulation::new(&scene, None) {
+        Ok(g) => g,
+        Err(surfzone_gpu::GpuError::NoAdapter(m)) if std::env::var_os("SURFZONE_REQUIRE_GPU").is_none() => {
+            eprintln!("skipping the GPU test: {m}");
+            return;
+        }
+        Err(e) => panic!("GPU backend: {e}"),
+    };
+    let mut c = surfzone_engine::Simulation::new(&scene).expect("sim");
+    c.advance(0.3).expect("cpu");
+    g.advance(0.3).expect("gpu");
+    assert_eq!(c.steps(), g.steps());
+    let mk = scene.mk_of_mkbound(1).expect("flap mk");
+    let pc = c.particles().clone();
+    let pg = g.particles().expect("download").clone();
+    let ig: std::collections::HashMap<u32, usize> = pg.idp.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+    let (mut dx, mut dv, mut vmax) = (0f64, 0f64, 0f64);
+    for i in (0..pc.len()).filter(|&i| pc.mk[i] == mk) {
+        let j = ig[&pc.idp[i]];
+        dx = dx.max((pc.pos[i] - pg.pos[j]).length());
+        dv = dv.max((pc.vel[i] - pg.vel[j]).length() as f64);
+        vmax = vmax.max(pc.vel[i].length() as f64);
+    }
+    let bound = 2.0 * c.steps() as f64 * f32::EPSILON as f64 * 0.45;
+    eprintln!("flap: position gap {dx:.2e} m (bound {bound:.1e}), velocity gap {dv:.2e} (max {vmax:.3})");
+    assert!(vmax > 1e-3, "the flap moves");
+    assert!(dx <= bound, "flap particles {dx:.2e} m from the CPU's");
+    assert!(dv <= 1e-4 * vmax, "flap velocity differs by {dv:.2e}");
 }

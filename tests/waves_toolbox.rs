@@ -142,6 +142,13 @@ fn the_example_scenes_read() {
                     "{name}"
                 );
             }
+            "flap_flume.xml" => {
+                let p = &scene.wave_paddles[0];
+                assert!(
+                    p.element == "flap" && p.flap.is_some() && p.save_motion.len() == 1,
+                    "{name}"
+                );
+            }
             "jonswap_awas_flume.xml" => {
                 let p = &scene.wave_paddles[0];
                 assert_eq!(p.element, "piston_spectrum");

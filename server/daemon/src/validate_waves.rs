@@ -260,7 +260,7 @@ pub fn irregular_scene_xml(mode: Mode) -> String {
 }
 
 /// `waves_irregular`: over 20 peak periods the gauge's η(t) against the linear series the
-/// paddle's components make at that position (`PistonDef::eta`, the same components and
+/// paddle's components make at that position (`PaddleDef::eta`, the same components and
 /// phases): Hm0 = 4 std(η) within 7 % of the target's and correlation at least 0.9 (the issue's
 /// figures, full). Reduced (Hs/dp = 3): Hm0 within 20 % (the regular flume loses up to a sixth
 /// of its height by one wavelength at H/dp = 5, in DualSPHysics as here; see `waves_regular`)

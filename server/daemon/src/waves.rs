@@ -240,8 +240,9 @@ pub fn print_spectrum(r: &SpectrumReport) {
 /// `surfzone waves series SCENE.xml [--out DIR]`: for each wavemaker of the scene, without
 /// running SPH, the paddle's motion and the theoretical elevation at the paddle, from 0 to
 /// TimeMax, 20 samples per wave period (the peak period of a spectrum):
-/// `DIR/WavePiston_mkbound<N>.csv` with columns `time [s];stroke [m];velocity [m/s];eta [m]`
-/// (stroke along pistondir from where the paddle starts; eta under the same ramp and gain: by
+/// `DIR/WavePiston_mkbound<N>.csv` (`WaveFlap_…` for a flap) with columns
+/// `time [s];stroke [m];velocity [m/s];eta [m]` (stroke along pistondir from where the paddle
+/// starts, a flap's at the still water level; eta under the same ramp and gain: by
 /// Airy, plus Stokes's second harmonic at order 2, or the sum of an irregular sea's linear
 /// components. In a progressive wave the water at the paddle moves with it, so eta follows the
 /// paddle's velocity, a quarter period ahead of its stroke). Returns the files written.
@@ -276,18 +277,24 @@ pub fn series(
             .find(|m| m.mkbound == piston.mkbound)
             .ok_or_else(|| CliError::Other(format!("no motion for mkbound {}", piston.mkbound)))?;
         let timeline = MotionTimeline::build(body, scene.params.time_max, !scene.three_d).map_err(CliError::Other)?;
+        let flap = flap_motion(&scene, piston.mkbound)?;
         let dir_p = piston.motion.dir;
         let dt = piston.period() / 20.0;
         let n = (scene.params.time_max / dt).floor() as usize;
         let mut csv = String::from("time [s];stroke [m];velocity [m/s];eta [m]\n");
         for k in 0..=n {
             let t = k as f64 * dt;
-            let (x, v) = (timeline.displacement(t).dot(dir_p), timeline.velocity(t).dot(dir_p));
+            let (x, v) = match &flap {
+                // A flap's stroke at the still water level.
+                Some(f) => f.stroke_at(t),
+                None => (timeline.displacement(t).dot(dir_p), timeline.velocity(t).dot(dir_p)),
+            };
             let active = t >= piston.start && piston.finish.is_none_or(|f| t < f);
             let eta = if active { piston.eta(0.0, t - piston.start) } else { 0.0 };
             csv.push_str(&format!("{t:.6};{x:.9};{v:.9};{eta:.9}\n"));
         }
-        let path = dir.join(format!("WavePiston_mkbound{}.csv", piston.mkbound));
+        let kind = if flap.is_some() { "WaveFlap" } else { "WavePiston" };
+        let path = dir.join(format!("{kind}_mkbound{}.csv", piston.mkbound));
         std::fs::write(&path, csv).map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
         written.push(path);
     }
@@ -383,6 +390,18 @@ pub fn print_stream(r: &StreamReport) {
     }
 }
 
+/// A flap's rotation, if the wavemaker of `mkbound` is a flap.
+fn flap_motion(
+    scene: &surfzone_engine::Scene,
+    mkbound: u16,
+) -> Result<Option<surfzone_engine::motion::FlapMotion>, CliError> {
+    let bodies = surfzone_engine::motion::BodyTrack::of_scene(scene).map_err(CliError::Other)?;
+    Ok(bodies
+        .into_iter()
+        .find(|b| b.timeline.mkbound == mkbound)
+        .and_then(|b| b.flap))
+}
+
 /// The files a scene's `<savemotion>` and `<saveserie>` ask for, written into `dir` (by
 /// `surfzone run` before it starts, and by `waves series`):
 /// - `WavePaddle_mkbNNNN.csv` (and `…_2.csv`, … for further `<savemotion>` lines): a header
@@ -410,7 +429,11 @@ pub fn save_paddle_files(
             .find(|m| m.mkbound == p.mkbound)
             .ok_or_else(|| CliError::Other(format!("no motion for mkbound {}", p.mkbound)))?;
         let timeline = MotionTimeline::build(body, scene.params.time_max, !scene.three_d).map_err(CliError::Other)?;
-        let position = |t: f64| timeline.displacement(t).dot(p.motion.dir);
+        let flap = flap_motion(scene, p.mkbound)?;
+        let position = |t: f64| match &flap {
+            Some(f) => f.stroke_at(t).0,
+            None => timeline.displacement(t).dot(p.motion.dir),
+        };
         let (depth, kind) = match &p.sea {
             PaddleSea::Regular { wave, order } => (wave.depth, format!("Piston - Regular, order {order}")),
             PaddleSea::Irregular(sea) => (

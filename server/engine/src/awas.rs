@@ -3,14 +3,18 @@
 //! elevation η_M; what exceeds the target η_T is a wave coming back, which the paddle absorbs
 //! by moving with it, in shallow-water form ΔU = sqrt(g/d) (η_T − η_M). The paddle's velocity is
 //! U = U_T + ΔU; the correction's displacement is integrated by the trapezoid rule; the total
-//! acceleration is limited to limitace·(S/2)ω²; an optional drift correction pulls the
-//! accumulated correction back toward zero (see [`DriftCorrection`]).
+//! acceleration is limited to limitace·(S/2)ω²; an optional drift correction leaves out the
+//! running mean of η_T − η_M (over coefperiod periods: a steady difference is no reflected
+//! wave, and integrated it would drive the paddle away) and pulls the accumulated correction
+//! back toward zero (see [`DriftCorrection`]).
 //!
 //! The measurement is made once per time step on the state at the step's end, and the paddle is
-//! placed again at that instant with the new correction (the next step then moves it on).
+//! placed again at that instant with the new correction (the next step then moves it on). The
+//! gauge's first reading, after the first step while the water is still, calibrates it: η_M is
+//! measured from that reading, not from `swl` (see `Awas::bias`).
 
 use crate::gauges::GaugeKind;
-use crate::scene::wavepaddles_xml::{AwasDef, PaddleSea, PistonDef};
+use crate::scene::wavepaddles_xml::{AwasDef, PaddleDef, PaddleSea};
 use glam::DVec3;
 
 pub use crate::scene::wavepaddles_xml::DriftCorrection;
@@ -34,7 +38,7 @@ pub struct AwasSample {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Awas {
     pub def: AwasDef,
-    paddle: PistonDef,
+    paddle: PaddleDef,
     /// The paddle face's position along x at rest.
     front0: f64,
     /// The gauge's y (3D; the paddle's mid-width unless `gaugey` is given).
@@ -53,6 +57,13 @@ pub struct Awas {
     t_last: f64,
     u_last: f64,
     started: bool,
+    /// The gauge's still-water reading minus `swl`, taken from its first measurement: the SWL
+    /// rule's surface sits a fraction of dp off the true one, and uncorrected that constant
+    /// offset would drive the paddle away at sqrt(g/d) times it.
+    bias: Option<f64>,
+    /// With drift correction: the running mean of η_T − η_M (time constant coefperiod·T),
+    /// which the correction leaves out.
+    mean_error: f64,
     pub log: Vec<AwasSample>,
 }
 
@@ -60,7 +71,7 @@ impl Awas {
     /// The absorption of `paddle` (its particles carry `mk` in `scene`): the gauge stands in
     /// front of the particles' face at rest, mid-width unless `gaugey` says, over the domain's
     /// height unless `gaugezmin`/`gaugezmax` say.
-    pub fn of_scene(scene: &crate::scene::Scene, paddle: &PistonDef, def: &AwasDef, mk: u16) -> Awas {
+    pub fn of_scene(scene: &crate::scene::Scene, paddle: &PaddleDef, def: &AwasDef, mk: u16) -> Awas {
         let p = &scene.particles;
         let mine = (0..p.len()).filter(|&i| p.mk[i] == mk);
         let front0 = mine.clone().map(|i| p.pos[i].x).fold(f64::NEG_INFINITY, f64::max);
@@ -109,6 +120,8 @@ impl Awas {
             t_last: 0.0,
             u_last: 0.0,
             started: false,
+            bias: None,
+            mean_error: 0.0,
             def: def.clone(),
             paddle: paddle.clone(),
             log: Vec::new(),
@@ -132,7 +145,12 @@ impl Awas {
     /// Whether an update at time t uses a measurement (the first one after startawas only
     /// starts the clock).
     pub fn needs_measurement(&self, t: f64) -> bool {
-        self.started && self.active(t)
+        self.bias.is_none() || (self.started && self.active(t))
+    }
+
+    /// The gauge's still-water offset from `swl`, once measured.
+    pub fn bias(&self) -> Option<f64> {
+        self.bias
     }
 
     /// The gauge line in front of the paddle, whose displacement along x is now `disp`.
@@ -160,6 +178,14 @@ impl Awas {
     /// the paddle's wave-making velocity `u_target` and its displacement along x `disp` (before
     /// this update).
     pub fn update(&mut self, t: f64, z_measured: Option<f64>, u_target: f64, disp: f64) {
+        if self.bias.is_none() {
+            // The first measurement (the backends give it after the first step, in still
+            // water) calibrates the gauge.
+            if let Some(z) = z_measured {
+                self.bias = Some(z - self.def.swl);
+            }
+            return;
+        }
         if !self.active(t) {
             if self.started {
                 // The paddle stopped: the correction stays where it is.
@@ -184,8 +210,16 @@ impl Awas {
         let dt = t - self.t_last;
         let x_rel = disp + self.def.gauge_x;
         let eta_t = self.eta_target(x_rel, t);
-        let eta_m = z_measured - self.def.swl;
-        let mut du = self.sqrt_g_d * (eta_t - eta_m);
+        let eta_m = z_measured - self.def.swl - self.bias.unwrap_or(0.0);
+        let mut error = eta_t - eta_m;
+        if let Some(dc) = self.def.drift {
+            // A steady difference is no reflected wave (a mean-level change, the gauge's
+            // response to steep waves): the correction keeps only what oscillates.
+            let tau = dc.coef_period * self.period;
+            self.mean_error += (dt / tau).min(1.0) * (error - self.mean_error);
+            error -= self.mean_error;
+        }
+        let mut du = self.sqrt_g_d * error;
         if let Some(dc) = self.def.drift {
             let reach = dc.coef_stroke * 2.0 * self.half_stroke;
             let s = (self.offset.abs() / reach).min(1.0);

@@ -81,6 +81,41 @@ impl PaddleMotion {
     }
 }
 
+/// A flap's rotation about its hinge: the stroke X(τ) of its face at the still water level (a
+/// [`PaddleMotion`] along x, from `start` until `finish`, then held), made by turning
+/// θ = atan(X/lever) about the axis through `point` along unit `axis`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlapMotion {
+    pub point: DVec3,
+    pub axis: DVec3,
+    pub lever: f64,
+    pub stroke: PaddleMotion,
+    pub start: f64,
+    pub finish: Option<f64>,
+}
+
+impl FlapMotion {
+    /// The stroke at the still water level and its rate at time t.
+    pub fn stroke_at(&self, t: f64) -> (f64, f64) {
+        if t <= self.start {
+            return (0.0, 0.0);
+        }
+        let (t, moving) = match self.finish {
+            Some(f) if t >= f => (f, false),
+            _ => (t, true),
+        };
+        let (x, v) = self.stroke.eval(t - self.start);
+        (x.x, if moving { v.x } else { 0.0 })
+    }
+
+    /// The angle for a stroke `x` at the still water level and the angular velocity for a
+    /// stroke rate `v` there.
+    pub fn angle(&self, x: f64, v: f64) -> (f64, f64) {
+        let l = self.lever;
+        ((x / l).atan(), v * l / (l * l + x * x))
+    }
+}
+
 /// A movement as written in the scene: id, duration (`None`: endless), next id (0: none).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MovementDef {
@@ -263,6 +298,19 @@ pub struct BodyTrack {
     pub mk: u16,
     applied: DVec3,
     pub awas: Option<crate::awas::Awas>,
+    /// A flap's rotation, and the angle already applied to its particles.
+    pub flap: Option<FlapMotion>,
+    applied_angle: f64,
+}
+
+/// A rotation of a body's particles: by `dtheta` about the axis through `point` along unit
+/// `axis`, after which they turn at `omega` (rad/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Turn {
+    pub point: DVec3,
+    pub axis: DVec3,
+    pub dtheta: f64,
+    pub omega: f64,
 }
 
 impl BodyTrack {
@@ -282,11 +330,30 @@ impl BodyTrack {
                     .find(|w| w.mkbound == m.mkbound)
                     .and_then(|w| w.awas.as_ref().map(|a| (w, a)))
                     .map(|(w, a)| crate::awas::Awas::of_scene(scene, w, a, mk));
+                let flap = scene
+                    .wave_paddles
+                    .iter()
+                    .find(|w| w.mkbound == m.mkbound)
+                    .and_then(|w| {
+                        w.flap.as_ref().map(|h| FlapMotion {
+                            point: h.axis0,
+                            axis: (h.axis1 - h.axis0).normalize(),
+                            lever: h.lever,
+                            stroke: PaddleMotion {
+                                dir: DVec3::X,
+                                ..w.motion.clone()
+                            },
+                            start: w.start,
+                            finish: w.finish,
+                        })
+                    });
                 Ok(BodyTrack {
                     timeline,
                     mk,
                     applied: DVec3::ZERO,
                     awas,
+                    flap,
+                    applied_angle: 0.0,
                 })
             })
             .collect()
@@ -297,16 +364,62 @@ impl BodyTrack {
         self.applied
     }
 
-    /// Displacement from the initial position at time t, with the absorption's correction.
+    /// The absorption's correction of the stroke and its rate at time t (0 without AWAS).
+    fn correction(&self, t: f64) -> (f64, f64) {
+        self.awas.as_ref().map_or((0.0, 0.0), |a| a.correction(t))
+    }
+
+    /// Displacement from the initial position at time t, with the absorption's correction (a
+    /// flap's correction turns it instead).
     pub fn displacement_at(&self, t: f64) -> DVec3 {
-        let c = self.awas.as_ref().map_or(0.0, |a| a.correction(t).0);
+        let c = if self.flap.is_some() { 0.0 } else { self.correction(t).0 };
         self.timeline.displacement(t) + DVec3::X * c
     }
 
-    /// Velocity at time t, with the absorption's correction.
+    /// Velocity at time t, with the absorption's correction (translation only).
     pub fn velocity_at(&self, t: f64) -> DVec3 {
-        let c = self.awas.as_ref().map_or(0.0, |a| a.correction(t).1);
+        let c = if self.flap.is_some() { 0.0 } else { self.correction(t).1 };
         self.timeline.velocity(t) + DVec3::X * c
+    }
+
+    /// The stroke at the still water level and its rate at time t: a flap's, with the
+    /// absorption's correction; a piston's, its displacement along x.
+    pub fn stroke_at(&self, t: f64) -> (f64, f64) {
+        match &self.flap {
+            Some(f) => {
+                let (x, v) = f.stroke_at(t);
+                let (cx, cv) = self.correction(t);
+                (x + cx, v + cv)
+            }
+            None => (self.displacement_at(t).x, self.velocity_at(t).x),
+        }
+    }
+
+    /// A flap's angle and angular velocity at time t (None for other bodies).
+    pub fn angle_at(&self, t: f64) -> Option<(f64, f64)> {
+        let f = self.flap.as_ref()?;
+        let (x, v) = self.stroke_at(t);
+        Some(f.angle(x, v))
+    }
+
+    /// The angle already applied to a flap's particles.
+    pub fn applied_angle(&self) -> f64 {
+        self.applied_angle
+    }
+
+    /// Turns a flap to time t: the rotation its particles must still make (None for other
+    /// bodies).
+    pub fn turn_to(&mut self, t: f64) -> Option<Turn> {
+        let (theta, omega) = self.angle_at(t)?;
+        let f = self.flap.as_ref()?;
+        let dtheta = theta - self.applied_angle;
+        self.applied_angle = theta;
+        Some(Turn {
+            point: f.point,
+            axis: f.axis,
+            dtheta,
+            omega,
+        })
     }
 
     /// Moves the body to time t: the displacement its particles must still make, and their
@@ -322,13 +435,17 @@ impl BodyTrack {
     /// measurement.
     pub fn awas_gauge(&self, t: f64) -> Option<crate::gauges::GaugeKind> {
         let a = self.awas.as_ref()?;
-        a.needs_measurement(t).then(|| a.gauge(self.displacement_at(t).x))
+        a.needs_measurement(t).then(|| a.gauge(self.stroke_at(t).0))
     }
 
     /// Feeds the absorption the surface its gauge measured at time t (None where
     /// [`BodyTrack::awas_gauge`] asked for none).
     pub fn awas_update(&mut self, t: f64, z_measured: Option<f64>) {
-        let (u, disp) = (self.timeline.velocity(t).x, self.displacement_at(t).x);
+        let u = match &self.flap {
+            Some(f) => f.stroke_at(t).1,
+            None => self.timeline.velocity(t).x,
+        };
+        let disp = self.stroke_at(t).0;
         if let Some(a) = &mut self.awas {
             a.update(t, z_measured, u, disp);
         }

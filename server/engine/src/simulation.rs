@@ -334,10 +334,23 @@ impl Simulation {
         for body in &mut self.motions {
             let (delta, v) = body.move_to(t);
             let v = v.as_vec3();
+            let turn = body.turn_to(t);
+            let q = turn.map(|r| glam::DQuat::from_axis_angle(r.axis, r.dtheta));
             for i in 0..self.particles.len() {
-                if self.particles.mk[i] == body.mk && self.particles.kind[i] == Kind::Moving {
-                    self.particles.pos[i] += delta;
-                    self.particles.vel[i] = v;
+                if self.particles.mk[i] != body.mk || self.particles.kind[i] != Kind::Moving {
+                    continue;
+                }
+                match (turn, q) {
+                    (Some(r), Some(q)) => {
+                        // A flap: rigid rotation about its hinge axis, velocity ω × r.
+                        let arm = q * (self.particles.pos[i] - r.point);
+                        self.particles.pos[i] = r.point + arm;
+                        self.particles.vel[i] = (r.axis.cross(arm) * r.omega).as_vec3();
+                    }
+                    _ => {
+                        self.particles.pos[i] += delta;
+                        self.particles.vel[i] = v;
+                    }
                 }
             }
         }
@@ -356,8 +369,11 @@ impl Simulation {
             domain_min_z: self.domain.0.z,
         };
         let t = self.time;
+        let first = self.steps == 0;
         for body in self.motions.iter_mut().filter(|b| b.awas.is_some()) {
-            let z = match body.awas_gauge(t) {
+            // No measurement before the first step (the GPU backend has no sorted state then;
+            // both calibrate after it).
+            let z = match body.awas_gauge(t).filter(|_| !first) {
                 Some(GaugeKind::Swl {
                     point0,
                     point2,

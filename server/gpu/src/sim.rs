@@ -302,7 +302,7 @@ impl GpuSimulation {
         let records = storage(d, "records", MAX_BATCH as u64 * 8);
         let n_fluid = parts.n_fluid().max(1) as u64;
         let excluded = storage(d, "excluded", n_fluid * std::mem::size_of::<Excluded>() as u64);
-        let motion_entries = 1 + motions.len().max(1) as u64 * motion_samples(MAX_BATCH) as u64;
+        let motion_entries = 1 + motions.len().max(1) as u64 * (motion_samples(MAX_BATCH) as u64 + 2);
         let motion = storage(d, "motion", motion_entries * std::mem::size_of::<Motion>() as u64);
         let damping = init(d, "damping", bytemuck::cast_slice(&damping_table(scene, &grid)));
         let all = [
@@ -565,12 +565,40 @@ impl GpuSimulation {
             let applied = body.applied();
             for k in 0..samples {
                 let t = self.time + k as f64 * tau;
-                let d = (body.displacement_at(t) - applied).as_vec3();
-                let v = body.velocity_at(t).as_vec3();
+                // A flap's samples carry its angle still to turn and its angular velocity.
+                let (d, v) = match body.angle_at(t) {
+                    Some((theta, omega)) => (
+                        Vec3::new((theta - body.applied_angle()) as f32, 0.0, 0.0),
+                        Vec3::new(omega as f32, 0.0, 0.0),
+                    ),
+                    None => (
+                        (body.displacement_at(t) - applied).as_vec3(),
+                        body.velocity_at(t).as_vec3(),
+                    ),
+                };
                 table.push(Motion {
                     delta: [d.x, d.y, d.z, body.mk as f32],
                     vel: [v.x, v.y, v.z, 0.0],
                 });
+            }
+        }
+        // Then two entries per body: a flap's hinge point (relative to the grid origin; w 1)
+        // and axis, or zeros (w 0) for a translating body.
+        for body in &self.motions {
+            match &body.flap {
+                Some(f) => {
+                    let p = (f.point - self.grid.origin).as_vec3();
+                    let a = f.axis.as_vec3();
+                    table.push(Motion {
+                        delta: [p.x, p.y, p.z, 1.0],
+                        vel: [0.0; 4],
+                    });
+                    table.push(Motion {
+                        delta: [a.x, a.y, a.z, 0.0],
+                        vel: [0.0; 4],
+                    });
+                }
+                None => table.extend([<Motion as bytemuck::Zeroable>::zeroed(); 2]),
             }
         }
         self.gpu
@@ -586,6 +614,7 @@ impl GpuSimulation {
             .motions
             .iter()
             .enumerate()
+            .filter(|_| self.steps > 0)
             .filter_map(|(i, b)| {
                 let kind = b.awas_gauge(t)?;
                 Some((
@@ -639,6 +668,7 @@ impl GpuSimulation {
         let t = self.time;
         for body in &mut self.motions {
             body.move_to(t);
+            body.turn_to(t);
         }
     }
 
@@ -812,6 +842,7 @@ impl GpuSimulation {
         let t = self.time;
         for body in &mut self.motions {
             body.move_to(t);
+            body.turn_to(t);
         }
         if st.n_nonfinite > 0 {
             return Err(NumericalError::NonFinite {

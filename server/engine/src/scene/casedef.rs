@@ -269,7 +269,12 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
                 id: 1,
                 duration: None,
                 next: 0,
-                movement: Movement::Paddle(piston.motion.clone()),
+                // A flap turns about its hinge (motion::FlapMotion); its translation is none.
+                movement: if piston.flap.is_some() {
+                    Movement::Rest
+                } else {
+                    Movement::Paddle(piston.motion.clone())
+                },
             }];
             for w in &piston.warnings {
                 warnings.push(format!("wave paddle of mkbound {}: {w}", piston.mkbound));

@@ -43,7 +43,7 @@ pub struct Scene {
     pub domain_min: DVec3,
     pub domain_max: DVec3,
     /// Wavemakers (`<special><wavepaddles>`): what they make; their motion is in `motions`.
-    pub wave_paddles: Vec<wavepaddles_xml::PistonDef>,
+    pub wave_paddles: Vec<wavepaddles_xml::PaddleDef>,
     /// Damping zones (`<special><damping>`), applied to the fluid after each step.
     pub damping: Vec<crate::damping::DampingZone>,
     /// The compute backend the scene asks for (`<execution><surfzone><backend>`); the command

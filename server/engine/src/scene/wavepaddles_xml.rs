@@ -25,11 +25,15 @@ pub enum PaddleSea {
     Irregular(IrregularSea),
 }
 
-/// A piston wavemaker read from the scene.
+/// A wavemaker read from the scene: a piston, or a flap (`flap` set). A flap's `motion` is the
+/// horizontal stroke of its face at the still water level, which it makes by rotating about its
+/// hinge axis.
 #[derive(Debug, Clone, PartialEq)]
-pub struct PistonDef {
-    /// The element it came from: `piston` or `piston_spectrum`.
+pub struct PaddleDef {
+    /// The element it came from: `piston`, `piston_spectrum`, `flap` or `flap_spectrum`.
     pub element: &'static str,
+    /// The hinge of a flap.
+    pub flap: Option<FlapHinge>,
     pub mkbound: u16,
     pub start: f64,
     /// End of the motion (`None`: the end of the run; DualSPHysics's duration 0).
@@ -46,6 +50,18 @@ pub struct PistonDef {
     pub save_serie: Option<SaveSerie>,
     /// Validity and breaking warnings, and aliases used.
     pub warnings: Vec<String>,
+}
+
+/// A flap's hinge: the axis through `axis0` and `axis1` (`flapaxis0/1`), `variabledraft` the
+/// hinge's height above the bed (< 0: below it), `lever` its height below the still water
+/// level (depth − variabledraft). The flap turns by θ = atan(X/lever) for a stroke X at the
+/// still water level; positive θ turns about axis0 → axis1 by the right-hand rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlapHinge {
+    pub axis0: DVec3,
+    pub axis1: DVec3,
+    pub variabledraft: f64,
+    pub lever: f64,
 }
 
 /// `<savemotion time timedt xpos zpos>`: the paddle's position and the theoretical elevation and
@@ -96,7 +112,8 @@ pub struct AwasDef {
     pub drift: Option<DriftCorrection>,
 }
 
-/// AWAS's drift correction (`<correction coefstroke coefperiod powerfunc>`): the paddle's
+/// AWAS's drift correction (`<correction coefstroke coefperiod powerfunc>`): the running mean of
+/// the elevation error over coefperiod periods is left out of the correction, and the paddle's
 /// accumulated correction is pulled back toward zero over coefperiod periods, the faster the
 /// closer it comes to coefstroke strokes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -121,7 +138,7 @@ const AWAS_CHILDREN: &[&str] = &[
     "correction",
 ];
 
-impl PistonDef {
+impl PaddleDef {
     /// The theoretical elevation the paddle makes, x from the paddle's rest position, τ after it
     /// starts, under the same ramp and gain (what `saveserie` and `waves series` write).
     pub fn eta(&self, x: f64, tau: f64) -> f64 {
@@ -132,7 +149,7 @@ impl PistonDef {
         self.eta_of_order(x, tau, order)
     }
 
-    /// As [`PistonDef::eta`], with a regular wave's elevation taken to `order` (1 or 2) whatever
+    /// As [`PaddleDef::eta`], with a regular wave's elevation taken to `order` (1 or 2) whatever
     /// order the paddle makes it at (AWAS's `elevation`); an irregular sea's is linear.
     pub fn eta_of_order(&self, x: f64, tau: f64, order: u8) -> f64 {
         let ramp = self.motion.ramp_at(tau).0;
@@ -149,7 +166,7 @@ impl PistonDef {
     }
 
     /// The theoretical velocity (u, w) x from the paddle's rest position and z above the still
-    /// water level, τ after the paddle starts, to `order` (as [`PistonDef::eta_of_order`]).
+    /// water level, τ after the paddle starts, to `order` (as [`PaddleDef::eta_of_order`]).
     pub fn velocity_of_order(&self, x: f64, z: f64, tau: f64, order: u8) -> (f64, f64) {
         let ramp = self.motion.ramp_at(tau).0 * self.gain;
         let (u, w) = match &self.sea {
@@ -188,6 +205,7 @@ const COMMON_CHILDREN: &[&str] = &[
     "gainstroke",
 ];
 const PISTON_CHILDREN: &[&str] = &["phase", "ramp", "awas_zsurf", "savemotion"];
+const FLAP_CHILDREN: &[&str] = &["variabledraft", "flapaxis0", "flapaxis1"];
 const SPECTRUM_CHILDREN: &[&str] = &[
     "spectrum",
     "discretization",
@@ -202,7 +220,8 @@ const SPECTRUM_CHILDREN: &[&str] = &[
 ];
 
 /// Wavemakers and options of DualSPHysics that surfzone does not have yet: refused by name.
-const UNIMPLEMENTED: &[&str] = &["flap", "flap_spectrum", "piston_solitary", "piston_focused"];
+const UNIMPLEMENTED: &[&str] = &["piston_solitary", "piston_focused"];
+const KINDS: &[&str] = &["piston", "piston_spectrum", "flap", "flap_spectrum"];
 const OPTIONS_UNIMPLEMENTED: &[&str] = &["saveseriewaves", "calcserielength", "usefiledata"];
 /// The seed's spellings of DualSPHysics names (SCENES.md): accepted with a warning.
 const ALIASES: &[(&str, &str)] = &[("saveseriwaves", "saveseriewaves")];
@@ -222,7 +241,7 @@ fn required<'a>(el: &El<'a>, name: &str) -> Result<(f64, El<'a>)> {
 }
 
 /// Reads the wavemakers; `g` is |gravity|.
-pub fn read_wavepaddles<'a>(el: &El<'a>, g: f64, dp: f64, two_d: bool) -> Result<Vec<(PistonDef, El<'a>)>> {
+pub fn read_wavepaddles<'a>(el: &El<'a>, g: f64, dp: f64, two_d: bool) -> Result<Vec<(PaddleDef, El<'a>)>> {
     el.check_attrs(&[])?;
     let mut out = Vec::new();
     for c in el.children()? {
@@ -230,14 +249,13 @@ pub fn read_wavepaddles<'a>(el: &El<'a>, g: f64, dp: f64, two_d: bool) -> Result
         if UNIMPLEMENTED.contains(&name) {
             return Err(c.err(format!(
                 "<wavepaddles><{name}> is a DualSPHysics wavemaker surfzone does not implement yet \
-                 (implemented: piston, piston_spectrum)"
+                 (implemented: piston, piston_spectrum, flap, flap_spectrum)"
             )));
         }
-        let def = match name {
-            "piston" => read_piston(&c, g, dp, two_d, false)?,
-            "piston_spectrum" => read_piston(&c, g, dp, two_d, true)?,
-            _ => return Err(unknown_element(&c, el, &["piston", "piston_spectrum"])),
-        };
+        if !KINDS.contains(&name) {
+            return Err(unknown_element(&c, el, KINDS));
+        }
+        let def = read_piston(&c, g, dp, two_d, name.ends_with("_spectrum"), name.starts_with("flap"))?;
         out.push((def, c));
     }
     Ok(out)
@@ -274,11 +292,16 @@ fn non_negative(el: &El, name: &str) -> Result<f64> {
     }
 }
 
-fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool) -> Result<PistonDef> {
+fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool, is_flap: bool) -> Result<PaddleDef> {
     el.check_attrs(&[])?;
     let tag = el.name();
     let own = if spectrum { SPECTRUM_CHILDREN } else { PISTON_CHILDREN };
-    let allowed: Vec<&str> = COMMON_CHILDREN.iter().chain(own).copied().collect();
+    let mut allowed: Vec<&str> = COMMON_CHILDREN.iter().chain(own).copied().collect();
+    if is_flap {
+        // A flap has a hinge instead of a direction.
+        allowed.retain(|n| *n != "pistondir");
+        allowed.extend(FLAP_CHILDREN);
+    }
     let mut warnings = Vec::new();
     for c in el.children()? {
         let n = c.name();
@@ -302,6 +325,15 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool) -> Result<
         return Err(mk_el.attr_err("value", format!("mkbound {mk} is not a valid mkbound")));
     }
     let depth = positive(el, "depth", None)?;
+    let flap = if is_flap {
+        Some(read_hinge(el, depth, two_d)?)
+    } else {
+        None
+    };
+    let paddle = match &flap {
+        Some(h) => Paddle::Flap { hinge: h.variabledraft },
+        None => Paddle::Piston,
+    };
     let height = positive(el, "waveheight", None)?;
     let period = positive(el, "waveperiod", None)?;
     let gain = positive(el, "gainstroke", Some(1.0))?;
@@ -312,7 +344,7 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool) -> Result<
         Some((v, _)) if v == 1.0 || v == 2.0 => v as u8,
         Some((v, c)) => return Err(c.attr_err("value", format!("<waveorder> must be 1 or 2, got {v}"))),
     };
-    let mut dir = match el.child("pistondir")? {
+    let mut dir = match if is_flap { None } else { el.child("pistondir")? } {
         Some(c) => {
             c.check_attrs(&["x", "y", "z"])?;
             c.xyz()?
@@ -336,7 +368,7 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool) -> Result<
                  which surfzone does not implement yet: use waveorder 1",
             ));
         }
-        let (sea, amplitudes) = read_sea(el, g, depth, height, period)?;
+        let (sea, amplitudes) = read_sea(el, g, depth, height, period, paddle)?;
         let harmonics = sea
             .components
             .iter()
@@ -354,13 +386,22 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool) -> Result<
         let phase = value(el, "phase")?.map_or(0.0, |v| v.0) * std::f64::consts::PI;
         let ramp = non_negative(el, "ramp")? * period;
         let mut harmonics = vec![Harmonic {
-            amplitude: 0.5 * gain * wave.stroke(Paddle::Piston),
+            amplitude: 0.5 * gain * wave.stroke(paddle),
             omega: wave.omega,
             phase,
         }];
         if order == 2 {
+            let Some(a2) = wave.madsen_amplitude(paddle) else {
+                let c = el.req_child("waveorder")?;
+                return Err(c.attr_err(
+                    "value",
+                    "2nd-order generation by a flap hinged above the bed needs Schäffer's (1996) \
+                     theory, which surfzone does not implement yet: use waveorder 1 or a hinge at \
+                     or below the bed",
+                ));
+            };
             harmonics.push(Harmonic {
-                amplitude: gain * wave.madsen_amplitude(Paddle::Piston).unwrap_or(0.0),
+                amplitude: gain * a2,
                 omega: 2.0 * wave.omega,
                 phase: 2.0 * phase,
             });
@@ -421,10 +462,16 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool) -> Result<
             _ => {}
         }
     }
-    Ok(PistonDef {
+    Ok(PaddleDef {
         save_motion,
         save_serie,
-        element: if spectrum { "piston_spectrum" } else { "piston" },
+        flap,
+        element: match (is_flap, spectrum) {
+            (false, false) => "piston",
+            (false, true) => "piston_spectrum",
+            (true, false) => "flap",
+            (true, true) => "flap_spectrum",
+        },
         mkbound: mk as u16,
         start,
         finish: (duration > 0.0).then_some(start + duration),
@@ -437,6 +484,42 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool) -> Result<
         gain,
         awas,
         warnings,
+    })
+}
+
+/// A flap's `variabledraft`, `flapaxis0` and `flapaxis1` (in 2D the axis must lie along y).
+fn read_hinge(el: &El, depth: f64, two_d: bool) -> Result<FlapHinge> {
+    let variabledraft = value(el, "variabledraft")?.map_or(0.0, |v| v.0);
+    if !(variabledraft.is_finite() && variabledraft < depth) {
+        return Err(el.err(format!(
+            "<{}><variabledraft> {variabledraft} must lie below the still water level (depth {depth})",
+            el.name()
+        )));
+    }
+    let point = |name: &str| -> Result<DVec3> {
+        let c = el.req_child(name)?;
+        c.check_attrs(&["x", "y", "z"])?;
+        c.xyz()
+    };
+    let (axis0, axis1) = (point("flapaxis0")?, point("flapaxis1")?);
+    let d = axis1 - axis0;
+    if !(d.length() > 0.0 && d.is_finite()) {
+        return Err(el.err(format!(
+            "<{}>: flapaxis0 and flapaxis1 must be different points",
+            el.name()
+        )));
+    }
+    if two_d && (d.x.abs() > 1e-9 * d.length() || d.z.abs() > 1e-9 * d.length()) {
+        return Err(el.err(format!(
+            "<{}>: in 2D the hinge axis (flapaxis0 → flapaxis1) must lie along y",
+            el.name()
+        )));
+    }
+    Ok(FlapHinge {
+        axis0,
+        axis1,
+        variabledraft,
+        lever: depth - variabledraft,
     })
 }
 
@@ -561,7 +644,7 @@ fn read_awas(
 
 /// The spectrum, its components and the series start of a `<piston_spectrum>`; returns the sea
 /// (phases shifted to the series start) and each component's stroke amplitude.
-fn read_sea(el: &El, g: f64, depth: f64, hs: f64, tp: f64) -> Result<(IrregularSea, Vec<f64>)> {
+fn read_sea(el: &El, g: f64, depth: f64, hs: f64, tp: f64, paddle: Paddle) -> Result<(IrregularSea, Vec<f64>)> {
     let kind_el = el.req_child("spectrum")?;
     kind_el.check_attrs(&["value"])?;
     let kind = match kind_el.req_attr("value")? {
@@ -612,7 +695,7 @@ fn read_sea(el: &El, g: f64, depth: f64, hs: f64, tp: f64) -> Result<(IrregularS
     };
     let spectrum = Spectrum { kind, hs, tp };
     let mut sea = IrregularSea::new(spectrum, depth, g, waves, disc, seed);
-    let amplitudes = sea.paddle_amplitudes(Paddle::Piston, g);
+    let amplitudes = sea.paddle_amplitudes(paddle, g);
     if let Some(c) = el.child("serieini")? {
         c.check_attrs(&["value", "autofit"])?;
         let t0 = c.opt_f64("value")?.unwrap_or(0.0);

@@ -100,8 +100,8 @@ fn body_at(body: u32, t: f32) -> array<vec3<f32>, 2> {
     return array<vec3<f32>, 2>(mix(a.delta.xyz, b.delta.xyz, f), mix(a.vel.xyz, b.vel.xyz, f));
 }
 
-// Prescribed bodies: moved by their displacement over the interval MOTION_AT names, and given
-// their velocity at its end.
+// Prescribed bodies: moved by their displacement (a flap: turned by its angle) over the
+// interval MOTION_AT names, and given their velocity at its end.
 @compute @workgroup_size(128)
 fn apply_motion(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = index(gid);
@@ -133,8 +133,20 @@ fn apply_motion(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (MOTION_AT == 2u) {
             delta = end[0];
         }
-        posc[i] = vec4<f32>(posc[i].xyz + delta, posc[i].w);
-        velrho[i] = vec4<f32>(end[1], velrho[i].w);
+        let hinge = motion[1u + P.n_motion * samples + 2u * m].delta;
+        if (hinge.w > 0.5) {
+            // A flap: turned by delta.x about its hinge axis, velocity ω × r (Rodrigues).
+            let axis = motion[2u + P.n_motion * samples + 2u * m].delta.xyz;
+            let r = vec3<f32>(cell_coords(cell[i])) * P.cell + posc[i].xyz - hinge.xyz;
+            let c = cos(delta.x);
+            let s = sin(delta.x);
+            let rr = r * c + cross(axis, r) * s + axis * dot(axis, r) * (1.0 - c);
+            posc[i] = vec4<f32>(posc[i].xyz + (rr - r), posc[i].w);
+            velrho[i] = vec4<f32>(end[1].x * cross(axis, rr), velrho[i].w);
+        } else {
+            posc[i] = vec4<f32>(posc[i].xyz + delta, posc[i].w);
+            velrho[i] = vec4<f32>(end[1], velrho[i].w);
+        }
     }
 }
 
