@@ -34,3 +34,34 @@ fn hydrostatic3d_bed_pressure_and_mass() {
         assert!(m.passed, "{name}: {} (limit {})", m.value, m.limit);
     }
 }
+
+/// Regular waves from a piston at H/dp = 5: incident height within 20 % (DualSPHysics 4.2's own
+/// loss on this flume is 15 %; see `validate_waves`), Kr below 5 % with AWAS and a damping zone,
+/// at least 3 times larger without.
+#[test]
+fn waves_regular_height_and_reflection() {
+    check("waves_regular");
+}
+
+/// A JONSWAP sea from a piston with AWAS at Hs/dp = 3: the gauge's Hm0 and correlation with the
+/// components' linear series.
+#[test]
+fn waves_irregular_follow_their_components() {
+    check("waves_irregular");
+}
+
+/// AWAS over 50 periods: no particle is lost and the mass is exact. The drift criteria (mean
+/// paddle position within 1 % of the stroke, mean level within 1 % of the depth) are reported by
+/// `surfzone validate awas_long` and not met yet at this resolution: the AWAS correction wanders
+/// by a few millimetres over tens of seconds (the flume's long waves, which AWAS absorbs too),
+/// 2 % of the stroke over the last ten periods; this test holds what passes so it cannot regress.
+#[test]
+fn awas_long_run_keeps_its_particles() {
+    let v = validate::find("awas_long").expect("known validation");
+    let r = (v.run)(Mode::Reduced, 2).expect("validation runs");
+    validate::print(&r);
+    for name in ["fluid particles lost", "fluid mass change (relative)"] {
+        let m = r.metrics.iter().find(|m| m.name == name).expect("metric");
+        assert!(m.passed, "{name}: {} (limit {})", m.value, m.limit);
+    }
+}

@@ -221,9 +221,13 @@ impl Awas {
         }
         let mut du = self.sqrt_g_d * error;
         if let Some(dc) = self.def.drift {
+            // Pulled back at a rate that is linear for small offsets (time constant
+            // 4·coefperiod·T, slow beside the wave, so absorption keeps working) and rises to
+            // 1/(coefperiod·T) as the offset approaches coefstroke strokes.
             let reach = dc.coef_stroke * 2.0 * self.half_stroke;
             let s = (self.offset.abs() / reach).min(1.0);
-            du -= self.offset / (dc.coef_period * self.period) * (1.0 - (1.0 - s).powf(dc.power));
+            let rate = 0.25 + 0.75 * (1.0 - (1.0 - s).powf(dc.power));
+            du -= self.offset / (dc.coef_period * self.period) * rate;
         }
         let mut limited = false;
         if dt > 0.0 {
