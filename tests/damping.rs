@@ -90,13 +90,8 @@ fn the_cpu_applies_each_zones_reduction() {
 #[test]
 fn damping_matches_the_cpu() {
     let scene = Scene::from_xml(&dam(ZONES), "dam.xml").expect("scene");
-    let mut g = match surfzone_gpu::GpuSimulation::new(&scene, None) {
-        Ok(g) => g,
-        Err(surfzone_gpu::GpuError::NoAdapter(m)) if std::env::var_os("SURFZONE_REQUIRE_GPU").is_none() => {
-            eprintln!("skipping the GPU test: {m}");
-            return;
-        }
-        Err(e) => panic!("GPU backend: {e}"),
+    let Some(mut g) = surfzone_tests::gpu_or_skip(&scene) else {
+        return;
     };
     let mut c = Simulation::new(&scene).expect("cpu");
     for _ in 0..3 {

@@ -11,18 +11,11 @@ use std::collections::HashMap;
 use surfzone_engine::gauges::GaugeValue;
 use surfzone_engine::particles::Particles;
 use surfzone_engine::{Backend, Scene, Simulation};
-use surfzone_gpu::{GpuError, GpuSimulation};
+use surfzone_gpu::GpuSimulation;
 use surfzone_server::scenes::{Physics, dam_break};
 
 fn gpu(scene: &Scene) -> Option<GpuSimulation> {
-    match GpuSimulation::new(scene, None) {
-        Ok(s) => Some(s),
-        Err(GpuError::NoAdapter(m)) if std::env::var_os("SURFZONE_REQUIRE_GPU").is_none() => {
-            eprintln!("skipping the GPU test: {m}");
-            None
-        }
-        Err(e) => panic!("GPU backend: {e}"),
-    }
+    surfzone_tests::gpu_or_skip(scene)
 }
 
 fn by_id(p: &Particles) -> HashMap<u32, usize> {

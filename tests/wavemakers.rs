@@ -362,13 +362,8 @@ fn awas_runs_and_bad_awas_is_refused() {
 fn the_gpu_moves_the_piston_too() {
     use surfzone_engine::Backend;
     let scene = Scene::from_xml(&flume(PISTON), "flume.xml").expect("scene");
-    let mut g = match surfzone_gpu::GpuSimulation::new(&scene, None) {
-        Ok(g) => g,
-        Err(surfzone_gpu::GpuError::NoAdapter(m)) if std::env::var_os("SURFZONE_REQUIRE_GPU").is_none() => {
-            eprintln!("skipping the GPU test: {m}");
-            return;
-        }
-        Err(e) => panic!("GPU backend: {e}"),
+    let Some(mut g) = surfzone_tests::gpu_or_skip(&scene) else {
+        return;
     };
     let mk = scene.mk_of_mkbound(1).expect("piston mk");
     let body = BodyTrack::of_scene(&scene).expect("bodies")[0].clone();
@@ -393,13 +388,8 @@ fn the_gpu_moves_the_piston_too() {
 fn awas_on_the_gpu_follows_the_cpu() {
     use surfzone_engine::Backend;
     let scene = Scene::from_xml(&flume(&awas_piston(2.0, "")), "flume.xml").expect("scene");
-    let mut g = match surfzone_gpu::GpuSimulation::new(&scene, None) {
-        Ok(g) => g,
-        Err(surfzone_gpu::GpuError::NoAdapter(m)) if std::env::var_os("SURFZONE_REQUIRE_GPU").is_none() => {
-            eprintln!("skipping the GPU test: {m}");
-            return;
-        }
-        Err(e) => panic!("GPU backend: {e}"),
+    let Some(mut g) = surfzone_tests::gpu_or_skip(&scene) else {
+        return;
     };
     let mut c = surfzone_engine::Simulation::new(&scene).expect("sim");
     c.advance(0.7).expect("cpu");
@@ -494,13 +484,8 @@ fn flap_turns_about_its_hinge() {
 fn the_gpu_turns_the_flap_too() {
     use surfzone_engine::Backend;
     let scene = Scene::from_xml(&flume_with("flap", FLAP), "flume.xml").expect("scene");
-    let mut g = match surfzone_gpu::GpuSimulation::new(&scene, None) {
-        Ok(g) => g,
-        Err(surfzone_gpu::GpuError::NoAdapter(m)) if std::env::var_os("SURFZONE_REQUIRE_GPU").is_none() => {
-            eprintln!("skipping the GPU test: {m}");
-            return;
-        }
-        Err(e) => panic!("GPU backend: {e}"),
+    let Some(mut g) = surfzone_tests::gpu_or_skip(&scene) else {
+        return;
     };
     let mut c = surfzone_engine::Simulation::new(&scene).expect("sim");
     c.advance(0.3).expect("cpu");

@@ -287,6 +287,8 @@ pub struct Flume {
     /// An irregular sea instead of the regular wave (`<piston_spectrum>`, JONSWAP with this
     /// Hs = `wave_height` and Tp = `wave_period`).
     pub jonswap: Option<Jonswap>,
+    /// A flap hinged on the bed at the paddle's foot instead of a piston (regular waves).
+    pub flap: bool,
     pub gauge_dt: f64,
     pub time_max: f64,
     pub time_out: f64,
@@ -295,8 +297,15 @@ pub struct Flume {
 impl Flume {
     /// The x of the piston's face at rest: behind it room for half its stroke and two dp.
     pub fn piston_face(&self) -> f64 {
-        let w = surfzone_engine::waves::RegularWave::new(self.depth, self.wave_period, self.wave_height, 9.81);
-        let half = 0.5 * w.stroke(surfzone_engine::waves::Paddle::Piston);
+        use surfzone_engine::waves::{Paddle, RegularWave};
+        let w = RegularWave::new(self.depth, self.wave_period, self.wave_height, 9.81);
+        // A flap's top (two depths up) swings twice its stroke at the still water level.
+        let (paddle, reach) = if self.flap {
+            (Paddle::Flap { hinge: 0.0 }, 2.0)
+        } else {
+            (Paddle::Piston, 1.0)
+        };
+        let half = 0.5 * w.stroke(paddle) * reach;
         let x0 = ((half + 2.0 * self.dp) / self.dp).ceil() * self.dp;
         x0 + 2.0 * self.dp
     }
@@ -380,6 +389,25 @@ pub fn piston_flume(f: &Flume, p: &Physics) -> String {
         None => String::new(),
     };
     let paddle = match f.jonswap {
+        None if f.flap => format!(
+            r#"                <flap>
+                    <mkbound value="1" />
+                    <depth value="{depth}" />
+                    <variabledraft value="0" />
+                    <flapaxis0 x="{hx}" y="0" z="{hz}" />
+                    <flapaxis1 x="{hx}" y="1" z="{hz}" />
+                    <waveorder value="1" />
+                    <waveheight value="{hw}" />
+                    <waveperiod value="{tw}" />
+                    <ramp value="{ramp}" />
+{awas}                </flap>"#,
+            depth = f.depth,
+            hx = face - dp,
+            hz = 0.5 * dp,
+            hw = f.wave_height,
+            tw = f.wave_period,
+            ramp = f.ramp_periods,
+        ),
         None => format!(
             r#"                <piston>
                     <mkbound value="1" />

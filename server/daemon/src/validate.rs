@@ -85,6 +85,12 @@ pub const ALL: &[Validation] = &[
         scene: crate::validate_waves::scene_xml,
     },
     Validation {
+        name: "waves_flap",
+        about: "flap flume (hinge on the bed), H = 0.08 m: incident H within 3 % (dp 0.01), Kr < 5 % with AWAS + damping, >= 3x without",
+        run: crate::validate_waves::waves_flap,
+        scene: crate::validate_waves::flap_scene_xml,
+    },
+    Validation {
         name: "waves_irregular",
         about: "piston flume, JONSWAP with AWAS: gauge Hm0 within 7 % of the components' linear series, correlation >= 0.9",
         run: crate::validate_waves::waves_irregular,

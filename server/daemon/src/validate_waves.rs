@@ -16,21 +16,46 @@ const G: f64 = 9.81;
 const DEPTH: f64 = 0.266;
 const HEIGHT: f64 = 0.1;
 const PERIOD: f64 = 1.3;
+/// The flap makes a lower wave of the same period (its stroke at the still water level is
+/// 2.1 times the piston's for the same height, and its top swings twice that).
+const FLAP_HEIGHT: f64 = 0.08;
+
+/// Which regular-wave paddle a flume has: a piston making `HEIGHT`, or a flap hinged on the bed
+/// making `FLAP_HEIGHT`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Maker {
+    Piston,
+    Flap,
+}
+
+impl Maker {
+    fn height(self) -> f64 {
+        match self {
+            Maker::Piston => HEIGHT,
+            Maker::Flap => FLAP_HEIGHT,
+        }
+    }
+}
 
 /// The flume of `waves_regular`: the piston, 2 L of water in front of it, three SWL gauges 1.0 L,
 /// 1.1 L and 1.25 L from the paddle (Mansard & Funke's spacings: x12 ≈ L/10, L/6 < x13 < L/3
 /// away from L/5 and 3L/10), and with `absorbing` a damping zone over the last 0.6 L and AWAS at the
 /// piston. Full: dp = 0.01 m (H/dp = 10); reduced: dp = 0.02 m (H/dp = 5).
 pub fn flume(mode: Mode, absorbing: bool) -> (Flume, (f64, f64)) {
+    flume_with(mode, absorbing, Maker::Piston)
+}
+
+/// [`flume`] with the paddle `maker`.
+pub fn flume_with(mode: Mode, absorbing: bool, maker: Maker) -> (Flume, (f64, f64)) {
     let dp = if mode == Mode::Full { 0.01 } else { 0.02 };
-    let w = RegularWave::new((DEPTH / dp).round() * dp, PERIOD, HEIGHT, G);
+    let w = RegularWave::new((DEPTH / dp).round() * dp, PERIOD, maker.height(), G);
     let l = w.wavelength();
     let mut f = Flume {
         // The lattice's depth: a whole number of dp (0.26 m reduced, 0.27 m full).
         depth: (DEPTH / dp).round() * dp,
         length: 0.0,
         dp,
-        wave_height: HEIGHT,
+        wave_height: maker.height(),
         wave_period: PERIOD,
         ramp_periods: 2.0,
         awas: absorbing,
@@ -38,6 +63,7 @@ pub fn flume(mode: Mode, absorbing: bool) -> (Flume, (f64, f64)) {
         damping: None,
         gauges_x: Vec::new(),
         jonswap: None,
+        flap: maker == Maker::Flap,
         gauge_dt: 0.0,
         time_max: 0.0,
         time_out: 0.0,
@@ -74,6 +100,10 @@ fn physics() -> Physics {
 
 pub fn scene_xml(mode: Mode) -> String {
     scenes::piston_flume(&flume(mode, true).0, &physics())
+}
+
+pub fn flap_scene_xml(mode: Mode) -> String {
+    scenes::piston_flume(&flume_with(mode, true, Maker::Flap).0, &physics())
 }
 
 /// What a flume run gives: each gauge's surface records (t, z) inside the window, the steps, and
@@ -133,15 +163,29 @@ fn resample(records: &[Vec<(f64, f64)>], window: (f64, f64), n: usize) -> Vec<Ve
 /// from the paddle where surfzone gives 0.096, 0.104, 0.094, 0.085 m (measured here,
 /// 2026-12-13). The reduced bound guards that agreement; the full run holds the 3 %.
 pub fn waves_regular(mode: Mode, threads: usize) -> Result<Report, CliError> {
+    regular(mode, threads, Maker::Piston)
+}
+
+/// `waves_flap`: `waves_regular` with a flap hinged on the bed making H = 0.08 m, the same
+/// bounds.
+pub fn waves_flap(mode: Mode, threads: usize) -> Result<Report, CliError> {
+    regular(mode, threads, Maker::Flap)
+}
+
+fn regular(mode: Mode, threads: usize, maker: Maker) -> Result<Report, CliError> {
+    let (name, height) = match maker {
+        Maker::Piston => ("waves_regular", HEIGHT),
+        Maker::Flap => ("waves_flap", FLAP_HEIGHT),
+    };
     let wall = std::time::Instant::now();
     let mut results = Vec::new();
     let mut particles = 0;
     let mut steps = 0;
     let mut mass_change: f64 = 0.0;
     for absorbing in [true, false] {
-        let (f, window) = flume(mode, absorbing);
+        let (f, window) = flume_with(mode, absorbing, maker);
         let xml = scenes::piston_flume(&f, &physics());
-        let scene = parse(&xml, "waves_regular.xml")?;
+        let scene = parse(&xml, &format!("{name}.xml"))?;
         particles = particles.max(scene.particles.len());
         let FlumeRun {
             records,
@@ -168,13 +212,19 @@ pub fn waves_regular(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let (h_abs, kr_abs, window) = results[0];
     let (_, kr_refl, _) = results[1];
     let h_limit = if mode == Mode::Full { 0.03 } else { 0.20 };
-    let w = RegularWave::new(flume(mode, true).0.depth, PERIOD, HEIGHT, G);
+    let (f, _) = flume_with(mode, true, maker);
+    let paddle = if maker == Maker::Flap {
+        Paddle::Flap { hinge: 0.0 }
+    } else {
+        Paddle::Piston
+    };
+    let w = RegularWave::new(f.depth, PERIOD, height, G);
     let metrics = vec![
         metric(
             "incident height error (relative)",
-            h_abs / HEIGHT - 1.0,
+            h_abs / height - 1.0,
             h_limit,
-            &format!("H_I = {h_abs:.4} m at 1.0-1.3 L from the paddle, target {HEIGHT} m"),
+            &format!("H_I = {h_abs:.4} m at 1.0-1.3 L from the paddle, target {height} m"),
         ),
         metric(
             "Kr with AWAS + damping zone",
@@ -191,15 +241,15 @@ pub fn waves_regular(mode: Mode, threads: usize) -> Result<Report, CliError> {
         metric("fluid mass change (relative)", mass_change, 1e-12, "both runs"),
     ];
     Ok(finish(
-        "waves_regular",
+        name,
         mode,
         format!(
-            "piston, H = {HEIGHT} m, T = {PERIOD} s, d = {} m (L = {:.3} m, stroke {:.4} m), dp = {} m (H/dp = {}), ramp 2 T, window {:.2}-{:.2} s; DBC walls, Symplectic, Wendland, artificial visco 0.01, Molteni DDT 0.1",
-            flume(mode, true).0.depth,
+            "{maker:?}, H = {height} m, T = {PERIOD} s, d = {} m (L = {:.3} m, stroke {:.4} m at the still water level), dp = {} m (H/dp = {}), ramp 2 T, window {:.2}-{:.2} s; DBC walls, Symplectic, Wendland, artificial visco 0.01, Molteni DDT 0.1",
+            f.depth,
             w.wavelength(),
-            w.stroke(Paddle::Piston),
-            flume(mode, true).0.dp,
-            HEIGHT / flume(mode, true).0.dp,
+            w.stroke(paddle),
+            f.dp,
+            height / f.dp,
             window.0,
             window.1
         ),
@@ -235,6 +285,7 @@ pub fn irregular_flume(mode: Mode) -> (Flume, (f64, f64)) {
         awas_drift: None,
         damping: None,
         gauges_x: Vec::new(),
+        flap: false,
         jonswap: Some(scenes::Jonswap {
             gamma: 3.3,
             waves: 50,
@@ -358,6 +409,7 @@ pub fn long_flume(mode: Mode) -> Flume {
         damping: None,
         gauges_x: Vec::new(),
         jonswap: None,
+        flap: false,
         gauge_dt: 0.0,
         time_max: long_periods(mode) * PERIOD + 0.01,
         time_out: 0.0,
