@@ -65,3 +65,9 @@ fn awas_long_run_keeps_its_particles() {
         assert!(m.passed, "{name}: {} (limit {})", m.value, m.limit);
     }
 }
+
+/// The same flume with a flap hinged on the bed (H = 0.08 m, H/dp = 4), with AWAS on the flap.
+#[test]
+fn waves_flap_height_and_reflection() {
+    check("waves_flap");
+}
