@@ -210,13 +210,13 @@ fn piston_spectrum_makes_the_sea_of_its_components() {
 }
 
 /// Irregular wavemaker input refused with the element named: an unknown spectrum or
-/// discretisation (listing the valid ones), 2nd order (not implemented, and said so), a typo.
+/// discretisation (listing the valid ones), 2nd order (not implemented, and said so), a typo,
+/// `calcserielength`; the seed's `saveseriwaves` read with a warning.
 #[test]
 fn bad_spectrum_wavemakers_are_errors() {
-    let err = |body: String| {
-        Scene::from_xml(&flume_with("piston_spectrum", &body), "flume.xml")
-            .expect_err("refused")
-            .to_string()
+    let err = |body: String| match Scene::from_xml(&flume_with("piston_spectrum", &body), "flume.xml") {
+        Ok(_) => panic!("accepted: {body}"),
+        Err(e) => e.to_string(),
     };
     let e = err(SPECTRUM.replace("\"jonswap\"", "\"jonswop\""));
     assert!(e.contains("jonswop") && e.contains("pierson-moskowitz"), "{e}");
@@ -226,10 +226,23 @@ fn bad_spectrum_wavemakers_are_errors() {
     assert!(e.contains("bound long waves"), "{e}");
     let e = err(SPECTRUM.replace("<waves value=\"40\" />", "<wave value=\"40\" />"));
     assert!(e.contains("<wave>") && e.contains("waves"), "{e}");
-    let e = err(format!(
-        "{SPECTRUM}\n<saveseriwaves timemin=\"0\" timemax=\"10\" xpos=\"0\" />"
-    ));
-    assert!(e.contains("<saveseriewaves> is not implemented"), "{e}");
+    // The seed's spelling is read as DualSPHysics's name, with a warning naming the line.
+    let seed = flume_with(
+        "piston_spectrum",
+        &format!("{SPECTRUM}\n<saveseriwaves timemin=\"0\" timemax=\"10\" xpos=\"0\" />"),
+    );
+    let scene = Scene::from_xml(&seed, "flume.xml").expect("alias accepted");
+    assert!(scene.wave_paddles[0].save_serie_waves.is_some());
+    assert!(
+        scene
+            .warnings
+            .iter()
+            .any(|w| w.contains("flume.xml:") && w.contains("<saveseriewaves>")),
+        "{:?}",
+        scene.warnings
+    );
+    let e = err(format!("{SPECTRUM}\n<calcserielength timemax=\"10\" />"));
+    assert!(e.contains("<calcserielength> is not implemented"), "{e}");
 }
 
 /// `PISTON` with `<awas_zsurf>` (swl 0.27 m, gauge 5 dp in front, acceleration limit `limit`).

@@ -231,7 +231,7 @@ fn savemotion_and_saveserie_files() {
         .expect("read")
         .replace(
             "<ramptime value=\"2.6\" />",
-            "<ramptime value=\"2.6\" />\n<saveserie timemin=\"0\" timemax=\"30\" timedt=\"0.05\" xpos=\"1.5\" />",
+            "<ramptime value=\"2.6\" />\n<saveserie timemin=\"0\" timemax=\"30\" timedt=\"0.05\" xpos=\"1.5\" />\n<saveseriewaves timemin=\"5\" timemax=\"65\" xpos=\"1.5\" />",
         );
     let scene_path = dir.join("jonswap.xml");
     std::fs::write(&scene_path, &jonswap).expect("write");
@@ -249,5 +249,37 @@ fn savemotion_and_saveserie_files() {
         let v: Vec<f64> = l.split(';').map(|x| x.parse().expect("number")).collect();
         assert!((v[2] - p.eta(1.5, v[0])).abs() < 1e-6, "t = {}", v[0]);
     }
+    // The series' waves: each row's height is the series' range between its up-crossings, and
+    // their mean period is the components' Tz = sqrt(m0/m2) within 10 % (about 70 waves: the
+    // sampling error of a mean of that many periods of spread ~Tz/3 is ~4 %).
+    let waves_file = files
+        .iter()
+        .find(|f| f.ends_with("WavePaddle_mkb0001_seriewaves.csv"))
+        .expect("saveseriewaves file");
+    let text = std::fs::read_to_string(waves_file).expect("read");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("Wave;Time [s];Period [s];Height [m]"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(';').map(|x| x.parse().expect("number")).collect())
+        .collect();
+    assert!(rows.len() > 30, "{} waves", rows.len());
+    let r = &rows[3];
+    let seg: Vec<f64> = (0..=400).map(|i| p.eta(1.5, r[1] + r[2] * i as f64 / 400.0)).collect();
+    let range = seg.iter().fold(f64::NEG_INFINITY, |m, v| m.max(*v)) - seg.iter().fold(f64::INFINITY, |m, v| m.min(*v));
+    assert!(
+        (r[3] - range).abs() < 2e-3 * range.max(1e-3),
+        "height {} vs {range}",
+        r[3]
+    );
+    let surfzone_engine::scene::wavepaddles_xml::PaddleSea::Irregular(sea) = &p.sea else {
+        panic!("irregular")
+    };
+    let (m0, m2) = sea.components.iter().fold((0.0, 0.0), |(a, b), c| {
+        let e = 0.5 * c.amplitude * c.amplitude;
+        (a + e, b + e * c.f * c.f)
+    });
+    let tz = (m0 / m2).sqrt();
+    let t_mean = rows.iter().map(|r| r[2]).sum::<f64>() / rows.len() as f64;
+    assert!((t_mean / tz - 1.0).abs() < 0.10, "mean period {t_mean} vs Tz {tz}");
     let _ = std::fs::remove_dir_all(&dir);
 }

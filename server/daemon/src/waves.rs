@@ -390,6 +390,39 @@ pub fn print_stream(r: &StreamReport) {
     }
 }
 
+/// `<saveseriewaves>`: the individual waves of the theoretical elevation at xpos over
+/// [timemin, timemax], by zero up-crossing (sampled every Tp/100): `Wave;Time [s];Period [s];
+/// Height [m]`, one row per wave from its first up-crossing.
+fn serie_waves_csv(
+    p: &surfzone_engine::scene::wavepaddles_xml::PaddleDef,
+    sw: &surfzone_engine::scene::wavepaddles_xml::SaveSerie,
+) -> String {
+    let n = ((sw.tmax - sw.tmin) / sw.dt).floor() as usize;
+    let samples: Vec<(f64, f64)> = (0..=n)
+        .map(|i| {
+            let t = sw.tmin + i as f64 * sw.dt;
+            let tau = t - p.start;
+            (t, if tau >= 0.0 { p.eta(sw.xpos, tau) } else { 0.0 })
+        })
+        .collect();
+    // Up-crossing instants, interpolated between samples.
+    let ups: Vec<(usize, f64)> = samples
+        .windows(2)
+        .enumerate()
+        .filter(|(_, w)| w[0].1 < 0.0 && w[1].1 >= 0.0)
+        .map(|(i, w)| (i, w[0].0 + (w[1].0 - w[0].0) * (-w[0].1) / (w[1].1 - w[0].1)))
+        .collect();
+    let mut csv = String::from("Wave;Time [s];Period [s];Height [m]\n");
+    for (k, pair) in ups.windows(2).enumerate() {
+        let ((i0, t0), (i1, t1)) = (pair[0], pair[1]);
+        let seg = &samples[i0..=i1];
+        let hi = seg.iter().fold(f64::NEG_INFINITY, |m, s| m.max(s.1));
+        let lo = seg.iter().fold(f64::INFINITY, |m, s| m.min(s.1));
+        csv.push_str(&format!("{};{t0:.6};{:.6};{:.6}\n", k + 1, t1 - t0, hi - lo));
+    }
+    csv
+}
+
 /// A flap's rotation, if the wavemaker of `mkbound` is a flap.
 fn flap_motion(
     scene: &surfzone_engine::Scene,
@@ -410,7 +443,8 @@ fn flap_motion(
 ///   paddle's displacement along pistondir and the theoretical elevation and velocity at
 ///   (xpos, zpos) at 1st and 2nd order (an irregular sea: linear in both);
 /// - `WavePaddle_mkbNNNN_serie.csv`: `Time [s];Position [m];Elevation [m]` over the series'
-///   window.
+///   window;
+/// - `WavePaddle_mkbNNNN_seriewaves.csv`: the series' individual waves (`serie_waves_csv`).
 pub fn save_paddle_files(
     scene: &surfzone_engine::Scene,
     dir: &std::path::Path,
@@ -419,7 +453,7 @@ pub fn save_paddle_files(
     use surfzone_engine::scene::wavepaddles_xml::PaddleSea;
     let mut written = Vec::new();
     for p in &scene.wave_paddles {
-        if p.save_motion.is_empty() && p.save_serie.is_none() {
+        if p.save_motion.is_empty() && p.save_serie.is_none() && p.save_serie_waves.is_none() {
             continue;
         }
         std::fs::create_dir_all(dir).map_err(|e| crate::error::io_err(dir, e))?;
@@ -488,6 +522,11 @@ pub fn save_paddle_files(
             }
             let path = dir.join(format!("WavePaddle_mkb{:04}_serie.csv", p.mkbound));
             std::fs::write(&path, csv).map_err(|e| crate::error::io_err(&path, e))?;
+            written.push(path);
+        }
+        if let Some(sw) = &p.save_serie_waves {
+            let path = dir.join(format!("WavePaddle_mkb{:04}_seriewaves.csv", p.mkbound));
+            std::fs::write(&path, serie_waves_csv(p, sw)).map_err(|e| crate::error::io_err(&path, e))?;
             written.push(path);
         }
     }

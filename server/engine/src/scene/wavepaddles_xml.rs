@@ -48,6 +48,8 @@ pub struct PaddleDef {
     pub save_motion: Vec<SaveMotion>,
     /// `<saveserie>` (irregular waves).
     pub save_serie: Option<SaveSerie>,
+    /// `<saveseriewaves timemin timemax xpos>` (irregular waves): the series' individual waves.
+    pub save_serie_waves: Option<SaveSerie>,
     /// Validity and breaking warnings, and aliases used.
     pub warnings: Vec<String>,
 }
@@ -217,12 +219,13 @@ const SPECTRUM_CHILDREN: &[&str] = &[
     "awas_zsurf",
     "savemotion",
     "saveserie",
+    "saveseriewaves",
 ];
 
 /// Wavemakers and options of DualSPHysics that surfzone does not have yet: refused by name.
 const UNIMPLEMENTED: &[&str] = &["piston_solitary", "piston_focused"];
 const KINDS: &[&str] = &["piston", "piston_spectrum", "flap", "flap_spectrum"];
-const OPTIONS_UNIMPLEMENTED: &[&str] = &["saveseriewaves", "calcserielength", "usefiledata"];
+const OPTIONS_UNIMPLEMENTED: &[&str] = &["calcserielength", "usefiledata"];
 /// The seed's spellings of DualSPHysics names (SCENES.md): accepted with a warning.
 const ALIASES: &[(&str, &str)] = &[("saveseriwaves", "saveseriewaves")];
 
@@ -422,6 +425,7 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool, is_flap: b
     };
     let mut save_motion = Vec::new();
     let mut save_serie = None;
+    let mut save_serie_waves = None;
     for c in el.children()? {
         let opt = |a: &str| -> Result<Option<f64>> {
             match c.opt_f64(a)? {
@@ -459,12 +463,28 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool, is_flap: b
                     xpos: opt("xpos")?.unwrap_or(0.0),
                 });
             }
+            // DualSPHysics's name, or the seed's spelling of it.
+            "saveseriewaves" | "saveseriwaves" => {
+                c.check_attrs(&["timemin", "timemax", "xpos"])?;
+                let tmin = opt("timemin")?.unwrap_or(0.0);
+                let tmax = c.f64("timemax")?;
+                if tmax <= tmin {
+                    return Err(c.err(format!("<{}>: timemax {tmax} must exceed timemin {tmin}", c.name())));
+                }
+                save_serie_waves = Some(SaveSerie {
+                    tmin,
+                    tmax,
+                    dt: period / 100.0,
+                    xpos: opt("xpos")?.unwrap_or(0.0),
+                });
+            }
             _ => {}
         }
     }
     Ok(PaddleDef {
         save_motion,
         save_serie,
+        save_serie_waves,
         flap,
         element: match (is_flap, spectrum) {
             (false, false) => "piston",
