@@ -373,8 +373,21 @@ fn awas_runs_and_bad_awas_is_refused() {
 /// displacement (the bound of the paddle parity test: steps · ε · 2h).
 #[test]
 fn the_gpu_moves_the_piston_too() {
+    gpu_follows_the_timeline(&flume(PISTON));
+}
+
+/// The irregular piston on the GPU: the same motion-table path, a sum of 40 harmonics sampled
+/// on the host, the same bound.
+#[test]
+fn the_gpu_moves_the_irregular_piston_too() {
+    gpu_follows_the_timeline(&flume_with("piston_spectrum", SPECTRUM));
+}
+
+/// Runs `xml` on the GPU to 0.2 s and holds the piston's particles to the timeline's
+/// displacement within steps · ε · 2h.
+fn gpu_follows_the_timeline(xml: &str) {
     use surfzone_engine::Backend;
-    let scene = Scene::from_xml(&flume(PISTON), "flume.xml").expect("scene");
+    let scene = Scene::from_xml(xml, "flume.xml").expect("scene");
     let Some(mut g) = surfzone_tests::gpu_or_skip(&scene) else {
         return;
     };
@@ -385,7 +398,7 @@ fn the_gpu_moves_the_piston_too() {
     let bound = g.steps() as f64 * f32::EPSILON as f64 * g.grid().cell;
     let moved = displacements(&scene, g.particles().expect("download"), mk);
     let worst = moved.iter().fold(0f64, |m, (_, d)| m.max((*d - want).length()));
-    assert!(want.x > 1e-4 && !moved.is_empty());
+    assert!(want.x.abs() > 1e-4 && !moved.is_empty(), "the piston has moved: {want}");
     assert!(
         worst <= bound,
         "piston particles {worst:.2e} m off the timeline (bound {bound:.1e})"
