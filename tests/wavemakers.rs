@@ -38,15 +38,20 @@ fn flume_with(tag: &str, piston: &str) -> String {
         .replacen("<execution>", &special, 1)
 }
 
-/// (id, displacement from its initial position) of every particle of mk `mk`.
-fn displacements(scene: &Scene, p: &surfzone_engine::particles::Particles, mk: u16) -> Vec<(u32, glam::DVec3)> {
-    let start: std::collections::HashMap<u32, glam::DVec3> = scene
+/// Each particle's initial position, by id.
+fn start_positions(scene: &Scene) -> std::collections::HashMap<u32, glam::DVec3> {
+    scene
         .particles
         .idp
         .iter()
         .zip(&scene.particles.pos)
         .map(|(i, x)| (*i, *x))
-        .collect();
+        .collect()
+}
+
+/// (id, displacement from its initial position) of every particle of mk `mk`.
+fn displacements(scene: &Scene, p: &surfzone_engine::particles::Particles, mk: u16) -> Vec<(u32, glam::DVec3)> {
+    let start = start_positions(scene);
     (0..p.len())
         .filter(|&i| p.mk[i] == mk)
         .map(|i| (p.idp[i], p.pos[i] - start[&p.idp[i]]))
@@ -477,13 +482,7 @@ fn flap_turns_about_its_hinge() {
     let t = sim.time();
     let (theta, omega) = body.angle_at(t).expect("a flap");
     assert!(theta.abs() > 1e-3, "the flap has turned by t = {t}: {theta}");
-    let start: std::collections::HashMap<u32, glam::DVec3> = scene
-        .particles
-        .idp
-        .iter()
-        .zip(&scene.particles.pos)
-        .map(|(i, x)| (*i, *x))
-        .collect();
+    let start = start_positions(&scene);
     let hinge = glam::DVec3::new(0.06, 0.0, 0.01);
     let p = sim.particles();
     let mut n = 0;

@@ -237,6 +237,15 @@ fn main() {
     }
 }
 
+/// Prints a report as pretty JSON (the commands' `--json`).
+fn print_json(r: &impl serde::Serialize) -> Result<(), CliError> {
+    println!(
+        "{}",
+        serde_json::to_string_pretty(r).map_err(|e| CliError::Other(e.to_string()))?
+    );
+    Ok(())
+}
+
 fn threads_or_all(t: Option<usize>) -> usize {
     t.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1))
 }
@@ -287,10 +296,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             } => {
                 let r = waves::regular(depth, period, height, order, &paddle, hinge)?;
                 if json {
-                    println!(
-                        "{}",
-                        serde_json::to_string_pretty(&r).map_err(|e| CliError::Other(e.to_string()))?
-                    );
+                    print_json(&r)?;
                 } else {
                     waves::print_regular(&r);
                 }
@@ -306,10 +312,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             } => {
                 let r = waves::stream(depth, height, period, length, terms)?;
                 if json {
-                    println!(
-                        "{}",
-                        serde_json::to_string_pretty(&r).map_err(|e| CliError::Other(e.to_string()))?
-                    );
+                    print_json(&r)?;
                 } else {
                     waves::print_stream(&r);
                 }
@@ -334,10 +337,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             } => {
                 let r = waves::spectrum(&spectrum, hs, tp, gamma, fmin, fmax, n)?;
                 if json {
-                    println!(
-                        "{}",
-                        serde_json::to_string_pretty(&r).map_err(|e| CliError::Other(e.to_string()))?
-                    );
+                    print_json(&r)?;
                 } else if csv {
                     print!("{}", waves::spectrum_csv(&r));
                 } else {
@@ -369,10 +369,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 g: gravity,
             })?;
             if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&r).map_err(|e| CliError::Other(e.to_string()))?
-                );
+                print_json(&r)?;
             } else {
                 analyse::print_reflection(&r);
             }
@@ -392,10 +389,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             let s = run::load_scene(&scene)?;
             let r = check::check(&s);
             if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&r).map_err(|e| CliError::Other(e.to_string()))?
-                );
+                print_json(&r)?;
                 Ok(())
             } else {
                 check::print(&r)

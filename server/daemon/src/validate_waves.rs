@@ -37,6 +37,29 @@ impl Maker {
     }
 }
 
+/// A flume of the seed's depth at `dp` (the lattice's depth: the nearest whole number of dp,
+/// 0.26 m at dp 0.02, 0.27 m at 0.01) with a piston and AWAS, a 2-period ramp, nothing else yet:
+/// each validation sets its length, zone, gauges and duration.
+fn base_flume(dp: f64, wave_height: f64, wave_period: f64) -> Flume {
+    Flume {
+        depth: (DEPTH / dp).round() * dp,
+        length: 0.0,
+        dp,
+        wave_height,
+        wave_period,
+        ramp_periods: 2.0,
+        awas: true,
+        awas_drift: None,
+        damping: None,
+        gauges_x: Vec::new(),
+        jonswap: None,
+        flap: false,
+        gauge_dt: 0.0,
+        time_max: 0.0,
+        time_out: 0.0,
+    }
+}
+
 /// The flume of `waves_regular`: the piston, 2 L of water in front of it, three SWL gauges 1.0 L,
 /// 1.1 L and 1.25 L from the paddle (Mansard & Funke's spacings: x12 ≈ L/10, L/6 < x13 < L/3
 /// away from L/5 and 3L/10), and with `absorbing` a damping zone over the last 0.6 L and AWAS at the
@@ -51,22 +74,9 @@ pub fn flume_with(mode: Mode, absorbing: bool, maker: Maker) -> (Flume, (f64, f6
     let w = RegularWave::new((DEPTH / dp).round() * dp, PERIOD, maker.height(), G);
     let l = w.wavelength();
     let mut f = Flume {
-        // The lattice's depth: a whole number of dp (0.26 m reduced, 0.27 m full).
-        depth: (DEPTH / dp).round() * dp,
-        length: 0.0,
-        dp,
-        wave_height: maker.height(),
-        wave_period: PERIOD,
-        ramp_periods: 2.0,
         awas: absorbing,
-        awas_drift: None,
-        damping: None,
-        gauges_x: Vec::new(),
-        jonswap: None,
         flap: maker == Maker::Flap,
-        gauge_dt: 0.0,
-        time_max: 0.0,
-        time_out: 0.0,
+        ..base_flume(dp, maker.height(), PERIOD)
     };
     let face = f.piston_face();
     f.length = ((face + 2.0 * l) / dp).ceil() * dp;
@@ -275,25 +285,12 @@ pub fn irregular_flume(mode: Mode) -> (Flume, (f64, f64)) {
     let w = RegularWave::new(depth, TP, HS, G);
     let l = w.wavelength();
     let mut f = Flume {
-        depth,
-        length: 0.0,
-        dp,
-        wave_height: HS,
-        wave_period: TP,
-        ramp_periods: 2.0,
-        awas: true,
-        awas_drift: None,
-        damping: None,
-        gauges_x: Vec::new(),
-        flap: false,
         jonswap: Some(scenes::Jonswap {
             gamma: 3.3,
             waves: 50,
             seed: 7,
         }),
-        gauge_dt: 0.0,
-        time_max: 0.0,
-        time_out: 0.0,
+        ..base_flume(dp, HS, TP)
     };
     let face = f.piston_face();
     f.length = ((face + 1.5 * l) / dp).ceil() * dp;
@@ -398,21 +395,9 @@ pub fn long_flume(mode: Mode) -> Flume {
     let depth = (DEPTH / dp).round() * dp;
     let l = RegularWave::new(depth, PERIOD, HEIGHT, G).wavelength();
     let mut f = Flume {
-        depth,
-        length: 0.0,
-        dp,
-        wave_height: HEIGHT,
-        wave_period: PERIOD,
-        ramp_periods: 2.0,
-        awas: true,
         awas_drift: Some((1.8, 1.0, 3.0)),
-        damping: None,
-        gauges_x: Vec::new(),
-        jonswap: None,
-        flap: false,
-        gauge_dt: 0.0,
         time_max: long_periods(mode) * PERIOD + 0.01,
-        time_out: 0.0,
+        ..base_flume(dp, HEIGHT, PERIOD)
     };
     f.time_out = f.time_max;
     let face = f.piston_face();

@@ -277,7 +277,7 @@ pub fn series(
             .find(|m| m.mkbound == piston.mkbound)
             .ok_or_else(|| CliError::Other(format!("no motion for mkbound {}", piston.mkbound)))?;
         let timeline = MotionTimeline::build(body, scene.params.time_max, !scene.three_d).map_err(CliError::Other)?;
-        let flap = flap_motion(&scene, piston.mkbound)?;
+        let flap = surfzone_engine::motion::FlapMotion::of_paddle(piston);
         let dir_p = piston.motion.dir;
         let dt = piston.period() / 20.0;
         let n = (scene.params.time_max / dt).floor() as usize;
@@ -423,18 +423,6 @@ fn serie_waves_csv(
     csv
 }
 
-/// A flap's rotation, if the wavemaker of `mkbound` is a flap.
-fn flap_motion(
-    scene: &surfzone_engine::Scene,
-    mkbound: u16,
-) -> Result<Option<surfzone_engine::motion::FlapMotion>, CliError> {
-    let bodies = surfzone_engine::motion::BodyTrack::of_scene(scene).map_err(CliError::Other)?;
-    Ok(bodies
-        .into_iter()
-        .find(|b| b.timeline.mkbound == mkbound)
-        .and_then(|b| b.flap))
-}
-
 /// The files a scene's `<savemotion>` and `<saveserie>` ask for, written into `dir` (by
 /// `surfzone run` before it starts, and by `waves series`):
 /// - `WavePaddle_mkbNNNN.csv` (and `…_2.csv`, … for further `<savemotion>` lines): a header
@@ -463,7 +451,7 @@ pub fn save_paddle_files(
             .find(|m| m.mkbound == p.mkbound)
             .ok_or_else(|| CliError::Other(format!("no motion for mkbound {}", p.mkbound)))?;
         let timeline = MotionTimeline::build(body, scene.params.time_max, !scene.three_d).map_err(CliError::Other)?;
-        let flap = flap_motion(scene, p.mkbound)?;
+        let flap = surfzone_engine::motion::FlapMotion::of_paddle(p);
         let position = |t: f64| match &flap {
             Some(f) => f.stroke_at(t).0,
             None => timeline.displacement(t).dot(p.motion.dir),

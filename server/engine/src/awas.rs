@@ -176,17 +176,19 @@ impl Awas {
     /// One update at time t with the surface `z_measured` at the gauge (needed where
     /// [`Awas::needs_measurement`] says so; without it the update keeps the current correction),
     /// the paddle's wave-making velocity `u_target` and its displacement along x `disp` (before
-    /// this update).
-    pub fn update(&mut self, t: f64, z_measured: Option<f64>, u_target: f64, disp: f64) {
+    /// this update). Returns whether the correction's velocity changed (the paddle must then be
+    /// placed again).
+    pub fn update(&mut self, t: f64, z_measured: Option<f64>, u_target: f64, disp: f64) -> bool {
         if self.bias.is_none() {
             // The first measurement (the backends give it after the first step, in still
             // water) calibrates the gauge.
             if let Some(z) = z_measured {
                 self.bias = Some(z - self.def.swl);
             }
-            return;
+            return false;
         }
         if !self.active(t) {
+            let was_moving = self.du != 0.0;
             if self.started {
                 // The paddle stopped: the correction stays where it is.
                 self.offset += self.du * (t - self.t_last).max(0.0);
@@ -194,7 +196,7 @@ impl Awas {
                 self.t_last = t;
             }
             self.u_last = u_target;
-            return;
+            return was_moving;
         }
         if !self.started {
             // The first sample starts the clock: a correction needs an interval to ramp up
@@ -202,10 +204,10 @@ impl Awas {
             self.started = true;
             self.t_last = t;
             self.u_last = u_target;
-            return;
+            return false;
         }
         let Some(z_measured) = z_measured else {
-            return;
+            return false;
         };
         let dt = t - self.t_last;
         let x_rel = disp + self.def.gauge_x;
@@ -253,5 +255,6 @@ impl Awas {
                 limited,
             });
         }
+        true
     }
 }

@@ -95,6 +95,22 @@ pub struct FlapMotion {
 }
 
 impl FlapMotion {
+    /// The rotation of a flap wavemaker (None for a piston).
+    pub fn of_paddle(w: &crate::scene::wavepaddles_xml::PaddleDef) -> Option<FlapMotion> {
+        let h = w.flap.as_ref()?;
+        Some(FlapMotion {
+            point: h.axis0,
+            axis: (h.axis1 - h.axis0).normalize(),
+            lever: h.lever,
+            stroke: PaddleMotion {
+                dir: DVec3::X,
+                ..w.motion.clone()
+            },
+            start: w.start,
+            finish: w.finish,
+        })
+    }
+
     /// The stroke at the still water level and its rate at time t.
     pub fn stroke_at(&self, t: f64) -> (f64, f64) {
         if t <= self.start {
@@ -334,19 +350,7 @@ impl BodyTrack {
                     .wave_paddles
                     .iter()
                     .find(|w| w.mkbound == m.mkbound)
-                    .and_then(|w| {
-                        w.flap.as_ref().map(|h| FlapMotion {
-                            point: h.axis0,
-                            axis: (h.axis1 - h.axis0).normalize(),
-                            lever: h.lever,
-                            stroke: PaddleMotion {
-                                dir: DVec3::X,
-                                ..w.motion.clone()
-                            },
-                            start: w.start,
-                            finish: w.finish,
-                        })
-                    });
+                    .and_then(FlapMotion::of_paddle);
                 Ok(BodyTrack {
                     timeline,
                     mk,
@@ -439,16 +443,15 @@ impl BodyTrack {
     }
 
     /// Feeds the absorption the surface its gauge measured at time t (None where
-    /// [`BodyTrack::awas_gauge`] asked for none).
-    pub fn awas_update(&mut self, t: f64, z_measured: Option<f64>) {
+    /// [`BodyTrack::awas_gauge`] asked for none); true where its correction changed, so that the
+    /// body must be placed again.
+    pub fn awas_update(&mut self, t: f64, z_measured: Option<f64>) -> bool {
         let u = match &self.flap {
             Some(f) => f.stroke_at(t).1,
             None => self.timeline.velocity(t).x,
         };
         let disp = self.stroke_at(t).0;
-        if let Some(a) = &mut self.awas {
-            a.update(t, z_measured, u, disp);
-        }
+        self.awas.as_mut().is_some_and(|a| a.update(t, z_measured, u, disp))
     }
 }
 

@@ -357,7 +357,7 @@ impl Simulation {
     }
 
     /// Feeds each absorbing wavemaker the surface its gauge measures now, and places the
-    /// bodies again with the corrected motion.
+    /// bodies again where a correction changed.
     fn update_awas(&mut self) {
         let probe = Probe {
             particles: &self.particles,
@@ -370,6 +370,7 @@ impl Simulation {
         };
         let t = self.time;
         let first = self.steps == 0;
+        let mut changed = false;
         for body in self.motions.iter_mut().filter(|b| b.awas.is_some()) {
             // No measurement before the first step (the GPU backend has no sorted state then;
             // both calibrate after it).
@@ -382,9 +383,11 @@ impl Simulation {
                 }) => Some(probe.swl(point0, point2, point_dp, mass_limit).z),
                 _ => None,
             };
-            body.awas_update(t, z);
+            changed |= body.awas_update(t, z);
         }
-        self.set_moving(t);
+        if changed {
+            self.set_moving(t);
+        }
     }
 
     /// Advances one time step.

@@ -607,7 +607,7 @@ impl GpuSimulation {
     }
 
     /// Feeds each absorbing wavemaker the surface its gauge measures on the device now and
-    /// places the bodies again with the corrected motion (as the CPU backend does each step).
+    /// places the bodies again where a correction changed (as the CPU backend does each step).
     fn update_awas(&mut self) -> Result<(), NumericalError> {
         let t = self.time;
         let asks: Vec<(usize, GaugeDef)> = self
@@ -633,6 +633,7 @@ impl GpuSimulation {
         } else {
             self.measure_on_device(&defs).map_err(|e| self.device_error(e))?
         };
+        let mut changed = false;
         for (i, body) in self.motions.iter_mut().enumerate() {
             if body.awas.is_none() {
                 continue;
@@ -645,9 +646,11 @@ impl GpuSimulation {
                     GaugeValue::Swl(p) => Some(p.z),
                     _ => None,
                 });
-            body.awas_update(t, z);
+            changed |= body.awas_update(t, z);
         }
-        self.place_bodies();
+        if changed {
+            self.place_bodies();
+        }
         Ok(())
     }
 
