@@ -533,3 +533,63 @@ fn the_gpu_turns_the_flap_too() {
     assert!(dx <= bound, "flap particles {dx:.2e} m from the CPU's");
     assert!(dv <= 1e-4 * vmax, "flap velocity differs by {dv:.2e}");
 }
+
+/// With mDBC (`Boundary` 2) a flap's ghost vectors turn with it: on the CPU by the body's angle
+/// (a rotation about +y by θ), on the GPU to the CPU's vectors, both within the f32 rounding of
+/// one rotation per half step, 2·steps·ε of |g| (the vectors are stored in f32); and the two
+/// backends' walls get the same densities.
+#[test]
+fn mdbc_ghost_vectors_turn_with_the_flap() {
+    use surfzone_engine::Backend;
+    let xml = flume_with("flap", FLAP).replacen(
+        r#"<parameter key="Boundary" value="1" />"#,
+        r#"<parameter key="Boundary" value="2" />"#,
+        1,
+    );
+    let scene = Scene::from_xml(&xml, "flume.xml").expect("scene");
+    let body = BodyTrack::of_scene(&scene).expect("bodies")[0].clone();
+    let mk = scene.mk_of_mkbound(1).expect("flap mk");
+    let mut c = surfzone_engine::Simulation::new(&scene).expect("sim");
+    c.advance(0.3).expect("cpu");
+    let bound = 2.0 * c.steps() as f64 * f32::EPSILON as f64;
+    let (theta, _) = body.angle_at(c.time()).expect("a flap");
+    assert!(theta.abs() > 1e-3, "the flap has turned: {theta}");
+    let q = glam::DQuat::from_axis_angle(glam::DVec3::Y, theta);
+    let flap_ids: Vec<u32> = (0..scene.particles.len())
+        .filter(|&i| scene.particles.mk[i] == mk)
+        .map(|i| scene.particles.idp[i])
+        .collect();
+    let mut turned = 0;
+    for &id in &flap_ids {
+        let g0 = scene.bound_normals[id as usize].as_dvec3();
+        let g = c.ghost_vectors()[id as usize].as_dvec3();
+        assert!(
+            (g - q * g0).length() <= bound * g0.length(),
+            "ghost of {id}: {g} vs {}",
+            q * g0
+        );
+        turned += usize::from(g0 != glam::DVec3::ZERO);
+    }
+    assert!(turned > 20, "{turned} flap particles with ghosts");
+    let Some(mut g) = surfzone_tests::gpu_or_skip(&scene) else {
+        return;
+    };
+    g.advance(0.3).expect("gpu");
+    let gg = g.ghost_vectors().expect("ghost download");
+    let mut gap = 0f64;
+    for &id in &flap_ids {
+        let (a, b) = (c.ghost_vectors()[id as usize], gg[id as usize]);
+        gap = gap.max(((a - b).length() / a.length().max(1e-30)) as f64);
+    }
+    let pc = c.particles().clone();
+    let pg = g.particles().expect("download").clone();
+    let ig: std::collections::HashMap<u32, usize> = pg.idp.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+    let drho = (0..pc.len())
+        .filter(|&i| !pc.kind[i].is_fluid())
+        .map(|i| (pc.rho[i] - pg.rho[ig[&pc.idp[i]]]).abs())
+        .fold(0f32, f32::max);
+    eprintln!("mDBC flap: ghost gap {gap:.2e} relative (bound {bound:.1e}), wall density gap {drho:.2e} kg/m³");
+    assert!(gap <= bound, "GPU ghost vectors {gap:.2e} from the CPU's");
+    // The CPU–GPU density bound of tests/mdbc.rs (1e-5 relative).
+    assert!(drho < 0.01, "wall density gap {drho}");
+}

@@ -67,6 +67,7 @@ fn physics(c: &Case) -> Physics {
         coefh: c.coefh,
         // One layer of wall particles, as DualSPHysics's Val2D and GenCase's boxfill faces.
         wall_layers: Some(1),
+        boundary: 1,
     }
 }
 

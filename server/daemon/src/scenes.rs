@@ -13,6 +13,8 @@ pub struct Physics {
     /// Layers of boundary particles in the walls; `None`: enough to hold the whole kernel
     /// support (2h) of the fluid next to them. DualSPHysics's Val2D draws a single layer.
     pub wall_layers: Option<u32>,
+    /// DualSPHysics Boundary: 1 DBC, 2 mDBC.
+    pub boundary: u8,
 }
 
 impl Default for Physics {
@@ -23,6 +25,7 @@ impl Default for Physics {
             density_dt: 2,
             coefh: 1.0,
             wall_layers: None,
+            boundary: 1,
         }
     }
 }
@@ -80,6 +83,7 @@ fn walls(length: f64, height: f64, dp: f64, width: Option<f64>, layers: u32) -> 
 fn parameters(p: &Physics, time_max: f64, time_out: f64) -> String {
     format!(
         r#"        <parameters>
+            <parameter key="Boundary" value="{}" />
             <parameter key="StepAlgorithm" value="{}" />
             <parameter key="Kernel" value="2" />
             <parameter key="ViscoTreatment" value="1" />
@@ -97,7 +101,7 @@ fn parameters(p: &Physics, time_max: f64, time_out: f64) -> String {
                 <posmax x="default" y="default" z="default + 50%" />
             </simulationdomain>
         </parameters>"#,
-        p.step_algorithm, p.visco, p.density_dt
+        p.boundary, p.step_algorithm, p.visco, p.density_dt
     )
 }
 

@@ -80,6 +80,8 @@ pub struct Simulation {
     saved: SavedState,
     motions: Vec<BodyTrack>,
     damping: Vec<crate::damping::DampingZone>,
+    /// mDBC ghost vectors by particle id (empty with DBC); a flap's turn with its particles.
+    ghost: Vec<Vec3>,
     domain: (DVec3, DVec3),
     rule: TimeStepRule,
     time: f64,
@@ -167,6 +169,13 @@ impl Simulation {
         let motions = BodyTrack::of_scene(scene)?;
         let rule = TimeStepRule::of_scene(scene);
         let particles = scene.particles.clone();
+        if consts.mdbc && scene.bound_normals.len() != particles.n_boundary() {
+            return Err(format!(
+                "mDBC needs a ghost vector for each of the {} boundary particles; the scene has {}",
+                particles.n_boundary(),
+                scene.bound_normals.len()
+            ));
+        }
         let n_fluid_initial = particles.n_fluid();
         let saved = SavedState::of(&particles);
         Ok(Simulation {
@@ -182,6 +191,7 @@ impl Simulation {
             saved,
             motions,
             damping: scene.damping.clone(),
+            ghost: scene.bound_normals.clone(),
             domain: (scene.domain_min, scene.domain_max),
             rule,
             time: 0.0,
@@ -216,6 +226,11 @@ impl Simulation {
     /// Steps whose dt was raised to dt_min.
     pub fn dt_raised_count(&self) -> u64 {
         self.dt_raised_count
+    }
+
+    /// The mDBC ghost vectors by particle id (turned with the flaps); empty with DBC.
+    pub fn ghost_vectors(&self) -> &[Vec3] {
+        &self.ghost
     }
 
     pub fn grid(&self) -> &CellGrid {
@@ -304,6 +319,18 @@ impl Simulation {
         let t0 = Instant::now();
         self.prepare_inputs();
         let c = &self.consts;
+        if c.mdbc {
+            let p = &mut self.particles;
+            crate::sph::mdbc::correct_boundary_density(
+                c,
+                &self.grid,
+                &self.sort,
+                &mut self.inputs,
+                &p.idp,
+                &mut p.rho,
+                &self.ghost,
+            );
+        }
         let s = interaction::compute_forces(c, &self.grid, &self.sort, &self.inputs, &mut self.deriv);
         self.timings.forces += t0.elapsed();
         s
@@ -345,6 +372,9 @@ impl Simulation {
                         // A flap: rigid rotation about its hinge axis, velocity ω × r.
                         let arm = q * (self.particles.pos[i] - r.point);
                         self.particles.pos[i] = r.point + arm;
+                        if let Some(g) = self.ghost.get_mut(self.particles.idp[i] as usize) {
+                            *g = (q * g.as_dvec3()).as_vec3();
+                        }
                         self.particles.vel[i] = (r.axis.cross(arm) * r.omega).as_vec3();
                     }
                     _ => {

@@ -6,12 +6,13 @@
 //! Each shader and the CPU code it is tested against (`tests/gpu_parity.rs`):
 //! - `sort.wgsl`, `scan.wgsl`: [`twins`] (`sort_kernels_match_their_cpu_twins`);
 //! - `forces.wgsl`, `reduce.wgsl`, `integrate.wgsl`: the engine's `sph::interaction`,
+//!   `sph::mdbc` (`tests/mdbc.rs`),
 //!   `sph::timestep` and `sph::integrator` (one-step parity of every field, the dam break, the
 //!   moving paddle), and `damping` (`damping_matches_the_cpu`);
 //! - `gauges.wgsl`: the engine's `gauges::measure::Probe` (`gauge_kernels_match_their_cpu_twin`).
 
 use crate::context::GpuError;
-use surfzone_engine::scene::params::{DensityDiffusion, KernelKind, ViscoKind};
+use surfzone_engine::scene::params::{KernelKind, ViscoKind};
 use surfzone_engine::sph::SphConstants;
 
 const COMMON: &str = include_str!("shaders/common.wgsl");
@@ -22,8 +23,8 @@ const REDUCE: &str = include_str!("shaders/reduce.wgsl");
 const INTEGRATE: &str = include_str!("shaders/integrate.wgsl");
 const GAUGES: &str = include_str!("shaders/gauges.wgsl");
 
-/// Storage buffers bound in `common.wgsl` (bindings 1–26).
-pub const STORAGE_BUFFERS: u32 = 26;
+/// Storage buffers bound in `common.wgsl` (bindings 1–27).
+pub const STORAGE_BUFFERS: u32 = 27;
 
 /// Every pipeline of a run.
 pub struct Kernels {
@@ -40,6 +41,8 @@ pub struct Kernels {
     pub copy_back: wgpu::ComputePipeline,
     pub set_count: wgpu::ComputePipeline,
     pub forces: wgpu::ComputePipeline,
+    /// mDBC boundary densities, before each `forces` (mDBC scenes only).
+    pub mdbc: wgpu::ComputePipeline,
     pub reduce_partial: wgpu::ComputePipeline,
     /// reduce_dt with MODE 0 (predictor), 1 (corrector), 2 (Verlet).
     pub reduce_dt: [wgpu::ComputePipeline; 3],
@@ -138,12 +141,7 @@ impl Kernels {
         };
         let pipe = |m: &wgpu::ShaderModule, entry: &str, constants: &[(&str, f64)]| pipe_in(&pl, m, entry, constants);
         let b = |v: bool| if v { 1.0 } else { 0.0 };
-        let ddt = match c.density_dt {
-            DensityDiffusion::None => 0.0,
-            DensityDiffusion::Molteni => 1.0,
-            DensityDiffusion::Fourtakas => 2.0,
-            DensityDiffusion::FourtakasFull => 3.0,
-        };
+        let ddt = f64::from(surfzone_engine::sph::interaction::ddt_code(c));
         let kernel = match c.kernel {
             KernelKind::Wendland => 0.0,
             KernelKind::CubicSpline => 1.0,
@@ -153,6 +151,7 @@ impl Kernels {
             ("KERNEL", kernel),
             ("LAM", b(c.visco_kind == ViscoKind::Laminar)),
             ("DDT", ddt),
+            ("MDBC", b(c.mdbc)),
         ];
         let k = Kernels {
             bin_keys: pipe(&sort, "bin_keys", &[]),
@@ -167,6 +166,7 @@ impl Kernels {
             copy_back: pipe(&sort, "copy_back", &[]),
             set_count: pipe(&sort, "set_count", &[]),
             forces: pipe(&forces, "forces", &force_consts),
+            mdbc: pipe(&forces, "mdbc", &force_consts),
             reduce_partial: pipe(&reduce, "reduce_partial", &[]),
             reduce_dt: [0.0, 1.0, 2.0].map(|m| pipe(&reduce, "reduce_dt", &[("MODE", m)])),
             save: pipe(&integrate, "save", &[]),

@@ -52,6 +52,8 @@ struct Buffers {
     records: wgpu::Buffer,
     excluded: wgpu::Buffer,
     motion: wgpu::Buffer,
+    /// mDBC ghost vectors by particle id (one zero entry with DBC).
+    ghost: wgpu::Buffer,
     /// Read-back of the state and a batch's records, reused every batch.
     staging: wgpu::Buffer,
     bind: wgpu::BindGroup,
@@ -305,6 +307,20 @@ impl GpuSimulation {
         let motion_entries = 1 + motions.len().max(1) as u64 * (motion_samples(MAX_BATCH) as u64 + 2);
         let motion = storage(d, "motion", motion_entries * std::mem::size_of::<Motion>() as u64);
         let damping = init(d, "damping", bytemuck::cast_slice(&damping_table(scene, &grid)));
+        // mDBC ghost vectors by particle id (boundaries have ids 0..n_boundary).
+        let ghost_table: Vec<[f32; 4]> = if scene.bound_normals.is_empty() {
+            vec![[0.0; 4]]
+        } else {
+            scene.bound_normals.iter().map(|g| [g.x, g.y, g.z, 0.0]).collect()
+        };
+        if consts.mdbc && scene.bound_normals.len() != parts.n_boundary() {
+            return Err(GpuError::Device(format!(
+                "mDBC needs a ghost vector for each of the {} boundary particles; the scene has {}",
+                parts.n_boundary(),
+                scene.bound_normals.len()
+            )));
+        }
+        let ghost = init(d, "ghost", bytemuck::cast_slice(&ghost_table));
         let all = [
             &prm,
             &state,
@@ -333,6 +349,7 @@ impl GpuSimulation {
             &excluded,
             &motion,
             &damping,
+            &ghost,
         ];
         let entries: Vec<wgpu::BindGroupEntry> = all
             .iter()
@@ -360,6 +377,7 @@ impl GpuSimulation {
             records,
             excluded,
             motion,
+            ghost,
             staging: readback_buffer(d, std::mem::size_of::<State>() as u64 + MAX_BATCH as u64 * 8),
             bind,
         };
@@ -434,6 +452,9 @@ impl GpuSimulation {
 
     fn encode_forces(&self, pass: &mut wgpu::ComputePass, mode: usize) {
         let k = &self.k;
+        if self.consts.mdbc {
+            self.dispatch(pass, &k.mdbc, self.n_cap, WG);
+        }
         self.dispatch(pass, &k.forces, self.n_cap, WG);
         pass.set_pipeline(&k.reduce_partial);
         pass.dispatch_workgroups(256, 1, 1);
@@ -918,6 +939,17 @@ fn bits(u: u32) -> f32 {
 }
 
 impl GpuSimulation {
+    /// The mDBC ghost vectors by particle id as the device holds them now (turned with the
+    /// flaps); empty with DBC.
+    pub fn ghost_vectors(&self) -> Result<Vec<Vec3>, GpuError> {
+        if !self.consts.mdbc {
+            return Ok(Vec::new());
+        }
+        let r = self.read(None, &[(&self.b.ghost, 0, self.b.ghost.size())])?;
+        let g: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&r[0]);
+        Ok(g.iter().map(|v| Vec3::new(v[0], v[1], v[2])).collect())
+    }
+
     /// The gauges measured on the host from a download of the device state, by the CPU's
     /// `Probe`: the twin the device's gauge kernels are tested against.
     pub fn measure_on_host(&self, gauges: &[GaugeDef]) -> Result<Vec<GaugeValue>, GpuError> {

@@ -1,9 +1,9 @@
 //! Reading a whole case: `<case><casedef>…</casedef><execution>…</execution></case>`.
 
 use super::geometry::{BoxFaces, DrawMode, Lattice, Material};
-use super::params::{Parameters, read_parameters};
+use super::params::{BoundaryMethod, Parameters, read_parameters};
 use super::xml::{El, Result, unknown_element};
-use super::{BackendRequest, Scene, gauges_xml, motion_xml, wavepaddles_xml};
+use super::{BackendRequest, Scene, gauges_xml, motion_xml, normals, wavepaddles_xml};
 use crate::error::SceneError;
 use crate::motion::{Begin, Movement, MovementDef};
 use crate::particles::{Kind, Particles};
@@ -283,6 +283,27 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
         }
     }
 
+    let bound_normals = match params.boundary {
+        BoundaryMethod::Dbc => Vec::new(),
+        BoundaryMethod::Mdbc => {
+            let n_bound = particles.n_boundary();
+            debug_assert!(
+                particles.idp[..n_bound]
+                    .iter()
+                    .enumerate()
+                    .all(|(i, &id)| id as usize == i)
+            );
+            let g = normals::ghost_vectors(&lattice, &particles.pos[..n_bound], 2.0 * h, three_d);
+            if g.iter().all(|v| *v == DVec3::ZERO) {
+                return Err(casedef.err(
+                    "Boundary 2 (mDBC): no boundary particle lies within 2h of a node fluid can reach, so no \
+                     wall normal could be computed",
+                ));
+            }
+            g.iter().map(|v| v.as_vec3()).collect()
+        }
+    };
+
     let mass_fluid = k.rho0 * dp.powi(if three_d { 3 } else { 2 });
     let gauges = match gauge_el {
         Some(el) => gauges_xml::read_gauges(
@@ -311,6 +332,7 @@ pub fn read_case(text: &str, file: &str) -> Result<Scene> {
         cfl: k.cfl,
         hswl,
         particles,
+        bound_normals,
         bound_mks,
         params,
         motions: motions.into_iter().map(|(m, _)| m).collect(),

@@ -8,6 +8,7 @@ mod damping_xml;
 mod gauges_xml;
 pub mod geometry;
 mod motion_xml;
+pub mod normals;
 pub mod params;
 pub mod wavepaddles_xml;
 pub mod xml;
@@ -35,6 +36,10 @@ pub struct Scene {
     /// Still-water height used by the sound-speed rule.
     pub hswl: f64,
     pub particles: Particles,
+    /// mDBC ghost vectors of the boundary particles, by particle id (boundaries have ids
+    /// 0..n_boundary): the ghost node of particle i sits at pos + bound_normals[idp]
+    /// (`normals::ghost_vectors`). Empty with DBC.
+    pub bound_normals: Vec<glam::Vec3>,
     /// mkbound of each boundary mk, for motion and force gauges: (mk, mkbound).
     pub bound_mks: Vec<(u16, u16)>,
     pub params: Parameters,

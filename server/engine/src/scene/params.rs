@@ -39,6 +39,16 @@ pub enum DensityDiffusion {
     FourtakasFull,
 }
 
+/// Boundary condition of the boundary particles (`Boundary`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoundaryMethod {
+    /// Dynamic boundary conditions (Crespo et al. 2007): density by continuity (DualSPHysics 1).
+    Dbc,
+    /// Modified DBC (English et al. 2021): density extrapolated from a ghost node mirrored
+    /// across the wall, with the wall velocity kept (`SlipMode` 1) (DualSPHysics 2).
+    Mdbc,
+}
+
 /// One limit of `simulationdomain`: `default`, a number, `default ± value` or `default ± N%`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DomainLimit {
@@ -99,6 +109,7 @@ impl Default for DomainSpec {
 /// The execution parameters with DualSPHysics's defaults.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parameters {
+    pub boundary: BoundaryMethod,
     pub step_algorithm: StepAlgorithm,
     pub verlet_steps: u32,
     pub kernel: KernelKind,
@@ -131,6 +142,7 @@ pub struct Parameters {
 impl Default for Parameters {
     fn default() -> Self {
         Parameters {
+            boundary: BoundaryMethod::Dbc,
             step_algorithm: StepAlgorithm::Verlet,
             verlet_steps: 40,
             kernel: KernelKind::Wendland,
@@ -164,9 +176,11 @@ type OffOnly = (&'static str, fn(f64) -> bool, &'static str);
 
 const OFF_ONLY: &[OffOnly] = &[
     ("Shifting", |v| v == 0.0, "particle shifting"),
-    ("Boundary", |v| v == 1.0, "mDBC boundaries (Boundary 2)"),
-    ("SlipMode", |v| v == 1.0, "mDBC slip modes"),
-    ("NoPenetration", |v| v == 0.0, "mDBC no-penetration"),
+    (
+        "SlipMode",
+        |v| v == 1.0,
+        "mDBC slip modes 2 (no-slip) and 3 (free slip)",
+    ),
     ("ShiftAdvALE", |v| v == 0.0, "ALE advanced shifting"),
     (
         "ShiftAdvNCPress",
@@ -187,6 +201,8 @@ const OFF_ONLY: &[OffOnly] = &[
 /// Keys whose value does not change what surfzone computes (they tune features that are off, or
 /// only DualSPHysics's own console or file output).
 const INERT: &[&str] = &[
+    // Acts only with SlipMode 2 and 3, which are refused.
+    "NoPenetration",
     "ShiftCoef",
     "ShiftTFS",
     "ShiftAdvCoef",
@@ -201,6 +217,7 @@ const INERT: &[&str] = &[
 
 /// Every key surfzone implements.
 const IMPLEMENTED: &[&str] = &[
+    "Boundary",
     "StepAlgorithm",
     "VerletSteps",
     "Kernel",
@@ -292,6 +309,12 @@ fn read_parameter(c: &El, p: &mut Parameters) -> Result<()> {
     };
     let zero_off = |v: f64| if v > 0.0 { Some(v) } else { None };
     match key {
+        "Boundary" => {
+            p.boundary = match choice(&[1.0, 2.0], "1 (DBC), 2 (mDBC)")? as i32 {
+                1 => BoundaryMethod::Dbc,
+                _ => BoundaryMethod::Mdbc,
+            }
+        }
         "StepAlgorithm" => {
             p.step_algorithm = match choice(&[1.0, 2.0], "1 (Verlet), 2 (Symplectic)")? as i32 {
                 1 => StepAlgorithm::Verlet,

@@ -1,7 +1,7 @@
 //! The constants of a run, derived once from the scene as DualSPHysics derives them.
 
 use super::eos::Tait;
-use crate::scene::params::{DensityDiffusion, KernelKind, Parameters, ViscoKind};
+use crate::scene::params::{BoundaryMethod, DensityDiffusion, KernelKind, Parameters, ViscoKind};
 use glam::DVec3;
 
 /// Everything the interaction loops and integrators need to know about the physics.
@@ -26,6 +26,9 @@ pub struct SphConstants {
     pub visco_bound_factor: f64,
     pub density_dt: DensityDiffusion,
     pub delta: f64,
+    /// mDBC (`Boundary` 2): boundary density from ghost nodes (`sph::mdbc`) instead of
+    /// continuity, and Molteni's diffusion over fluid–boundary pairs too, as DualSPHysics does.
+    pub mdbc: bool,
 }
 
 impl SphConstants {
@@ -62,6 +65,7 @@ impl SphConstants {
             visco_bound_factor: p.visco_bound_factor,
             density_dt: p.density_dt,
             delta: p.density_dt_value,
+            mdbc: p.boundary == BoundaryMethod::Mdbc,
         }
     }
 

@@ -378,7 +378,8 @@ impl<'a, K: Kernel> Ctx<'a, K> {
             nb.dr[2][k] = 0.0;
             nb.rr2[k] = c.four_h2;
         }
-        let with_hyd = DDT >= 2 && (FLUID_B || DDT == 3);
+        // Fourtakas's hydrostatic part: over fluid pairs (2), or all pairs (3).
+        let with_hyd = DDT == 3 || (DDT == 2 && FLUID_B);
         for k in 0..np {
             let b = nb.b[k] as usize;
             let vb = &self.inp.velrho[b];
@@ -431,7 +432,7 @@ impl<'a, K: Kernel> Ctx<'a, K> {
                     ay -= pi * fry;
                     az -= pi * frz;
                 }
-                if DDT != 0 && (FLUID_B || DDT == 3) {
+                if DDT != 0 && (FLUID_B || DDT >= 3) {
                     // Density diffusion: Molteni & Colagrossi (2009), or Fourtakas et al.
                     // (2019) with the hydrostatic part of ρa − ρb removed.
                     let hyd = if with_hyd { l_hyd[l] } else { 0.0 };
@@ -532,15 +533,21 @@ const MIN_TASK: usize = 128;
 
 fn run<K: Kernel, const D3: bool, const LAM: bool, const DDT: u8>(
     ctx: &Ctx<K>,
+    mdbc: bool,
     deriv: &mut [[f32; 4]],
 ) -> ForceSummary {
     let nb = ctx.sort.n_boundary();
     let (bound, fluid) = deriv.split_at_mut(nb);
-    bound
-        .par_iter_mut()
-        .with_min_len(MIN_TASK)
-        .enumerate()
-        .for_each(|(i, d)| *d = ctx.boundary::<D3>(i));
+    if mdbc {
+        // mDBC sets boundary densities from ghost nodes before the evaluation (sph::mdbc).
+        bound.fill([0.0; 4]);
+    } else {
+        bound
+            .par_iter_mut()
+            .with_min_len(MIN_TASK)
+            .enumerate()
+            .for_each(|(i, d)| *d = ctx.boundary::<D3>(i));
+    }
     let (visc_dt_max, ace2_max) = fluid
         .par_iter_mut()
         .with_min_len(MIN_TASK)
@@ -557,25 +564,37 @@ fn run<K: Kernel, const D3: bool, const LAM: bool, const DDT: u8>(
     }
 }
 
-fn dispatch<K: Kernel>(ctx: &Ctx<K>, c: &SphConstants, deriv: &mut [[f32; 4]]) -> ForceSummary {
-    let lam = c.visco_kind == ViscoKind::Laminar;
-    let ddt = match c.density_dt {
+/// The density diffusion of the pair loops: 0 none, 1 Molteni over fluid pairs, 2 Fourtakas over
+/// fluid pairs, 3 Fourtakas over all pairs, 4 Molteni over all pairs (with mDBC, whose boundary
+/// densities are extrapolated from the fluid and so belong in the diffusion; DualSPHysics does
+/// the same). The GPU kernels take the same codes.
+pub fn ddt_code(c: &SphConstants) -> u8 {
+    match c.density_dt {
         DensityDiffusion::None => 0,
+        DensityDiffusion::Molteni if c.mdbc => 4,
         DensityDiffusion::Molteni => 1,
         DensityDiffusion::Fourtakas => 2,
         DensityDiffusion::FourtakasFull => 3,
-    };
+    }
+}
+
+fn dispatch<K: Kernel>(ctx: &Ctx<K>, c: &SphConstants, deriv: &mut [[f32; 4]]) -> ForceSummary {
+    let lam = c.visco_kind == ViscoKind::Laminar;
+    let ddt = ddt_code(c);
+    let mdbc = c.mdbc;
     macro_rules! go {
         ($d3:literal) => {
             match (lam, ddt) {
-                (false, 0) => run::<K, $d3, false, 0>(ctx, deriv),
-                (false, 1) => run::<K, $d3, false, 1>(ctx, deriv),
-                (false, 2) => run::<K, $d3, false, 2>(ctx, deriv),
-                (false, _) => run::<K, $d3, false, 3>(ctx, deriv),
-                (true, 0) => run::<K, $d3, true, 0>(ctx, deriv),
-                (true, 1) => run::<K, $d3, true, 1>(ctx, deriv),
-                (true, 2) => run::<K, $d3, true, 2>(ctx, deriv),
-                (true, _) => run::<K, $d3, true, 3>(ctx, deriv),
+                (false, 0) => run::<K, $d3, false, 0>(ctx, mdbc, deriv),
+                (false, 1) => run::<K, $d3, false, 1>(ctx, mdbc, deriv),
+                (false, 2) => run::<K, $d3, false, 2>(ctx, mdbc, deriv),
+                (false, 3) => run::<K, $d3, false, 3>(ctx, mdbc, deriv),
+                (false, _) => run::<K, $d3, false, 4>(ctx, mdbc, deriv),
+                (true, 0) => run::<K, $d3, true, 0>(ctx, mdbc, deriv),
+                (true, 1) => run::<K, $d3, true, 1>(ctx, mdbc, deriv),
+                (true, 2) => run::<K, $d3, true, 2>(ctx, mdbc, deriv),
+                (true, 3) => run::<K, $d3, true, 3>(ctx, mdbc, deriv),
+                (true, _) => run::<K, $d3, true, 4>(ctx, mdbc, deriv),
             }
         };
     }

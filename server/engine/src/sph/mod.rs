@@ -6,6 +6,7 @@ pub mod eos;
 pub mod integrator;
 pub mod interaction;
 pub mod kernel;
+pub mod mdbc;
 pub mod timestep;
 
 pub use constants::SphConstants;

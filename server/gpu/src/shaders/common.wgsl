@@ -116,6 +116,8 @@ struct Motion {
 @group(0) @binding(24) var<storage, read_write> excluded: array<Excluded>;
 @group(0) @binding(25) var<storage, read_write> motion: array<Motion>;
 @group(0) @binding(26) var<storage, read_write> damping: array<Damping>;
+// mDBC ghost vectors (surfzone_engine::scene::normals) by particle id; one zero entry with DBC.
+@group(0) @binding(27) var<storage, read_write> ghost: array<vec4<f32>>;
 // A damping zone (layout::Damping): kind 0 plane, 1 box, 2 cylinder.
 struct Damping {
     kind: u32,

@@ -6,8 +6,11 @@ override D3: bool = false;
 // 0: Wendland C2, 1: cubic spline.
 override KERNEL: u32 = 0u;
 override LAM: bool = false;
-// 0 none, 1 Molteni, 2 Fourtakas, 3 Fourtakas full.
+// 0 none, 1 Molteni, 2 Fourtakas, 3 Fourtakas full, 4 Molteni over all pairs (mDBC); as
+// surfzone_engine::sph::interaction::ddt_code.
 override DDT: u32 = 0u;
+// mDBC: boundary densities come from the `mdbc` kernel, not continuity.
+override MDBC: bool = false;
 // The time step's |v|max over all particles (DtAllParticles), not only the fluid.
 override DT_ALL: bool = false;
 
@@ -114,9 +117,9 @@ fn fluid_pairs(pa: vec4<f32>, va: vec4<f32>, qa: f32, inva: f32, lo: u32, hi: u3
             ay -= pi * fry;
             az -= pi * frz;
         }
-        if (DDT != 0u && (fluid_b || DDT == 3u)) {
+        if (DDT != 0u && (fluid_b || DDT >= 3u)) {
             var hyd = 0.0;
-            if (DDT >= 2u) {
+            if (DDT == 2u || DDT == 3u) {
                 hyd = P.rho0 * hydrostatic_ratio_m1(P.ddt_gz * drz);
             }
             let drho = va.w - rhob + hyd;
@@ -191,7 +194,7 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
             if (fluid) {
                 acc = fluid_pairs(pa, va, qa, inva, begin[nc + first], begin[nc + last + 1u], true, acc);
                 acc = fluid_pairs(pa, va, qa, inva, begin[first], begin[last + 1u], false, acc);
-            } else {
+            } else if (!MDBC) {
                 arho_b = boundary_pairs(pa, va, begin[nc + first], begin[nc + last + 1u], arho_b);
             }
         }
@@ -208,4 +211,176 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         red[i] = vec4<f32>(0.0, 0.0, v2, 0.0);
     }
+}
+
+// W(r), as the CPU's Kernel::w.
+fn kernel_w(rr2: f32) -> f32 {
+    let q = sqrt(rr2) * P.kernel_inv_h;
+    if (KERNEL == 0u) {
+        if (q >= 2.0) {
+            return 0.0;
+        }
+        let wq = 1.0 - 0.5 * q;
+        let wq2 = wq * wq;
+        return P.kernel_ad * wq2 * wq2 * (2.0 * q + 1.0);
+    }
+    if (q < 1.0) {
+        return P.kernel_ad * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+    }
+    if (q < 2.0) {
+        let t = 2.0 - q;
+        return P.kernel_ad * 0.25 * t * t * t;
+    }
+    return 0.0;
+}
+
+struct Solved {
+    x: array<f32, 4>,
+    det: f32,
+}
+
+// The n×n system m·x = rhs by Gaussian elimination with partial pivoting, and its determinant:
+// surfzone_engine::sph::mdbc::solve, step for step.
+fn solve(m_in: array<array<f32, 4>, 4>, rhs_in: array<f32, 4>, n: u32) -> Solved {
+    var m = m_in;
+    var rhs = rhs_in;
+    var det = 1.0;
+    for (var k = 0u; k < n; k++) {
+        var p = k;
+        for (var r = k + 1u; r < n; r++) {
+            if (abs(m[r][k]) > abs(m[p][k])) {
+                p = r;
+            }
+        }
+        if (p != k) {
+            let t = m[p];
+            m[p] = m[k];
+            m[k] = t;
+            let tr = rhs[p];
+            rhs[p] = rhs[k];
+            rhs[k] = tr;
+            det = -det;
+        }
+        let piv = m[k][k];
+        det *= piv;
+        if (piv == 0.0) {
+            return Solved(array<f32, 4>(0.0, 0.0, 0.0, 0.0), 0.0);
+        }
+        for (var r = k + 1u; r < n; r++) {
+            let f = m[r][k] / piv;
+            for (var c = k; c < n; c++) {
+                m[r][c] -= f * m[k][c];
+            }
+            rhs[r] -= f * rhs[k];
+        }
+    }
+    var x = array<f32, 4>(0.0, 0.0, 0.0, 0.0);
+    for (var kk = 0u; kk < n; kk++) {
+        let k = n - 1u - kk;
+        var s = rhs[k];
+        for (var c = k + 1u; c < n; c++) {
+            s -= m[k][c] * x[c];
+        }
+        x[k] = s / m[k][k];
+    }
+    return Solved(x, det);
+}
+
+// The axis of unknown `col` of the mDBC system: x, z in 2D; x, y, z in 3D.
+fn mdbc_axis(col: u32) -> u32 {
+    if (D3) {
+        return col;
+    }
+    return select(2u, 0u, col == 0u);
+}
+
+// mDBC (surfzone_engine::sph::mdbc): each boundary particle's density from the fluid around its
+// ghost node, by the first-order corrected interpolation (Shepard where ill-conditioned, ρ0
+// with no fluid near), before each force evaluation.
+@compute @workgroup_size(128)
+fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = index(gid);
+    if (i >= S.n_bound) {
+        return;
+    }
+    let g = ghost[ident[i].x].xyz;
+    if (g.x == 0.0 && g.y == 0.0 && g.z == 0.0) {
+        velrho[i].w = P.rho0;
+        return;
+    }
+    // The ghost's cell and its offset there (sph::mdbc::ghost_cell).
+    let own = cell_coords(cell[i]);
+    let pi = posc[i];
+    let dims = vec3<u32>(P.dims_x, P.dims_y, P.dims_z);
+    var gc = vec3<u32>(0u);
+    var go = vec3<f32>(0.0);
+    for (var a = 0u; a < 3u; a++) {
+        let rel = f32(own[a]) * P.cell + pi[a] + g[a];
+        let k = clamp(floor(rel / P.cell), 0.0, f32(dims[a] - 1u));
+        gc[a] = u32(k);
+        go[a] = rel - k * P.cell;
+    }
+    let na = select(2u, 3u, D3);
+    let h = P.h;
+    let mass = P.mass_f;
+    var m: array<array<f32, 4>, 4>;
+    var rhs = array<f32, 4>(0.0, 0.0, 0.0, 0.0);
+    let nc = P.n_cells;
+    let x0 = select(gc.x - 1u, 0u, gc.x == 0u);
+    let x1 = min(gc.x + 1u, P.dims_x - 1u);
+    var ylo = 0u;
+    var yhi = 0u;
+    if (D3) {
+        ylo = select(gc.y - 1u, 0u, gc.y == 0u);
+        yhi = min(gc.y + 1u, P.dims_y - 1u);
+    }
+    let zlo = select(gc.z - 1u, 0u, gc.z == 0u);
+    let zhi = min(gc.z + 1u, P.dims_z - 1u);
+    for (var z = zlo; z <= zhi; z++) {
+        for (var y = ylo; y <= yhi; y++) {
+            let sh_y = (f32(gc.y) - f32(y)) * P.cell;
+            let sh_z = (f32(gc.z) - f32(z)) * P.cell;
+            let pa = vec4<f32>(go.x, go.y + sh_y, go.z + sh_z, f32(gc.x));
+            let row = P.dims_x * (y + P.dims_y * z);
+            let lo = begin[nc + row + x0];
+            let hi = begin[nc + row + x1 + 1u];
+            for (var j = lo; j < hi; j++) {
+                let dr4 = separation(pa, posc[j]);
+                if (dr4.w >= P.four_h2) {
+                    continue;
+                }
+                let dr = array<f32, 3>(dr4.x, dr4.y, dr4.z);
+                let w = kernel_w(dr4.w);
+                let fac = kernel_fac(dr4.w);
+                let vol = mass / velrho[j].w;
+                let vw = vol * w;
+                m[0][0] += vw;
+                rhs[0] += mass * w;
+                for (var col = 0u; col < na; col++) {
+                    m[0][col + 1u] -= vw * dr[mdbc_axis(col)] / h;
+                }
+                for (var r = 0u; r < na; r++) {
+                    let gh = fac * dr[mdbc_axis(r)] * h;
+                    m[r + 1u][0] += vol * gh;
+                    rhs[r + 1u] += mass * gh;
+                    for (var col = 0u; col < na; col++) {
+                        m[r + 1u][col + 1u] -= vol * gh * dr[mdbc_axis(col)] / h;
+                    }
+                }
+            }
+        }
+    }
+    if (m[0][0] <= 0.0) {
+        velrho[i].w = P.rho0;
+        return;
+    }
+    let sol = solve(m, rhs, na + 1u);
+    var rho = rhs[0] / m[0][0];
+    if (abs(sol.det) >= 1e-3) {
+        rho = sol.x[0];
+        for (var col = 0u; col < na; col++) {
+            rho -= sol.x[col + 1u] * g[mdbc_axis(col)] / h;
+        }
+    }
+    velrho[i].w = rho;
 }

@@ -143,6 +143,12 @@ fn apply_motion(@builtin(global_invocation_id) gid: vec3<u32>) {
             let rr = r * c + cross(axis, r) * s + axis * dot(axis, r) * (1.0 - c);
             posc[i] = vec4<f32>(posc[i].xyz + (rr - r), posc[i].w);
             velrho[i] = vec4<f32>(end[1].x * cross(axis, rr), velrho[i].w);
+            // mDBC: the ghost vector turns with the flap (one entry with DBC, all zero).
+            let id = ident[i].x;
+            if (id < arrayLength(&ghost)) {
+                let q = ghost[id].xyz;
+                ghost[id] = vec4<f32>(q * c + cross(axis, q) * s + axis * dot(axis, q) * (1.0 - c), 0.0);
+            }
         } else {
             posc[i] = vec4<f32>(posc[i].xyz + delta, posc[i].w);
             velrho[i] = vec4<f32>(end[1], velrho[i].w);

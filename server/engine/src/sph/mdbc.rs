@@ -1,0 +1,249 @@
+//! Modified dynamic boundary conditions (mDBC; English et al. 2021, Comp. Part. Mech. 9,
+//! doi:10.1007/s40571-021-00403-3), the density half (`SlipMode` 1: walls keep their own
+//! velocity).
+//!
+//! Each boundary particle b with a ghost vector g (`scene::normals`) gets its density from the
+//! fluid around its ghost node r_g = r_b + g, mirrored across the wall. With dr = r_g − r_j and
+//! V_j = m_j/ρ_j, the first-order Taylor expansion ρ_j ≈ ρ_g − ∇ρ·dr, weighted by V_j W and by
+//! V_j ∇W and summed over the fluid j within 2h of r_g, gives the corrected (Liu & Liu 2006)
+//! system
+//!
+//!   [ Σ V W       −Σ V W drᵀ    ] [ρ_g ]   [ Σ m W  ]
+//!   [ Σ V ∇W      −Σ V ∇W drᵀ   ] [∇ρ  ] = [ Σ m ∇W ],
+//!
+//! solved here in f32 with the gradient rows multiplied by h and the gradient unknowns scaled
+//! by h, which keeps every entry of order one and leaves the determinant unchanged. Then
+//! ρ_b = ρ_g + ∇ρ·(r_b − r_g) = ρ_g − ∇ρ·g. Where the determinant is below 1e-3 (a ghost with
+//! fluid on one side only) the zeroth-order Shepard value Σ m W / Σ V W is taken; with no fluid
+//! near the ghost, ρ0. These are DualSPHysics's rules (`JSphCpu_mdbc.cpp`, read for them).
+//!
+//! Unlike DualSPHysics, which corrects once per Symplectic step (in the predictor) and carries
+//! the boundary density through the corrector by continuity, surfzone corrects before every
+//! force evaluation and does no boundary continuity at all: one rule, the same on both
+//! backends, and the corrector sees walls consistent with the predicted fluid.
+
+use super::SphConstants;
+use super::kernel::{CubicSpline, Kernel, Wendland};
+use crate::nsearch::{CellGrid, CellSort, for_each_neighbour_row};
+use crate::scene::params::KernelKind;
+use crate::sph::interaction::KernelInputs;
+use glam::Vec3;
+use rayon::prelude::*;
+
+/// Below this |det| the first-order system is ill-conditioned: Shepard instead.
+pub const DETERMINANT_LIMIT: f32 = 1e-3;
+
+/// The ghost node of a particle at offset `off` in cell `c`, moved by `g`: its cell (clamped into
+/// the grid) and its offset in that cell, in the f32 arithmetic a device kernel uses.
+#[inline]
+pub fn ghost_cell(grid: &CellGrid, c: [u32; 3], off: [f32; 3], g: Vec3) -> ([u32; 3], [f32; 3]) {
+    let cell = grid.cell as f32;
+    let mut gc = [0u32; 3];
+    let mut go = [0f32; 3];
+    for a in 0..3 {
+        let rel = c[a] as f32 * cell + off[a] + g[a];
+        let k = (rel / cell).floor().clamp(0.0, (grid.dims[a] - 1) as f32);
+        gc[a] = k as u32;
+        go[a] = rel - k * cell;
+    }
+    (gc, go)
+}
+
+/// Solves the N×N system `m`·x = `rhs` (N = 3 in 2D, 4 in 3D; the arrays hold 4) by Gaussian
+/// elimination with partial pivoting. Returns x and the determinant.
+#[inline]
+pub fn solve<const N: usize>(mut m: [[f32; 4]; 4], mut rhs: [f32; 4]) -> ([f32; 4], f32) {
+    let mut det = 1f32;
+    for k in 0..N {
+        let mut p = k;
+        for r in k + 1..N {
+            if m[r][k].abs() > m[p][k].abs() {
+                p = r;
+            }
+        }
+        if p != k {
+            m.swap(p, k);
+            rhs.swap(p, k);
+            det = -det;
+        }
+        let piv = m[k][k];
+        det *= piv;
+        if piv == 0.0 {
+            return ([0.0; 4], 0.0);
+        }
+        for r in k + 1..N {
+            let f = m[r][k] / piv;
+            for c in k..N {
+                m[r][c] -= f * m[k][c];
+            }
+            rhs[r] -= f * rhs[k];
+        }
+    }
+    let mut x = [0f32; 4];
+    for k in (0..N).rev() {
+        let mut s = rhs[k];
+        for c in k + 1..N {
+            s -= m[k][c] * x[c];
+        }
+        x[k] = s / m[k][k];
+    }
+    (x, det)
+}
+
+/// The mDBC density of one boundary particle from the fluid around its ghost node, given the
+/// ghost's cell `gc` and offset `go` there and the ghost vector `g`.
+#[inline]
+#[allow(clippy::too_many_arguments)] // the run's context, then the ghost
+fn density_at_ghost<K: Kernel, const D3: bool>(
+    k: &K,
+    c: &SphConstants,
+    grid: &CellGrid,
+    sort: &CellSort,
+    inp: &KernelInputs,
+    gc: [u32; 3],
+    go: [f32; 3],
+    g: Vec3,
+) -> f32 {
+    let cell = grid.cell as f32;
+    let h = c.h as f32;
+    let four_h2 = (4.0 * c.h * c.h) as f32;
+    let mass = c.mass_fluid as f32;
+    // Unknowns: ρ_g and h·∇ρ along the used axes (x, z in 2D; x, y, z in 3D).
+    let axes: &[usize] = if D3 { &[0, 1, 2] } else { &[0, 2] };
+    let mut m = [[0f32; 4]; 4];
+    let mut rhs = [0f32; 4];
+    for_each_neighbour_row::<D3>(grid, gc, cell, |first, last, sh| {
+        let (py, pz) = (go[1] + sh[1], go[2] + sh[2]);
+        for j in sort.fluid_run(first, last) {
+            let pj = inp.posc(j);
+            let dr = [
+                (go[0] - pj[0]) + (gc[0] as f32 - pj[3]) * cell,
+                if D3 { py - pj[1] } else { 0.0 },
+                pz - pj[2],
+            ];
+            let rr2 = dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2];
+            if rr2 >= four_h2 {
+                continue;
+            }
+            let w = k.w(rr2);
+            let fac = k.fac(rr2);
+            let vol = mass / inp.velrho[j][3];
+            let vw = vol * w;
+            m[0][0] += vw;
+            rhs[0] += mass * w;
+            for (col, &a) in axes.iter().enumerate() {
+                m[0][col + 1] -= vw * dr[a] / h;
+            }
+            for (row, &a) in axes.iter().enumerate() {
+                let gh = fac * dr[a] * h;
+                m[row + 1][0] += vol * gh;
+                rhs[row + 1] += mass * gh;
+                for (col, &b) in axes.iter().enumerate() {
+                    m[row + 1][col + 1] -= vol * gh * dr[b] / h;
+                }
+            }
+        }
+    });
+    if m[0][0] <= 0.0 {
+        return c.rho0() as f32;
+    }
+    let (x, det) = if D3 { solve::<4>(m, rhs) } else { solve::<3>(m, rhs) };
+    if det.abs() >= DETERMINANT_LIMIT {
+        let mut rho = x[0];
+        for (col, &a) in axes.iter().enumerate() {
+            rho -= x[col + 1] * g[a] / h;
+        }
+        rho
+    } else {
+        rhs[0] / m[0][0]
+    }
+}
+
+/// Sets the density of every boundary particle with a ghost vector from the fluid around its
+/// ghost node (others keep ρ0), in the particles and in the kernel inputs (density, pressure,
+/// P/ρ, 1/ρ). `ghost` is indexed by particle id; `idp` and `rho` are the sorted particles'.
+pub fn correct_boundary_density(
+    c: &SphConstants,
+    grid: &CellGrid,
+    sort: &CellSort,
+    inp: &mut KernelInputs,
+    idp: &[u32],
+    rho: &mut [f32],
+    ghost: &[Vec3],
+) {
+    match c.kernel {
+        KernelKind::Wendland => correct_with(Wendland::new(c.h, c.three_d), c, grid, sort, inp, idp, rho, ghost),
+        KernelKind::CubicSpline => correct_with(CubicSpline::new(c.h, c.three_d), c, grid, sort, inp, idp, rho, ghost),
+    }
+}
+
+#[allow(clippy::too_many_arguments)] // the kernel, then correct_boundary_density's arguments
+fn correct_with<K: Kernel>(
+    k: K,
+    c: &SphConstants,
+    grid: &CellGrid,
+    sort: &CellSort,
+    inp: &mut KernelInputs,
+    idp: &[u32],
+    rho: &mut [f32],
+    ghost: &[Vec3],
+) {
+    let nb = sort.n_boundary();
+    let rho0 = c.rho0() as f32;
+    let new: Vec<f32> = (0..nb)
+        .into_par_iter()
+        .with_min_len(256)
+        .map(|i| {
+            let g = ghost[idp[i] as usize];
+            if g == Vec3::ZERO {
+                return rho0;
+            }
+            let p = inp.posc(i);
+            let (gc, go) = ghost_cell(grid, inp.cells[i], [p[0], p[1], p[2]], g);
+            if c.three_d {
+                density_at_ghost::<K, true>(&k, c, grid, sort, inp, gc, go, g)
+            } else {
+                density_at_ghost::<K, false>(&k, c, grid, sort, inp, gc, go, g)
+            }
+        })
+        .collect();
+    for (i, r) in new.into_iter().enumerate() {
+        rho[i] = r;
+        let v = &mut inp.velrho[i];
+        v[3] = r;
+        let pr = c.eos.pressure(r);
+        inp.press[i] = pr;
+        inp.pq[i] = [pr / r, 1.0 / r];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn solve_matches_a_known_system() {
+        let m = [
+            [2.0, 1.0, -1.0, 0.0],
+            [-3.0, -1.0, 2.0, 0.0],
+            [-2.0, 1.0, 2.0, 0.0],
+            [0.0; 4],
+        ];
+        let (x, det) = solve::<3>(m, [8.0, -11.0, -3.0, 0.0]);
+        for (a, b) in x.iter().zip([2.0, 3.0, -1.0]) {
+            assert!((a - b).abs() < 1e-5, "{x:?}");
+        }
+        assert!((det - -1.0).abs() < 1e-5, "det {det}");
+        let m4 = [
+            [4.0, 0.0, 0.0, 1.0],
+            [0.0, 3.0, 0.0, 0.0],
+            [0.0, 0.0, 2.0, 0.0],
+            [1.0, 0.0, 0.0, 1.0],
+        ];
+        let (x, det) = solve::<4>(m4, [5.0, 3.0, 2.0, 2.0]);
+        for (a, b) in x.iter().zip([1.0, 1.0, 1.0, 1.0]) {
+            assert!((a - b).abs() < 1e-5, "{x:?}");
+        }
+        assert!((det - 18.0).abs() < 1e-4, "det {det}");
+    }
+}

@@ -1,0 +1,205 @@
+//! mDBC boundaries (`Boundary` 2): ghost-node densities, still water, and bad input.
+
+use surfzone_engine::{Backend, Scene, Simulation};
+use surfzone_server::scenes::{Physics, still_tank};
+
+const DEPTH: f64 = 0.3;
+const LENGTH: f64 = 0.6;
+const DP: f64 = 0.01;
+
+fn tank(boundary: u8, time_max: f64) -> Scene {
+    let physics = Physics {
+        boundary,
+        density_dt: 1,
+        ..Physics::default()
+    };
+    let xml = still_tank(DEPTH, LENGTH, DP, None, &physics, time_max, time_max);
+    Scene::from_xml(&xml, "tank.xml").expect("tank scene")
+}
+
+/// A linear density field over the tank: 20 kg/m³ per metre down and 5 along x.
+fn field(x: glam::DVec3) -> f64 {
+    1000.0 + 5.0 * (x.x - 0.5 * LENGTH) + 20.0 * (DEPTH - x.z)
+}
+
+/// The first-order corrected ghost interpolation reproduces a linear density field exactly: with
+/// the fluid at rest holding one, every wall particle whose ghost node has fluid on all sides
+/// (below 0.2 m, 0.1 m under the surface) gets the field's value at its own position. The fluid
+/// starts at rest without density diffusion, so the first force evaluation sees the field
+/// unchanged, and that evaluation's boundary densities are what the step leaves on the walls.
+/// Bound: 0.01 kg/m³, f32 rounding of sums of order 1000 over some 30 neighbours (a few 1e-3),
+/// against the 0.05–2 kg/m³ by which the field changes between a particle and its ghost: a wrong
+/// sign or a missing gradient term misses it by 5 to 200 times.
+#[test]
+fn wall_densities_continue_a_linear_field() {
+    let physics = Physics {
+        boundary: 2,
+        density_dt: 0,
+        ..Physics::default()
+    };
+    let xml = still_tank(DEPTH, LENGTH, DP, None, &physics, 1.0, 1.0);
+    let mut scene = Scene::from_xml(&xml, "tank.xml").expect("tank scene");
+    assert_eq!(scene.bound_normals.len(), scene.particles.n_boundary());
+    for i in 0..scene.particles.len() {
+        scene.particles.rho[i] = if scene.particles.kind[i].is_fluid() {
+            field(scene.particles.pos[i]) as f32
+        } else {
+            1000.0
+        };
+    }
+    let mut sim = Simulation::new(&scene).expect("simulation");
+    sim.step().expect("one step");
+    let p = sim.particles().clone();
+    let (mut checked, mut worst) = (0, 0f64);
+    let (mut walls, mut bed) = (0, 0);
+    for i in 0..p.len() {
+        if p.kind[i].is_fluid() || p.pos[i].z > 0.2 {
+            continue;
+        }
+        let g = scene.bound_normals[p.idp[i] as usize].as_dvec3();
+        let ghost = p.pos[i] + g;
+        // Ghosts inside the water, with fluid all round (the corners' included).
+        let inside = ghost.x > 0.0 && ghost.x < LENGTH && ghost.z > 0.0;
+        if g == glam::DVec3::ZERO || !inside {
+            continue;
+        }
+        if g.x.abs() > 1e-6 && g.z.abs() < 1e-6 {
+            walls += 1;
+        }
+        if g.x.abs() < 1e-6 {
+            bed += 1;
+        }
+        let want = field(p.pos[i]);
+        worst = worst.max((p.rho[i] as f64 - want).abs());
+        checked += 1;
+    }
+    eprintln!("{checked} wall particles ({walls} side, {bed} bed): worst {worst:.2e} kg/m³");
+    assert!(walls >= 20 && bed >= 60, "{walls} side and {bed} bed particles checked");
+    assert!(worst < 0.01, "worst wall density error {worst} kg/m³");
+}
+
+/// Still water stays still and hydrostatic: after 1 s (about 6 sloshing-free gravity time
+/// scales sqrt(d/g)), the fastest fluid particle moves at under 2 % of sqrt(g d) and the mean
+/// pressure over the bottom three layers in the middle is within 3 % of ρ0 g (depth below the
+/// surface), the bound the DBC still-tank validation holds (hydrostatic2d). The run also shows
+/// that mDBC leaves less gap under the water than DBC: the bottom layer settles lower.
+#[test]
+fn still_water_stays_still_with_mdbc() {
+    let g: f64 = 9.81;
+    let mut lowest = Vec::new();
+    for boundary in [1u8, 2] {
+        let scene = tank(boundary, 1.0);
+        let mut sim = Simulation::new(&scene).expect("simulation");
+        let m0 = sim.fluid_mass();
+        while sim.time() < 1.0 {
+            sim.step().expect("step");
+        }
+        assert!(sim.excluded().is_empty(), "Boundary {boundary}: fluid lost");
+        assert!((sim.fluid_mass() - m0).abs() < 1e-9 * m0);
+        let eos = sim.consts.eos;
+        let p = sim.particles();
+        let mut vmax = 0f64;
+        let (mut sp, mut se, mut n) = (0.0, 0.0, 0);
+        let mut bottom = Vec::new();
+        let fluid_top = DEPTH + 0.5 * DP;
+        for i in 0..p.len() {
+            if !p.kind[i].is_fluid() {
+                continue;
+            }
+            vmax = vmax.max(p.vel[i].length() as f64);
+            let x = p.pos[i];
+            if (x.x - 0.5 * LENGTH).abs() < 0.1 && x.z < 3.5 * DP {
+                sp += eos.pressure(p.rho[i]) as f64;
+                se += 1000.0 * g * (fluid_top - x.z);
+                n += 1;
+            }
+            if (x.x - 0.5 * LENGTH).abs() < 0.2 && x.z < 1.5 * DP {
+                bottom.push(x.z);
+            }
+        }
+        assert!(n > 50, "{n} particles near the bed");
+        let ratio = sp / se;
+        eprintln!(
+            "Boundary {boundary}: vmax {vmax:.4} m/s, bed pressure / hydrostatic {ratio:.4}, bottom layer z {:.5}",
+            bottom.iter().sum::<f64>() / bottom.len() as f64
+        );
+        assert!(vmax < 0.02 * (g * DEPTH).sqrt(), "Boundary {boundary}: vmax {vmax}");
+        if boundary == 2 {
+            assert!((ratio - 1.0).abs() < 0.03, "mDBC bed pressure ratio {ratio}");
+        }
+        lowest.push(bottom.iter().sum::<f64>() / bottom.len() as f64);
+    }
+    assert!(
+        lowest[1] < lowest[0],
+        "mDBC bottom layer at {} vs DBC {}",
+        lowest[1],
+        lowest[0]
+    );
+}
+
+fn edited(find: &str, replace: &str) -> String {
+    let xml = still_tank(DEPTH, LENGTH, DP, None, &Physics::default(), 0.1, 0.1);
+    assert!(xml.contains(find), "the generated scene holds {find}");
+    xml.replacen(find, replace, 1)
+}
+
+fn error_of(xml: &str) -> String {
+    match Scene::from_xml(xml, "tank.xml") {
+        Ok(_) => panic!("the scene was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn bad_boundary_parameters_are_refused_with_their_line() {
+    let e = error_of(&edited(
+        r#"<parameter key="Boundary" value="1" />"#,
+        r#"<parameter key="Boundary" value="3" />"#,
+    ));
+    assert!(
+        e.contains("tank.xml:") && e.contains("Boundary") && e.contains("2 (mDBC)"),
+        "{e}"
+    );
+    let e = error_of(&edited(
+        r#"<parameter key="Boundary" value="1" />"#,
+        r#"<parameter key="Boundary" value="2" /><parameter key="SlipMode" value="2" />"#,
+    ));
+    assert!(e.contains("SlipMode") && e.contains("no-slip"), "{e}");
+}
+
+/// The GPU backend's mDBC gives the CPU's densities and motion.
+#[test]
+fn gpu_mdbc_matches_the_cpu() {
+    let scene = tank(2, 0.05);
+    let Some(mut gpu) = surfzone_tests::gpu_or_skip(&scene) else {
+        return;
+    };
+    let mut cpu = Simulation::new(&scene).expect("simulation");
+    Backend::advance(&mut cpu, 0.05).expect("cpu run");
+    gpu.advance(0.05).expect("gpu run");
+    let a = cpu.particles().clone();
+    let b = gpu.particles().expect("gpu particles").clone();
+    let by_id = |p: &surfzone_engine::particles::Particles| {
+        let mut v: Vec<usize> = (0..p.len()).collect();
+        v.sort_by_key(|&i| p.idp[i]);
+        v
+    };
+    let (ia, ib) = (by_id(&a), by_id(&b));
+    assert_eq!(ia.len(), ib.len());
+    let (mut drho_b, mut dpos) = (0f64, 0f64);
+    for (&i, &j) in ia.iter().zip(&ib) {
+        if a.kind[i].is_fluid() {
+            dpos = dpos.max((a.pos[i] - b.pos[j]).length());
+        } else {
+            drho_b = drho_b.max((a.rho[i] - b.rho[j]).abs() as f64);
+        }
+    }
+    eprintln!("GPU vs CPU after 0.05 s: boundary density {drho_b:.2e} kg/m³, fluid position {dpos:.2e} m");
+    // The same f32 sums, rounded (and fused) differently by the device: the boundary densities
+    // agree to 1e-5 relative, 0.01 kg/m³ (a few f32 rounding steps of ρ, 6e-5 kg/m³ each, times
+    // the up to 1e3 condition of a system near the surface; an eighth of the hydrostatic step
+    // over one dp, 0.083 kg/m³), positions to 1e-3 dp. Without the device's correction the walls
+    // would sit at ρ0, 2.5 kg/m³ below the bed's hydrostatic density.
+    assert!(drho_b < 0.01, "boundary density gap {drho_b}");
+    assert!(dpos < 1e-3 * DP, "fluid position gap {dpos}");
+}
