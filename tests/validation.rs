@@ -71,3 +71,10 @@ fn awas_long_run_keeps_its_particles() {
 fn waves_flap_height_and_reflection() {
     check("waves_flap");
 }
+
+/// Regular waves along 2 L at H/dp = 5 with mDBC and with DBC walls: the mDBC height at 2 L
+/// within 25 %, and less loss than with DBC.
+#[test]
+fn waves_decay_mdbc_keeps_more_height() {
+    check("waves_decay");
+}

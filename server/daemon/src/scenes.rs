@@ -15,6 +15,8 @@ pub struct Physics {
     pub wall_layers: Option<u32>,
     /// DualSPHysics Boundary: 1 DBC, 2 mDBC.
     pub boundary: u8,
+    /// DualSPHysics ViscoBoundFactor: the viscosity between fluid and walls, times Visco.
+    pub visco_bound_factor: f64,
 }
 
 impl Default for Physics {
@@ -26,6 +28,7 @@ impl Default for Physics {
             coefh: 1.0,
             wall_layers: None,
             boundary: 1,
+            visco_bound_factor: 1.0,
         }
     }
 }
@@ -88,7 +91,7 @@ fn parameters(p: &Physics, time_max: f64, time_out: f64) -> String {
             <parameter key="Kernel" value="2" />
             <parameter key="ViscoTreatment" value="1" />
             <parameter key="Visco" value="{}" />
-            <parameter key="ViscoBoundFactor" value="1" />
+            <parameter key="ViscoBoundFactor" value="{}" />
             <parameter key="DensityDT" value="{}" />
             <parameter key="DensityDTvalue" value="0.1" />
             <parameter key="CoefDtMin" value="0.05" />
@@ -101,7 +104,7 @@ fn parameters(p: &Physics, time_max: f64, time_out: f64) -> String {
                 <posmax x="default" y="default" z="default + 50%" />
             </simulationdomain>
         </parameters>"#,
-        p.boundary, p.step_algorithm, p.visco, p.density_dt
+        p.boundary, p.step_algorithm, p.visco, p.visco_bound_factor, p.density_dt
     )
 }
 

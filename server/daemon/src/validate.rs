@@ -97,6 +97,12 @@ pub const ALL: &[Validation] = &[
         scene: crate::validate_waves::irregular_scene_xml,
     },
     Validation {
+        name: "waves_decay",
+        about: "piston flume, regular waves: with mDBC the height at 5 L within 5 % (H/dp 10), and less loss than DBC",
+        run: crate::validate_waves::waves_decay,
+        scene: crate::validate_waves::decay_scene_xml,
+    },
+    Validation {
         name: "awas_long",
         about: "piston with AWAS over 50 (full 100) periods: mean paddle position and water level drift below 1 %, no particle loss",
         run: crate::validate_waves::awas_long,

@@ -497,3 +497,162 @@ pub fn awas_long(mode: Mode, threads: usize) -> Result<Report, CliError> {
         steps,
     ))
 }
+
+/// Wavelengths of water between the paddle and the last gauge of `waves_decay`.
+fn decay_wavelengths(mode: Mode) -> usize {
+    if mode == Mode::Full { 5 } else { 2 }
+}
+
+/// The flume of `waves_decay`: the piston of `waves_regular` with AWAS, SWL gauges at whole
+/// wavelengths from the paddle (1 L to `decay_wavelengths` L), half a wavelength more of water
+/// and a damping zone over the last 0.6 L past that. The window: two periods from when the end
+/// of the 2-period ramp has reached the last gauge at the group celerity, plus half a period
+/// (what the damping zone and AWAS leave of reflection is then at the gauges too, as in any
+/// flume). Full: dp = 0.01 m (H/dp = 10), 5 L; reduced: dp = 0.02 m (H/dp = 5), 2 L.
+pub fn decay_flume(mode: Mode) -> (Flume, (f64, f64)) {
+    let dp = if mode == Mode::Full { 0.01 } else { 0.02 };
+    let n = decay_wavelengths(mode);
+    let w = RegularWave::new((DEPTH / dp).round() * dp, PERIOD, HEIGHT, G);
+    let l = w.wavelength();
+    let mut f = base_flume(dp, HEIGHT, PERIOD);
+    let face = f.piston_face();
+    let last = face + n as f64 * l;
+    f.length = ((last + 1.1 * l) / dp).ceil() * dp;
+    f.damping = Some((last + 0.5 * l, f.length));
+    f.gauges_x = (1..=n).map(|k| face + k as f64 * l).collect();
+    let t_a = 2.0 * PERIOD + (last - face) / w.group_celerity() + 0.5 * PERIOD;
+    let window = (t_a, t_a + 2.0 * PERIOD);
+    f.time_max = window.1 + 0.01;
+    f.time_out = f.time_max;
+    (f, window)
+}
+
+/// The physics of `waves_decay`: the other flumes', with no artificial viscosity between fluid
+/// and walls (ViscoBoundFactor 0) for both wall kinds. The viscous term with a wall at rest
+/// acts as a friction of order α c0 h, far above the real bed's: a lab flume's oscillatory
+/// boundary layer, sqrt(2ν/ω) = 0.6 mm thick here, is a thirtieth of the coarsest dp. With it
+/// the walls took a tenth of the height between 1 L and 2 L (H/dp = 5: DBC 0.0812 → 0.0736 m,
+/// mDBC 0.0790 → 0.0710 m); without it DBC loses 2.7 % there and mDBC nothing (0.0827 →
+/// 0.0805 m and 0.0827 → 0.0835 m; measured here).
+fn decay_physics(boundary: u8) -> Physics {
+    Physics {
+        boundary,
+        visco_bound_factor: 0.0,
+        ..physics()
+    }
+}
+
+pub fn decay_scene_xml(mode: Mode) -> String {
+    scenes::piston_flume(&decay_flume(mode).0, &decay_physics(2))
+}
+
+/// The height of the fundamental in `eta` (uniform samples over whole periods of `PERIOD`):
+/// twice the amplitude of its Fourier component.
+fn fundamental_height(eta: &[f64], dt: f64) -> f64 {
+    let w = 2.0 * std::f64::consts::PI / PERIOD;
+    let (mut a, mut b) = (0.0, 0.0);
+    for (i, z) in eta.iter().enumerate() {
+        let t = i as f64 * dt;
+        a += z * (w * t).cos();
+        b += z * (w * t).sin();
+    }
+    let n = eta.len() as f64;
+    2.0 * (2.0 / n) * (a * a + b * b).sqrt()
+}
+
+/// `waves_decay`: how much height the regular wave keeps along the flume, with mDBC and with
+/// DBC walls. The figure: with mDBC the height at 5 L from the paddle within 5 % of the
+/// target (full, H/dp = 10, mDBC only: an hour per run here). The reduced form also runs DBC
+/// and holds that mDBC loses less at the last gauge (their ratio of losses below 1). Reduced
+/// (H/dp = 5, 2 L): the mDBC height within 25 %
+/// at 2 L — at H/dp = 5 the flume loses a sixth of the height by 1 L, in DualSPHysics as here
+/// (see `waves_regular`), and the loss goes on with distance. The height is the fundamental's
+/// at each gauge (twice its Fourier amplitude over the two-period window).
+pub fn waves_decay(mode: Mode, threads: usize) -> Result<Report, CliError> {
+    let wall = std::time::Instant::now();
+    let mut heights = Vec::new();
+    let mut particles = 0;
+    let mut steps = 0;
+    let mut mass_change: f64 = 0.0;
+    let mut flume = None;
+    let mut speed = Vec::new();
+    // The full form runs mDBC only: its 5 L flume at H/dp = 10 takes about an hour per run here.
+    let boundaries: &[u8] = if mode == Mode::Full { &[2] } else { &[2, 1] };
+    for &boundary in boundaries {
+        let (f, window) = decay_flume(mode);
+        let xml = scenes::piston_flume(&f, &decay_physics(boundary));
+        let scene = parse(&xml, "waves_decay.xml")?;
+        particles = particles.max(scene.particles.len());
+        let t0 = std::time::Instant::now();
+        let FlumeRun {
+            records,
+            steps: n_steps,
+            mass: (m0, m1),
+        } = in_pool(threads, || run_flume(&scene, window))??;
+        let secs = t0.elapsed().as_secs_f64();
+        speed.push(format!(
+            "{}: {} particles, {n_steps} steps, {secs:.0} s, {:.2e} particle-steps/s",
+            if boundary == 2 { "mDBC" } else { "DBC" },
+            scene.particles.len(),
+            scene.particles.len() as f64 * n_steps as f64 / secs
+        ));
+        steps += n_steps;
+        mass_change = mass_change.max(((m1 - m0) / m0).abs());
+        let n = 100;
+        let dt = (window.1 - window.0) / n as f64;
+        let h: Vec<f64> = resample(&records, window, n)
+            .iter()
+            .map(|eta| fundamental_height(eta, dt))
+            .collect();
+        heights.push(h);
+        flume = Some((f, window));
+    }
+    let (f, window) = flume.expect("two runs");
+    let hm = &heights[0];
+    let last = hm.len() - 1;
+    let list = |h: &[f64]| h.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>().join(", ");
+    let h_limit = if mode == Mode::Full { 0.05 } else { 0.25 };
+    let loss = |h: f64| 1.0 - h / HEIGHT;
+    let mut metrics = vec![metric(
+        "mDBC height error at the last gauge (relative)",
+        hm[last] / HEIGHT - 1.0,
+        h_limit,
+        &format!(
+            "{} L from the paddle; mDBC heights at 1..{} L: {} m",
+            last + 1,
+            last + 1,
+            list(hm)
+        ),
+    )];
+    if let Some(hd) = heights.get(1) {
+        metrics.push(metric(
+            "mDBC loss / DBC loss at the last gauge",
+            loss(hm[last]) / loss(hd[last]),
+            1.0,
+            &format!("DBC heights at 1..{} L: {} m", last + 1, list(hd)),
+        ));
+    }
+    metrics.push(metric(
+        "fluid mass change (relative)",
+        mass_change,
+        1e-12,
+        &speed.join("; "),
+    ));
+    Ok(finish(
+        "waves_decay",
+        mode,
+        format!(
+            "Piston with AWAS, H = {HEIGHT} m, T = {PERIOD} s, d = {} m, dp = {} m (H/dp = {}), gauges at 1..{} L, damping zone past them, window {:.2}-{:.2} s; mDBC (and, reduced, DBC) walls without viscosity (ViscoBoundFactor 0), Symplectic, Wendland, artificial visco 0.01, Molteni DDT 0.1",
+            f.depth,
+            f.dp,
+            HEIGHT / f.dp,
+            last + 1,
+            window.0,
+            window.1
+        ),
+        metrics,
+        wall,
+        particles,
+        steps,
+    ))
+}

@@ -27,7 +27,7 @@ pub struct SphConstants {
     pub density_dt: DensityDiffusion,
     pub delta: f64,
     /// mDBC (`Boundary` 2): boundary density from ghost nodes (`sph::mdbc`) instead of
-    /// continuity, and Molteni's diffusion over fluid–boundary pairs too, as DualSPHysics does.
+    /// continuity.
     pub mdbc: bool,
 }
 

@@ -432,7 +432,7 @@ impl<'a, K: Kernel> Ctx<'a, K> {
                     ay -= pi * fry;
                     az -= pi * frz;
                 }
-                if DDT != 0 && (FLUID_B || DDT >= 3) {
+                if DDT != 0 && (FLUID_B || DDT == 3) {
                     // Density diffusion: Molteni & Colagrossi (2009), or Fourtakas et al.
                     // (2019) with the hydrostatic part of ρa − ρb removed.
                     let hyd = if with_hyd { l_hyd[l] } else { 0.0 };
@@ -565,13 +565,14 @@ fn run<K: Kernel, const D3: bool, const LAM: bool, const DDT: u8>(
 }
 
 /// The density diffusion of the pair loops: 0 none, 1 Molteni over fluid pairs, 2 Fourtakas over
-/// fluid pairs, 3 Fourtakas over all pairs, 4 Molteni over all pairs (with mDBC, whose boundary
-/// densities are extrapolated from the fluid and so belong in the diffusion; DualSPHysics does
-/// the same). The GPU kernels take the same codes.
+/// fluid pairs, 3 Fourtakas over all pairs. The GPU kernels take the same codes.
+///
+/// With mDBC DualSPHysics runs Molteni's term over fluid–boundary pairs too; surfzone keeps it to
+/// fluid pairs: on the `waves_decay` flume (H/dp = 5, 2 L) the boundary pairs cost 5 % of the
+/// wave height (0.0710 against 0.0749 m at 2 L, measured here).
 pub fn ddt_code(c: &SphConstants) -> u8 {
     match c.density_dt {
         DensityDiffusion::None => 0,
-        DensityDiffusion::Molteni if c.mdbc => 4,
         DensityDiffusion::Molteni => 1,
         DensityDiffusion::Fourtakas => 2,
         DensityDiffusion::FourtakasFull => 3,
@@ -588,13 +589,11 @@ fn dispatch<K: Kernel>(ctx: &Ctx<K>, c: &SphConstants, deriv: &mut [[f32; 4]]) -
                 (false, 0) => run::<K, $d3, false, 0>(ctx, mdbc, deriv),
                 (false, 1) => run::<K, $d3, false, 1>(ctx, mdbc, deriv),
                 (false, 2) => run::<K, $d3, false, 2>(ctx, mdbc, deriv),
-                (false, 3) => run::<K, $d3, false, 3>(ctx, mdbc, deriv),
-                (false, _) => run::<K, $d3, false, 4>(ctx, mdbc, deriv),
+                (false, _) => run::<K, $d3, false, 3>(ctx, mdbc, deriv),
                 (true, 0) => run::<K, $d3, true, 0>(ctx, mdbc, deriv),
                 (true, 1) => run::<K, $d3, true, 1>(ctx, mdbc, deriv),
                 (true, 2) => run::<K, $d3, true, 2>(ctx, mdbc, deriv),
-                (true, 3) => run::<K, $d3, true, 3>(ctx, mdbc, deriv),
-                (true, _) => run::<K, $d3, true, 4>(ctx, mdbc, deriv),
+                (true, _) => run::<K, $d3, true, 3>(ctx, mdbc, deriv),
             }
         };
     }

@@ -6,8 +6,7 @@ override D3: bool = false;
 // 0: Wendland C2, 1: cubic spline.
 override KERNEL: u32 = 0u;
 override LAM: bool = false;
-// 0 none, 1 Molteni, 2 Fourtakas, 3 Fourtakas full, 4 Molteni over all pairs (mDBC); as
-// surfzone_engine::sph::interaction::ddt_code.
+// 0 none, 1 Molteni, 2 Fourtakas, 3 Fourtakas full (surfzone_engine::sph::interaction::ddt_code).
 override DDT: u32 = 0u;
 // mDBC: boundary densities come from the `mdbc` kernel, not continuity.
 override MDBC: bool = false;
@@ -117,9 +116,9 @@ fn fluid_pairs(pa: vec4<f32>, va: vec4<f32>, qa: f32, inva: f32, lo: u32, hi: u3
             ay -= pi * fry;
             az -= pi * frz;
         }
-        if (DDT != 0u && (fluid_b || DDT >= 3u)) {
+        if (DDT != 0u && (fluid_b || DDT == 3u)) {
             var hyd = 0.0;
-            if (DDT == 2u || DDT == 3u) {
+            if (DDT >= 2u) {
                 hyd = P.rho0 * hydrostatic_ratio_m1(P.ddt_gz * drz);
             }
             let drho = va.w - rhob + hyd;
