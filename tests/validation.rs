@@ -35,7 +35,7 @@ fn hydrostatic3d_bed_pressure_and_mass() {
     }
 }
 
-/// Regular waves from a piston at H/dp = 5: incident height within 20 % (DualSPHysics 4.2's own
+/// Regular waves from a piston at H/dp = 5: wave height within 20 % (DualSPHysics 4.2's own
 /// loss on this flume is 15 %; see `validate_waves`), Kr below 5 % with AWAS and a damping zone,
 /// at least 3 times larger without.
 #[test]

@@ -149,6 +149,17 @@ fn the_example_scenes_read() {
                     "{name}"
                 );
             }
+            "mdbc_flume.xml" => {
+                assert_eq!(
+                    scene.params.boundary,
+                    surfzone_engine::scene::params::BoundaryMethod::Mdbc
+                );
+                assert_eq!(scene.bound_normals.len(), scene.particles.n_boundary());
+                assert!(
+                    scene.wave_paddles[0].awas.is_some() && scene.damping.len() == 1,
+                    "{name}"
+                );
+            }
             "jonswap_awas_flume.xml" => {
                 let p = &scene.wave_paddles[0];
                 assert_eq!(p.element, "piston_spectrum");
@@ -162,6 +173,7 @@ fn the_example_scenes_read() {
         "piston_flume.xml",
         "damping_flume.xml",
         "jonswap_awas_flume.xml",
+        "mdbc_flume.xml",
         "dambreak2d.xml",
     ] {
         assert!(names.iter().any(|n| n == want), "{want} missing");

@@ -3,7 +3,7 @@
 use crate::error::CliError;
 use serde::Serialize;
 use surfzone_engine::Scene;
-use surfzone_engine::scene::params::{DensityDiffusion, KernelKind, StepAlgorithm, ViscoKind};
+use surfzone_engine::scene::params::{BoundaryMethod, DensityDiffusion, KernelKind, StepAlgorithm, ViscoKind};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct CheckReport {
@@ -63,7 +63,14 @@ pub fn check(scene: &Scene) -> CheckReport {
                 format!("density diffusion: Fourtakas (full), delta = {}", p.density_dt_value)
             }
         },
-        "boundaries: DBC".into(),
+        match p.boundary {
+            BoundaryMethod::Dbc => "boundaries: DBC".into(),
+            BoundaryMethod::Mdbc => format!(
+                "boundaries: mDBC (slip mode 1), {} of {} boundary particles with a wall normal",
+                scene.bound_normals.iter().filter(|g| **g != glam::Vec3::ZERO).count(),
+                scene.bound_normals.len()
+            ),
+        },
         match p.dt_fixed {
             Some(dt) => format!("time step: fixed {dt} s"),
             None => format!("time step: variable, CFL {}", scene.cfl),

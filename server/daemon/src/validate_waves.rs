@@ -145,6 +145,38 @@ fn run_flume(scene: &Scene, window: (f64, f64)) -> Result<FlumeRun, CliError> {
     })
 }
 
+/// Twice the first Fourier amplitude of the steady stream-function wave (Rienecker & Fenton) of
+/// crest-to-trough height `height` and period `PERIOD` in `depth`: what the fundamental of a
+/// wave of that height is in fully nonlinear theory (below the height for a steep wave).
+fn stream_fundamental(depth: f64, height: f64) -> Option<f64> {
+    use surfzone_engine::waves::stream::{Given, StreamWave};
+    let w = StreamWave::solve(height, depth, Given::Period(PERIOD), 20, G).ok()?;
+    let n = 256;
+    let a1 = (0..n)
+        .map(|i| {
+            let x = i as f64 * w.wavelength / n as f64;
+            (w.surface(x) - depth) * (w.k * x).cos()
+        })
+        .sum::<f64>()
+        * 2.0
+        / n as f64;
+    Some(2.0 * a1)
+}
+
+/// The mean crest-to-trough height, by zero up-crossing about its mean level, of each gauge's
+/// record inside the window (NaN for a record with no whole wave there).
+fn zero_crossing_heights(records: &[Vec<(f64, f64)>], window: (f64, f64)) -> Vec<f64> {
+    records
+        .iter()
+        .map(|r| {
+            let inside: Vec<(f64, f64)> = r.iter().copied().filter(|(t, _)| *t >= window.0).collect();
+            let mean = inside.iter().map(|s| s.1).sum::<f64>() / inside.len() as f64;
+            let waves = surfzone_engine::waves::zero_up_crossing_waves(&inside, mean);
+            waves.iter().map(|w| w.height).sum::<f64>() / waves.len() as f64
+        })
+        .collect()
+}
+
 /// Records resampled on a uniform time base of `n` samples over the window.
 fn resample(records: &[Vec<(f64, f64)>], window: (f64, f64), n: usize) -> Vec<Vec<f64>> {
     let dt = (window.1 - window.0) / n as f64;
@@ -163,9 +195,16 @@ fn resample(records: &[Vec<(f64, f64)>], window: (f64, f64), n: usize) -> Vec<Ve
         .collect()
 }
 
-/// `waves_regular`: in the absorbing flume (AWAS + damping zone) the incident height at the
-/// gauges within 3 % of the target (full, H/dp = 10: the figure) and Kr below 5 %; the
+/// `waves_regular`: in the absorbing flume (AWAS + damping zone) the wave height at the gauges
+/// within 3 % of the target (full, H/dp = 10: the figure) and Kr below 5 %; the
 /// reflecting flume's Kr at least 3 times larger. Reduced (H/dp = 5): the height within 20 %.
+///
+/// The height is crest to trough, by zero up-crossing, averaged over the three gauges (with
+/// Kr of a few per cent the reflected wave changes it by about that much). Until 2026-12-13 it
+/// was the incident fundamental's height from the reflection analysis, which for this wave
+/// cannot reach the target even in theory: the steady stream-function wave of H = 0.1 m in
+/// d = 0.26 m has a fundamental of 0.091 m (H/d = 0.38; the rest is in the harmonics). The
+/// fundamental is still reported, beside that theoretical value.
 /// At that resolution DBC walls and artificial viscosity take a sixth of the height by one
 /// wavelength, in DualSPHysics as here: DualSPHysics 4.2 on this very flume (the same 4148
 /// particles from GenCase 4, its DeltaSPH 0.1, no absorption, its snapshots read with the same
@@ -217,10 +256,12 @@ fn regular(mode: Mode, threads: usize, maker: Maker) -> Result<Report, CliError>
             (Some(0.5 / PERIOD), Some(1.5 / PERIOD)),
         )
         .map_err(|e| CliError::Other(format!("reflection analysis: {e}")))?;
-        results.push((sep.regular_heights().0, sep.kr(), window));
+        let zc = zero_crossing_heights(&records, window);
+        let h_zc = zc.iter().sum::<f64>() / zc.len() as f64;
+        results.push((h_zc, sep.regular_heights().0, sep.kr(), window));
     }
-    let (h_abs, kr_abs, window) = results[0];
-    let (_, kr_refl, _) = results[1];
+    let (h_abs, h_fund, kr_abs, window) = results[0];
+    let (_, _, kr_refl, _) = results[1];
     let h_limit = if mode == Mode::Full { 0.03 } else { 0.20 };
     let (f, _) = flume_with(mode, true, maker);
     let paddle = if maker == Maker::Flap {
@@ -231,10 +272,13 @@ fn regular(mode: Mode, threads: usize, maker: Maker) -> Result<Report, CliError>
     let w = RegularWave::new(f.depth, PERIOD, height, G);
     let metrics = vec![
         metric(
-            "incident height error (relative)",
+            "wave height error (relative)",
             h_abs / height - 1.0,
             h_limit,
-            &format!("H_I = {h_abs:.4} m at 1.0-1.3 L from the paddle, target {height} m"),
+            &format!(
+                "H = {h_abs:.4} m (crest to trough by zero up-crossing, mean of the three gauges at 1.0-1.25 L, absorbing flume), target {height} m; incident fundamental (Mansard & Funke) {h_fund:.4} m, against {:.4} m for a steady stream-function wave of the target height",
+                stream_fundamental(f.depth, height).unwrap_or(f64::NAN)
+            ),
         ),
         metric(
             "Kr with AWAS + damping zone",
@@ -564,13 +608,14 @@ fn fundamental_height(eta: &[f64], dt: f64) -> f64 {
 /// DBC walls. The figure: with mDBC the height at 5 L from the paddle within 5 % of the
 /// target (full, H/dp = 10, mDBC only: an hour per run here). The reduced form also runs DBC
 /// and holds that mDBC loses less at the last gauge (their ratio of losses below 1). Reduced
-/// (H/dp = 5, 2 L): the mDBC height within 25 %
-/// at 2 L — at H/dp = 5 the flume loses a sixth of the height by 1 L, in DualSPHysics as here
-/// (see `waves_regular`), and the loss goes on with distance. The height is the fundamental's
-/// at each gauge (twice its Fourier amplitude over the two-period window).
+/// (H/dp = 5, 2 L): the mDBC height within 25 % at 2 L — at H/dp = 5 the flume loses a sixth
+/// of the height by 1 L, in DualSPHysics as here (see `waves_regular`). The height is the mean
+/// crest-to-trough height of the window's waves by zero up-crossing (what a gauge reading gives
+/// an engineer); the fundamental's (twice its Fourier amplitude) is reported beside it.
 pub fn waves_decay(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let wall = std::time::Instant::now();
     let mut heights = Vec::new();
+    let mut fundamentals = Vec::new();
     let mut particles = 0;
     let mut steps = 0;
     let mut mass_change: f64 = 0.0;
@@ -604,7 +649,8 @@ pub fn waves_decay(mode: Mode, threads: usize) -> Result<Report, CliError> {
             .iter()
             .map(|eta| fundamental_height(eta, dt))
             .collect();
-        heights.push(h);
+        fundamentals.push(h);
+        heights.push(zero_crossing_heights(&records, window));
         flume = Some((f, window));
     }
     let (f, window) = flume.expect("two runs");
@@ -618,10 +664,11 @@ pub fn waves_decay(mode: Mode, threads: usize) -> Result<Report, CliError> {
         hm[last] / HEIGHT - 1.0,
         h_limit,
         &format!(
-            "{} L from the paddle; mDBC heights at 1..{} L: {} m",
+            "{} L from the paddle; mDBC zero-crossing heights at 1..{} L: {} m (fundamental: {} m)",
             last + 1,
             last + 1,
-            list(hm)
+            list(hm),
+            list(&fundamentals[0])
         ),
     )];
     if let Some(hd) = heights.get(1) {
@@ -629,7 +676,12 @@ pub fn waves_decay(mode: Mode, threads: usize) -> Result<Report, CliError> {
             "mDBC loss / DBC loss at the last gauge",
             loss(hm[last]) / loss(hd[last]),
             1.0,
-            &format!("DBC heights at 1..{} L: {} m", last + 1, list(hd)),
+            &format!(
+                "DBC zero-crossing heights at 1..{} L: {} m (fundamental: {} m)",
+                last + 1,
+                list(hd),
+                list(&fundamentals[1])
+            ),
         ));
     }
     metrics.push(metric(

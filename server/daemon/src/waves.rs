@@ -405,20 +405,12 @@ fn serie_waves_csv(
             (t, if tau >= 0.0 { p.eta(sw.xpos, tau) } else { 0.0 })
         })
         .collect();
-    // Up-crossing instants, interpolated between samples.
-    let ups: Vec<(usize, f64)> = samples
-        .windows(2)
-        .enumerate()
-        .filter(|(_, w)| w[0].1 < 0.0 && w[1].1 >= 0.0)
-        .map(|(i, w)| (i, w[0].0 + (w[1].0 - w[0].0) * (-w[0].1) / (w[1].1 - w[0].1)))
-        .collect();
     let mut csv = String::from("Wave;Time [s];Period [s];Height [m]\n");
-    for (k, pair) in ups.windows(2).enumerate() {
-        let ((i0, t0), (i1, t1)) = (pair[0], pair[1]);
-        let seg = &samples[i0..=i1];
-        let hi = seg.iter().fold(f64::NEG_INFINITY, |m, s| m.max(s.1));
-        let lo = seg.iter().fold(f64::INFINITY, |m, s| m.min(s.1));
-        csv.push_str(&format!("{};{t0:.6};{:.6};{:.6}\n", k + 1, t1 - t0, hi - lo));
+    for (k, w) in surfzone_engine::waves::zero_up_crossing_waves(&samples, 0.0)
+        .iter()
+        .enumerate()
+    {
+        csv.push_str(&format!("{};{:.6};{:.6};{:.6}\n", k + 1, w.t0, w.period, w.height));
     }
     csv
 }

@@ -180,6 +180,39 @@ impl RegularWave {
     }
 }
 
+/// One wave of a record by zero up-crossing: its first up-crossing, period and height.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IndividualWave {
+    pub t0: f64,
+    pub period: f64,
+    /// Highest minus lowest sample between its up-crossings.
+    pub height: f64,
+}
+
+/// The individual waves of a record (t, η) by zero up-crossing about `level` (up-crossing
+/// instants interpolated between samples; one wave per pair of consecutive up-crossings).
+pub fn zero_up_crossing_waves(samples: &[(f64, f64)], level: f64) -> Vec<IndividualWave> {
+    let ups: Vec<(usize, f64)> = samples
+        .windows(2)
+        .enumerate()
+        .filter(|(_, w)| w[0].1 < level && w[1].1 >= level)
+        .map(|(i, w)| (i, w[0].0 + (w[1].0 - w[0].0) * (level - w[0].1) / (w[1].1 - w[0].1)))
+        .collect();
+    ups.windows(2)
+        .map(|pair| {
+            let ((i0, t0), (i1, t1)) = (pair[0], pair[1]);
+            let seg = &samples[i0..=i1];
+            let hi = seg.iter().fold(f64::NEG_INFINITY, |m, s| m.max(s.1));
+            let lo = seg.iter().fold(f64::INFINITY, |m, s| m.min(s.1));
+            IndividualWave {
+                t0,
+                period: t1 - t0,
+                height: hi - lo,
+            }
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -260,5 +293,21 @@ mod tests {
                 .iter()
                 .any(|m| m.contains("Miche"))
         );
+    }
+
+    #[test]
+    fn zero_up_crossings_split_a_sine_into_its_waves() {
+        let samples: Vec<(f64, f64)> = (0..=1000)
+            .map(|i| {
+                let t = i as f64 * 0.01;
+                (t, 0.3 + 0.05 * (2.0 * std::f64::consts::PI * (t - 0.123) / 2.5).sin())
+            })
+            .collect();
+        let w = zero_up_crossing_waves(&samples, 0.3);
+        // Up-crossings at t = 0.123, 2.623, 5.123, 7.623: three waves.
+        assert_eq!(w.len(), 3, "{w:?}");
+        for x in &w {
+            assert!((x.period - 2.5).abs() < 1e-6 && (x.height - 0.1).abs() < 1e-5, "{x:?}");
+        }
     }
 }
