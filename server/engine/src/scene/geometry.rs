@@ -75,7 +75,8 @@ impl Lattice {
         )
     }
 
-    fn slot(&self, i: Idx) -> Option<usize> {
+    /// The label slot of node `i`, or `None` outside the lattice.
+    pub(crate) fn slot(&self, i: Idx) -> Option<usize> {
         let mut s = 0usize;
         for a in (0..3).rev() {
             if i[a] < 0 || i[a] as usize >= self.n[a] {

@@ -25,48 +25,36 @@ use std::collections::VecDeque;
 
 type Idx = [i64; 3];
 
-/// The wet nodes of the lattice and each one's path length (in nodes) to the nearest fluid node.
-struct Wet {
-    n: [usize; 3],
-    /// Path length to fluid, `u32::MAX` for nodes that are not wet.
+/// The wet nodes of a lattice: each node's path length (in nodes) to the nearest fluid node,
+/// `u32::MAX` for nodes that are not wet (slots as the lattice's).
+struct Wet<'a> {
+    lattice: &'a Lattice,
     steps: Vec<u32>,
 }
 
-impl Wet {
-    fn slot(&self, i: Idx) -> Option<usize> {
-        let mut s = 0usize;
-        for a in (0..3).rev() {
-            if i[a] < 0 || i[a] as usize >= self.n[a] {
-                return None;
-            }
-            s = s * self.n[a] + i[a] as usize;
-        }
-        Some(s)
-    }
-
+impl<'a> Wet<'a> {
     /// Breadth-first search from every fluid node through the empty nodes.
-    fn of(lattice: &Lattice) -> Wet {
+    fn of(lattice: &'a Lattice) -> Wet<'a> {
         let n = lattice.n;
-        let total = n[0] * n[1] * n[2];
         let mut wet = Wet {
-            n,
-            steps: vec![u32::MAX; total],
+            lattice,
+            steps: vec![u32::MAX; n[0] * n[1] * n[2]],
         };
         let mut queue = VecDeque::new();
         for (i, m) in lattice.nodes() {
             if let Material::Fluid(_) = m {
-                let s = wet.slot(i).expect("a lattice node lies in the lattice");
+                let s = lattice.slot(i).expect("a lattice node lies in the lattice");
                 wet.steps[s] = 0;
                 queue.push_back(i);
             }
         }
         while let Some(i) = queue.pop_front() {
-            let next = wet.steps[wet.slot(i).expect("queued nodes lie in the lattice")] + 1;
+            let next = wet.steps[lattice.slot(i).expect("queued nodes lie in the lattice")] + 1;
             for ax in 0..3 {
                 for d in [-1i64, 1] {
                     let mut j = i;
                     j[ax] += d;
-                    let Some(s) = wet.slot(j) else { continue };
+                    let Some(s) = lattice.slot(j) else { continue };
                     if wet.steps[s] == u32::MAX && lattice.get(j).is_none() {
                         wet.steps[s] = next;
                         queue.push_back(j);
@@ -78,7 +66,7 @@ impl Wet {
     }
 
     fn steps_at(&self, i: Idx) -> Option<u32> {
-        self.slot(i).map(|s| self.steps[s]).filter(|&v| v != u32::MAX)
+        self.lattice.slot(i).map(|s| self.steps[s]).filter(|&v| v != u32::MAX)
     }
 }
 
