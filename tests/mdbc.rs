@@ -78,6 +78,52 @@ fn wall_densities_continue_a_linear_field() {
     assert!(worst < 0.01, "worst wall density error {worst} kg/m³");
 }
 
+/// The same in 3D (h = 1.5 dp, the 4×4 system, walls in y too): a field sloping along x, y and z
+/// is continued onto the bed, the four side walls and their corners. Bound as in 2D.
+#[test]
+fn wall_densities_continue_a_linear_field_in_3d() {
+    let (depth, side, dp) = (0.12, 0.2, 0.02);
+    let field3 = |x: glam::DVec3| 1000.0 + 5.0 * (x.x - 0.1) + 3.0 * (x.y - 0.1) + 20.0 * (depth - x.z);
+    let physics = Physics {
+        boundary: 2,
+        density_dt: 0,
+        coefh: 0.866025,
+        ..Physics::default()
+    };
+    let xml = still_tank(depth, side, dp, Some(side), &physics, 1.0, 1.0);
+    let mut scene = Scene::from_xml(&xml, "tank3d.xml").expect("3D tank scene");
+    for i in 0..scene.particles.len() {
+        scene.particles.rho[i] = if scene.particles.kind[i].is_fluid() {
+            field3(scene.particles.pos[i]) as f32
+        } else {
+            1000.0
+        };
+    }
+    let mut sim = Simulation::new(&scene).expect("simulation");
+    sim.step().expect("one step");
+    let p = sim.particles().clone();
+    let (mut checked, mut worst, mut y_walls) = (0, 0f64, 0);
+    for i in 0..p.len() {
+        if p.kind[i].is_fluid() || p.pos[i].z > depth - 0.05 {
+            continue;
+        }
+        let g = scene.bound_normals[p.idp[i] as usize].as_dvec3();
+        let ghost = p.pos[i] + g;
+        let inside = (0.0..side).contains(&ghost.x) && (0.0..side).contains(&ghost.y) && ghost.z > 0.0;
+        if g == glam::DVec3::ZERO || !inside {
+            continue;
+        }
+        if g.y.abs() > 1e-6 {
+            y_walls += 1;
+        }
+        worst = worst.max((p.rho[i] as f64 - field3(p.pos[i])).abs());
+        checked += 1;
+    }
+    eprintln!("3D: {checked} wall particles ({y_walls} facing y): worst {worst:.2e} kg/m³");
+    assert!(checked >= 200 && y_walls >= 50, "{checked} checked, {y_walls} facing y");
+    assert!(worst < 0.01, "worst 3D wall density error {worst} kg/m³");
+}
+
 /// Still water stays still and hydrostatic: after 1 s (about 6 sloshing-free gravity time
 /// scales sqrt(d/g)), the fastest fluid particle moves at under 2 % of sqrt(g d) and the mean
 /// pressure over the bottom three layers in the middle is within 3 % of ρ0 g (depth below the
@@ -167,16 +213,26 @@ fn bad_boundary_parameters_are_refused_with_their_line() {
     assert!(e.contains("SlipMode") && e.contains("no-slip"), "{e}");
 }
 
-/// The GPU backend's mDBC gives the CPU's densities and motion.
+/// The GPU backend's mDBC gives the CPU's densities and motion, in 2D and 3D.
 #[test]
 fn gpu_mdbc_matches_the_cpu() {
-    let scene = tank(2, 0.05);
-    let Some(mut gpu) = surfzone_tests::gpu_or_skip(&scene) else {
+    gpu_matches_cpu(&tank(2, 0.05), 0.05, DP);
+    let physics = Physics {
+        boundary: 2,
+        coefh: 0.866025,
+        ..Physics::default()
+    };
+    let xml = still_tank(0.12, 0.2, 0.02, Some(0.2), &physics, 0.02, 0.02);
+    gpu_matches_cpu(&Scene::from_xml(&xml, "tank3d.xml").expect("3D tank"), 0.02, 0.02);
+}
+
+fn gpu_matches_cpu(scene: &Scene, t: f64, dp: f64) {
+    let Some(mut gpu) = surfzone_tests::gpu_or_skip(scene) else {
         return;
     };
-    let mut cpu = Simulation::new(&scene).expect("simulation");
-    Backend::advance(&mut cpu, 0.05).expect("cpu run");
-    gpu.advance(0.05).expect("gpu run");
+    let mut cpu = Simulation::new(scene).expect("simulation");
+    Backend::advance(&mut cpu, t).expect("cpu run");
+    gpu.advance(t).expect("gpu run");
     let a = cpu.particles().clone();
     let b = gpu.particles().expect("gpu particles").clone();
     let by_id = |p: &surfzone_engine::particles::Particles| {
@@ -194,12 +250,15 @@ fn gpu_mdbc_matches_the_cpu() {
             drho_b = drho_b.max((a.rho[i] - b.rho[j]).abs() as f64);
         }
     }
-    eprintln!("GPU vs CPU after 0.05 s: boundary density {drho_b:.2e} kg/m³, fluid position {dpos:.2e} m");
+    eprintln!(
+        "{}: GPU vs CPU after {t} s: boundary density {drho_b:.2e} kg/m³, fluid position {dpos:.2e} m",
+        if scene.three_d { "3D" } else { "2D" }
+    );
     // The same f32 sums, rounded (and fused) differently by the device: the boundary densities
     // agree to 1e-5 relative, 0.01 kg/m³ (a few f32 rounding steps of ρ, 6e-5 kg/m³ each, times
     // the up to 1e3 condition of a system near the surface; an eighth of the hydrostatic step
     // over one dp, 0.083 kg/m³), positions to 1e-3 dp. Without the device's correction the walls
     // would sit at ρ0, 2.5 kg/m³ below the bed's hydrostatic density.
     assert!(drho_b < 0.01, "boundary density gap {drho_b}");
-    assert!(dpos < 1e-3 * DP, "fluid position gap {dpos}");
+    assert!(dpos < 1e-3 * dp, "fluid position gap {dpos}");
 }
