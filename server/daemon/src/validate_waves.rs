@@ -619,12 +619,11 @@ pub fn waves_decay(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let mut particles = 0;
     let mut steps = 0;
     let mut mass_change: f64 = 0.0;
-    let mut flume = None;
+    let (f, window) = decay_flume(mode);
     let mut speed = Vec::new();
     // The full form runs mDBC only: its 5 L flume at H/dp = 10 takes about an hour per run here.
     let boundaries: &[u8] = if mode == Mode::Full { &[2] } else { &[2, 1] };
     for &boundary in boundaries {
-        let (f, window) = decay_flume(mode);
         let xml = scenes::piston_flume(&f, &decay_physics(boundary));
         let scene = parse(&xml, "waves_decay.xml")?;
         particles = particles.max(scene.particles.len());
@@ -651,9 +650,7 @@ pub fn waves_decay(mode: Mode, threads: usize) -> Result<Report, CliError> {
             .collect();
         fundamentals.push(h);
         heights.push(zero_crossing_heights(&records, window));
-        flume = Some((f, window));
     }
-    let (f, window) = flume.expect("two runs");
     let hm = &heights[0];
     let last = hm.len() - 1;
     let list = |h: &[f64]| h.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>().join(", ");

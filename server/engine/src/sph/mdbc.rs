@@ -190,27 +190,29 @@ fn correct_with<K: Kernel>(
 ) {
     let nb = sort.n_boundary();
     let rho0 = c.rho0() as f32;
-    let new: Vec<f32> = (0..nb)
-        .into_par_iter()
+    // Straight into the particles' densities (the pass reads only the kernel inputs), then into
+    // the inputs: no buffer per evaluation.
+    let read: &KernelInputs = inp;
+    rho[..nb]
+        .par_iter_mut()
+        .enumerate()
         .with_min_len(256)
-        .map(|i| {
+        .for_each(|(i, r)| {
             let g = ghost[idp[i] as usize];
-            if g == Vec3::ZERO {
-                return rho0;
-            }
-            let p = inp.posc(i);
-            let (gc, go) = ghost_cell(grid, inp.cells[i], [p[0], p[1], p[2]], g);
-            if c.three_d {
-                density_at_ghost::<K, true>(&k, c, grid, sort, inp, gc, go, g)
+            *r = if g == Vec3::ZERO {
+                rho0
             } else {
-                density_at_ghost::<K, false>(&k, c, grid, sort, inp, gc, go, g)
-            }
-        })
-        .collect();
-    for (i, r) in new.into_iter().enumerate() {
-        rho[i] = r;
-        let v = &mut inp.velrho[i];
-        v[3] = r;
+                let p = read.posc(i);
+                let (gc, go) = ghost_cell(grid, read.cells[i], [p[0], p[1], p[2]], g);
+                if c.three_d {
+                    density_at_ghost::<K, true>(&k, c, grid, sort, read, gc, go, g)
+                } else {
+                    density_at_ghost::<K, false>(&k, c, grid, sort, read, gc, go, g)
+                }
+            };
+        });
+    for (i, &r) in rho[..nb].iter().enumerate() {
+        inp.velrho[i][3] = r;
         let pr = c.eos.pressure(r);
         inp.press[i] = pr;
         inp.pq[i] = [pr / r, 1.0 / r];
