@@ -232,3 +232,31 @@ fn wave_zones() {
     ));
     assert!(e.contains("mode=\"wave\"") && e.contains("imposevelocity"), "{e}");
 }
+
+/// surfzone's coupled zones: `<imposevelocity mode="coupled">` declares the grid a coupling
+/// peer fills (levels from the bed to zmax, η at the plane and the absorbing gauge), and bad
+/// declarations are refused naming the rule.
+#[test]
+fn coupled_zones_declare_their_grid() {
+    let xml = surfzone_server::validate_coupled::scene(
+        surfzone_server::demo::Case::Oneway,
+        surfzone_server::validate::Mode::Reduced,
+    );
+    let s = Scene::from_xml(&xml, "coupled.xml").expect("scene");
+    let z = &s.inout.as_ref().expect("zones").zones[0];
+    let surfzone_engine::inout::VelocityMode::Coupled(c) = &z.velocity else {
+        panic!("a coupled inlet");
+    };
+    assert_eq!(c.z.len(), 16);
+    assert!((c.z[0] - (c.swl - c.depth)).abs() < 1e-12 && (c.z[15] - (c.swl + 0.5 * c.depth)).abs() < 1e-12);
+    assert_eq!(c.section.len(), 1);
+    assert_eq!(c.eta_xi.len(), 2, "the plane and the absorbing gauge");
+    let e = err(&xml.replacen(r#"<imposevelocity mode="coupled">"#, r#"<imposevelocity mode="0">"#, 1));
+    assert!(e.contains("coupled"), "{e}");
+    let e = err(&xml.replacen(r#"zlevels="16""#, r#"zlevels="1""#, 1));
+    assert!(e.contains("zlevels"), "{e}");
+    let e = err(&xml.replacen(r#"depth="0.3" zlevels"#, r#"depth="-1" zlevels"#, 1));
+    assert!(e.contains("depth"), "{e}");
+    let e = err(&xml.replacen(r#"<coupled "#, r#"<coupled typo="1" "#, 1));
+    assert!(e.contains("typo"), "{e}");
+}

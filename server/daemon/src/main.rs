@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use surfzone_server::backends::BackendChoice;
-use surfzone_server::{CliError, analyse, bench, check, run, validate, waves};
+use surfzone_server::{CliError, analyse, bench, check, demo, remote, run, serve, validate, waves};
 
 #[derive(Parser)]
 #[command(
@@ -16,8 +16,84 @@ struct Cli {
     command: Cmd,
 }
 
+const DEFAULT_SERVER: &str = "http://127.0.0.1:50051";
+
 #[derive(Subcommand)]
 enum Cmd {
+    /// The long-running server: coupling sessions and jobs over gRPC (health and reflection on).
+    Serve {
+        /// gRPC address to listen on.
+        #[arg(long, default_value = "127.0.0.1:50051")]
+        grpc: std::net::SocketAddr,
+        /// Where jobs, their inputs and outputs, and session records are kept.
+        #[arg(long, default_value = "surfzone-data")]
+        data: PathBuf,
+        /// Jobs run at once.
+        #[arg(long, default_value_t = 1)]
+        max_jobs: usize,
+        /// Threads per simulation [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// zenoh endpoint to listen on (peer mode, multicast scouting off); "none" for no zenoh.
+        #[arg(long, default_value = "tcp/127.0.0.1:7447")]
+        zenoh_listen: String,
+        /// zenoh endpoint to connect to (repeatable).
+        #[arg(long)]
+        zenoh_connect: Vec<String>,
+    },
+    /// Submit a scene (with the data files it names) to a server as a job.
+    Submit {
+        scene: PathBuf,
+        #[arg(long, default_value = DEFAULT_SERVER)]
+        server: String,
+        /// Override TimeMax (s).
+        #[arg(long)]
+        tmax: Option<f64>,
+        /// Override TimeOut (s).
+        #[arg(long)]
+        tout: Option<f64>,
+        /// Print {"id": ...}.
+        #[arg(long)]
+        json: bool,
+    },
+    /// A job's state, or every job's.
+    Status {
+        job: Option<String>,
+        #[arg(long, default_value = DEFAULT_SERVER)]
+        server: String,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Follow a job's progress until it ends.
+    Watch {
+        job: String,
+        #[arg(long, default_value = DEFAULT_SERVER)]
+        server: String,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Fetch a finished job's output folder.
+    Fetch {
+        job: String,
+        #[arg(long, default_value = DEFAULT_SERVER)]
+        server: String,
+        /// Where to write it (as `surfzone run` would have).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Cancel a queued or running job.
+    Cancel {
+        job: String,
+        #[arg(long, default_value = DEFAULT_SERVER)]
+        server: String,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Demonstrations: `demo coupled` runs the wave-model stub against a server on loopback.
+    Demo {
+        #[command(subcommand)]
+        what: DemoCmd,
+    },
     /// Run a scene (DualSPHysics case XML) to TimeMax.
     Run {
         scene: PathBuf,
@@ -226,6 +302,27 @@ enum WavesCmd {
     },
 }
 
+#[derive(Subcommand)]
+enum DemoCmd {
+    /// Two-way coupling: the stub drives an SPH box's inlet and reads SPH's feedback.
+    Coupled {
+        #[arg(long, value_enum, default_value = "grpc")]
+        transport: demo::Transport,
+        #[arg(long, value_enum, default_value = "oneway")]
+        case: demo::Case,
+        #[arg(long)]
+        out: PathBuf,
+        /// Particle spacing (m).
+        #[arg(long, default_value_t = 0.0125)]
+        dp: f64,
+        /// Periods analysed once the waves have settled.
+        #[arg(long, default_value_t = 6.0)]
+        periods: f64,
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}
+
 fn main() {
     let cli = Cli::parse();
     match dispatch(cli.command) {
@@ -252,6 +349,93 @@ fn threads_or_all(t: Option<usize>) -> usize {
 
 fn dispatch(cmd: Cmd) -> Result<(), CliError> {
     match cmd {
+        Cmd::Serve {
+            grpc,
+            data,
+            max_jobs,
+            threads,
+            zenoh_listen,
+            zenoh_connect,
+        } => {
+            tracing_subscriber::fmt()
+                .with_ansi(false)
+                .with_writer(std::io::stderr)
+                .init();
+            serve::serve(serve::ServeOptions {
+                grpc,
+                data,
+                max_jobs,
+                threads: threads_or_all(threads),
+                zenoh_listen: if zenoh_listen == "none" {
+                    vec![]
+                } else {
+                    vec![zenoh_listen]
+                },
+                zenoh_connect,
+            })
+        }
+        Cmd::Submit {
+            scene,
+            server,
+            tmax,
+            tout,
+            json,
+        } => remote::submit(&server, &scene, tmax, tout, json),
+        Cmd::Status { job, server, json } => remote::status(&server, job.as_deref(), json),
+        Cmd::Watch { job, server, json } => remote::watch(&server, &job, json),
+        Cmd::Fetch { job, server, out } => remote::fetch(&server, &job, &out),
+        Cmd::Cancel { job, server, json } => remote::cancel(&server, &job, json),
+        Cmd::Demo {
+            what:
+                DemoCmd::Coupled {
+                    transport,
+                    case,
+                    out,
+                    dp,
+                    periods,
+                    threads,
+                },
+        } => {
+            let r = demo::demo_coupled(&demo::DemoOptions {
+                transport,
+                case,
+                out: out.clone(),
+                dp,
+                periods,
+                threads: threads_or_all(threads),
+                limits: demo::Limits::ISSUE,
+            })?;
+            println!("demo coupled {:?} over {:?}: {}", case, transport, r.setup);
+            for m in &r.metrics {
+                println!(
+                    "  {:<34} {:>+9.4}  (limit {})  {}  {}",
+                    m.name,
+                    m.value,
+                    m.limit,
+                    if m.passed { "ok" } else { "FAILED" },
+                    m.note
+                );
+            }
+            let l = &r.latency;
+            println!(
+                "  windows {}: round trip p50 {:.2} ms, p99 {:.2} ms; exchange (round trip − SPH) p50 {:.3} ms, p99 {:.3} ms; overhead {:.2} % of SPH time; {:.0} s wall",
+                l.windows,
+                1e3 * l.p50_round_trip_s,
+                1e3 * l.p99_round_trip_s,
+                1e3 * l.p50_exchange_s,
+                1e3 * l.p99_exchange_s,
+                100.0 * l.overhead_ratio,
+                r.wall_s
+            );
+            println!("  outputs in {}", out.display());
+            if r.passed {
+                Ok(())
+            } else {
+                Err(CliError::Other(
+                    "demo coupled: a figure failed (see summary.json)".into(),
+                ))
+            }
+        }
         Cmd::Run {
             scene,
             out,
@@ -272,6 +456,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 no_snapshots: false,
                 backend,
                 adapter,
+                control: None,
             })?;
             println!(
                 "completed {} steps to t = {:.4} s: {} particles, {:.3e} particle-steps/s on {}, {:.1} s",

@@ -36,6 +36,22 @@ pub struct RunOptions {
     pub backend: Option<BackendChoice>,
     /// `--adapter`: GPU adapter by name (substring) or index.
     pub adapter: Option<String>,
+    /// A server job's hooks: progress reports and cancellation.
+    pub control: Option<RunControl>,
+}
+
+/// How a server job follows and stops a run: `progress(time, steps)` after every advance; the
+/// run stops at the next advance once `cancel` is set (its summary's status is "cancelled").
+#[derive(Clone)]
+pub struct RunControl {
+    pub cancel: Arc<std::sync::atomic::AtomicBool>,
+    pub progress: Arc<dyn Fn(f64, u64) + Send + Sync>,
+}
+
+impl std::fmt::Debug for RunControl {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RunControl").finish_non_exhaustive()
+    }
 }
 
 /// The default output folder: `<scene stem>_out` beside the scene.
@@ -241,6 +257,7 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
     zone_row(sim.as_ref(), &mut zone_csv);
     let loop_start = Instant::now();
     let mut failure = None;
+    let mut cancelled = false;
     while sim.time() < p.time_max {
         // Run to the next event (a gauge falling due, a snapshot, the end): a backend may then
         // record many steps at once without missing one.
@@ -265,6 +282,13 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
             }
         }
         progress.update(sim.time(), p.time_max, sim.steps());
+        if let Some(c) = &opts.control {
+            (c.progress)(sim.time(), sim.steps());
+            if c.cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                cancelled = true;
+                break;
+            }
+        }
     }
     let loop_s = loop_start.elapsed().as_secs_f64();
     progress.finish();
@@ -332,6 +356,8 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
         scene: scene.file.clone(),
         status: if failure.is_some() {
             "failed".into()
+        } else if cancelled {
+            "cancelled".into()
         } else {
             "completed".into()
         },

@@ -109,6 +109,44 @@ pub const ALL: &[Validation] = &[
         scene: crate::validate_inout::waves_scene_xml,
     },
     Validation {
+        name: "coupled_oneway",
+        about: "coupling over gRPC: the stub's regular wave (kh 0.96) through a coupled inlet; SPH gauges' height within 5 %, phase within 0.05 T",
+        run: |m, t| crate::validate_coupled::coupled(crate::demo::Case::Oneway, crate::demo::Transport::Grpc, m, t),
+        scene: |m| crate::validate_coupled::scene(crate::demo::Case::Oneway, m),
+    },
+    Validation {
+        name: "coupled_reflecting",
+        about: "two-way coupling over gRPC: an SPH box ending at a wall; the stub sees Kr >= 0.8 (only the feedback makes it)",
+        run: |m, t| crate::validate_coupled::coupled(crate::demo::Case::Reflecting, crate::demo::Transport::Grpc, m, t),
+        scene: |m| crate::validate_coupled::scene(crate::demo::Case::Reflecting, m),
+    },
+    Validation {
+        name: "coupled_absorbing",
+        about: "two-way coupling over gRPC: an SPH box ending in an absorbing outlet; the stub sees Kr < 5 %",
+        run: |m, t| crate::validate_coupled::coupled(crate::demo::Case::Absorbing, crate::demo::Transport::Grpc, m, t),
+        scene: |m| crate::validate_coupled::scene(crate::demo::Case::Absorbing, m),
+    },
+    Validation {
+        name: "coupled_oneway_zenoh",
+        about: "the one-way case with its windows over zenoh",
+        run: |m, t| crate::validate_coupled::coupled(crate::demo::Case::Oneway, crate::demo::Transport::Zenoh, m, t),
+        scene: |m| crate::validate_coupled::scene(crate::demo::Case::Oneway, m),
+    },
+    Validation {
+        name: "coupled_reflecting_zenoh",
+        about: "the reflecting case with its windows over zenoh",
+        run: |m, t| {
+            crate::validate_coupled::coupled(crate::demo::Case::Reflecting, crate::demo::Transport::Zenoh, m, t)
+        },
+        scene: |m| crate::validate_coupled::scene(crate::demo::Case::Reflecting, m),
+    },
+    Validation {
+        name: "coupled_absorbing_zenoh",
+        about: "the absorbing case with its windows over zenoh",
+        run: |m, t| crate::validate_coupled::coupled(crate::demo::Case::Absorbing, crate::demo::Transport::Zenoh, m, t),
+        scene: |m| crate::validate_coupled::scene(crate::demo::Case::Absorbing, m),
+    },
+    Validation {
         name: "awas_long",
         about: "piston with AWAS over 50 (full 100) periods: mean paddle position and water level drift below 1 %, no particle loss",
         run: crate::validate_waves::awas_long,

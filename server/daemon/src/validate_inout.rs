@@ -47,54 +47,181 @@ pub fn box_xml(dp: f64, sea: BoxSea, time_max: f64) -> String {
         BoxSea::Jonswap { hs, tp } => (tp, hs),
     };
     let l = RegularWave::new(DEPTH, period, height, G).wavelength();
-    let n = (2.0 * l / dp).round();
-    let lb = n * dp;
-    let rows = (DEPTH / dp).round();
-    let top = rows * dp;
-    let zs = top + 0.5 * dp;
+    box_with(&BoxSpec {
+        dp,
+        depth: DEPTH,
+        period,
+        height,
+        length: 2.0 * l,
+        inlet: BoxInlet::Sea(sea),
+        end: BoxEnd::Outlet,
+        gauges: vec![l - 0.25 * l, l - 0.1 * l, l],
+        time_max,
+    })
+}
+
+/// What makes a box's waves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BoxInlet {
+    /// The zone's own wave (`mode="wave"`).
+    Sea(BoxSea),
+    /// A coupling peer's data (`mode="coupled"`).
+    Coupled,
+}
+
+/// How a box ends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoxEnd {
+    /// An absorbing outlet.
+    Outlet,
+    /// A vertical wall (the waves reflect).
+    Wall,
+}
+
+/// A 2D box of still water with an inlet at x = −dp/2 (see [`box_xml`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoxSpec {
+    pub dp: f64,
+    pub depth: f64,
+    /// The design wave: the absorbing corrections' period, the domain's headroom.
+    pub period: f64,
+    pub height: f64,
+    /// The fluid's length (m, rounded to whole dp).
+    pub length: f64,
+    pub inlet: BoxInlet,
+    pub end: BoxEnd,
+    /// SWL gauges' x (snapped by [`box_gauge_x`]).
+    pub gauges: Vec<f64>,
+    pub time_max: f64,
+}
+
+/// The still water level of a box `depth` deep: its fluid's top row plus dp/2.
+pub fn box_swl(dp: f64, depth: f64) -> f64 {
+    (depth / dp).round() * dp + 0.5 * dp
+}
+
+/// Where a box puts a gauge asked at x: the middle of a lattice cell.
+pub fn box_gauge_x(dp: f64, x: f64) -> f64 {
+    (x / dp).round() * dp + 0.5 * dp
+}
+
+/// A box's scene text.
+pub fn box_with(b: &BoxSpec) -> String {
+    let (dp, depth, period, height) = (b.dp, b.depth, b.period, b.height);
+    let lb = (b.length / dp).round() * dp;
+    let top = (depth / dp).round() * dp;
+    let zs = box_swl(dp, depth);
     let layers = 8.0;
     let margin = (layers + 4.0) * dp;
     let e = 1e-3 * dp;
-    let gx: Vec<f64> = [l - 0.25 * l, l - 0.1 * l, l]
-        .iter()
-        .map(|x| (x / dp).round() * dp + 0.5 * dp)
-        .collect();
-    let gauges: String = gx
+    let ztop = zs + 2.0 * height;
+    let gauges: String = b
+        .gauges
         .iter()
         .enumerate()
-        .map(|(k, x)| {
+        .map(|(k, &x)| {
             format!(
                 r#"                <swl name="m{k}">
                     <computedt value="0.02" />
                     <point0 x="{x}" y="0" z="{dp}" />
-                    <point2 x="{x}" y="0" z="{zmax}" />
+                    <point2 x="{x}" y="0" z="{ztop}" />
                     <pointdp coefdp="0.25" />
                 </swl>
 "#,
-                zmax = zs + 2.0 * height
+                x = box_gauge_x(dp, x)
             )
         })
         .collect();
-    let wave = match sea {
-        BoxSea::Regular { height, period } => format!(
-            r#"<wave theory="stokes2" height="{height}" period="{period}" depth="{DEPTH}" swl="{zs}" ramp="2" />"#
+    let (source, inlet_period) = match b.inlet {
+        BoxInlet::Sea(BoxSea::Regular { height, period }) => (
+            format!(
+                r#"<imposevelocity mode="wave">
+                        <wave theory="stokes2" height="{height}" period="{period}" depth="{depth}" swl="{zs}" ramp="2" />
+                    </imposevelocity>
+                    <imposerhop mode="1" />
+                    <imposezsurf mode="wave" />"#
+            ),
+            String::new(),
         ),
-        BoxSea::Jonswap { hs, tp } => format!(
-            r#"<wavespectrum spectrum="jonswap" hs="{hs}" tp="{tp}" gamma="3.3" depth="{DEPTH}" swl="{zs}" waves="50" randomseed="1" discretization="stretched" ramp="{ramp}" />"#,
-            ramp = 2.0 * tp
+        BoxInlet::Sea(BoxSea::Jonswap { hs, tp }) => (
+            format!(
+                r#"<imposevelocity mode="wave">
+                        <wavespectrum spectrum="jonswap" hs="{hs}" tp="{tp}" gamma="3.3" depth="{depth}" swl="{zs}" waves="50" randomseed="1" discretization="stretched" ramp="{ramp}" />
+                    </imposevelocity>
+                    <imposerhop mode="1" />
+                    <imposezsurf mode="wave" />"#,
+                ramp = 2.0 * tp
+            ),
+            String::new(),
+        ),
+        BoxInlet::Coupled => (
+            format!(
+                r#"<imposevelocity mode="coupled">
+                        <coupled swl="{zs}" depth="{depth}" zlevels="16" />
+                    </imposevelocity>
+                    <imposerhop mode="1" />
+                    <imposezsurf mode="coupled" />"#
+            ),
+            format!(r#" period="{period}""#),
+        ),
+    };
+    let (outlet, wall) = match b.end {
+        BoxEnd::Outlet => (
+            format!(
+                r#"
+                <inoutzone comment="Outlet: still water plus the absorbing correction">
+                    <refilling value="1" />
+                    <inputtreatment value="1" />
+                    <layers value="{layers}" />
+                    <zone2d>
+                        <line>
+                            <point x="{xout}" z="{dp}" />
+                            <point2 x="{xout}" z="{ztop}" />
+                            <direction x="-1" z="0" />
+                        </line>
+                    </zone2d>
+                    <imposevelocity mode="0">
+                        <velocity v="0" />
+                    </imposevelocity>
+                    <imposerhop mode="2" />
+                    <imposezsurf mode="2">
+                        <zsurf0 value="{zs}" />
+                        <zsurffit value="0" />
+                    </imposezsurf>
+                    <absorbing swl="{zs}" depth="{depth}" period="{period}" />
+                </inoutzone>"#,
+                xout = lb + 0.5 * dp
+            ),
+            String::new(),
+        ),
+        // Two boundary columns just past the fluid's last one, up to the domain's top.
+        BoxEnd::Wall => (
+            String::new(),
+            format!(
+                r#"
+                    <drawbox>
+                        <boxfill>solid</boxfill>
+                        <point x="{wx0}" y="-1" z="{wz0}" />
+                        <size x="{wsx}" y="2" z="{wsz}" />
+                    </drawbox>"#,
+                wx0 = lb + dp - e,
+                wz0 = -3.0 * dp - e,
+                wsx = 2.0 * dp + 2.0 * e,
+                wsz = zs + 4.0 * height + 3.0 * dp,
+            ),
         ),
     };
     format!(
         r#"<?xml version="1.0" encoding="UTF-8" ?>
-<!-- surfzone validate inout_waves / inout_jonswap: waves generated at an inlet and absorbed at an
-     outlet of a 2D box two wavelengths long (server/daemon/src/validate_inout.rs writes it). -->
+<!-- surfzone: waves entering a 2D box through an inlet, leaving through an outlet or reflected
+     by a wall (server/daemon/src/validate_inout.rs writes it). -->
 <case>
     <casedef>
         <constantsdef>
             <gravity x="0" y="0" z="-9.81" />
             <rhop0 value="1000" />
             <rhopgradient value="2" />
-            <hswl value="{DEPTH}" auto="false" />
+            <hswl value="{depth}" auto="false" />
             <gamma value="7" />
             <speedsystem value="0" auto="true" />
             <coefsound value="10" />
@@ -116,7 +243,7 @@ pub fn box_xml(dp: f64, sea: BoxSea, time_max: f64) -> String {
                         <boxfill>solid</boxfill>
                         <point x="{bx0}" y="-1" z="{bz0}" />
                         <size x="{bsx}" y="2" z="{bsz}" />
-                    </drawbox>
+                    </drawbox>{wall}
                     <setmkfluid mk="0" />
                     <drawbox>
                         <boxfill>solid</boxfill>
@@ -141,34 +268,9 @@ pub fn box_xml(dp: f64, sea: BoxSea, time_max: f64) -> String {
                             <direction x="1" z="0" />
                         </line>
                     </zone2d>
-                    <imposevelocity mode="wave">
-                        {wave}
-                    </imposevelocity>
-                    <imposerhop mode="1" />
-                    <imposezsurf mode="wave" />
-                    <absorbing swl="{zs}" depth="{DEPTH}" />
-                </inoutzone>
-                <inoutzone comment="Outlet: still water plus the absorbing correction">
-                    <refilling value="1" />
-                    <inputtreatment value="1" />
-                    <layers value="{layers}" />
-                    <zone2d>
-                        <line>
-                            <point x="{xout}" z="{dp}" />
-                            <point2 x="{xout}" z="{ztop}" />
-                            <direction x="-1" z="0" />
-                        </line>
-                    </zone2d>
-                    <imposevelocity mode="0">
-                        <velocity v="0" />
-                    </imposevelocity>
-                    <imposerhop mode="2" />
-                    <imposezsurf mode="2">
-                        <zsurf0 value="{zs}" />
-                        <zsurffit value="0" />
-                    </imposezsurf>
-                    <absorbing swl="{zs}" depth="{DEPTH}" period="{period}" />
-                </inoutzone>
+                    {source}
+                    <absorbing swl="{zs}" depth="{depth}"{inlet_period} />
+                </inoutzone>{outlet}
             </inout>
             <gauges>
 {gauges}            </gauges>
@@ -194,6 +296,8 @@ pub fn box_xml(dp: f64, sea: BoxSea, time_max: f64) -> String {
     </execution>
 </case>
 "#,
+        time_max = b.time_max,
+        tout = b.time_max / 10.0,
         pminx = -margin - 2.0 * dp,
         pminz = -4.0 * dp,
         pmaxx = lb + margin + 2.0 * dp,
@@ -207,9 +311,6 @@ pub fn box_xml(dp: f64, sea: BoxSea, time_max: f64) -> String {
         fsx = lb + 2.0 * e,
         fsz = top - dp + 2.0 * e,
         xin = -0.5 * dp,
-        xout = lb + 0.5 * dp,
-        ztop = zs + 2.0 * height,
-        tout = time_max / 10.0,
     )
 }
 

@@ -129,6 +129,155 @@ pub enum VelocityMode {
     Extrapolated,
     /// surfzone's `mode="wave"`: the kinematics of a wave entering along the inward normal.
     Wave(Box<WaveZone>),
+    /// surfzone's `mode="coupled"`: samples a coupling peer sends, window by window.
+    Coupled(Box<CoupledInput>),
+}
+
+/// One time sample of a coupled zone: η at each of the grid's `eta_xi`, u (along the inward
+/// normal) and w at each (section, z), section-major (index = i_section · len(z) + i_z).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoupledSample {
+    pub t: f64,
+    pub eta: Vec<f64>,
+    pub u: Vec<f64>,
+    pub w: Vec<f64>,
+}
+
+/// A zone driven by a coupling peer (COUPLING.md): the grid it declares and the samples
+/// received. Values are interpolated linearly in time, clamped at both ends (DualSPHysics's
+/// `JSphInOutGridData` rule), and bilinearly in (section, z), clamped to the grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CoupledInput {
+    /// The still water level (z) the peer's η is measured from, and the water depth there.
+    pub swl: f64,
+    pub depth: f64,
+    /// Positions along the zone's first tangent (m from its origin), increasing.
+    pub section: Vec<f64>,
+    /// Levels (absolute z), increasing.
+    pub z: Vec<f64>,
+    /// Distances from the plane into the fluid where η is given, increasing (0 first).
+    pub eta_xi: Vec<f64>,
+    /// The samples received, in time order.
+    pub samples: Vec<CoupledSample>,
+}
+
+/// Linear interpolation weights of x in the increasing grid `g`, clamped: (i, j, f).
+fn grid_weights(g: &[f64], x: f64) -> (usize, usize, f64) {
+    let j = g.partition_point(|v| *v <= x);
+    if j == 0 {
+        (0, 0, 0.0)
+    } else if j == g.len() {
+        (j - 1, j - 1, 0.0)
+    } else {
+        (j - 1, j, (x - g[j - 1]) / (g[j] - g[j - 1]))
+    }
+}
+
+impl CoupledInput {
+    /// How long samples are kept behind the newest window (the absorbing gauge's delay reads
+    /// into the past).
+    const KEEP_S: f64 = 2.0;
+
+    /// Adds a window's samples: their sizes must match the grid, their values be finite and
+    /// their times increase. Samples at or after the first new time are replaced (a re-sent
+    /// window overrides what it covers); samples older than `KEEP_S` are dropped.
+    pub fn push(&mut self, new: Vec<CoupledSample>) -> Result<(), String> {
+        let (ne, nu) = (self.eta_xi.len(), self.section.len() * self.z.len());
+        for (k, s) in new.iter().enumerate() {
+            if s.eta.len() != ne {
+                return Err(format!(
+                    "samples[{k}].eta: {} values, the grid has {ne} (eta_xi)",
+                    s.eta.len()
+                ));
+            }
+            if s.u.len() != nu {
+                return Err(format!(
+                    "samples[{k}].u: {} values, the grid has {nu} (section × z)",
+                    s.u.len()
+                ));
+            }
+            if !s.w.is_empty() && s.w.len() != nu {
+                return Err(format!(
+                    "samples[{k}].w: {} values, the grid has {nu} (section × z) or none",
+                    s.w.len()
+                ));
+            }
+            for (name, v) in [("eta", &s.eta), ("u", &s.u), ("w", &s.w)] {
+                if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                    return Err(format!("samples[{k}].{name}[{i}]: {} is not a finite number", v[i]));
+                }
+            }
+            if !s.t.is_finite() || (k > 0 && s.t <= new[k - 1].t) {
+                return Err(format!(
+                    "samples[{k}].t: times must increase (got {} after {})",
+                    s.t,
+                    if k > 0 { new[k - 1].t } else { f64::NAN }
+                ));
+            }
+        }
+        let Some(first) = new.first().map(|s| s.t) else {
+            return Err("no samples".into());
+        };
+        self.samples.retain(|s| s.t < first && s.t >= first - Self::KEEP_S);
+        self.samples.extend(new);
+        Ok(())
+    }
+
+    /// The time span the samples cover.
+    pub fn span(&self) -> Option<(f64, f64)> {
+        Some((self.samples.first()?.t, self.samples.last()?.t))
+    }
+
+    fn time_weights(&self, t: f64) -> Option<(usize, usize, f64)> {
+        if self.samples.is_empty() {
+            return None;
+        }
+        let j = self.samples.partition_point(|s| s.t <= t);
+        let n = self.samples.len();
+        Some(if j == 0 {
+            (0, 0, 0.0)
+        } else if j == n {
+            (n - 1, n - 1, 0.0)
+        } else {
+            let (a, b) = (self.samples[j - 1].t, self.samples[j].t);
+            (j - 1, j, (t - a) / (b - a))
+        })
+    }
+
+    /// η (above swl) at `xi` from the plane, time t; 0 before any sample.
+    pub fn eta(&self, t: f64, xi: f64) -> f64 {
+        let Some((a, b, f)) = self.time_weights(t) else {
+            return 0.0;
+        };
+        let (i, j, g) = grid_weights(&self.eta_xi, xi);
+        let at = |s: &CoupledSample| s.eta[i] + (s.eta[j] - s.eta[i]) * g;
+        let (ea, eb) = (at(&self.samples[a]), at(&self.samples[b]));
+        ea + (eb - ea) * f
+    }
+
+    /// (u along the normal, w) at section position `s` and height z, time t; 0 before any
+    /// sample.
+    pub fn velocity(&self, t: f64, s: f64, z: f64) -> (f64, f64) {
+        let Some((a, b, f)) = self.time_weights(t) else {
+            return (0.0, 0.0);
+        };
+        let (i0, i1, fs) = grid_weights(&self.section, s);
+        let (j0, j1, fz) = grid_weights(&self.z, z);
+        let nz = self.z.len();
+        let bilinear = |v: &[f64]| {
+            if v.is_empty() {
+                return 0.0;
+            }
+            let at = |i: usize, j: usize| v[i * nz + j];
+            let lo = at(i0, j0) + (at(i1, j0) - at(i0, j0)) * fs;
+            let hi = at(i0, j1) + (at(i1, j1) - at(i0, j1)) * fs;
+            lo + (hi - lo) * fz
+        };
+        let (sa, sb) = (&self.samples[a], &self.samples[b]);
+        let (ua, ub) = (bilinear(&sa.u), bilinear(&sb.u));
+        let (wa, wb) = (bilinear(&sa.w), bilinear(&sb.w));
+        (ua + (ub - ua) * f, wa + (wb - wa) * f)
+    }
 }
 
 /// The sea a wave zone makes.
@@ -236,6 +385,8 @@ pub enum ZsurfMode {
     Measured { zsurf0: f64, zmin: f64, fit: f64 },
     /// surfzone's `mode="wave"`: the still water level plus the zone's wave at the plane.
     Wave,
+    /// surfzone's `mode="coupled"`: the still water level plus the peer's η at the plane.
+    Coupled,
 }
 
 /// `refilling`: when a buffer particle that became fluid is replaced.
@@ -325,6 +476,11 @@ impl ZoneInput for ZoneDef {
                 let (u, wz) = w.velocity(xi, x.z, t);
                 Some(self.normal * u + DVec3::Z * wz)
             }
+            VelocityMode::Coupled(c) => {
+                let s = self.section_coord(x);
+                let (u, wz) = c.velocity(t, s, x.z);
+                Some(self.normal * u + DVec3::Z * wz)
+            }
         }
     }
 
@@ -332,6 +488,7 @@ impl ZoneInput for ZoneDef {
         match (&self.zsurf, &self.velocity) {
             (ZsurfMode::Imposed(s), _) => Some(s.at(t)),
             (ZsurfMode::Wave, VelocityMode::Wave(w)) => Some(w.swl + w.eta(0.0, t)),
+            (ZsurfMode::Coupled, VelocityMode::Coupled(c)) => Some(c.swl + c.eta(t, 0.0)),
             _ => None,
         }
     }
@@ -358,9 +515,31 @@ impl ZoneDef {
     pub fn target_eta(&self, xi: f64, t: f64, swl: f64) -> f64 {
         match (&self.zsurf, &self.velocity) {
             (ZsurfMode::Wave, VelocityMode::Wave(w)) => w.eta(xi, t),
+            (_, VelocityMode::Coupled(c)) => c.swl + c.eta(t, xi) - swl,
             (ZsurfMode::Imposed(s), _) => s.at(t) - swl,
             _ => 0.0,
         }
+    }
+
+    /// Position of x along the plane's horizontal tangent (−n_y, n_x, 0) from the origin: a
+    /// coupled zone's section coordinate (0 everywhere in 2D).
+    pub fn section_coord(&self, x: DVec3) -> f64 {
+        (x - self.origin).dot(DVec3::new(-self.normal.y, self.normal.x, 0.0))
+    }
+
+    /// The range of section coordinates the zone spans.
+    pub fn section_range(&self) -> (f64, f64) {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for a in [0.0, 1.0] {
+            for b in [0.0, 1.0] {
+                let c = self.origin + self.tangents[0] * (a * self.extent[0]) + self.tangents[1] * (b * self.extent[1]);
+                let s = self.section_coord(c);
+                lo = lo.min(s);
+                hi = hi.max(s);
+            }
+        }
+        (lo, hi)
     }
 
     /// The surface at t = 0 (a measured zone's `zsurf0`).
@@ -679,6 +858,48 @@ impl ZoneSet {
         changes
     }
 
+    /// Adds a coupling peer's samples to zone `k` (see [`CoupledInput::push`]).
+    pub fn push_coupled(&mut self, k: usize, samples: Vec<CoupledSample>) -> Result<(), String> {
+        match self.defs.get_mut(k).map(|d| &mut d.velocity) {
+            Some(VelocityMode::Coupled(c)) => c.push(samples),
+            Some(_) => Err(format!(
+                "zone {k} does not take coupled data (imposevelocity mode=\"coupled\")"
+            )),
+            None => Err(format!("zone {k}: the scene has {} zones", self.defs.len())),
+        }
+    }
+
+    /// What SPH sees in front of zone `k` at each distance `xi` from its plane (mid-section):
+    /// η above the zone's still water level (the SWL gauge's mass rule on a vertical line), and
+    /// the velocity (along the inward normal, vertical) one dp below that surface,
+    /// Shepard-normalised. NaN where no surface is found.
+    pub fn feedback(&self, k: usize, xi: &[f64], probe: &Probe) -> Vec<[f64; 3]> {
+        let c = self.ctx;
+        let d = &self.defs[k];
+        let swl = match (&d.velocity, d.absorbing) {
+            (VelocityMode::Coupled(ci), _) => ci.swl,
+            (_, Some(a)) => a.swl,
+            _ => f64::NAN,
+        };
+        let mass_limit = if c.three_d { 0.5 } else { 0.4 } * c.mass_fluid;
+        let (lo, hi) = d.section_range();
+        let side = DVec3::new(-d.normal.y, d.normal.x, 0.0);
+        // The mid-section point of the plane at the origin's height.
+        let mid = d.origin + side * (0.5 * (lo + hi));
+        xi.iter()
+            .map(|&x| {
+                let p = mid + d.normal * x;
+                let (a, b) = (DVec3::new(p.x, p.y, c.zmin), DVec3::new(p.x, p.y, c.zmax));
+                let zs = probe.swl(a, b, 0.25 * c.dp, mass_limit).z;
+                if !zs.is_finite() {
+                    return [f64::NAN; 3];
+                }
+                let v = probe.shepard_velocity_at(DVec3::new(p.x, p.y, zs - c.dp));
+                [zs - swl, v.dot(d.normal), v.z]
+            })
+            .collect()
+    }
+
     /// The buffer particles of each zone now.
     pub fn buffer_counts(&self) -> Vec<usize> {
         let mut n = vec![0; self.defs.len()];
@@ -842,6 +1063,69 @@ mod tests {
         assert!((s.at(1.0) - 1.0).abs() < 1e-12);
         assert!((s.at(3.5) - 1.0).abs() < 1e-12);
         assert_eq!(s.at(9.0), 2.0);
+    }
+
+    fn coupled() -> CoupledInput {
+        CoupledInput {
+            swl: 0.3,
+            depth: 0.3,
+            section: vec![0.0, 1.0],
+            z: vec![0.0, 0.2],
+            eta_xi: vec![0.0, 0.1],
+            samples: Vec::new(),
+        }
+    }
+
+    fn sample(t: f64, scale: f64) -> CoupledSample {
+        // u = scale · (1 + section index + 10 · z index), w = −u.
+        let u: Vec<f64> = (0..2)
+            .flat_map(|i| (0..2).map(move |j| scale * (1.0 + i as f64 + 10.0 * j as f64)))
+            .collect();
+        CoupledSample {
+            t,
+            eta: vec![0.01 * scale, 0.02 * scale],
+            w: u.iter().map(|v| -v).collect(),
+            u,
+        }
+    }
+
+    /// Linear in time (clamped at the ends), bilinear in (section, z) (clamped to the grid).
+    #[test]
+    fn coupled_input_interpolates_and_clamps() {
+        let mut c = coupled();
+        assert_eq!(c.velocity(0.5, 0.5, 0.1), (0.0, 0.0), "no samples: still");
+        c.push(vec![sample(0.0, 1.0), sample(1.0, 3.0)]).expect("valid");
+        // At t = 0.5 the scale is 2; at section 0.5, z 0.1: 2 · (1 + 0.5 + 5) = 13.
+        let (u, w) = c.velocity(0.5, 0.5, 0.1);
+        assert!((u - 13.0).abs() < 1e-12 && (w + 13.0).abs() < 1e-12, "{u} {w}");
+        assert!((c.velocity(-1.0, 0.0, 0.0).0 - 1.0).abs() < 1e-12, "clamped before");
+        assert!(
+            (c.velocity(5.0, 9.0, 9.0).0 - 3.0 * 12.0).abs() < 1e-12,
+            "clamped after and above"
+        );
+        assert!((c.eta(0.25, 0.05) - 1.5 * 0.015).abs() < 1e-12);
+        // A window's samples replace what they cover.
+        c.push(vec![sample(1.0, 5.0), sample(2.0, 5.0)]).expect("valid");
+        assert_eq!(c.samples.len(), 3);
+        assert!((c.eta(1.0, 0.0) - 0.05).abs() < 1e-12);
+    }
+
+    #[test]
+    fn coupled_input_refuses_bad_samples() {
+        let mut c = coupled();
+        let mut s = sample(0.0, 1.0);
+        s.u[2] = f64::NAN;
+        let e = c.push(vec![s, sample(1.0, 1.0)]).expect_err("NaN");
+        assert!(e.contains("samples[0].u[2]"), "{e}");
+        let mut s = sample(0.0, 1.0);
+        s.eta.pop();
+        assert!(c.push(vec![s]).expect_err("size").contains("eta"));
+        assert!(
+            c.push(vec![sample(1.0, 1.0), sample(1.0, 1.0)])
+                .expect_err("order")
+                .contains("increase")
+        );
+        assert!(c.samples.is_empty(), "nothing kept from refused windows");
     }
 
     #[test]

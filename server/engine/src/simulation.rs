@@ -621,6 +621,38 @@ impl Simulation {
         (p.n_fluid() - pending - removed) as f64 * self.consts.mass_fluid
     }
 
+    /// The open boundary zones, if the scene has any.
+    pub fn zones(&self) -> Option<&crate::inout::ZoneSet> {
+        self.zones.as_ref()
+    }
+
+    /// Adds a coupling peer's samples to coupled zone `k`.
+    pub fn push_coupled(&mut self, k: usize, samples: Vec<crate::inout::CoupledSample>) -> Result<(), String> {
+        match &mut self.zones {
+            Some(z) => z.push_coupled(k, samples),
+            None => Err("the scene has no open boundary zones".into()),
+        }
+    }
+
+    /// What SPH sees in front of zone `k` at distances `xi` from its plane now: [η, u_n, w]
+    /// per point (see `ZoneSet::feedback`); sorted state of the last step.
+    pub fn zone_feedback(&mut self, k: usize, xi: &[f64]) -> Vec<[f64; 3]> {
+        if !self.sorted && self.steps == 0 {
+            self.ensure_sorted();
+        }
+        let Some(z) = &self.zones else { return Vec::new() };
+        let probe = crate::gauges::measure::Probe {
+            particles: &self.particles,
+            grid: &self.grid,
+            sort: &self.sort,
+            h: self.consts.h,
+            mass_fluid: self.consts.mass_fluid,
+            three_d: self.consts.three_d,
+            domain_min_z: self.domain.0.z,
+        };
+        z.feedback(k, xi, &probe)
+    }
+
     /// The open boundary zones' counts and surfaces now.
     pub fn zone_stats(&self) -> Vec<crate::inout::ZoneStats> {
         self.zones.as_ref().map_or(Vec::new(), |z| z.stats.clone())

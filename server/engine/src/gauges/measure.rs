@@ -61,6 +61,20 @@ impl Probe<'_> {
         v
     }
 
+    /// Shepard-normalised velocity at x: Σ v_b W V_b / Σ W V_b (V_b = m/ρ_b), so that it is not
+    /// reduced where the kernel is cut by the free surface; zero with no fluid near.
+    pub fn shepard_velocity_at(&self, x: DVec3) -> DVec3 {
+        let m = self.mass_fluid;
+        let mut v = DVec3::ZERO;
+        let mut wsum = 0.0;
+        self.sum_fluid(x, |b, w| {
+            let wv = w * m / self.particles.rho[b] as f64;
+            v += self.particles.vel[b].as_dvec3() * wv;
+            wsum += wv;
+        });
+        if wsum > 0.0 { v / wsum } else { DVec3::ZERO }
+    }
+
     /// The surface along point0 → point2 (see [`swl_from_masses`]).
     pub fn swl(&self, point0: DVec3, point2: DVec3, point_dp: f64, mass_limit: f64) -> DVec3 {
         let points = swl_points(point0, point2, point_dp);

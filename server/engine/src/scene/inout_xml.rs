@@ -23,8 +23,8 @@
 
 use super::xml::{El, Result, unknown_element};
 use crate::inout::{
-    Absorbing, DensityMode, InputTreatment, Profile, Refilling, Series, VelocityMode, WaveSea, WaveZone, ZoneDef,
-    ZsurfMode,
+    Absorbing, CoupledInput, DensityMode, InputTreatment, Profile, Refilling, Series, VelocityMode, WaveSea, WaveZone,
+    ZoneDef, ZsurfMode,
 };
 use crate::waves::RegularWave;
 use crate::waves::irregular::{Discretisation, IrregularSea};
@@ -178,6 +178,20 @@ fn read_zone(el: &El, three_d: bool, dp: f64, y2d: f64, g: f64, files: DataFiles
             },
         ));
     }
+    if zsurf == ZsurfMode::Coupled && !matches!(velocity, VelocityMode::Coupled(_)) {
+        return Err(zsurf_el.as_ref().map_or_else(
+            || el.err(""),
+            |z| {
+                z.attr_err(
+                    "mode",
+                    "<imposezsurf mode=\"coupled\"> needs <imposevelocity mode=\"coupled\">: the surface is the peer's",
+                )
+            },
+        ));
+    }
+    if matches!(velocity, VelocityMode::Coupled(_)) && normal.z.abs() > 1e-9 {
+        return Err(el.err("<inoutzone> with <imposevelocity mode=\"coupled\">: the zone's direction must be horizontal (the peer's profiles are vertical)"));
+    }
     if density == DensityMode::Hydrostatic && zsurf == ZsurfMode::None {
         return Err(el.req_child("imposerhop")?.attr_err(
             "mode",
@@ -230,6 +244,39 @@ fn read_zone(el: &El, three_d: bool, dp: f64, y2d: f64, g: f64, files: DataFiles
             })
         }
     };
+    let mut velocity = velocity;
+    if let VelocityMode::Coupled(c) = &mut velocity {
+        // The grid: sections spread over the zone's horizontal extent, and η wanted at the
+        // plane and at the absorbing gauge.
+        let tmp = ZoneDef {
+            origin,
+            normal,
+            tangents,
+            extent,
+            layers,
+            refilling,
+            input,
+            velocity: VelocityMode::Extrapolated,
+            density,
+            zsurf: ZsurfMode::None,
+            remove_above_zsurf,
+            absorbing,
+        };
+        let (lo, hi) = tmp.section_range();
+        let n = c.section.len();
+        c.section = (0..n)
+            .map(|i| {
+                if n == 1 {
+                    0.5 * (lo + hi)
+                } else {
+                    lo + (hi - lo) * i as f64 / (n - 1) as f64
+                }
+            })
+            .collect();
+        if let Some(a) = absorbing {
+            c.eta_xi.push(a.gauge_dist);
+        }
+    }
     Ok(ZoneDef {
         origin,
         normal,
@@ -458,6 +505,9 @@ fn read_velocity(el: &El, g: f64, files: DataFiles) -> Result<VelocityMode> {
     if v.attr("mode") == Some("wave") {
         return read_wave(&v, g).map(|w| VelocityMode::Wave(Box::new(w)));
     }
+    if v.attr("mode") == Some("coupled") {
+        return read_coupled(&v).map(|c| VelocityMode::Coupled(Box::new(c)));
+    }
     let mode = match v.opt_f64("mode")? {
         Some(3.0) => {
             return Err(v.attr_err(
@@ -555,7 +605,7 @@ fn read_velocity(el: &El, g: f64, files: DataFiles) -> Result<VelocityMode> {
 
 fn read_zsurf(z: &El, dp: f64, files: DataFiles) -> Result<(ZsurfMode, bool)> {
     z.check_attrs(&["mode"])?;
-    if z.attr("mode") == Some("wave") {
+    if let Some(m @ ("wave" | "coupled")) = z.attr("mode") {
         z.check_children(&["remove", "savevtk"])?;
         let remove = match z.child("remove")? {
             None => false,
@@ -564,7 +614,14 @@ fn read_zsurf(z: &El, dp: f64, files: DataFiles) -> Result<(ZsurfMode, bool)> {
                 c.opt_bool("value")?.unwrap_or(false)
             }
         };
-        return Ok((ZsurfMode::Wave, remove));
+        return Ok((
+            if m == "wave" {
+                ZsurfMode::Wave
+            } else {
+                ZsurfMode::Coupled
+            },
+            remove,
+        ));
     }
     let mode = mode_of(z, &[0, 1, 2], "0 (fixed), 1 (variable) or 2 (measured)")?;
     let remove = match z.child("remove")? {
@@ -637,6 +694,48 @@ fn read_zsurf(z: &El, dp: f64, files: DataFiles) -> Result<(ZsurfMode, bool)> {
         }
     };
     Ok((zsurf, remove))
+}
+
+/// surfzone's `<imposevelocity mode="coupled">`: `<coupled swl depth [zlevels] [zmax]
+/// [sections]/>`. A coupling peer sends the zone's η and u, w profiles: on `zlevels` levels
+/// (default 16) from the bed (swl − depth) to `zmax` (default swl + depth/2), at `sections`
+/// points across the zone (default 1, its middle; 2D zones have one).
+fn read_coupled(v: &El) -> Result<CoupledInput> {
+    v.check_children(&["coupled"])?;
+    let c = v.req_child("coupled")?;
+    c.check_attrs(&["swl", "depth", "zlevels", "zmax", "sections"])?;
+    let swl = c.f64("swl")?;
+    let depth = c.f64("depth")?;
+    if !(depth > 0.0 && depth.is_finite() && swl.is_finite()) {
+        return Err(c.attr_err("depth", format!("<coupled> depth must be > 0, got {depth}")));
+    }
+    let count = |name: &str, default: f64, min: f64| -> Result<usize> {
+        let n = c.opt_f64(name)?.unwrap_or(default);
+        if n.fract() != 0.0 || !(min..=1024.0).contains(&n) {
+            return Err(c.attr_err(
+                name,
+                format!("<coupled> {name} must be a whole number from {min} to 1024, got {n}"),
+            ));
+        }
+        Ok(n as usize)
+    };
+    let levels = count("zlevels", 16.0, 2.0)?;
+    let sections = count("sections", 1.0, 1.0)?;
+    let bed = swl - depth;
+    let zmax = c.opt_f64("zmax")?.unwrap_or(swl + 0.5 * depth);
+    if !(zmax > swl && zmax.is_finite()) {
+        return Err(c.attr_err("zmax", format!("<coupled> zmax must be above swl {swl}, got {zmax}")));
+    }
+    Ok(CoupledInput {
+        swl,
+        depth,
+        section: vec![0.0; sections],
+        z: (0..levels)
+            .map(|j| bed + (zmax - bed) * j as f64 / (levels - 1) as f64)
+            .collect(),
+        eta_xi: vec![0.0],
+        samples: Vec::new(),
+    })
 }
 
 /// surfzone's `<imposevelocity mode="wave">`: one of

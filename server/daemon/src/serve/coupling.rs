@@ -1,0 +1,209 @@
+//! The gRPC coupling service: sessions opened from scenes, handshakes and the window exchange,
+//! each request passed to the session's worker thread as a command.
+
+use super::session::{self, Command, SessionConfig};
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::pin::Pin;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
+use std::time::Duration;
+use surfzone_engine::Scene;
+use surfzone_proto::v1 as pb;
+use surfzone_proto::v1::coupling_server::Coupling;
+use tokio::sync::oneshot;
+use tokio_stream::Stream;
+use tonic::{Request, Response, Status, Streaming};
+
+/// A session as the network side sees it: the worker's command queue and its state.
+pub(crate) struct Handle {
+    tx: mpsc::Sender<Command>,
+    state: Arc<Mutex<pb::SessionState>>,
+}
+
+pub struct CouplingService {
+    sessions: Sessions,
+    data: PathBuf,
+    threads: usize,
+    counter: AtomicU64,
+    /// The zenoh data plane, where the server runs one.
+    zenoh: Option<zenoh::Session>,
+}
+
+impl CouplingService {
+    pub fn new(data: PathBuf, threads: usize, zenoh: Option<zenoh::Session>) -> CouplingService {
+        CouplingService {
+            sessions: Arc::default(),
+            data,
+            threads,
+            counter: AtomicU64::new(0),
+            zenoh,
+        }
+    }
+}
+
+/// The files sent with a scene, as the scene reader asks for them by name.
+pub fn file_resolver(files: &[pb::DataFile]) -> impl Fn(&str) -> Result<String, String> + '_ {
+    move |name: &str| {
+        let f = files
+            .iter()
+            .find(|f| f.name == name)
+            .ok_or_else(|| format!("the file {name} was not sent with the scene"))?;
+        String::from_utf8(f.content.clone()).map_err(|_| format!("{name}: not UTF-8 text"))
+    }
+}
+
+pub(crate) type Sessions = Arc<Mutex<HashMap<String, Handle>>>;
+
+/// Runs a window on session `id` (the zenoh bridge's way in).
+pub(crate) async fn ask_window(sessions: &Sessions, id: &str, w: pb::WindowInput) -> Result<pb::WindowOutput, Status> {
+    ask(sessions, id, |t| Command::Window(w, t)).await?
+}
+
+/// Session `id`'s state now, if it exists.
+pub(crate) fn session_state(sessions: &Sessions, id: &str) -> Option<pb::SessionState> {
+    let map = sessions.lock().ok()?;
+    let h = map.get(id)?;
+    h.state.lock().ok().map(|s| s.clone())
+}
+
+/// Sends a command to a session's worker and waits for its answer.
+async fn ask<T>(sessions: &Sessions, id: &str, make: impl FnOnce(oneshot::Sender<T>) -> Command) -> Result<T, Status> {
+    let (tx, rx) = oneshot::channel();
+    let cmd = make(tx);
+    {
+        let map = sessions
+            .lock()
+            .map_err(|_| Status::internal("session table poisoned"))?;
+        let h = map
+            .get(id)
+            .ok_or_else(|| Status::not_found(format!("session: no session {id:?}")))?;
+        if let Err(mpsc::SendError(c)) = h.tx.send(cmd) {
+            session::answer_dead(c, &h.state);
+        }
+    }
+    rx.await
+        .map_err(|_| Status::unavailable(format!("session {id}: its worker ended without answering")))
+}
+
+#[tonic::async_trait]
+impl Coupling for CouplingService {
+    async fn open_session(
+        &self,
+        req: Request<pb::OpenSessionRequest>,
+    ) -> Result<Response<pb::OpenSessionReply>, Status> {
+        let req = req.into_inner();
+        let n = self.counter.fetch_add(1, Ordering::Relaxed);
+        let id = format!("s{}-{n}", super::unix_ms());
+        let name = if req.name.is_empty() {
+            "session".to_string()
+        } else {
+            req.name.clone()
+        };
+        let scene = Scene::from_xml_with_files(&req.scene_xml, &format!("{name}.xml"), &file_resolver(&req.files))
+            .map_err(|e| Status::invalid_argument(format!("scene_xml: {e}")))?;
+        let (constants, zones) =
+            session::describe(&scene).map_err(|e| Status::invalid_argument(format!("scene_xml: {e}")))?;
+        let timeout = Duration::from_millis(if req.timeout_ms == 0 {
+            30_000
+        } else {
+            req.timeout_ms as u64
+        });
+        let out = self.data.join("sessions").join(&id);
+        std::fs::create_dir_all(&out).map_err(|e| Status::internal(format!("{}: {e}", out.display())))?;
+        std::fs::write(out.join(format!("{name}.xml")), &req.scene_xml)
+            .map_err(|e| Status::internal(format!("{}: {e}", out.display())))?;
+        let state = Arc::new(Mutex::new(pb::SessionState {
+            session: id.clone(),
+            status: pb::SessionStatus::Open as i32,
+            ..Default::default()
+        }));
+        let (tx, rx) = mpsc::channel();
+        let cfg = SessionConfig {
+            id: id.clone(),
+            scene,
+            constants,
+            zones: zones.clone(),
+            timeout,
+            out,
+            threads: self.threads,
+        };
+        let st = state.clone();
+        std::thread::Builder::new()
+            .name(format!("session-{id}"))
+            .spawn(move || session::worker(cfg, rx, st))
+            .map_err(|e| Status::internal(format!("cannot start the session's thread: {e}")))?;
+        self.sessions
+            .lock()
+            .map_err(|_| Status::internal("session table poisoned"))?
+            .insert(id.clone(), Handle { tx, state });
+        if let Some(z) = &self.zenoh {
+            super::zenoh_bridge::spawn_session(z.clone(), self.sessions.clone(), id.clone());
+        }
+        tracing::info!(session = %id, name = %name, "session opened");
+        Ok(Response::new(pb::OpenSessionReply {
+            session: id,
+            constants: Some(constants),
+            zones,
+        }))
+    }
+
+    async fn handshake(&self, req: Request<pb::HandshakeRequest>) -> Result<Response<pb::HandshakeReply>, Status> {
+        let req = req.into_inner();
+        let id = req.session.clone();
+        ask(&self.sessions, &id, |tx| Command::Handshake(req, tx))
+            .await?
+            .map(Response::new)
+    }
+
+    type ExchangeStream = Pin<Box<dyn Stream<Item = Result<pb::WindowOutput, Status>> + Send>>;
+
+    async fn exchange(
+        &self,
+        req: Request<Streaming<pb::WindowInput>>,
+    ) -> Result<Response<Self::ExchangeStream>, Status> {
+        let mut inbound = req.into_inner();
+        let sessions = self.sessions.clone();
+        let (tx, rx) = tokio::sync::mpsc::channel(4);
+        tokio::spawn(async move {
+            loop {
+                let w = match inbound.message().await {
+                    Ok(Some(w)) => w,
+                    // The peer ended the stream, or vanished: the session's own timeout fails it
+                    // if no new stream comes.
+                    Ok(None) | Err(_) => break,
+                };
+                let id = w.session.clone();
+                let answer = match ask(&sessions, &id, |t| Command::Window(w, t)).await {
+                    Ok(r) => r,
+                    Err(s) => Err(s),
+                };
+                let failed = answer.is_err();
+                if tx.send(answer).await.is_err() || failed {
+                    break;
+                }
+            }
+        });
+        Ok(Response::new(Box::pin(tokio_stream::wrappers::ReceiverStream::new(rx))))
+    }
+
+    async fn get_state(&self, req: Request<pb::SessionRef>) -> Result<Response<pb::SessionState>, Status> {
+        let id = req.into_inner().session;
+        let map = self
+            .sessions
+            .lock()
+            .map_err(|_| Status::internal("session table poisoned"))?;
+        let h = map
+            .get(&id)
+            .ok_or_else(|| Status::not_found(format!("session: no session {id:?}")))?;
+        let s = h.state.lock().map_err(|_| Status::internal("state poisoned"))?.clone();
+        Ok(Response::new(s))
+    }
+
+    async fn close(&self, req: Request<pb::SessionRef>) -> Result<Response<pb::SessionState>, Status> {
+        let id = req.into_inner().session;
+        let s = ask(&self.sessions, &id, Command::Close).await?;
+        tracing::info!(session = %id, state = %session::describe_state(&s), "session closed");
+        Ok(Response::new(s))
+    }
+}

@@ -1,0 +1,544 @@
+//! Jobs that are not lost: a submitted scene and its files are written under
+//! `<data>/jobs/<id>/input/` with the job's record `job.json` before the reply; worker threads
+//! run queued jobs as `surfzone run` would, into `<data>/jobs/<id>/out/`. A server started on
+//! the same folder lists every job again: jobs it finds running were interrupted and are run
+//! again from the start (surfzone writes no checkpoints yet), counted in `restarts`.
+
+use crate::run::{RunControl, RunOptions, apply_overrides, run_scene};
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::pin::Pin;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::Duration;
+use surfzone_engine::Scene;
+use surfzone_proto::v1 as pb;
+use surfzone_proto::v1::jobs_server::Jobs;
+use tokio_stream::Stream;
+use tonic::{Request, Response, Status};
+
+/// A job's record, as `job.json` holds it.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct JobRecord {
+    pub id: String,
+    pub scene_name: String,
+    /// queued, running, completed, failed or cancelled.
+    pub state: String,
+    pub time_s: f64,
+    pub time_max_s: f64,
+    pub steps: u64,
+    pub error: String,
+    pub submitted_at: f64,
+    pub started_at: f64,
+    pub finished_at: f64,
+    pub restarts: u32,
+    pub tmax: Option<f64>,
+    pub tout: Option<f64>,
+    /// The data files sent with the scene (under input/).
+    pub files: Vec<String>,
+}
+
+impl JobRecord {
+    pub fn to_proto(&self) -> pb::Job {
+        let state = match self.state.as_str() {
+            "queued" => pb::JobState::Queued,
+            "running" => pb::JobState::Running,
+            "completed" => pb::JobState::Completed,
+            "failed" => pb::JobState::Failed,
+            "cancelled" => pb::JobState::Cancelled,
+            _ => pb::JobState::Unspecified,
+        };
+        pb::Job {
+            id: self.id.clone(),
+            scene_name: self.scene_name.clone(),
+            state: state as i32,
+            time_s: self.time_s,
+            time_max_s: self.time_max_s,
+            steps: self.steps,
+            error: self.error.clone(),
+            submitted_at: self.submitted_at,
+            started_at: self.started_at,
+            finished_at: self.finished_at,
+            restarts: self.restarts,
+        }
+    }
+
+    fn terminal(&self) -> bool {
+        matches!(self.state.as_str(), "completed" | "failed" | "cancelled")
+    }
+}
+
+fn now() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
+}
+
+/// Writes a file so that a crash leaves the old or the new text, never half of one.
+fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let tmp = path.with_extension("tmp");
+    let mut f = std::fs::File::create(&tmp)?;
+    f.write_all(bytes)?;
+    f.sync_all()?;
+    std::fs::rename(&tmp, path)
+}
+
+struct Entry {
+    record: JobRecord,
+    cancel: Arc<AtomicBool>,
+}
+
+/// The jobs and the queue, shared by the service and the workers.
+pub struct Store {
+    root: PathBuf,
+    jobs: Mutex<Vec<Entry>>,
+    queue: Mutex<VecDeque<String>>,
+    wake: Condvar,
+    counter: AtomicU64,
+    threads: usize,
+}
+
+impl Store {
+    /// Opens `<data>/jobs`, lists the jobs there and queues the unfinished ones again.
+    pub fn open(data: &Path, threads: usize) -> Result<Arc<Store>, String> {
+        let root = data.join("jobs");
+        std::fs::create_dir_all(&root).map_err(|e| format!("{}: {e}", root.display()))?;
+        let mut records = Vec::new();
+        let dirs = std::fs::read_dir(&root).map_err(|e| format!("{}: {e}", root.display()))?;
+        for d in dirs.flatten() {
+            let path = d.path().join("job.json");
+            let Ok(text) = std::fs::read_to_string(&path) else {
+                continue;
+            };
+            match serde_json::from_str::<JobRecord>(&text) {
+                Ok(r) => records.push(r),
+                Err(e) => tracing::warn!("{}: unreadable job record: {e}", path.display()),
+            }
+        }
+        records.sort_by(|a, b| a.submitted_at.total_cmp(&b.submitted_at).then(a.id.cmp(&b.id)));
+        let store = Arc::new(Store {
+            root,
+            jobs: Mutex::new(Vec::new()),
+            queue: Mutex::new(VecDeque::new()),
+            wake: Condvar::new(),
+            counter: AtomicU64::new(0),
+            threads,
+        });
+        for mut r in records {
+            if r.state == "running" {
+                r.state = "queued".into();
+                r.restarts += 1;
+                r.error = format!(
+                    "the server stopped during the run; queued again (restart {})",
+                    r.restarts
+                );
+                tracing::info!(job = %r.id, "interrupted job queued again");
+            }
+            if r.state == "queued" {
+                store
+                    .queue
+                    .lock()
+                    .map_err(|_| "queue poisoned")?
+                    .push_back(r.id.clone());
+            }
+            store.save(&r)?;
+            store.jobs.lock().map_err(|_| "jobs poisoned")?.push(Entry {
+                record: r,
+                cancel: Arc::new(AtomicBool::new(false)),
+            });
+        }
+        Ok(store)
+    }
+
+    fn dir(&self, id: &str) -> PathBuf {
+        self.root.join(id)
+    }
+
+    fn save(&self, r: &JobRecord) -> Result<(), String> {
+        let path = self.dir(&r.id).join("job.json");
+        let text = serde_json::to_string_pretty(r).map_err(|e| e.to_string())?;
+        write_atomic(&path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    fn get(&self, id: &str) -> Option<JobRecord> {
+        let jobs = self.jobs.lock().ok()?;
+        jobs.iter().find(|e| e.record.id == id).map(|e| e.record.clone())
+    }
+
+    fn update(&self, id: &str, persist: bool, f: impl FnOnce(&mut JobRecord)) -> Option<JobRecord> {
+        let mut jobs = self.jobs.lock().ok()?;
+        let e = jobs.iter_mut().find(|e| e.record.id == id)?;
+        f(&mut e.record);
+        let r = e.record.clone();
+        drop(jobs);
+        if persist && let Err(e) = self.save(&r) {
+            tracing::error!("{e}");
+        }
+        Some(r)
+    }
+
+    /// Stores a submitted scene and its files, then queues it. Nothing is acknowledged before
+    /// it is on disk.
+    pub fn submit(&self, req: pb::SubmitRequest) -> Result<JobRecord, Status> {
+        let name = Path::new(&req.scene_name)
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .filter(|n| !n.is_empty())
+            .unwrap_or_else(|| "scene.xml".into());
+        let scene = parse(&name, &req.scene_xml, &req.files)
+            .map_err(|e| Status::invalid_argument(format!("scene_xml: {e}")))?;
+        for (i, f) in req.files.iter().enumerate() {
+            let p = Path::new(&f.name);
+            if f.name.is_empty() || p.components().count() != 1 || p.file_name().is_none() || f.name == name {
+                return Err(Status::invalid_argument(format!(
+                    "files[{i}].name: {:?} must be a plain file name, other than the scene's",
+                    f.name
+                )));
+            }
+        }
+        let over = |v: f64, what: &str| -> Result<Option<f64>, Status> {
+            match v {
+                0.0 => Ok(None),
+                v if v > 0.0 && v.is_finite() => Ok(Some(v)),
+                v => Err(Status::invalid_argument(format!(
+                    "{what}: must be > 0 (or 0 for the scene's), got {v}"
+                ))),
+            }
+        };
+        let (tmax, tout) = (over(req.tmax, "tmax")?, over(req.tout, "tout")?);
+        let n = self.counter.fetch_add(1, Ordering::Relaxed);
+        let id = format!("j{}-{n}", super::unix_ms());
+        let input = self.dir(&id).join("input");
+        let io = |e: std::io::Error| Status::internal(format!("{}: {e}", input.display()));
+        std::fs::create_dir_all(&input).map_err(io)?;
+        write_atomic(&input.join(&name), req.scene_xml.as_bytes()).map_err(io)?;
+        for f in &req.files {
+            write_atomic(&input.join(&f.name), &f.content).map_err(io)?;
+        }
+        let r = JobRecord {
+            id: id.clone(),
+            scene_name: name,
+            state: "queued".into(),
+            time_s: 0.0,
+            time_max_s: tmax.unwrap_or(scene.params.time_max),
+            steps: 0,
+            error: String::new(),
+            submitted_at: now(),
+            started_at: 0.0,
+            finished_at: 0.0,
+            restarts: 0,
+            tmax,
+            tout,
+            files: req.files.iter().map(|f| f.name.clone()).collect(),
+        };
+        self.save(&r).map_err(Status::internal)?;
+        self.jobs
+            .lock()
+            .map_err(|_| Status::internal("jobs poisoned"))?
+            .push(Entry {
+                record: r.clone(),
+                cancel: Arc::new(AtomicBool::new(false)),
+            });
+        self.queue
+            .lock()
+            .map_err(|_| Status::internal("queue poisoned"))?
+            .push_back(id);
+        self.wake.notify_one();
+        tracing::info!(job = %r.id, scene = %r.scene_name, "job submitted");
+        Ok(r)
+    }
+
+    pub fn cancel(&self, id: &str) -> Result<JobRecord, Status> {
+        let flag = {
+            let jobs = self.jobs.lock().map_err(|_| Status::internal("jobs poisoned"))?;
+            let e = jobs
+                .iter()
+                .find(|e| e.record.id == id)
+                .ok_or_else(|| Status::not_found(format!("id: no job {id:?}")))?;
+            e.cancel.clone()
+        };
+        flag.store(true, Ordering::Relaxed);
+        let r = self
+            .update(id, true, |r| {
+                if r.state == "queued" {
+                    r.state = "cancelled".into();
+                    r.finished_at = now();
+                }
+            })
+            .ok_or_else(|| Status::not_found(format!("id: no job {id:?}")))?;
+        Ok(r)
+    }
+
+    /// Starts the worker threads.
+    pub fn start_workers(self: &Arc<Self>, n: usize) {
+        for k in 0..n.max(1) {
+            let s = self.clone();
+            let _ = std::thread::Builder::new()
+                .name(format!("job-worker-{k}"))
+                .spawn(move || s.worker());
+        }
+    }
+
+    fn next(&self) -> Option<String> {
+        let mut q = self.queue.lock().ok()?;
+        loop {
+            if let Some(id) = q.pop_front() {
+                return Some(id);
+            }
+            q = self.wake.wait_timeout(q, Duration::from_millis(500)).ok()?.0;
+        }
+    }
+
+    fn worker(self: Arc<Self>) {
+        while let Some(id) = self.next() {
+            let Some(r) = self.get(&id) else { continue };
+            if r.state != "queued" {
+                continue;
+            }
+            self.run_job(r);
+        }
+    }
+
+    fn run_job(self: &Arc<Self>, r: JobRecord) {
+        let id = r.id.clone();
+        let cancel = {
+            let Ok(jobs) = self.jobs.lock() else { return };
+            match jobs.iter().find(|e| e.record.id == id) {
+                Some(e) => e.cancel.clone(),
+                None => return,
+            }
+        };
+        self.update(&id, true, |r| {
+            r.state = "running".into();
+            r.started_at = now();
+            r.time_s = 0.0;
+            r.steps = 0;
+        });
+        let dir = self.dir(&id);
+        let out = dir.join("out");
+        // A re-run starts from an empty output folder.
+        let _ = std::fs::remove_dir_all(&out);
+        let result = (|| -> Result<String, String> {
+            let input = dir.join("input");
+            let text = std::fs::read_to_string(input.join(&r.scene_name)).map_err(|e| e.to_string())?;
+            let files: Vec<pb::DataFile> = r
+                .files
+                .iter()
+                .map(|n| {
+                    Ok(pb::DataFile {
+                        name: n.clone(),
+                        content: std::fs::read(input.join(n)).map_err(|e| format!("{n}: {e}"))?,
+                    })
+                })
+                .collect::<Result<_, String>>()?;
+            let mut scene = parse(&r.scene_name, &text, &files)?;
+            apply_overrides(&mut scene, r.tmax, r.tout).map_err(|e| e.to_string())?;
+            let last_save = Mutex::new(std::time::Instant::now());
+            let store = self.clone();
+            let pid = id.clone();
+            // Progress goes to the record in memory; to job.json at most every 2 s.
+            let progress = move |t: f64, steps: u64| {
+                let save = last_save
+                    .lock()
+                    .map(|mut l| {
+                        let due = l.elapsed() > Duration::from_secs(2);
+                        if due {
+                            *l = std::time::Instant::now();
+                        }
+                        due
+                    })
+                    .unwrap_or(false);
+                store.update(&pid, save, |r| {
+                    r.time_s = t;
+                    r.steps = steps;
+                });
+            };
+            let opts = RunOptions {
+                scene: input.join(&r.scene_name),
+                out: Some(out.clone()),
+                threads: Some(self.threads),
+                quiet: true,
+                control: Some(RunControl {
+                    cancel: cancel.clone(),
+                    progress: Arc::new(progress),
+                }),
+                ..Default::default()
+            };
+            let s = run_scene(&scene, &out, &opts).map_err(|e| e.to_string())?;
+            Ok(s.status)
+        })();
+        let state = match &result {
+            Ok(s) if s == "cancelled" => "cancelled",
+            Ok(_) => "completed",
+            Err(_) if cancel.load(Ordering::Relaxed) => "cancelled",
+            Err(_) => "failed",
+        };
+        let r = self.update(&id, true, |r| {
+            r.state = state.into();
+            r.finished_at = now();
+            r.error = result.as_ref().err().cloned().unwrap_or_default();
+        });
+        tracing::info!(job = %id, state, "job ended");
+        let _ = r;
+    }
+}
+
+fn parse(name: &str, text: &str, files: &[pb::DataFile]) -> Result<Scene, String> {
+    Scene::from_xml_with_files(text, name, &super::coupling::file_resolver(files)).map_err(|e| e.to_string())
+}
+
+pub struct JobsService {
+    pub store: Arc<Store>,
+}
+
+type JobStream = Pin<Box<dyn Stream<Item = Result<pb::Job, Status>> + Send>>;
+type ChunkStream = Pin<Box<dyn Stream<Item = Result<pb::FileChunk, Status>> + Send>>;
+
+/// Chunks of 1 MiB by default: well under gRPC's default 4 MiB message limit.
+const CHUNK: usize = 1 << 20;
+
+fn list_files(root: &Path, dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+    let mut entries: Vec<_> = std::fs::read_dir(dir)?.flatten().collect();
+    entries.sort_by_key(|e| e.path());
+    for e in entries {
+        let p = e.path();
+        if p.is_dir() {
+            list_files(root, &p, out)?;
+        } else if p.is_file() {
+            out.push(p.strip_prefix(root).map(Path::to_path_buf).unwrap_or(p));
+        }
+    }
+    Ok(())
+}
+
+#[tonic::async_trait]
+impl Jobs for JobsService {
+    async fn submit(&self, req: Request<pb::SubmitRequest>) -> Result<Response<pb::JobRef>, Status> {
+        let store = self.store.clone();
+        let req = req.into_inner();
+        let r = tokio::task::spawn_blocking(move || store.submit(req))
+            .await
+            .map_err(|e| Status::internal(e.to_string()))??;
+        Ok(Response::new(pb::JobRef { id: r.id }))
+    }
+
+    async fn list(&self, _req: Request<pb::ListRequest>) -> Result<Response<pb::JobList>, Status> {
+        let jobs = self.store.jobs.lock().map_err(|_| Status::internal("jobs poisoned"))?;
+        Ok(Response::new(pb::JobList {
+            jobs: jobs.iter().map(|e| e.record.to_proto()).collect(),
+        }))
+    }
+
+    async fn status(&self, req: Request<pb::JobRef>) -> Result<Response<pb::Job>, Status> {
+        let id = req.into_inner().id;
+        self.store
+            .get(&id)
+            .map(|r| Response::new(r.to_proto()))
+            .ok_or_else(|| Status::not_found(format!("id: no job {id:?}")))
+    }
+
+    type WatchStream = JobStream;
+
+    async fn watch(&self, req: Request<pb::JobRef>) -> Result<Response<JobStream>, Status> {
+        let id = req.into_inner().id;
+        let first = self
+            .store
+            .get(&id)
+            .ok_or_else(|| Status::not_found(format!("id: no job {id:?}")))?;
+        let store = self.store.clone();
+        let (tx, rx) = tokio::sync::mpsc::channel(8);
+        tokio::spawn(async move {
+            let mut last = first;
+            if tx.send(Ok(last.to_proto())).await.is_err() {
+                return;
+            }
+            let mut quiet = 0;
+            while !last.terminal() {
+                tokio::time::sleep(Duration::from_millis(200)).await;
+                let Some(now) = store.get(&id) else { break };
+                quiet += 1;
+                // A change, or a heartbeat every second.
+                if now != last || quiet >= 5 {
+                    quiet = 0;
+                    if tx.send(Ok(now.to_proto())).await.is_err() {
+                        return;
+                    }
+                }
+                last = now;
+            }
+        });
+        Ok(Response::new(Box::pin(tokio_stream::wrappers::ReceiverStream::new(rx))))
+    }
+
+    async fn cancel(&self, req: Request<pb::JobRef>) -> Result<Response<pb::Job>, Status> {
+        let id = req.into_inner().id;
+        Ok(Response::new(self.store.cancel(&id)?.to_proto()))
+    }
+
+    type FetchStream = ChunkStream;
+
+    async fn fetch(&self, req: Request<pb::FetchRequest>) -> Result<Response<ChunkStream>, Status> {
+        let req = req.into_inner();
+        let id = req.id;
+        let chunk = match req.chunk_bytes as usize {
+            0 => CHUNK,
+            n if n <= 4 * CHUNK => n,
+            n => return Err(Status::invalid_argument(format!("chunk_bytes: {n} is over 4 MiB"))),
+        };
+        let r = self
+            .store
+            .get(&id)
+            .ok_or_else(|| Status::not_found(format!("id: no job {id:?}")))?;
+        if !r.terminal() {
+            return Err(Status::failed_precondition(format!(
+                "job {id} is {}: fetch it when it has ended",
+                r.state
+            )));
+        }
+        let out = self.store.dir(&id).join("out");
+        let mut files = Vec::new();
+        if out.is_dir() {
+            list_files(&out, &out, &mut files).map_err(|e| Status::internal(format!("{}: {e}", out.display())))?;
+        }
+        let (tx, rx) = tokio::sync::mpsc::channel(4);
+        tokio::task::spawn_blocking(move || {
+            for rel in files {
+                let path = out.join(&rel);
+                let data = match std::fs::read(&path) {
+                    Ok(d) => d,
+                    Err(e) => {
+                        let _ = tx.blocking_send(Err(Status::internal(format!("{}: {e}", path.display()))));
+                        return;
+                    }
+                };
+                let name = rel
+                    .components()
+                    .map(|c| c.as_os_str().to_string_lossy())
+                    .collect::<Vec<_>>()
+                    .join("/");
+                let size = data.len() as u64;
+                let mut offset = 0usize;
+                loop {
+                    let end = (offset + chunk).min(data.len());
+                    let chunk = pb::FileChunk {
+                        path: name.clone(),
+                        offset: offset as u64,
+                        size,
+                        data: data[offset..end].to_vec(),
+                    };
+                    if tx.blocking_send(Ok(chunk)).is_err() {
+                        return;
+                    }
+                    offset = end;
+                    if offset >= data.len() {
+                        break;
+                    }
+                }
+            }
+        });
+        Ok(Response::new(Box::pin(tokio_stream::wrappers::ReceiverStream::new(rx))))
+    }
+}

@@ -1,0 +1,325 @@
+//! The coupling server over loopback gRPC, with a real server (in-process, real sockets) and the
+//! client SDK: the protocol's refusals, a vanished peer, idempotent re-sends, and the three
+//! coupled cases of `surfzone demo coupled` (issue 6).
+
+use std::time::Duration;
+use surfzone_client::{Error, Participant, proto};
+use surfzone_server::serve::{ServeOptions, ServerHandle, start};
+use surfzone_server::validate_inout::{BoxEnd, BoxInlet, BoxSpec, box_swl, box_with};
+
+const DP: f64 = 0.025;
+const DEPTH: f64 = 0.3;
+
+fn server(name: &str) -> ServerHandle {
+    let dir = surfzone_tests::scratch(name);
+    start(ServeOptions::loopback(dir, 1).expect("options")).expect("server starts")
+}
+
+/// A coarse coupled box (dp 0.025 m, about 900 particles): cheap windows.
+fn scene() -> String {
+    box_with(&BoxSpec {
+        dp: DP,
+        depth: DEPTH,
+        period: 1.3,
+        height: 0.02,
+        length: 1.0,
+        inlet: BoxInlet::Coupled,
+        end: BoxEnd::Wall,
+        gauges: vec![0.5],
+        time_max: 10.0,
+    })
+}
+
+fn constants(open: &proto::OpenSessionReply) -> proto::Constants {
+    let mut c = open.constants.expect("constants");
+    c.frame = Some(proto::Frame {
+        x_offset: 0.0,
+        datum: proto::VerticalDatum::Swl as i32,
+    });
+    c
+}
+
+fn handshake(p: &mut Participant, c: proto::Constants) -> Result<proto::HandshakeReply, Error> {
+    p.handshake(proto::HandshakeRequest {
+        constants: Some(c),
+        tick_seconds: 1e-6,
+        window_ticks: 20_000,
+        end_tick: 1_000_000,
+        feedback: vec![proto::FeedbackPoints {
+            zone: 0,
+            xi: vec![0.1, 0.2],
+        }],
+        ..Default::default()
+    })
+}
+
+/// Still-water samples for the next window: η = 0, u = w = 0 at both ends.
+fn still(p: &Participant) -> Vec<proto::ZoneSample> {
+    let z = &p.zones()[0];
+    let (t0, t1) = p.window_span();
+    let nu = z.section.len() * z.z.len();
+    [t0, t1]
+        .iter()
+        .map(|&tick| proto::ZoneSample {
+            tick,
+            eta: vec![0.0; z.eta_xi.len()],
+            u: vec![0.0; nu],
+            w: vec![0.0; nu],
+        })
+        .collect()
+}
+
+fn refused_message(r: Result<impl std::fmt::Debug, Error>) -> String {
+    match r {
+        Err(Error::Refused { message, .. }) => message,
+        other => panic!("expected a refusal, got {other:?}"),
+    }
+}
+
+#[test]
+fn mismatched_constants_are_refused_naming_the_field() {
+    let srv = server("coupling-constants");
+    let mut p = Participant::connect(&srv.url(), Duration::from_secs(30)).expect("connect");
+    let open = p
+        .open_session(&scene(), vec![], "c", Duration::from_secs(30))
+        .expect("open");
+    let c = open.constants.expect("constants");
+    assert_eq!(c.g, 9.81);
+    assert!((c.swl - box_swl(DP, DEPTH)).abs() < 1e-12);
+    let mut bad = constants(&open);
+    bad.g = 9.80665;
+    let m = refused_message(handshake(&mut p, bad));
+    assert!(m.contains("constants.g") && m.contains("9.80665"), "{m}");
+    let mut bad = constants(&open);
+    bad.depth += 0.01;
+    assert!(refused_message(handshake(&mut p, bad)).contains("constants.depth"));
+    let mut bad = constants(&open);
+    bad.frame = None;
+    assert!(refused_message(handshake(&mut p, bad)).contains("constants.frame"));
+    // The right constants pass, and the layout comes back.
+    let reply = handshake(&mut p, constants(&open)).expect("handshake");
+    assert_eq!(reply.windows, 50);
+    assert_eq!(reply.zones[0].z.len(), 16);
+    // A scene without a coupled zone is refused at open.
+    let plain = scene().replace(r#"mode="coupled""#, r#"mode="wave""#);
+    let m = refused_message(p.open_session(&plain, vec![], "x", Duration::from_secs(5)));
+    assert!(m.contains("scene_xml"), "{m}");
+}
+
+#[test]
+fn bad_windows_are_refused_and_resends_answered_once() {
+    let srv = server("coupling-windows");
+    let mut p = Participant::connect(&srv.url(), Duration::from_secs(60)).expect("connect");
+    let open = p
+        .open_session(&scene(), vec![], "w", Duration::from_secs(30))
+        .expect("open");
+    handshake(&mut p, constants(&open)).expect("handshake");
+
+    // NaN in u: refused, naming the sample and the index.
+    let mut s = still(&p);
+    s[1].u[3] = f64::NAN;
+    p.write_zone(0, s);
+    let m = refused_message(p.advance());
+    assert!(m.contains("zones[0].samples[1].u[3]") && m.contains("NaN"), "{m}");
+    // The failed advance did not count: window 0 is still next. Wrong array sizes.
+    assert_eq!(p.window(), 0);
+    let mut s = still(&p);
+    s[0].eta.push(0.0);
+    p.write_zone(0, s);
+    let m = refused_message(p.advance());
+    assert!(m.contains("zones[0].samples[0].eta"), "{m}");
+    // Samples that do not cover the window.
+    let mut s = still(&p);
+    s[1].tick -= 1;
+    p.write_zone(0, s);
+    assert!(refused_message(p.advance()).contains("zones[0].samples"));
+
+    // A good window runs; its re-send (a new stream, attempt 1) is answered from the record.
+    p.write_zone(0, still(&p));
+    let first = p.advance().expect("window 0");
+    assert!(!first.replayed && first.sph_steps > 0);
+    assert_eq!(first.feedback[0].eta.len(), 2);
+    assert!(
+        first.feedback[0].eta.iter().all(|e| e.abs() < 0.5 * DP),
+        "{:?}",
+        first.feedback[0].eta
+    );
+    p.reconnect().expect("reconnect");
+    let again = p.resend().expect("re-sent window 0");
+    assert!(again.replayed && again.attempt == 1);
+    assert_eq!(again.sph_steps, first.sph_steps);
+    let st = p.state().expect("state");
+    assert_eq!(st.windows_done, 1);
+    assert_eq!(st.sph_steps, first.sph_steps);
+
+    // Windows must follow one by one: window 1 is next, so a window numbered 3 is refused.
+    p.write_zone(0, still(&p));
+    let out = p.advance().expect("window 1");
+    assert_eq!(out.window, 1);
+    let st = p.state().expect("state");
+    assert_eq!(st.windows_done, 2);
+    let closed = p.finalize().expect("close");
+    assert_eq!(closed.status, proto::SessionStatus::Closed as i32);
+}
+
+#[test]
+fn out_of_order_windows_are_refused() {
+    let srv = server("coupling-order");
+    let mut p = Participant::connect(&srv.url(), Duration::from_secs(60)).expect("connect");
+    let open = p
+        .open_session(&scene(), vec![], "o", Duration::from_secs(30))
+        .expect("open");
+    handshake(&mut p, constants(&open)).expect("handshake");
+    for _ in 0..2 {
+        p.write_zone(0, still(&p));
+        p.advance().expect("window");
+    }
+    // Window 0 again is neither the last window (a re-send) nor the next: refused.
+    let m = refused_message(p.send_window(window(&p, 0)));
+    assert!(m.contains("window: expected 2"), "{m}");
+    // A window whose ticks do not match its number.
+    let mut w = window(&p, 2);
+    w.start_tick += 1;
+    assert!(refused_message(p.send_window(w)).contains("start_tick"));
+}
+
+/// A hand-made still-water window `k` of `p`'s session (20 000-tick windows).
+fn window(p: &Participant, k: u64) -> proto::WindowInput {
+    let z = &p.zones()[0];
+    let nu = z.section.len() * z.z.len();
+    let (t0, t1) = (k as i64 * 20_000, (k as i64 + 1) * 20_000);
+    proto::WindowInput {
+        window: k,
+        start_tick: t0,
+        end_tick: t1,
+        zones: vec![proto::ZoneInput {
+            zone: 0,
+            samples: [t0, t1]
+                .iter()
+                .map(|&tick| proto::ZoneSample {
+                    tick,
+                    eta: vec![0.0; z.eta_xi.len()],
+                    u: vec![0.0; nu],
+                    w: vec![],
+                })
+                .collect(),
+        }],
+        ..Default::default()
+    }
+}
+
+#[test]
+fn a_vanished_peer_fails_the_session_within_its_timeout() {
+    let srv = server("coupling-vanish");
+    let url = srv.url();
+    let (session, w1) = {
+        let mut p = Participant::connect(&url, Duration::from_secs(30)).expect("connect");
+        let open = p
+            .open_session(&scene(), vec![], "v", Duration::from_millis(1500))
+            .expect("open");
+        handshake(&mut p, constants(&open)).expect("handshake");
+        p.write_zone(0, still(&p));
+        p.advance().expect("window 0");
+        (p.session().to_string(), window(&p, 1))
+        // The participant is dropped here without closing: the peer vanished.
+    };
+    let mut q = Participant::connect(&url, Duration::from_secs(10)).expect("connect");
+    q.attach(&session);
+    let start = std::time::Instant::now();
+    let st = loop {
+        let st = q.state().expect("state");
+        if st.status == proto::SessionStatus::Failed as i32 || start.elapsed() > Duration::from_secs(20) {
+            break st;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert_eq!(st.status, proto::SessionStatus::Failed as i32, "{st:?}");
+    assert!(st.error.contains("no message from the peer"), "{}", st.error);
+    assert!(
+        start.elapsed() < Duration::from_secs(5),
+        "failed after {:?}",
+        start.elapsed()
+    );
+    // Its run is freed: a window sent now is refused with the reason.
+    let m = refused_message(q.send_window(w1));
+    assert!(m.contains("ended") && m.contains("failed"), "{m}");
+}
+
+/// The three coupled cases end to end (server and stub on loopback gRPC), in their reduced
+/// forms: `surfzone validate coupled_* ` (bounds and why in `validate_coupled.rs`).
+fn coupled_case(name: &str) {
+    let v = surfzone_server::validate::find(name).expect("known validation");
+    let r = (v.run)(surfzone_server::validate::Mode::Reduced, 1).expect("validation runs");
+    surfzone_server::validate::print(&r);
+    for m in &r.metrics {
+        assert!(
+            m.passed,
+            "{name}: {} = {} (limit {}): {}",
+            m.name, m.value, m.limit, m.note
+        );
+    }
+}
+
+#[test]
+fn one_way_wave_enters_the_sph_box() {
+    coupled_case("coupled_oneway");
+}
+
+#[test]
+fn two_way_reflecting_wall_is_seen_by_the_stub() {
+    coupled_case("coupled_reflecting");
+}
+
+#[test]
+fn two_way_absorbing_interface_does_not_reflect() {
+    coupled_case("coupled_absorbing");
+}
+
+/// The transports carry the same messages: the same two-way run (2 s of the reflecting box at
+/// dp 0.025 m) over gRPC and over zenoh gives bit-identical stub gauges, and SPH takes the same
+/// steps.
+#[test]
+fn grpc_and_zenoh_windows_give_identical_runs() {
+    use surfzone_oceanwave::coupler::{CoupleOptions, run_coupled};
+    use surfzone_oceanwave::flume::FlumeConfig;
+    let srv = server("coupling-transports");
+    let run = |zenoh: Option<String>| {
+        let opts = CoupleOptions {
+            url: srv.url(),
+            zenoh,
+            scene_xml: scene(),
+            name: "t".into(),
+            two_way: true,
+            duration: 2.0,
+            window: 0.05,
+            substeps: 5,
+            tick: 1e-6,
+            rho0: 1000.0,
+            swl: box_swl(DP, DEPTH),
+            feedback_xi: (1..16).map(|i| 0.05 * i as f64).collect(),
+            timeout: Duration::from_secs(60),
+            session_timeout: Duration::from_secs(30),
+        };
+        // The wave made next to the interface and ramped in over half a period, so that it is
+        // in the box within the 2 s.
+        let mut cfg = FlumeConfig::standard(9.81, DEPTH, 0.02, 1.3);
+        cfg.generation = 1.0;
+        cfg.free = 0.1;
+        cfg.ramp_periods = 0.5;
+        cfg.gauges.truncate(1);
+        cfg.gauges[0].1 = -0.05;
+        run_coupled(&opts, cfg).expect("coupled run")
+    };
+    let a = run(None);
+    let b = run(srv.zenoh.clone());
+    assert_eq!(a.timings.len(), 40);
+    assert_eq!(a.timings.len(), b.timings.len());
+    let steps = |r: &surfzone_oceanwave::coupler::CoupledRun| r.timings.iter().map(|t| t.sph_steps).sum::<u64>();
+    assert_eq!(steps(&a), steps(&b));
+    for (ga, gb) in a.flume.gauges.iter().zip(&b.flume.gauges) {
+        assert_eq!(ga.eta, gb.eta, "gauge {}", ga.name);
+    }
+    // The feedback reached the stub: its footprint moved.
+    let fb = a.last_output.as_ref().expect("output").feedback[0].eta.clone();
+    assert!(fb.iter().any(|e| e.abs() > 1e-4), "{fb:?}");
+}
