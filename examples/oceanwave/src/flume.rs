@@ -40,7 +40,7 @@ pub struct FlumeConfig {
 }
 
 impl FlumeConfig {
-    /// The coupled demo's flume for a wave: generation 2 L, free 1.5 L, footprint 1 L (blend
+    /// The coupled demo's flume for a wave: generation 2 L, free 1 L, footprint 1 L (blend
     /// 0.5 L), absorption 2 L, 32 points per wavelength; four gauges 0.2–0.9 L seaward of the
     /// interface.
     pub fn standard(g: f64, depth: f64, height: f64, period: f64) -> FlumeConfig {
@@ -52,7 +52,7 @@ impl FlumeConfig {
             period,
             ramp_periods: 2.0,
             generation: 2.0,
-            free: 1.5,
+            free: 1.0,
             footprint: 1.0,
             blend: 0.5,
             absorption: 2.0,

@@ -10,8 +10,8 @@
 //! - `reflecting`: 1 L on, at a vertical wall; the stub assimilates SPH's feedback over the
 //!   footprint. Figure: the reflection coefficient the stub's gauges see (Mansard–Funke), which
 //!   only the feedback can make.
-//! - `absorbing`: as `oneway`, but two-way. Figure: the reflection the stub sees, which the
-//!   interface itself must not add to.
+//! - `absorbing`: 1 L on, in an absorbing outlet, two-way. Figure: the reflection the stub
+//!   sees, which the interface itself must not add to.
 
 use crate::error::{CliError, io_err};
 use crate::output::gauge_csv::{GaugeFile, row};
@@ -200,7 +200,8 @@ pub fn scene_xml(case: Case, dp: f64) -> String {
 fn case_box(case: Case, l: f64) -> (BoxEnd, f64) {
     match case {
         Case::Reflecting => (BoxEnd::Wall, l),
-        Case::Oneway | Case::Absorbing => (BoxEnd::Outlet, 1.25 * l),
+        Case::Absorbing => (BoxEnd::Outlet, l),
+        Case::Oneway => (BoxEnd::Outlet, 1.25 * l),
     }
 }
 

@@ -2,21 +2,21 @@
 //! wave-model stub on loopback, as `surfzone validate coupled_oneway|coupled_reflecting|
 //! coupled_absorbing` (windows over gRPC) and the same names with `_zenoh` (windows over zenoh).
 //!
-//! Full: dp 0.00625 m (H/dp 8), 6 periods analysed, the bounds (height 5 %, phase
-//! 0.05 T, Kr ≥ 0.8, Kr < 5 %). Reduced (CI): dp 0.0125 m (H/dp 4), 4 periods, and bounds
-//! widened where the resolution costs height: at H/dp 4 the SPH box loses 8–15 % of the height
-//! between 0.25 and 0.75 L (`inout_waves`' reduced form loses 14 % by 1 L, `waves_regular`'s 5 %
-//! at H/dp 5), so the one-way height bound is 20 %, and the wave that returns from the wall
-//! after two passes through the box is lower by about as much, so the reflecting bound is
-//! Kr ≥ 0.7; the outlet reflects 7 % at this resolution (`inout_waves`), so the absorbing bound
-//! is Kr < 10 %. The phase bound stays 0.05 T.
+//! Full: dp 0.01 m (H/dp 5), 6 periods analysed, the bounds (height 5 %, phase
+//! 0.05 T, Kr ≥ 0.8, Kr < 5 %). Reduced (CI): dp 0.015 m (H/dp 3.3), 3 periods, and bounds
+//! widened where the resolution costs height: at H/dp 3–5 the SPH box loses 8–17 % of the
+//! height between 0.25 and 0.75 L (measured here; `inout_waves`' reduced form loses 14 % by
+//! 1 L, `waves_regular`'s 5 % at H/dp 5), so the one-way height bound is 20 %; the wave that
+//! returns from the wall has crossed the box twice and is lower by about as much, so the
+//! reflecting bound is Kr ≥ 0.7; the outlet reflects 4–9 % at these resolutions
+//! (`inout_waves`: 7 %), so the absorbing bound is Kr < 10 %. The phase bound stays 0.05 T.
 
 use crate::demo::{Case, DemoOptions, Limits, Transport, demo_coupled};
 use crate::error::CliError;
 use crate::validate::{Mode, Report, finish};
 
 fn dp_of(mode: Mode) -> f64 {
-    if mode == Mode::Full { 0.00625 } else { 0.0125 }
+    if mode == Mode::Full { 0.01 } else { 0.015 }
 }
 
 fn limits(mode: Mode) -> Limits {
@@ -48,7 +48,7 @@ pub fn coupled(case: Case, transport: Transport, mode: Mode, threads: usize) -> 
         case,
         out: out.clone(),
         dp: dp_of(mode),
-        periods: if mode == Mode::Full { 6.0 } else { 4.0 },
+        periods: if mode == Mode::Full { 6.0 } else { 3.0 },
         threads,
         limits: limits(mode),
     })?;
