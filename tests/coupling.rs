@@ -283,7 +283,9 @@ fn grpc_and_zenoh_windows_give_identical_runs() {
     use surfzone_oceanwave::coupler::{CoupleOptions, run_coupled};
     use surfzone_oceanwave::flume::FlumeConfig;
     let srv = server("coupling-transports");
+    let srv_dir = surfzone_tests::scratch("coupling-transports-record");
     let run = |zenoh: Option<String>| {
+        let record = zenoh.is_none().then(|| srv_dir.join("windows.pbs"));
         let opts = CoupleOptions {
             url: srv.url(),
             zenoh,
@@ -299,6 +301,7 @@ fn grpc_and_zenoh_windows_give_identical_runs() {
             feedback_xi: (1..16).map(|i| 0.05 * i as f64).collect(),
             timeout: Duration::from_secs(60),
             session_timeout: Duration::from_secs(30),
+            record,
         };
         // The wave made next to the interface and ramped in over half a period, so that it is
         // in the box within the 2 s.
@@ -320,6 +323,17 @@ fn grpc_and_zenoh_windows_give_identical_runs() {
         assert_eq!(ga.eta, gb.eta, "gauge {}", ga.name);
     }
     // The feedback reached the stub: its footprint moved.
-    let fb = a.last_output.as_ref().expect("output").feedback[0].eta.clone();
+    let last = a.last_output.as_ref().expect("output");
+    let fb = last.feedback[0].eta.clone();
     assert!(fb.iter().any(|e| e.abs() > 1e-4), "{fb:?}");
+    // The replay participant plays the recorded wave side again: SPH answers the same,
+    // bit for bit.
+    let rec = surfzone_client::replay::Recording::read(&srv_dir.join("windows.pbs")).expect("recording");
+    assert_eq!(rec.windows.len(), 40);
+    let again = surfzone_client::replay::replay(&srv.url(), &scene(), &rec, Duration::from_secs(60)).expect("replay");
+    assert_eq!(again.len(), 40);
+    let replayed = &again[39];
+    assert_eq!(replayed.feedback[0].eta, last.feedback[0].eta);
+    assert_eq!(replayed.feedback[0].u_surface, last.feedback[0].u_surface);
+    assert_eq!(replayed.sph_steps, last.sph_steps);
 }

@@ -36,6 +36,7 @@
 //! ```
 
 mod jobs;
+pub mod replay;
 pub use jobs::{JobsClient, is_terminal};
 
 pub use surfzone_proto::v1 as proto;
@@ -193,6 +194,8 @@ pub struct Participant {
     last_sent: Option<proto::WindowInput>,
     stream: Option<Stream>,
     zenoh: Option<ZenohLink>,
+    /// Where the accepted handshake and windows are recorded (see `replay`).
+    recorder: Option<replay::Recorder>,
 }
 
 impl Participant {
@@ -216,7 +219,15 @@ impl Participant {
             last_sent: None,
             stream: None,
             zenoh: None,
+            recorder: None,
         })
+    }
+
+    /// Records the handshake and every window the server accepts from now on to `path`, for
+    /// [`replay::replay`] (call before the handshake).
+    pub fn record_to(&mut self, path: &std::path::Path) -> Result<(), Error> {
+        self.recorder = Some(replay::Recorder::create(path)?);
+        Ok(())
     }
 
     /// Connects with the windows on zenoh: control (open, handshake, state, close) over gRPC at
@@ -367,7 +378,10 @@ impl Participant {
         req.session = self.session.clone();
         self.tick_seconds = req.tick_seconds;
         let mut c = self.client.clone();
-        let reply = call(&self.rt, "Handshake", self.timeout, c.handshake(req))?;
+        let reply = call(&self.rt, "Handshake", self.timeout, c.handshake(req.clone()))?;
+        if let Some(r) = self.recorder.as_mut() {
+            r.write(&req)?;
+        }
         self.zones = reply.zones.clone();
         self.window_ticks = reply.window_ticks;
         self.end_tick = reply.end_tick;
@@ -485,7 +499,10 @@ impl Participant {
             zones: std::mem::take(&mut self.pending),
         };
         self.last_sent = Some(input.clone());
-        let out = self.exchange(input)?;
+        let out = self.exchange(input.clone())?;
+        if let Some(r) = self.recorder.as_mut() {
+            r.write(&input)?;
+        }
         self.window += 1;
         Ok(out)
     }

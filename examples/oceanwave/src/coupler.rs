@@ -31,6 +31,8 @@ pub struct CoupleOptions {
     /// Every call's timeout, and the session's idle timeout on the server.
     pub timeout: Duration,
     pub session_timeout: Duration,
+    /// Record the wave side's stream here (for `surfzone_client::replay`).
+    pub record: Option<std::path::PathBuf>,
 }
 
 /// One window's timing as the stub saw it.
@@ -60,6 +62,9 @@ pub fn run_coupled(opts: &CoupleOptions, config: FlumeConfig) -> Result<CoupledR
         None => Participant::connect(&opts.url, opts.timeout)?,
     };
     let opened = p.open_session(&opts.scene_xml, vec![], &opts.name, opts.session_timeout)?;
+    if let Some(path) = &opts.record {
+        p.record_to(path)?;
+    }
     let zone = opened
         .zones
         .first()

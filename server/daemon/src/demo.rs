@@ -268,6 +268,7 @@ pub fn demo_coupled(opts: &DemoOptions) -> Result<DemoReport, CliError> {
             feedback_xi,
             timeout: Duration::from_secs(120),
             session_timeout: Duration::from_secs(60),
+            record: Some(out.join("stub").join("windows.pbs")),
         },
         stub_cfg,
     )
