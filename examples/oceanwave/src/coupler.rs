@@ -159,7 +159,7 @@ pub fn run_coupled(opts: &CoupleOptions, config: FlumeConfig) -> Result<CoupledR
 fn sample(f: &Flume, zone: &proto::ZoneLayout, z_rel: &[f64], tick: i64) -> proto::ZoneSample {
     let x0 = f.interface_x;
     let xs: Vec<f64> = zone.eta_xi.iter().map(|xi| x0 + xi).collect();
-    let eta: Vec<f64> = xs.iter().map(|&x| f.model.eta_at(x)).collect();
+    let eta = f.model.eta_at_points(&xs);
     let back = f.incident.return_current(f.model.t, f.config.depth);
     let kin = f.model.kinematics(&[x0], z_rel);
     let (_, u, w) = &kin[0];

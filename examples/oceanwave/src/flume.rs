@@ -156,9 +156,10 @@ impl Flume {
 
     /// Records every gauge at the model's time.
     pub fn record(&mut self) {
-        for g in &mut self.gauges {
+        let xs: Vec<f64> = self.gauges.iter().map(|g| g.x).collect();
+        for (g, e) in self.gauges.iter_mut().zip(self.model.eta_at_points(&xs)) {
             g.t.push(self.model.t);
-            g.eta.push(self.model.eta_at(g.x));
+            g.eta.push(e);
         }
     }
 

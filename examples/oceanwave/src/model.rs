@@ -153,8 +153,13 @@ impl Model {
 
     /// η at x (the Fourier series, so between grid points too).
     pub fn eta_at(&self, x: f64) -> f64 {
+        self.eta_at_points(&[x])[0]
+    }
+
+    /// η at several x from one transform.
+    pub fn eta_at_points(&self, xs: &[f64]) -> Vec<f64> {
         let e = self.spectrum(&self.eta);
-        eval(&e, &self.k, x)
+        xs.iter().map(|&x| eval(&e, &self.k, x)).collect()
     }
 
     /// η and the kinematics at x on levels `z` (relative to the still water level, m), for

@@ -174,10 +174,7 @@ impl Coupling for CouplingService {
                     Ok(None) | Err(_) => break,
                 };
                 let id = w.session.clone();
-                let answer = match ask(&sessions, &id, |t| Command::Window(w, t)).await {
-                    Ok(r) => r,
-                    Err(s) => Err(s),
-                };
+                let answer = ask_window(&sessions, &id, w).await;
                 let failed = answer.is_err();
                 if tx.send(answer).await.is_err() || failed {
                     break;

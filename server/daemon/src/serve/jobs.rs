@@ -376,13 +376,12 @@ impl Store {
             Err(_) if cancel.load(Ordering::Relaxed) => "cancelled",
             Err(_) => "failed",
         };
-        let r = self.update(&id, true, |r| {
+        self.update(&id, true, |r| {
             r.state = state.into();
             r.finished_at = now();
             r.error = result.as_ref().err().cloned().unwrap_or_default();
         });
         tracing::info!(job = %id, state, "job ended");
-        let _ = r;
     }
 }
 

@@ -278,7 +278,7 @@ fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::Se
         match cmd {
             Command::Handshake(req, reply) => {
                 let r = handshake(cfg, &req);
-                if let Ok((c, _)) = &r {
+                if let Ok(c) = &r {
                     clock = Some(Clock {
                         tick: req.tick_seconds,
                         window_ticks: req.window_ticks,
@@ -289,7 +289,7 @@ fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::Se
                     last = None;
                     update(state, |s| s.status = pb::SessionStatus::Ready as i32);
                 }
-                let _ = reply.send(r.map(|(c, _)| c));
+                let _ = reply.send(r);
             }
             Command::Window(w, reply) => {
                 let Some(ck) = &clock else {
@@ -394,7 +394,7 @@ fn write_summary(
     std::fs::write(&path, text + "\n").map_err(|e| format!("{}: {e}", path.display()))
 }
 
-fn handshake(cfg: &SessionConfig, req: &pb::HandshakeRequest) -> Result<(pb::HandshakeReply, ()), Status> {
+fn handshake(cfg: &SessionConfig, req: &pb::HandshakeRequest) -> Result<pb::HandshakeReply, Status> {
     check_constants(&cfg.constants, req.constants.as_ref())?;
     if !(req.tick_seconds > 0.0 && req.tick_seconds.is_finite()) {
         return Err(invalid(format!("tick_seconds: must be > 0, got {}", req.tick_seconds)));
@@ -433,16 +433,13 @@ fn handshake(cfg: &SessionConfig, req: &pb::HandshakeRequest) -> Result<(pb::Han
         }
     }
     let windows = ((req.end_tick + req.window_ticks - 1) / req.window_ticks) as u64;
-    Ok((
-        pb::HandshakeReply {
-            zones: cfg.zones.clone(),
-            window_ticks: req.window_ticks,
-            end_tick: req.end_tick,
-            windows,
-            leader: "wave-model".into(),
-        },
-        (),
-    ))
+    Ok(pb::HandshakeReply {
+        zones: cfg.zones.clone(),
+        window_ticks: req.window_ticks,
+        end_tick: req.end_tick,
+        windows,
+        leader: "wave-model".into(),
+    })
 }
 
 /// Checks a window against the clock and the zones' grids; every refusal names the field.
@@ -552,7 +549,6 @@ fn check_window(cfg: &SessionConfig, ck: &Clock, w: &pb::WindowInput, expected: 
             }
         }
     }
-    let _ = ck.tick;
     Ok(())
 }
 
