@@ -36,11 +36,23 @@ fn dp_of(mode: Mode) -> f64 {
 /// The box: a bed under 2 L of water `DEPTH` deep (whole lattice rows: fluid rows at dp … d,
 /// bed face at dp/2, surface at d + dp/2), an inlet at x = −dp/2 making `sea` (its velocity and
 /// surface from theory, hydrostatic density, absorbing correction) and an outlet at
-/// x = 2L + dp/2 (velocity 0 plus the absorbing correction at the sea's period, density
-/// extrapolated, surface measured), both 8 layers and refilled below zsurf. SWL gauges at L − L/4, L − L/10 and L (the
-/// middle, last) for the three-gauge separation. Laminar viscosity ν = 1e-6 (see
-/// `validate_waves::decay_physics` for why not α = 0.01), Fourtakas density diffusion 0.1,
-/// DBC bed without wall viscosity, Symplectic, Wendland, coefsound 10.
+/// x = 2L + dp/2 (velocity 0 plus the absorbing correction at the sea's period, its gauge
+/// 8 dp inside, density hydrostatic below the measured surface), both 8 layers and refilled
+/// below zsurf. SWL gauges at L − L/4, L − L/10 and L (the middle, last) for the three-gauge
+/// separation. Laminar viscosity ν = 1e-6 (see `validate_waves::decay_physics` for why not
+/// α = 0.01), Fourtakas density diffusion 0.1, DBC bed without wall viscosity, Symplectic,
+/// Wendland, coefh 1.2, coefsound 10.
+///
+/// Why coefh 1.2 (h = 1.70 dp, 36 neighbours) and not 1.0 (h = 1.41 dp, 25): the wave lost
+/// 10 % of its height per wavelength along the box at 1.0, 2.7 % at 1.2 and 1.9 % at 1.5 (Airy
+/// H 0.05 m, T 1.3 s, d 0.3 m, kd 0.96, dp 0.0167 m; incident height and decay fitted to 29
+/// gauges over 1.8 L, 2026-12-13, this machine); Fourtakas DDT 0.05 instead of 0.1 and an
+/// mDBC bed changed nothing. The cost per simulated second hardly moves: the larger h allows a
+/// time step 1.2 times longer.
+///
+/// Why the outlet's density is hydrostatic below its measured surface and its gauge 8 dp in
+/// (not extrapolated, 5 dp): in the same box, Kr was 6.5 % extrapolated with the gauge at
+/// 5 dp and 5.4 % at 8 dp; hydrostatic, 3.2 % at 5 dp and 2.4 % at 8 dp.
 pub fn box_xml(dp: f64, sea: BoxSea, time_max: f64) -> String {
     let (period, height) = match sea {
         BoxSea::Regular { height, period } => (period, height),
@@ -183,12 +195,14 @@ pub fn box_with(b: &BoxSpec) -> String {
                     <imposevelocity mode="0">
                         <velocity v="0" />
                     </imposevelocity>
-                    <imposerhop mode="2" />
+                    <imposerhop mode="1" />
                     <imposezsurf mode="2">
                         <zsurf0 value="{zs}" />
                         <zsurffit value="0" />
                     </imposezsurf>
-                    <absorbing swl="{zs}" depth="{depth}" period="{period}" />
+                    <absorbing swl="{zs}" depth="{depth}" period="{period}">
+                        <gaugedist valuedp="8" />
+                    </absorbing>
                 </inoutzone>"#,
                 xout = lb + 0.5 * dp
             ),
@@ -226,7 +240,7 @@ pub fn box_with(b: &BoxSpec) -> String {
             <speedsystem value="0" auto="true" />
             <coefsound value="10" />
             <speedsound value="0" auto="true" />
-            <coefh value="1" />
+            <coefh value="1.2" />
             <cflnumber value="0.2" />
         </constantsdef>
         <mkconfig boundcount="240" fluidcount="9" />
@@ -472,7 +486,7 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
         "inout_waves",
         mode,
         format!(
-            "2D box 2 L long between an inlet (Stokes 2nd order, absorbing) and an outlet (absorbing), H = {HEIGHT} m, T = {PERIOD} s, d = {DEPTH} m (kd = {:.2}), dp = {dp} m (H/dp = {}), {} periods after a 2-period ramp; laminar visco 1e-6, Fourtakas DDT 0.1, DBC bed",
+            "2D box 2 L long between an inlet (Stokes 2nd order, absorbing) and an outlet (absorbing), H = {HEIGHT} m, T = {PERIOD} s, d = {DEPTH} m (kd = {:.2}), dp = {dp} m (H/dp = {}), {} periods after a 2-period ramp; laminar visco 1e-6, Fourtakas DDT 0.1, DBC bed, coefh 1.2",
             wave.k * DEPTH,
             HEIGHT / dp,
             periods(mode)

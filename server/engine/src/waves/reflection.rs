@@ -168,11 +168,153 @@ pub fn separate(
     })
 }
 
+/// A regular wave along a line of gauges, fitted as one incident wave that decays and one
+/// reflected wave: the fundamental's complex amplitude at gauge j, Z_j, is modelled as
+/// I e^{−α x_j} e^{−iκ x_j} + R e^{iκ x_j} (positions from the incident wave's origin).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DecayFit {
+    /// Heights (twice the amplitudes) of the incident wave at x = 0 and of the reflected one.
+    pub incident: f64,
+    pub reflected: f64,
+    /// Amplitude decay rate of the incident wave (1/m).
+    pub alpha: f64,
+    /// κ / k: the fitted wavenumber over the one given.
+    pub k_ratio: f64,
+    /// RMS of the fit's residual over the gauges (m).
+    pub rms: f64,
+}
+
+impl DecayFit {
+    /// The fraction of the incident height lost over a distance `l`: 1 − e^{−α l}.
+    pub fn loss_over(&self, l: f64) -> f64 {
+        1.0 - (-self.alpha * l).exp()
+    }
+
+    pub fn kr(&self) -> f64 {
+        self.reflected / self.incident
+    }
+}
+
+/// Fits [`DecayFit`] to records sampled every `dt` over whole periods of ω at gauges `xs`: I
+/// and R by least squares for each (α, κ) on a grid (α from 0 to 3/span in 600 steps, κ/k from
+/// 0.95 to 1.05 in steps of 0.001), keeping the pair of least residual. Needs at least four
+/// gauges spread over more than half a wavelength.
+pub fn fit_decaying(xs: &[f64], records: &[Vec<f64>], dt: f64, omega: f64, k: f64) -> Result<DecayFit, String> {
+    if xs.len() != records.len() || xs.len() < 4 {
+        return Err(format!(
+            "{} gauges and {} records: need at least 4 of each",
+            xs.len(),
+            records.len()
+        ));
+    }
+    let span = xs.iter().fold(f64::MIN, |a, &b| a.max(b)) - xs.iter().fold(f64::MAX, |a, &b| a.min(b));
+    if span.is_nan() || span * k <= std::f64::consts::PI {
+        return Err(format!("the gauges span {span} m, less than half a wavelength"));
+    }
+    let z: Vec<Complex64> = records
+        .iter()
+        .map(|r| {
+            let sum: Complex64 = r
+                .iter()
+                .enumerate()
+                .map(|(i, e)| Complex64::from_polar(*e, -omega * i as f64 * dt))
+                .sum();
+            sum * (2.0 / r.len() as f64)
+        })
+        .collect();
+    let mut best: Option<(f64, DecayFit)> = None;
+    for ik in -50..=50 {
+        let ratio = 1.0 + 0.001 * ik as f64;
+        let kappa = k * ratio;
+        for ia in 0..=600 {
+            let alpha = 3.0 / span * ia as f64 / 600.0;
+            let basis: Vec<(Complex64, Complex64)> = xs
+                .iter()
+                .map(|&x| {
+                    (
+                        Complex64::from_polar((-alpha * x).exp(), -kappa * x),
+                        Complex64::from_polar(1.0, kappa * x),
+                    )
+                })
+                .collect();
+            let (mut a11, mut a12, mut a22) = (Complex64::default(), Complex64::default(), Complex64::default());
+            let (mut r1, mut r2) = (Complex64::default(), Complex64::default());
+            for ((b1, b2), y) in basis.iter().zip(&z) {
+                a11 += b1.conj() * b1;
+                a12 += b1.conj() * b2;
+                a22 += b2.conj() * b2;
+                r1 += b1.conj() * y;
+                r2 += b2.conj() * y;
+            }
+            let det = a11 * a22 - a12 * a12.conj();
+            if det.norm() < 1e-12 * a11.norm() * a22.norm() {
+                continue;
+            }
+            let i_amp = (r1 * a22 - a12 * r2) / det;
+            let r_amp = (a11 * r2 - a12.conj() * r1) / det;
+            let res: f64 = basis
+                .iter()
+                .zip(&z)
+                .map(|((b1, b2), y)| (y - i_amp * b1 - r_amp * b2).norm_sqr())
+                .sum();
+            if best.as_ref().is_none_or(|(r, _)| res < *r) {
+                best = Some((
+                    res,
+                    DecayFit {
+                        incident: 2.0 * i_amp.norm(),
+                        reflected: 2.0 * r_amp.norm(),
+                        alpha,
+                        k_ratio: ratio,
+                        rms: (res / xs.len() as f64).sqrt(),
+                    },
+                ));
+            }
+        }
+    }
+    best.map(|b| b.1)
+        .ok_or_else(|| "the gauges cannot separate the two waves".into())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::waves::irregular::{Discretisation, IrregularSea};
     use crate::waves::spectrum::{Spectrum, SpectrumKind};
+
+    /// A decaying incident wave (H 0.05 m at x = 0, 3 % of its height lost per wavelength,
+    /// its wavenumber 1 % below linear theory's) and a reflected one (H 0.002 m) at 29 gauges
+    /// over 1.8 L: the fit recovers them within its grid's steps.
+    #[test]
+    fn decaying_wave_is_recovered() {
+        let (d, g, t_wave) = (0.3, 9.81, 1.3);
+        let k = wavenumber(t_wave, d, g);
+        let l = std::f64::consts::TAU / k;
+        let w = std::f64::consts::TAU / t_wave;
+        let alpha = -(0.97f64).ln() / l;
+        let kappa = 0.99 * k;
+        let dt = t_wave / 50.0;
+        let n = 50 * 4;
+        let xs: Vec<f64> = (0..29).map(|i| 0.02 * l + i as f64 * l / 16.0).collect();
+        let records: Vec<Vec<f64>> = xs
+            .iter()
+            .map(|&x| {
+                (0..n)
+                    .map(|i| {
+                        let t = i as f64 * dt;
+                        0.025 * (-alpha * x).exp() * (w * t - kappa * x).cos() + 0.001 * (w * t + kappa * x + 0.7).cos()
+                    })
+                    .collect()
+            })
+            .collect();
+        let f = fit_decaying(&xs, &records, dt, w, k).expect("fit");
+        let step = 3.0 / (xs[28] - xs[0]) / 600.0;
+        assert!((f.alpha - alpha).abs() <= step, "alpha {} vs {alpha}", f.alpha);
+        assert!((f.k_ratio - 0.99).abs() < 1e-9, "k ratio {}", f.k_ratio);
+        assert!((f.incident - 0.05).abs() < 2e-4, "H_I {}", f.incident);
+        assert!((f.reflected - 0.002).abs() < 2e-4, "H_R {}", f.reflected);
+        assert!((f.loss_over(l) - 0.03).abs() < 2e-3, "loss {}", f.loss_over(l));
+        assert!(fit_decaying(&xs[..3], &records[..3], dt, w, k).is_err());
+    }
 
     /// A regular incident wave (H 0.1 m, T 1.25 s) and its reflection (Kr 0.3, shifted 1 rad)
     /// over a whole number of periods: two and three gauges recover H and Kr to 1e-9 (exact

@@ -1,0 +1,189 @@
+//! How much height a regular wave keeps along an SPH box, and how much its outlet reflects:
+//! the harness behind `validate_inout::box_xml`'s choices (coefh 1.2, the outlet's hydrostatic
+//! density and its gauge 8 dp in).
+//!
+//! An Airy wave (H 0.05 m, T 1.3 s, d 0.3 m: kd 0.96, the coupled demo's) enters a box 2 L long
+//! through an inlet (`mode="wave"`) and leaves through the absorbing outlet; 29 SWL gauges from
+//! 0.02 L to 1.77 L every L/16. Over the last 3 of `--periods` periods (the first two ramp),
+//! `reflection::fit_decaying` fits an incident wave decaying from the inlet and a reflected one.
+//!
+//! ```text
+//! cargo run --release -p surfzone-server --example box_decay -- [--dp 0.0167] [--periods 8]
+//!     [--coefh 1.2] [--outlet-density hydrostatic|extrapolated] [--outlet-gauge-dp 8]
+//!     [--inlet wave|coupled-linear|coupled-wheeler]
+//! ```
+//! The overrides rewrite the box's XML; the defaults are the box's own. `--inlet coupled-*`
+//! drives a coupled inlet (`mode="coupled"`) with the same Airy wave, ramped over 2 periods,
+//! pushed every 0.05 s window as 6 samples (as the stub sends them), its velocity profile
+//! linear theory held constant above the still water level, or Wheeler-stretched (the stub's).
+
+use surfzone_engine::Simulation;
+use surfzone_engine::gauges::GaugeValue;
+use surfzone_engine::waves::{RegularWave, reflection};
+use surfzone_server::validate_inout::{BoxEnd, BoxInlet, BoxSea, BoxSpec, box_swl, box_with};
+
+fn main() -> Result<(), String> {
+    let mut dp = 0.0167;
+    let mut periods = 8.0;
+    let mut coefh: Option<String> = None;
+    let mut density: Option<String> = None;
+    let mut gauge_dp: Option<String> = None;
+    let mut inlet = "wave".to_string();
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        let mut value = || args.next().ok_or(format!("{a} needs a value"));
+        match a.as_str() {
+            "--dp" => dp = value()?.parse().map_err(|e| format!("--dp: {e}"))?,
+            "--periods" => periods = value()?.parse().map_err(|e| format!("--periods: {e}"))?,
+            "--coefh" => coefh = Some(value()?),
+            "--outlet-density" => density = Some(value()?),
+            "--outlet-gauge-dp" => gauge_dp = Some(value()?),
+            "--inlet" => inlet = value()?,
+            other => return Err(format!("unknown argument {other}")),
+        }
+    }
+    let (depth, period, height) = (0.3, 1.3, 0.05);
+    let wave = RegularWave::new(depth, period, height, 9.81);
+    let l = wave.wavelength();
+    let at: Vec<f64> = (0..29).map(|i| (0.02 + i as f64 / 16.0) * l).collect();
+    let mut xml = box_with(&BoxSpec {
+        dp,
+        depth,
+        period,
+        height,
+        length: 2.0 * l,
+        inlet: match inlet.as_str() {
+            "wave" => BoxInlet::Sea(BoxSea::Regular { height, period }),
+            "coupled-linear" | "coupled-wheeler" => BoxInlet::Coupled,
+            other => return Err(format!("--inlet {other}: wave, coupled-linear or coupled-wheeler")),
+        },
+        end: BoxEnd::Outlet,
+        gauges: at.clone(),
+        time_max: periods * period,
+    })
+    .replace(r#"theory="stokes2""#, r#"theory="airy""#);
+    let mut rewrite = |from: &str, to: String| -> Result<(), String> {
+        if !xml.contains(from) {
+            return Err(format!("the box's XML has no {from}"));
+        }
+        xml = xml.replace(from, &to);
+        Ok(())
+    };
+    if let Some(c) = coefh {
+        rewrite(r#"<coefh value="1.2" />"#, format!(r#"<coefh value="{c}" />"#))?;
+    }
+    match density.as_deref() {
+        None | Some("hydrostatic") => {}
+        Some("extrapolated") => rewrite(
+            r#"<imposerhop mode="1" />
+                    <imposezsurf mode="2">"#,
+            r#"<imposerhop mode="2" />
+                    <imposezsurf mode="2">"#
+                .into(),
+        )?,
+        Some(other) => return Err(format!("--outlet-density {other}: hydrostatic or extrapolated")),
+    }
+    if let Some(g) = gauge_dp {
+        rewrite(
+            r#"<gaugedist valuedp="8" />"#,
+            format!(r#"<gaugedist valuedp="{g}" />"#),
+        )?;
+    }
+    let scene = surfzone_engine::Scene::from_xml(&xml, "box_decay.xml").map_err(|e| e.to_string())?;
+    let mut sim = Simulation::new(&scene)?;
+    let swl = box_swl(dp, depth);
+    let t0 = (periods - 3.0) * period;
+    let dt = period / 50.0;
+    let mut records = vec![Vec::new(); scene.gauges.len()];
+    let wall = std::time::Instant::now();
+    let grid = match &sim.zones().ok_or("no zones")?.defs[0].velocity {
+        surfzone_engine::inout::VelocityMode::Coupled(c) => Some((c.z.clone(), c.eta_xi.clone(), c.swl)),
+        _ => None,
+    };
+    let wheeler = inlet == "coupled-wheeler";
+    let mut window_end = 0.0;
+    while records[0].len() < 150 {
+        if let Some((levels, eta_xi, zswl)) = &grid
+            && sim.time() >= window_end - 1e-12
+        {
+            let start = window_end;
+            window_end += 0.05;
+            let samples = (0..=5)
+                .map(|j| theory_sample(&wave, start + 0.01 * j as f64, levels, eta_xi, *zswl, wheeler))
+                .collect();
+            sim.push_coupled(0, samples)?;
+        }
+        sim.step().map_err(|e| e.to_string())?;
+        // One sample per dt from t0, each at the first step past its time.
+        if sim.time() >= t0 + records[0].len() as f64 * dt {
+            for (k, v) in sim.measure(&scene.gauges).into_iter().enumerate() {
+                if let GaugeValue::Swl(p) = v {
+                    records[k].push(p.z - swl);
+                }
+            }
+        }
+    }
+    let xs: Vec<f64> = at
+        .iter()
+        .map(|x| surfzone_server::validate_inout::box_gauge_x(dp, *x) + 0.5 * dp)
+        .collect();
+    let fit = reflection::fit_decaying(&xs, &records, dt, wave.omega, wave.k)?;
+    let excluded = sim.excluded().len();
+    println!("inlet {inlet}");
+    println!(
+        "dp {dp} m (H/dp {:.1}), {} particles, {} steps, {:.0} s wall, {excluded} excluded",
+        height / dp,
+        sim.particles().len(),
+        sim.steps(),
+        wall.elapsed().as_secs_f64()
+    );
+    println!(
+        "incident H at the inlet {:.4} m ({:+.1} %), lost per wavelength {:.1} %, reflected H {:.4} m (Kr {:.1} %), k/k_linear {:.3}, rms residual {:.1e} m",
+        fit.incident,
+        100.0 * (fit.incident / height - 1.0),
+        100.0 * fit.loss_over(l),
+        fit.reflected,
+        100.0 * fit.kr(),
+        fit.k_ratio,
+        fit.rms
+    );
+    Ok(())
+}
+
+/// One coupled sample of the Airy wave at the inlet plane (ξ = 0) at time t, ramped over two
+/// periods: η at the zone's η points, (u, w) at its levels.
+fn theory_sample(
+    wave: &RegularWave,
+    t: f64,
+    levels: &[f64],
+    eta_xi: &[f64],
+    swl: f64,
+    wheeler: bool,
+) -> surfzone_engine::inout::CoupledSample {
+    let ramp_time = 2.0 * wave.period;
+    let r = if t >= ramp_time {
+        1.0
+    } else {
+        0.5 * (1.0 - (std::f64::consts::PI * t / ramp_time).cos())
+    };
+    let th = -wave.omega * t;
+    let eta0 = r * wave.eta1(th);
+    let d = wave.depth;
+    let (mut u, mut w) = (Vec::new(), Vec::new());
+    for &z in levels {
+        let zr = if wheeler {
+            d * ((z - swl).min(eta0) - eta0) / (d + eta0)
+        } else {
+            (z - swl).min(0.0)
+        };
+        let (uu, ww) = wave.velocity1(th, zr.max(-d));
+        u.push(r * uu);
+        w.push(r * ww);
+    }
+    surfzone_engine::inout::CoupledSample {
+        t,
+        eta: eta_xi.iter().map(|x| r * wave.eta1(wave.k * x + th)).collect(),
+        u,
+        w,
+    }
+}
