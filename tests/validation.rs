@@ -82,7 +82,7 @@ fn waves_decay_mdbc_keeps_more_height() {
 /// Stokes waves through a box two wavelengths long between an inlet and an outlet (open
 /// boundaries with the absorbing correction), H/dp = 4. The η RMSE at the middle and the mean
 /// level drift hold the figures (RMSE within 8 % at this resolution, drift below dp/2).
-/// The reflection coefficient does not meet the 4 % yet (7 % measured): the test holds
+/// The reflection coefficient does not meet the 4 % yet (9.2 % measured): the test holds
 /// it below 10 %, the evidence that the zones absorb (the same outlet without its correction
 /// reflected 98 %). `surfzone validate inout_waves` reports the rest.
 #[test]

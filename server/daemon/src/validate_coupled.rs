@@ -3,13 +3,12 @@
 //! coupled_absorbing` (windows over gRPC) and the same names with `_zenoh` (windows over zenoh).
 //!
 //! Full: dp 0.01 m (H/dp 5), 6 periods analysed, the issue's bounds (height 5 %, phase
-//! 0.05 T, Kr ≥ 0.8, Kr < 5 %). Reduced (CI): dp 0.015 m (H/dp 3.3), 3 periods, and bounds
-//! widened where the resolution costs height: at H/dp 3–5 the SPH box loses 8–17 % of the
-//! height between 0.25 and 0.75 L (measured here; `inout_waves`' reduced form loses 14 % by
-//! 1 L, `waves_regular`'s 5 % at H/dp 5), so the one-way height bound is 20 %; the wave that
-//! returns from the wall has crossed the box twice and is lower by about as much, so the
-//! reflecting bound is Kr ≥ 0.7; the outlet reflects 4–9 % at these resolutions
-//! (`inout_waves`: 7 %), so the absorbing bound is Kr < 10 %. The phase bound stays 0.05 T.
+//! 0.05 T, Kr ≥ 0.8, Kr < 5 %). Reduced (CI): dp 0.015 m (H/dp 3.3), 3 periods, the issue's
+//! phase and reflecting bounds (0.05 T, Kr ≥ 0.8: 0.873 measured), and two widened where this
+//! resolution costs height: the coupled inlet makes its wave 3–5 % low and the box loses about
+//! 3 % per wavelength (`examples/box_decay.rs`), on top of the stub's own ±2 % along its
+//! footprint, so the one-way height bound is 15 % (−6 to −11 % measured); the absorbing case's
+//! stub sees the mismatch of the two waves as 8 % reflection, so its bound is Kr < 10 %.
 
 use crate::demo::{Case, DemoOptions, Limits, Transport, demo_coupled};
 use crate::error::CliError;
@@ -23,9 +22,9 @@ fn limits(mode: Mode) -> Limits {
     match mode {
         Mode::Full => Limits::ISSUE,
         Mode::Reduced => Limits {
-            height: 0.20,
+            height: 0.15,
             phase: 0.05,
-            kr_reflecting: 0.7,
+            kr_reflecting: 0.8,
             kr_absorbing: 0.10,
         },
     }
