@@ -19,6 +19,7 @@
 
 use surfzone_engine::Simulation;
 use surfzone_engine::gauges::GaugeValue;
+use surfzone_engine::inout::{CoupledSample, VelocityMode, WaveSea, WaveZone};
 use surfzone_engine::waves::{RegularWave, reflection};
 use surfzone_server::validate_inout::{BoxEnd, BoxInlet, BoxSea, BoxSpec, box_swl, box_with};
 
@@ -97,8 +98,20 @@ fn main() -> Result<(), String> {
     let mut records = vec![Vec::new(); scene.gauges.len()];
     let wall = std::time::Instant::now();
     let grid = match &sim.zones().ok_or("no zones")?.defs[0].velocity {
-        surfzone_engine::inout::VelocityMode::Coupled(c) => Some((c.z.clone(), c.eta_xi.clone(), c.swl)),
+        VelocityMode::Coupled(c) => Some((c.z.clone(), c.eta_xi.clone(), c.swl)),
         _ => None,
+    };
+    // The coupled inlet's data: the zone's own Airy wave (`mode="wave"`), ramped over 2 periods.
+    let zone = |swl: f64| WaveZone {
+        sea: WaveSea::Regular {
+            wave,
+            order: 1,
+            phase: 0.0,
+        },
+        g: wave.g,
+        swl,
+        ramp: 2.0 * period,
+        return_current: false,
     };
     let wheeler = inlet == "coupled-wheeler";
     let mut window_end = 0.0;
@@ -109,7 +122,7 @@ fn main() -> Result<(), String> {
             let start = window_end;
             window_end += 0.05;
             let samples = (0..=5)
-                .map(|j| theory_sample(&wave, start + 0.01 * j as f64, levels, eta_xi, *zswl, wheeler))
+                .map(|j| theory_sample(&zone(*zswl), start + 0.01 * j as f64, levels, eta_xi, wheeler))
                 .collect();
             sim.push_coupled(0, samples)?;
         }
@@ -150,39 +163,30 @@ fn main() -> Result<(), String> {
     Ok(())
 }
 
-/// One coupled sample of the Airy wave at the inlet plane (ξ = 0) at time t, ramped over two
-/// periods: η at the zone's η points, (u, w) at its levels.
-fn theory_sample(
-    wave: &RegularWave,
-    t: f64,
-    levels: &[f64],
-    eta_xi: &[f64],
-    swl: f64,
-    wheeler: bool,
-) -> surfzone_engine::inout::CoupledSample {
-    let ramp_time = 2.0 * wave.period;
-    let r = if t >= ramp_time {
-        1.0
-    } else {
-        0.5 * (1.0 - (std::f64::consts::PI * t / ramp_time).cos())
+/// One coupled sample of the Airy wave at the inlet plane (ξ = 0) at time t: η at the zone's
+/// η points and (u, w) at its levels, from the engine's own wave zone (`mode="wave"`'s
+/// kinematics and ramp), at Wheeler-stretched levels or at the levels themselves.
+fn theory_sample(wave: &WaveZone, t: f64, levels: &[f64], eta_xi: &[f64], wheeler: bool) -> CoupledSample {
+    let eta0 = wave.eta(0.0, t);
+    let swl = wave.swl;
+    let d = match &wave.sea {
+        WaveSea::Regular { wave, .. } => wave.depth,
+        WaveSea::Irregular(sea) => sea.depth,
     };
-    let th = -wave.omega * t;
-    let eta0 = r * wave.eta1(th);
-    let d = wave.depth;
-    let (mut u, mut w) = (Vec::new(), Vec::new());
-    for &z in levels {
-        let zr = if wheeler {
-            d * ((z - swl).min(eta0) - eta0) / (d + eta0)
-        } else {
-            (z - swl).min(0.0)
-        };
-        let (uu, ww) = wave.velocity1(th, zr.max(-d));
-        u.push(r * uu);
-        w.push(r * ww);
-    }
-    surfzone_engine::inout::CoupledSample {
+    let (u, w) = levels
+        .iter()
+        .map(|&z| {
+            let z = if wheeler {
+                swl + d * ((z - swl).min(eta0) - eta0) / (d + eta0)
+            } else {
+                z
+            };
+            wave.velocity(0.0, z.max(swl - d), t)
+        })
+        .unzip();
+    CoupledSample {
         t,
-        eta: eta_xi.iter().map(|x| r * wave.eta1(wave.k * x + th)).collect(),
+        eta: eta_xi.iter().map(|&x| wave.eta(x, t)).collect(),
         u,
         w,
     }
