@@ -57,7 +57,7 @@ fn handshake(p: &mut Participant, c: proto::Constants) -> Result<proto::Handshak
 fn still(p: &Participant) -> Vec<proto::ZoneSample> {
     let z = &p.zones()[0];
     let (t0, t1) = p.window_span();
-    let nu = z.section.len() * z.z.len();
+    let nu = z.velocity_xi.len() * z.section.len() * z.z.len();
     [t0, t1]
         .iter()
         .map(|&tick| proto::ZoneSample {
@@ -100,6 +100,11 @@ fn mismatched_constants_are_refused_naming_the_field() {
     let reply = handshake(&mut p, constants(&open)).expect("handshake");
     assert_eq!(reply.windows, 50);
     assert_eq!(reply.zones[0].z.len(), 16);
+    let xi = &reply.zones[0].velocity_xi;
+    assert!(
+        xi.len() > 1 && xi[0] < 0.0 && xi[xi.len() - 1] == 0.0,
+        "the buffer's grid: {xi:?}"
+    );
     // A scene without a coupled zone is refused at open.
     let plain = scene().replace(r#"mode="coupled""#, r#"mode="wave""#);
     let m = refused_message(p.open_session(&plain, vec![], "x", Duration::from_secs(5)));
@@ -186,7 +191,7 @@ fn out_of_order_windows_are_refused() {
 /// A hand-made still-water window `k` of `p`'s session (20 000-tick windows).
 fn window(p: &Participant, k: u64) -> proto::WindowInput {
     let z = &p.zones()[0];
-    let nu = z.section.len() * z.z.len();
+    let nu = z.velocity_xi.len() * z.section.len() * z.z.len();
     let (t0, t1) = (k as i64 * 20_000, (k as i64 + 1) * 20_000);
     proto::WindowInput {
         window: k,

@@ -52,10 +52,106 @@ fn uniform_current_through_the_box() {
     assert_eq!(s.inout.as_ref().map(|d| d.zones.len()), Some(2));
     let buffers0 = s.particles.kind.iter().filter(|k| **k == Kind::Buffer).count();
     assert_eq!(buffers0, 2 * 6 * 15, "6 layers of 15 rows below zsurf at each zone");
+    current_holds(&s, "current");
+}
+
+/// The same current with the inlet's velocity from a DualSPHysics `gridveldata` CSV
+/// (`<imposevelocity mode="3">`): a sheared profile u(z) = 0.1 + 0.2 (z − z_bed)/d on a
+/// 3 × 4 grid over the buffer, whose depth mean is 0.2 m/s, held over time: the flow rate
+/// mid-box is U·d within 2 % and the accounting holds, as for the uniform inlet. Interpolation
+/// (bilinear in x–z, linear in time, clamped) is checked on the zone of a grid whose values
+/// halve from t = 0 to 20 s and that carries z velocities, and bad files are refused naming the
+/// file, the line and the rule.
+#[test]
+fn current_from_gridveldata() {
+    use surfzone_engine::inout::ZoneInput;
+    let xml = example("inout_current.xml").replacen(
+        "<imposevelocity mode=\"0\">\n                        <velocity v=\"0.2\" />",
+        "<imposevelocity mode=\"3\">\n<gridveldata file=\"grid.csv\" />\n<gridposzero x=\"-0.14\" z=\"0.01\" />",
+        1,
+    );
+    assert!(xml.contains("gridveldata"));
+    // x = −0.14, −0.07, 0 (the buffer, 6 dp behind the plane at x = 0); z = 0.01 … 0.31.
+    let (nx, nz, d, zb) = (3, 4, 0.30, 0.01);
+    let csv = |t1_scale: f64, vars: &str| {
+        let mut s = format!("fmtversion;grid_dpx;grid_dpz;grid_nx;grid_nz;vars\n1;0.07;0.1;{nx};{nz};{vars}\n\ntime");
+        for ix in 0..nx {
+            for iz in 0..nz {
+                s += &format!(";vx_x{ix}_z{iz}");
+            }
+        }
+        s += "\n";
+        for (t, k) in [(0.0, 1.0), (20.0, t1_scale)] {
+            s += &format!("{t}");
+            for _ in 0..nx {
+                for iz in 0..nz {
+                    s += &format!(";{}", k * (0.1 + 0.2 * (0.1 * iz as f64) / d));
+                }
+            }
+            if vars == "velx velz" {
+                for _ in 0..nx * nz {
+                    s += &format!(";{}", 0.01 * k);
+                }
+            }
+            s += "\n";
+        }
+        s
+    };
+    let with = |text: String| {
+        move |name: &str| -> Result<String, String> {
+            if name == "grid.csv" {
+                Ok(text.clone())
+            } else {
+                Err(format!("no file {name}"))
+            }
+        }
+    };
+    // Interpolation: at t = 10 (scale 0.75), z = zb + 0.05 (between the first two levels).
+    let f = with(csv(0.5, "velx velz"));
+    let s = Scene::from_xml_with_files(&xml, "inout.xml", &f).expect("scene");
+    let z = &s.inout.as_ref().expect("zones").zones[0];
+    let v = z
+        .velocity(10.0, glam::DVec3::new(-0.1, 0.0, zb + 0.05))
+        .expect("imposed");
+    let want = 0.75 * (0.1 + 0.2 * 0.05 / d);
+    assert!(
+        (v.x - want).abs() < 1e-12 && (v.z - 0.0075).abs() < 1e-12,
+        "{v} vs {want}"
+    );
+    let v = z.velocity(99.0, glam::DVec3::new(5.0, 0.0, 9.0)).expect("clamped");
+    assert!(
+        (v.x - 0.5 * 0.3).abs() < 1e-12,
+        "clamped to the last time and the top level: {v}"
+    );
+    // Refusals name the file, the line and the rule.
+    for (text, what) in [
+        (csv(0.5, "velx").replace("grid_nz;vars", "grid_nz"), "first line"),
+        (csv(0.5, "velx").replace("1;0.07", "2;0.07"), "fmtversion"),
+        (csv(0.5, "velx").replace("velx\n", "velocity\n"), "vars"),
+        (csv(0.5, "velx").replace("\n20;", "\n0;"), "times must increase"),
+        (csv(0.5, "velx").replace("\n20;", "\n20;nan;"), "finite numbers"),
+    ] {
+        let e = match Scene::from_xml_with_files(&xml, "inout.xml", &with(text)) {
+            Ok(_) => panic!("accepted a bad grid ({what})"),
+            Err(e) => e.to_string(),
+        };
+        assert!(e.contains("grid.csv:") && e.contains(what), "{what}: {e}");
+    }
+    let e = err(&xml.replacen("<gridposzero", "<awas />\n<gridposzero", 1));
+    assert!(e.contains("awas") && e.contains("<absorbing>"), "{e}");
+    // The current it drives.
+    let f = with(csv(1.0, "velx"));
+    current_holds(
+        &Scene::from_xml_with_files(&xml, "inout.xml", &f).expect("scene"),
+        "gridveldata current",
+    );
+}
+
+fn current_holds(s: &Scene, what: &str) {
     let n0 = s.particles.len();
     let mass = s.rho0 * s.dp * s.dp;
     let (u, d) = (0.2, 0.30);
-    let mut sim = Simulation::new(&s).expect("simulation");
+    let mut sim = Simulation::new(s).expect("simulation");
     let mut q = Vec::new();
     let mut masses = Vec::new();
     let mut t_next = 1.5;
@@ -79,7 +175,7 @@ fn uniform_current_through_the_box() {
     let m_mean = masses.iter().sum::<f64>() / masses.len() as f64;
     let spread = masses.iter().fold(0f64, |a, m| a.max((m / m_mean - 1.0).abs()));
     eprintln!(
-        "current: flow rate {q_mean:.5} m2/s vs {:.5} ({:+.2} %), fluid mass within {:.2} % of its mean",
+        "{what}: flow rate {q_mean:.5} m2/s vs {:.5} ({:+.2} %), fluid mass within {:.2} % of its mean",
         u * d,
         100.0 * (q_mean / (u * d) - 1.0),
         100.0 * spread
@@ -144,10 +240,16 @@ fn bad_zones_are_refused() {
     assert!(e.contains("<layers>"), "{e}");
     let e = err(&base.replacen("<direction x=\"1\" z=\"0\" />", "<direction x=\"1\" z=\"1\" />", 1));
     assert!(e.contains("perpendicular"), "{e}");
-    let e = err(&base.replacen("<imposevelocity mode=\"0\">", "<imposevelocity mode=\"3\">", 1));
-    assert!(e.contains("gridveldata") && e.contains("not implemented"), "{e}");
+    let e = err(&base.replacen("<imposevelocity mode=\"0\">", "<imposevelocity mode=\"4\">", 1));
+    assert!(e.contains("gridveldata"), "{e}");
     let e = err(&base.replacen("<refilling value=\"1\" />", "<refilling value=\"2\" />", 1));
     assert!(e.contains("<refilling> 2"), "{e}");
+    let e = err(&base.replacen("<imposerhop mode=\"1\" />", "<imposerhop mode=\"1\" wave=\"linear\" />", 1));
+    assert!(e.contains("wave") && e.contains("<absorbing> with a design period"), "{e}");
+    let e = err(&base.replacen("<imposerhop mode=\"1\" />", "<imposerhop mode=\"2\" wave=\"linear\" />", 1));
+    assert!(e.contains("needs mode 1"), "{e}");
+    let e = err(&base.replacen("<imposerhop mode=\"1\" />", "<imposerhop mode=\"1\" wave=\"cubic\" />", 1));
+    assert!(e.contains("cubic"), "{e}");
     let e = err(&base.replacen("<imposerhop mode=\"1\" />", "<imposerhop mode=\"7\" />", 1));
     assert!(e.contains("<imposerhop> mode 7"), "{e}");
     let e = err(&base.replacen("<velocity v=\"0.2\" />", "<velocity v=\"0.2\" w=\"1\" />", 1));
@@ -251,6 +353,22 @@ fn coupled_zones_declare_their_grid() {
     assert!((c.z[0] - (c.swl - c.depth)).abs() < 1e-12 && (c.z[15] - (c.swl + 0.5 * c.depth)).abs() < 1e-12);
     assert_eq!(c.section.len(), 1);
     assert_eq!(c.eta_xi.len(), 2, "the plane and the absorbing gauge");
+    // u, w every dp from the back of the buffer to the plane.
+    let (layers, dp) = (z.layers as usize, s.dp);
+    assert_eq!(c.xi.len(), layers + 1);
+    assert!(
+        (c.xi[0] + layers as f64 * dp).abs() < 1e-12 && c.xi[layers] == 0.0,
+        "{:?}",
+        c.xi
+    );
+    let one = Scene::from_xml(&xml.replacen("<coupled ", r#"<coupled bufferpoints="1" "#, 1), "c.xml").expect("scene");
+    let surfzone_engine::inout::VelocityMode::Coupled(c1) = &one.inout.as_ref().expect("zones").zones[0].velocity
+    else {
+        panic!("a coupled inlet");
+    };
+    assert_eq!(c1.xi, vec![0.0], "bufferpoints 1: the plane alone");
+    let e = err(&xml.replacen("<coupled ", r#"<coupled bufferpoints="0" "#, 1));
+    assert!(e.contains("bufferpoints"), "{e}");
     let e = err(&xml.replacen(r#"<imposevelocity mode="coupled">"#, r#"<imposevelocity mode="0">"#, 1));
     assert!(e.contains("coupled"), "{e}");
     let e = err(&xml.replacen(r#"zlevels="16""#, r#"zlevels="1""#, 1));

@@ -155,19 +155,25 @@ pub fn run_coupled(opts: &CoupleOptions, config: FlumeConfig) -> Result<CoupledR
 }
 
 /// The zone's sample at `tick` from the flume's present state: η at the plane and the absorbing
-/// gauge, u and w on the zone's levels at the plane (the return current subtracted from u).
+/// gauge, u and w on the zone's levels at each of its positions across the buffer (the return
+/// current subtracted from u). The zone faces +x: a position ξ along its normal is x0 + ξ.
 fn sample(f: &Flume, zone: &proto::ZoneLayout, z_rel: &[f64], tick: i64) -> proto::ZoneSample {
     let x0 = f.interface_x;
     let xs: Vec<f64> = zone.eta_xi.iter().map(|xi| x0 + xi).collect();
     let eta = f.model.eta_at_points(&xs);
     let back = f.incident.return_current(f.model.t, f.config.depth);
-    let kin = f.model.kinematics(&[x0], z_rel);
-    let (_, u, w) = &kin[0];
+    let buffer: Vec<f64> = if zone.velocity_xi.is_empty() {
+        vec![x0]
+    } else {
+        zone.velocity_xi.iter().map(|xi| x0 + xi).collect()
+    };
     let mut uu = Vec::new();
     let mut ww = Vec::new();
-    for _ in 0..zone.section.len().max(1) {
-        uu.extend(u.iter().map(|v| v - back));
-        ww.extend(w.iter().copied());
+    for (_, u, w) in &f.model.kinematics(&buffer, z_rel) {
+        for _ in 0..zone.section.len().max(1) {
+            uu.extend(u.iter().map(|v| v - back));
+            ww.extend(w.iter().copied());
+        }
     }
     proto::ZoneSample {
         tick,

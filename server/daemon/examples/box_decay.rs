@@ -98,7 +98,7 @@ fn main() -> Result<(), String> {
     let mut records = vec![Vec::new(); scene.gauges.len()];
     let wall = std::time::Instant::now();
     let grid = match &sim.zones().ok_or("no zones")?.defs[0].velocity {
-        VelocityMode::Coupled(c) => Some((c.z.clone(), c.eta_xi.clone(), c.swl)),
+        VelocityMode::Coupled(c) => Some((c.z.clone(), c.xi.clone(), c.eta_xi.clone(), c.swl)),
         _ => None,
     };
     // The coupled inlet's data: the zone's own Airy wave (`mode="wave"`), ramped over 2 periods.
@@ -116,13 +116,13 @@ fn main() -> Result<(), String> {
     let wheeler = inlet == "coupled-wheeler";
     let mut window_end = 0.0;
     while records[0].len() < 150 {
-        if let Some((levels, eta_xi, zswl)) = &grid
+        if let Some((levels, xi, eta_xi, zswl)) = &grid
             && sim.time() >= window_end - 1e-12
         {
             let start = window_end;
             window_end += 0.05;
             let samples = (0..=5)
-                .map(|j| theory_sample(&zone(*zswl), start + 0.01 * j as f64, levels, eta_xi, wheeler))
+                .map(|j| theory_sample(&zone(*zswl), start + 0.01 * j as f64, levels, xi, eta_xi, wheeler))
                 .collect();
             sim.push_coupled(0, samples)?;
         }
@@ -163,25 +163,28 @@ fn main() -> Result<(), String> {
     Ok(())
 }
 
-/// One coupled sample of the Airy wave at the inlet plane (ξ = 0) at time t: η at the zone's
-/// η points and (u, w) at its levels, from the engine's own wave zone (`mode="wave"`'s
-/// kinematics and ramp), at Wheeler-stretched levels or at the levels themselves.
-fn theory_sample(wave: &WaveZone, t: f64, levels: &[f64], eta_xi: &[f64], wheeler: bool) -> CoupledSample {
-    let eta0 = wave.eta(0.0, t);
+/// One coupled sample of the Airy wave at time t: η at the zone's η points and (u, w) at its
+/// grid across the buffer (`xi`) and its levels, from the engine's own wave zone (`mode="wave"`'s
+/// kinematics and ramp), at Wheeler-stretched levels (under the local η) or at the levels
+/// themselves.
+fn theory_sample(wave: &WaveZone, t: f64, levels: &[f64], xi: &[f64], eta_xi: &[f64], wheeler: bool) -> CoupledSample {
     let swl = wave.swl;
     let d = match &wave.sea {
         WaveSea::Regular { wave, .. } => wave.depth,
         WaveSea::Irregular(sea) => sea.depth,
     };
-    let (u, w) = levels
+    let (u, w) = xi
         .iter()
-        .map(|&z| {
-            let z = if wheeler {
-                swl + d * ((z - swl).min(eta0) - eta0) / (d + eta0)
-            } else {
-                z
-            };
-            wave.velocity(0.0, z.max(swl - d), t)
+        .flat_map(|&x| {
+            let eta = wave.eta(x, t);
+            levels.iter().map(move |&z| {
+                let z = if wheeler {
+                    swl + d * ((z - swl).min(eta) - eta) / (d + eta)
+                } else {
+                    z
+                };
+                wave.velocity(x, z.max(swl - d), t)
+            })
         })
         .unzip();
     CoupledSample {

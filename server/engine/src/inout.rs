@@ -131,10 +131,15 @@ pub enum VelocityMode {
     Wave(Box<WaveZone>),
     /// surfzone's `mode="coupled"`: samples a coupling peer sends, window by window.
     Coupled(Box<CoupledInput>),
+    /// DualSPHysics's mode 3 (`gridveldata`): world x and z velocities on an x–z grid over
+    /// time, read from a file. The grid's `xi` holds absolute x (not distances from the
+    /// plane), its `u` the x velocity; `swl`, `depth` and `eta_xi` are unused.
+    Grid(Box<CoupledInput>),
 }
 
 /// One time sample of a coupled zone: η at each of the grid's `eta_xi`, u (along the inward
-/// normal) and w at each (section, z), section-major (index = i_section · len(z) + i_z).
+/// normal) and w at each (xi, section, z), xi-major then section-major (index =
+/// (i_xi · len(section) + i_section) · len(z) + i_z).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CoupledSample {
     pub t: f64,
@@ -145,7 +150,12 @@ pub struct CoupledSample {
 
 /// A zone driven by a coupling peer (COUPLING.md): the grid it declares and the samples
 /// received. Values are interpolated linearly in time, clamped at both ends (DualSPHysics's
-/// `JSphInOutGridData` rule), and bilinearly in (section, z), clamped to the grid.
+/// `JSphInOutGridData` rule), and linearly in each of (xi, section, z), clamped to the grid.
+///
+/// The velocity grid spans the buffer along the normal (`xi`), not only the plane: a wave's
+/// phase changes across the buffer (k · layers · dp, 0.25 rad for 8 layers at H/dp 5 and kd 1),
+/// and a profile taken at the plane and applied to the whole buffer makes the entering wave a
+/// few per cent low (`examples/box_decay.rs`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct CoupledInput {
     /// The still water level (z) the peer's η is measured from, and the water depth there.
@@ -155,6 +165,9 @@ pub struct CoupledInput {
     pub section: Vec<f64>,
     /// Levels (absolute z), increasing.
     pub z: Vec<f64>,
+    /// Distances along the inward normal from the plane (negative in the buffer) where u and w
+    /// are given, increasing; `[0.0]`: the plane's profile for the whole buffer.
+    pub xi: Vec<f64>,
     /// Distances from the plane into the fluid where η is given, increasing (0 first).
     pub eta_xi: Vec<f64>,
     /// The samples received, in time order.
@@ -182,7 +195,7 @@ impl CoupledInput {
     /// their times increase. Samples at or after the first new time are replaced (a re-sent
     /// window overrides what it covers); samples older than `KEEP_S` are dropped.
     pub fn push(&mut self, new: Vec<CoupledSample>) -> Result<(), String> {
-        let (ne, nu) = (self.eta_xi.len(), self.section.len() * self.z.len());
+        let (ne, nu) = (self.eta_xi.len(), self.velocity_len());
         for (k, s) in new.iter().enumerate() {
             if s.eta.len() != ne {
                 return Err(format!(
@@ -192,13 +205,13 @@ impl CoupledInput {
             }
             if s.u.len() != nu {
                 return Err(format!(
-                    "samples[{k}].u: {} values, the grid has {nu} (section × z)",
+                    "samples[{k}].u: {} values, the grid has {nu} (xi × section × z)",
                     s.u.len()
                 ));
             }
             if !s.w.is_empty() && s.w.len() != nu {
                 return Err(format!(
-                    "samples[{k}].w: {} values, the grid has {nu} (section × z) or none",
+                    "samples[{k}].w: {} values, the grid has {nu} (xi × section × z) or none",
                     s.w.len()
                 ));
             }
@@ -221,6 +234,11 @@ impl CoupledInput {
         self.samples.retain(|s| s.t < first && s.t >= first - Self::KEEP_S);
         self.samples.extend(new);
         Ok(())
+    }
+
+    /// The number of u (and w) values a sample carries: len(xi) · len(section) · len(z).
+    pub fn velocity_len(&self) -> usize {
+        self.xi.len() * self.section.len() * self.z.len()
     }
 
     /// The time span the samples cover.
@@ -255,27 +273,32 @@ impl CoupledInput {
         ea + (eb - ea) * f
     }
 
-    /// (u along the normal, w) at section position `s` and height z, time t; 0 before any
-    /// sample.
-    pub fn velocity(&self, t: f64, s: f64, z: f64) -> (f64, f64) {
+    /// (u along the normal, w) at `xi` along the normal from the plane, section position `s` and
+    /// height z, time t; 0 before any sample.
+    pub fn velocity(&self, t: f64, xi: f64, s: f64, z: f64) -> (f64, f64) {
         let Some((a, b, f)) = self.time_weights(t) else {
             return (0.0, 0.0);
         };
+        let (k0, k1, fx) = grid_weights(&self.xi, xi);
         let (i0, i1, fs) = grid_weights(&self.section, s);
         let (j0, j1, fz) = grid_weights(&self.z, z);
-        let nz = self.z.len();
-        let bilinear = |v: &[f64]| {
+        let (ns, nz) = (self.section.len(), self.z.len());
+        let trilinear = |v: &[f64]| {
             if v.is_empty() {
                 return 0.0;
             }
-            let at = |i: usize, j: usize| v[i * nz + j];
-            let lo = at(i0, j0) + (at(i1, j0) - at(i0, j0)) * fs;
-            let hi = at(i0, j1) + (at(i1, j1) - at(i0, j1)) * fs;
-            lo + (hi - lo) * fz
+            let at = |k: usize, i: usize, j: usize| v[(k * ns + i) * nz + j];
+            let plane = |k: usize| {
+                let lo = at(k, i0, j0) + (at(k, i1, j0) - at(k, i0, j0)) * fs;
+                let hi = at(k, i0, j1) + (at(k, i1, j1) - at(k, i0, j1)) * fs;
+                lo + (hi - lo) * fz
+            };
+            let (p0, p1) = (plane(k0), plane(k1));
+            p0 + (p1 - p0) * fx
         };
         let (sa, sb) = (&self.samples[a], &self.samples[b]);
-        let (ua, ub) = (bilinear(&sa.u), bilinear(&sb.u));
-        let (wa, wb) = (bilinear(&sa.w), bilinear(&sb.w));
+        let (ua, ub) = (trilinear(&sa.u), trilinear(&sb.u));
+        let (wa, wb) = (trilinear(&sa.w), trilinear(&sb.w));
         (ua + (ub - ua) * f, wa + (wb - wa) * f)
     }
 }
@@ -365,12 +388,31 @@ impl WaveZone {
     }
 }
 
-/// Where a zone's density comes from (`imposerhop` modes 0–2).
+/// The pressure head (p/(ρ0 g), m) at height z under a surface at zs of a linear wave of
+/// wavenumber k in water `depth` deep whose still level is swl: (swl − z) + η cosh(k(z − z_bed))/
+/// cosh(kd) below swl, zs − z above it (continuous at swl), 0 above the surface.
+pub fn linear_wave_head(z: f64, zs: f64, swl: f64, depth: f64, k: f64) -> f64 {
+    let head = if z >= swl {
+        zs - z
+    } else {
+        swl - z + (zs - swl) * (k * (z - (swl - depth))).cosh() / (k * depth).cosh()
+    };
+    head.max(0.0)
+}
+
+/// Where a zone's density comes from (`imposerhop` modes 0–2, and surfzone's `wave="linear"`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DensityMode {
     Fixed,
     Hydrostatic,
     Extrapolated,
+    /// The pressure under the zone's surface as linear wave theory gives it at the design
+    /// period of the zone's `<absorbing>`: below the still water level the hydrostatic head
+    /// plus η cosh(k(z − z_bed))/cosh(kd), the dynamic part decaying with depth; above it the
+    /// head below the surface. Hydrostatic from the surface overstates the dynamic pressure at
+    /// the bed by 1 − 1/cosh(kd) of ρ g η (52 % at kd 1.37), and the outlet then pushes back on
+    /// a crest's lower water.
+    LinearWave,
 }
 
 /// Where a zone's free surface comes from (`imposezsurf`).
@@ -477,9 +519,13 @@ impl ZoneInput for ZoneDef {
                 Some(self.normal * u + DVec3::Z * wz)
             }
             VelocityMode::Coupled(c) => {
-                let s = self.section_coord(x);
-                let (u, wz) = c.velocity(t, s, x.z);
+                let xi = (x - self.origin).dot(self.normal);
+                let (u, wz) = c.velocity(t, xi, self.section_coord(x), x.z);
                 Some(self.normal * u + DVec3::Z * wz)
+            }
+            VelocityMode::Grid(g) => {
+                let (u, wz) = g.velocity(t, x.x, 0.0, x.z);
+                Some(DVec3::new(u, 0.0, wz))
             }
         }
     }
@@ -639,6 +685,8 @@ pub struct ZoneSet {
     eta_history: Vec<Vec<(f64, f64)>>,
     /// Each absorbing zone's elevation excess at the plane now (η_SPH − η_target, delayed).
     excess: Vec<Option<f64>>,
+    /// The design wavenumber of each zone whose density is `LinearWave`.
+    wave_k: Vec<Option<f64>>,
     /// Each buffer particle's zone, by particle id.
     zone_of: std::collections::HashMap<u32, usize>,
     next_id: u32,
@@ -669,6 +717,15 @@ impl ZoneSet {
             ],
             eta_history: vec![Vec::new(); defs.len()],
             excess: vec![None; defs.len()],
+            wave_k: defs
+                .iter()
+                .map(|d| match (d.density, d.absorbing) {
+                    (DensityMode::LinearWave, Some(a)) => {
+                        a.period.map(|t| crate::waves::wavenumber(t, a.depth, ctx.g))
+                    }
+                    _ => None,
+                })
+                .collect(),
             defs,
             zsurf_now,
             zone_of: buffer_zone.iter().copied().collect(),
@@ -764,6 +821,12 @@ impl ZoneSet {
                     _ => c.eos.rho0,
                 },
                 DensityMode::Extrapolated => interp.map_or(c.eos.rho0, |g| g.0),
+                DensityMode::LinearWave => match (self.zsurf_now[k], self.wave_k[k], d.absorbing) {
+                    (Some(zs), Some(kw), Some(a)) if zs > x.z => {
+                        c.eos.hydrostatic_density(c.g, linear_wave_head(x.z, zs, a.swl, a.depth, kw))
+                    }
+                    _ => c.eos.rho0,
+                },
             };
             updates.push((i, v.as_vec3(), rho as f32));
         }
@@ -1071,6 +1134,7 @@ mod tests {
             depth: 0.3,
             section: vec![0.0, 1.0],
             z: vec![0.0, 0.2],
+            xi: vec![0.0],
             eta_xi: vec![0.0, 0.1],
             samples: Vec::new(),
         }
@@ -1093,14 +1157,17 @@ mod tests {
     #[test]
     fn coupled_input_interpolates_and_clamps() {
         let mut c = coupled();
-        assert_eq!(c.velocity(0.5, 0.5, 0.1), (0.0, 0.0), "no samples: still");
+        assert_eq!(c.velocity(0.5, 0.0, 0.5, 0.1), (0.0, 0.0), "no samples: still");
         c.push(vec![sample(0.0, 1.0), sample(1.0, 3.0)]).expect("valid");
         // At t = 0.5 the scale is 2; at section 0.5, z 0.1: 2 · (1 + 0.5 + 5) = 13.
-        let (u, w) = c.velocity(0.5, 0.5, 0.1);
+        let (u, w) = c.velocity(0.5, 0.0, 0.5, 0.1);
         assert!((u - 13.0).abs() < 1e-12 && (w + 13.0).abs() < 1e-12, "{u} {w}");
-        assert!((c.velocity(-1.0, 0.0, 0.0).0 - 1.0).abs() < 1e-12, "clamped before");
         assert!(
-            (c.velocity(5.0, 9.0, 9.0).0 - 3.0 * 12.0).abs() < 1e-12,
+            (c.velocity(-1.0, 0.0, 0.0, 0.0).0 - 1.0).abs() < 1e-12,
+            "clamped before"
+        );
+        assert!(
+            (c.velocity(5.0, -3.0, 9.0, 9.0).0 - 3.0 * 12.0).abs() < 1e-12,
             "clamped after and above"
         );
         assert!((c.eta(0.25, 0.05) - 1.5 * 0.015).abs() < 1e-12);
@@ -1108,6 +1175,58 @@ mod tests {
         c.push(vec![sample(1.0, 5.0), sample(2.0, 5.0)]).expect("valid");
         assert_eq!(c.samples.len(), 3);
         assert!((c.eta(1.0, 0.0) - 0.05).abs() < 1e-12);
+    }
+
+    /// Across the buffer (xi) too: linear between the grid's positions, clamped past them.
+    #[test]
+    fn coupled_input_interpolates_across_the_buffer() {
+        let mut c = CoupledInput {
+            xi: vec![-0.2, 0.0],
+            ..coupled()
+        };
+        // u = 1 + section index + 10 · z index + 100 · xi index, w = 2u.
+        let u: Vec<f64> = (0..2)
+            .flat_map(|k| {
+                (0..2).flat_map(move |i| (0..2).map(move |j| 1.0 + i as f64 + 10.0 * j as f64 + 100.0 * k as f64))
+            })
+            .collect();
+        let s = |t| CoupledSample {
+            t,
+            eta: vec![0.0, 0.0],
+            w: u.iter().map(|v| 2.0 * v).collect(),
+            u: u.clone(),
+        };
+        let mut short = s(0.0);
+        short.u.truncate(4);
+        assert!(c.push(vec![short]).expect_err("size").contains("xi × section × z"));
+        c.push(vec![s(0.0), s(1.0)]).expect("valid");
+        // xi −0.05 is 3/4 of the way to the plane: 1 + 0.5 + 5 + 75.
+        let (uu, ww) = c.velocity(0.5, -0.05, 0.5, 0.1);
+        assert!((uu - 81.5).abs() < 1e-12 && (ww - 163.0).abs() < 1e-12, "{uu} {ww}");
+        assert!(
+            (c.velocity(0.5, -1.0, 0.0, 0.0).0 - 1.0).abs() < 1e-12,
+            "clamped behind"
+        );
+        assert!(
+            (c.velocity(0.5, 0.3, 0.0, 0.0).0 - 101.0).abs() < 1e-12,
+            "clamped inside"
+        );
+    }
+
+    /// The linear wave's head: the still water's plus the dynamic part, which decays to
+    /// η/cosh(kd) at the bed, continuous at the still water level, hydrostatic as kd → 0.
+    #[test]
+    fn linear_wave_head_decays_with_depth() {
+        let (swl, d, eta) = (0.3, 0.3, 0.02);
+        let k = 1.37 / d;
+        let bed = linear_wave_head(0.0, swl + eta, swl, d, k);
+        assert!((bed - (d + eta / 1.37f64.cosh())).abs() < 1e-12, "{bed}");
+        let below = linear_wave_head(swl - 1e-9, swl + eta, swl, d, k);
+        let above = linear_wave_head(swl + 1e-9, swl + eta, swl, d, k);
+        assert!((below - above).abs() < 1e-8 && (above - eta).abs() < 1e-8);
+        assert_eq!(linear_wave_head(swl + 2.0 * eta, swl + eta, swl, d, k), 0.0);
+        let shallow = linear_wave_head(0.1, swl - eta, swl, d, 1e-6);
+        assert!((shallow - (swl - eta - 0.1)).abs() < 1e-9, "{shallow}");
     }
 
     #[test]

@@ -59,6 +59,7 @@ pub fn describe(scene: &Scene) -> Result<(pb::Constants, Vec<pb::ZoneLayout>), S
             takes_eta: d.zsurf == ZsurfMode::Coupled,
             takes_w: true,
             absorbing_rate: d.absorbing.map_or(0.0, |a| a.rate(scene.gravity.z.abs())),
+            velocity_xi: c.xi.clone(),
         });
     }
     let Some((depth, swl)) = depth_swl else {
@@ -509,7 +510,7 @@ fn check_window(cfg: &SessionConfig, ck: &Clock, w: &pb::WindowInput, expected: 
                 s[s.len() - 1].tick
             )));
         }
-        let nu = layout.section.len() * layout.z.len();
+        let nu = layout.velocity_xi.len().max(1) * layout.section.len() * layout.z.len();
         for (k, sm) in s.iter().enumerate() {
             let f = |name: &str| format!("zones[{zi}].samples[{k}].{name}");
             if k > 0 && sm.tick <= s[k - 1].tick {
@@ -530,14 +531,14 @@ fn check_window(cfg: &SessionConfig, ck: &Clock, w: &pb::WindowInput, expected: 
             }
             if sm.u.len() != nu {
                 return Err(invalid(format!(
-                    "{}: {} values, the layout has {nu} (section × z)",
+                    "{}: {} values, the layout has {nu} (velocity_xi × section × z)",
                     f("u"),
                     sm.u.len()
                 )));
             }
             if !sm.w.is_empty() && sm.w.len() != nu {
                 return Err(invalid(format!(
-                    "{}: {} values, the layout has {nu} (section × z) or none",
+                    "{}: {} values, the layout has {nu} (velocity_xi × section × z) or none",
                     f("w"),
                     sm.w.len()
                 )));

@@ -18,13 +18,16 @@
 //! 1e+3 means zeroth order always; surfzone's default is 1e-3, first order where the fluid allows
 //! (the rule), and a given value is honoured.
 //!
-//! Refused by name: `imposevelocity` mode 3 (`gridveldata`), `flowvelocity`, `jetcircle`,
+//! `imposevelocity` mode 3 reads `gridveldata` CSVs (see [`read_grid`]); its `awas` is refused
+//! (surfzone's `<absorbing>` does that job).
+//!
+//! Refused by name: `flowvelocity`, `jetcircle`,
 //! `refilling` 2, zones from `particles`, `circle` and the `rotate*` transforms.
 
 use super::xml::{El, Result, unknown_element};
 use crate::inout::{
-    Absorbing, CoupledInput, DensityMode, InputTreatment, Profile, Refilling, Series, VelocityMode, WaveSea, WaveZone,
-    ZoneDef, ZsurfMode,
+    Absorbing, CoupledInput, CoupledSample, DensityMode, InputTreatment, Profile, Refilling, Series, VelocityMode,
+    WaveSea, WaveZone, ZoneDef, ZsurfMode,
 };
 use crate::waves::RegularWave;
 use crate::waves::irregular::{Discretisation, IrregularSea};
@@ -192,7 +195,7 @@ fn read_zone(el: &El, three_d: bool, dp: f64, y2d: f64, g: f64, files: DataFiles
     if matches!(velocity, VelocityMode::Coupled(_)) && normal.z.abs() > 1e-9 {
         return Err(el.err("<inoutzone> with <imposevelocity mode=\"coupled\">: the zone's direction must be horizontal (the peer's profiles are vertical)"));
     }
-    if density == DensityMode::Hydrostatic && zsurf == ZsurfMode::None {
+    if matches!(density, DensityMode::Hydrostatic | DensityMode::LinearWave) && zsurf == ZsurfMode::None {
         return Err(el.req_child("imposerhop")?.attr_err(
             "mode",
             "<imposerhop mode=\"1\"> (hydrostatic) needs the zone's <imposezsurf>",
@@ -244,6 +247,12 @@ fn read_zone(el: &El, three_d: bool, dp: f64, y2d: f64, g: f64, files: DataFiles
             })
         }
     };
+    if density == DensityMode::LinearWave && absorbing.and_then(|a| a.period).is_none() {
+        return Err(el.req_child("imposerhop")?.attr_err(
+            "wave",
+            "<imposerhop wave=\"linear\"> needs the zone's <absorbing> with a design period (its period, or the zone's own wave)",
+        ));
+    }
     let mut velocity = velocity;
     if let VelocityMode::Coupled(c) = &mut velocity {
         // The grid: sections spread over the zone's horizontal extent, and η wanted at the
@@ -270,6 +279,22 @@ fn read_zone(el: &El, three_d: bool, dp: f64, y2d: f64, g: f64, files: DataFiles
                     0.5 * (lo + hi)
                 } else {
                     lo + (hi - lo) * i as f64 / (n - 1) as f64
+                }
+            })
+            .collect();
+        // u, w from the back of the buffer to the plane, every dp by default.
+        let n = if c.xi.is_empty() {
+            layers as usize + 1
+        } else {
+            c.xi.len()
+        };
+        let back = -(layers as f64) * dp;
+        c.xi = (0..n)
+            .map(|i| {
+                if n == 1 {
+                    0.0
+                } else {
+                    back * (1.0 - i as f64 / (n - 1) as f64)
                 }
             })
             .collect();
@@ -395,19 +420,26 @@ fn mode_of(el: &El, allowed: &[i64], meaning: &str) -> Result<i64> {
     }
 }
 
+/// `<imposerhop mode>`; surfzone adds `wave="linear"` to mode 1: the pressure below the
+/// surface as a linear wave of the zone's `<absorbing>` design period makes it (checked by the
+/// caller, which has the absorbing element).
 fn read_density(el: &El) -> Result<DensityMode> {
     let Some(r) = el.child("imposerhop")? else {
         return Ok(DensityMode::Fixed);
     };
-    r.check_attrs(&["mode"])?;
+    r.check_attrs(&["mode", "wave"])?;
     r.check_children(&[])?;
-    Ok(
-        match mode_of(&r, &[0, 1, 2], "0 (fixed), 1 (hydrostatic) or 2 (extrapolated)")? {
-            0 => DensityMode::Fixed,
-            1 => DensityMode::Hydrostatic,
-            _ => DensityMode::Extrapolated,
-        },
-    )
+    let mode = match mode_of(&r, &[0, 1, 2], "0 (fixed), 1 (hydrostatic) or 2 (extrapolated)")? {
+        0 => DensityMode::Fixed,
+        1 => DensityMode::Hydrostatic,
+        _ => DensityMode::Extrapolated,
+    };
+    match (r.attr("wave"), mode) {
+        (None, _) => Ok(mode),
+        (Some("linear"), DensityMode::Hydrostatic) => Ok(DensityMode::LinearWave),
+        (Some("linear"), _) => Err(r.attr_err("wave", "<imposerhop wave=\"linear\"> needs mode 1 (hydrostatic)")),
+        (Some(other), _) => Err(r.attr_err("wave", format!("<imposerhop> wave \"{other}\": expected linear"))),
+    }
 }
 
 /// A profile from attributes v.., z.. of `c` (1, 2 or 3 points).
@@ -508,15 +540,14 @@ fn read_velocity(el: &El, g: f64, files: DataFiles) -> Result<VelocityMode> {
     if v.attr("mode") == Some("coupled") {
         return read_coupled(&v).map(|c| VelocityMode::Coupled(Box::new(c)));
     }
-    let mode = match v.opt_f64("mode")? {
-        Some(3.0) => {
-            return Err(v.attr_err(
-                "mode",
-                "<imposevelocity mode=\"3\"> (gridveldata) is not implemented yet: use 0, 1 or 2",
-            ));
-        }
-        _ => mode_of(&v, &[0, 1, 2], "0 (fixed), 1 (variable) or 2 (extrapolated)")?,
-    };
+    let mode = mode_of(
+        &v,
+        &[0, 1, 2, 3],
+        "0 (fixed), 1 (variable), 2 (extrapolated) or 3 (interpolated from gridveldata)",
+    )?;
+    if mode == 3 {
+        return read_grid(&v, files).map(|g| VelocityMode::Grid(Box::new(g)));
+    }
     for c in v.children()? {
         if matches!(c.name(), "flowvelocity" | "jetcircle") {
             return Err(c.err(format!("<imposevelocity><{}> is not implemented", c.name())));
@@ -697,13 +728,16 @@ fn read_zsurf(z: &El, dp: f64, files: DataFiles) -> Result<(ZsurfMode, bool)> {
 }
 
 /// surfzone's `<imposevelocity mode="coupled">`: `<coupled swl depth [zlevels] [zmax]
-/// [sections]/>`. A coupling peer sends the zone's η and u, w profiles: on `zlevels` levels
-/// (default 16) from the bed (swl − depth) to `zmax` (default swl + depth/2), at `sections`
-/// points across the zone (default 1, its middle; 2D zones have one).
+/// [sections] [bufferpoints]/>`. A coupling peer sends the zone's η and u, w profiles: on
+/// `zlevels` levels (default 16) from the bed (swl − depth) to `zmax` (default swl + depth/2),
+/// at `sections` points across the zone (default 1, its middle; 2D zones have one), and at
+/// `bufferpoints` positions along the normal from the back of the buffer to the plane (default
+/// layers + 1, one every dp; 1: the plane's profile for the whole buffer). The positions are
+/// set by the caller, which knows the buffer; here `xi` only holds their number.
 fn read_coupled(v: &El) -> Result<CoupledInput> {
     v.check_children(&["coupled"])?;
     let c = v.req_child("coupled")?;
-    c.check_attrs(&["swl", "depth", "zlevels", "zmax", "sections"])?;
+    c.check_attrs(&["swl", "depth", "zlevels", "zmax", "sections", "bufferpoints"])?;
     let swl = c.f64("swl")?;
     let depth = c.f64("depth")?;
     if !(depth > 0.0 && depth.is_finite() && swl.is_finite()) {
@@ -721,6 +755,11 @@ fn read_coupled(v: &El) -> Result<CoupledInput> {
     };
     let levels = count("zlevels", 16.0, 2.0)?;
     let sections = count("sections", 1.0, 1.0)?;
+    // 0 stands for the default, which needs the zone's layers.
+    let buffer_points = match c.opt_f64("bufferpoints")? {
+        None => 0,
+        Some(_) => count("bufferpoints", 1.0, 1.0)?,
+    };
     let bed = swl - depth;
     let zmax = c.opt_f64("zmax")?.unwrap_or(swl + 0.5 * depth);
     if !(zmax > swl && zmax.is_finite()) {
@@ -733,8 +772,153 @@ fn read_coupled(v: &El) -> Result<CoupledInput> {
         z: (0..levels)
             .map(|j| bed + (zmax - bed) * j as f64 / (levels - 1) as f64)
             .collect(),
+        xi: vec![0.0; buffer_points],
         eta_xi: vec![0.0],
         samples: Vec::new(),
+    })
+}
+
+/// DualSPHysics's `<imposevelocity mode="3">`: velocities on an x–z grid over time from a
+/// `<gridveldata file>` CSV (`JSphInOutGridData`'s format 1), the grid's first point at
+/// `<gridposzero x z>` (default 0, 0). `<gridresetvelz value="true">` imposes w = 0. The
+/// file's first line is `fmtversion;grid_dpx;grid_dpz;grid_nx;grid_nz;vars`, its second the
+/// values (`vars` is `velx` or `velx velz`); then, after a header line starting with `time`,
+/// a row per time: the time, nx·nz x velocities (x-major: index nz·ix + iz), and as many z
+/// velocities with `velx velz`. Velocities are world x and z components, interpolated
+/// bilinearly in (x, z) and linearly in time, clamped at the grid's edges and the series' ends
+/// (DualSPHysics extrapolates linearly before the grid's first x and z; surfzone holds the edge
+/// value).
+fn read_grid(v: &El, files: DataFiles) -> Result<CoupledInput> {
+    if let Some(a) = v.child("awas")? {
+        return Err(a.err("<imposevelocity mode=\"3\"><awas> is not implemented: give the zone an <absorbing> (surfzone's absorbing correction) instead"));
+    }
+    v.check_children(&["gridveldata", "gridposzero", "gridresetvelz"])?;
+    let c = v.req_child("gridveldata")?;
+    c.check_attrs(&["file"])?;
+    let name = c.req_attr("file")?;
+    let text = files(name).map_err(|e| c.attr_err("file", format!("<gridveldata> file \"{name}\": {e}")))?;
+    let (x0, z0) = match v.child("gridposzero")? {
+        None => (0.0, 0.0),
+        Some(p) => {
+            p.check_attrs(&["x", "z"])?;
+            (p.opt_f64("x")?.unwrap_or(0.0), p.opt_f64("z")?.unwrap_or(0.0))
+        }
+    };
+    let reset_w = match v.child("gridresetvelz")? {
+        None => false,
+        Some(r) => {
+            r.check_attrs(&["value"])?;
+            r.opt_bool("value")?.unwrap_or(false)
+        }
+    };
+    let bad = |line: usize, what: String| c.attr_err("file", format!("{name}:{line}: {what}"));
+    let mut lines = text.lines().enumerate().map(|(k, l)| (k + 1, l.trim()));
+    let cells = |l: &str| l.split([';', ',']).map(str::trim).map(String::from).collect::<Vec<_>>();
+    let (n, head) = lines.next().ok_or_else(|| bad(1, "the file is empty".into()))?;
+    let want = ["fmtversion", "grid_dpx", "grid_dpz", "grid_nx", "grid_nz", "vars"];
+    if cells(head) != want {
+        return Err(bad(n, format!("the first line must be \"{}\"", want.join(";"))));
+    }
+    let (n, values) = lines
+        .next()
+        .ok_or_else(|| bad(2, "missing the line of grid values".into()))?;
+    let vals = cells(values);
+    let num = |i: usize| -> Result<f64> {
+        vals.get(i)
+            .and_then(|v| v.parse::<f64>().ok())
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| {
+                bad(
+                    n,
+                    format!(
+                        "{}: expected a number, got \"{}\"",
+                        want[i],
+                        vals.get(i).map_or("", |s| s)
+                    ),
+                )
+            })
+    };
+    if num(0)? != 1.0 {
+        return Err(bad(n, format!("fmtversion {}: only format 1 is known", num(0)?)));
+    }
+    let (dpx, dpz, nx, nz) = (num(1)?, num(2)?, num(3)?, num(4)?);
+    if !(dpx > 0.0 && dpz > 0.0) {
+        return Err(bad(n, format!("grid_dpx and grid_dpz must be > 0, got {dpx}, {dpz}")));
+    }
+    let count_ok = |v: f64| v.fract() == 0.0 && (1.0..=1024.0).contains(&v);
+    if !(count_ok(nx) && count_ok(nz)) {
+        return Err(bad(
+            n,
+            format!("grid_nx and grid_nz must be whole numbers from 1 to 1024, got {nx}, {nz}"),
+        ));
+    }
+    let (nx, nz) = (nx as usize, nz as usize);
+    let with_w = match vals.get(5).map(String::as_str) {
+        Some("velx") => false,
+        Some("velx velz") => true,
+        other => {
+            return Err(bad(
+                n,
+                format!(
+                    "vars must be \"velx\" or \"velx velz\", got \"{}\"",
+                    other.unwrap_or("")
+                ),
+            ));
+        }
+    };
+    let npt = nx * nz;
+    let columns = 1 + npt * if with_w { 2 } else { 1 };
+    let mut samples: Vec<CoupledSample> = Vec::new();
+    for (n, line) in lines {
+        if line.is_empty() || (samples.is_empty() && line.starts_with("time")) {
+            continue;
+        }
+        let row: Option<Vec<f64>> = cells(line)
+            .iter()
+            .map(|v| v.parse::<f64>().ok().filter(|x| x.is_finite()))
+            .collect();
+        let row = match row {
+            Some(r) if r.len() == columns => r,
+            _ => {
+                return Err(bad(
+                    n,
+                    format!(
+                        "expected {columns} finite numbers (time, {npt} velx{}), got \"{line}\"",
+                        if with_w { format!(", {npt} velz") } else { String::new() }
+                    ),
+                ));
+            }
+        };
+        if let Some(last) = samples.last()
+            && row[0] <= last.t
+        {
+            return Err(bad(
+                n,
+                format!("times must increase, but {} follows {}", row[0], last.t),
+            ));
+        }
+        samples.push(CoupledSample {
+            t: row[0],
+            eta: Vec::new(),
+            u: row[1..1 + npt].to_vec(),
+            w: if with_w && !reset_w {
+                row[1 + npt..].to_vec()
+            } else {
+                Vec::new()
+            },
+        });
+    }
+    if samples.is_empty() {
+        return Err(bad(text.lines().count(), "no data rows".into()));
+    }
+    Ok(CoupledInput {
+        swl: 0.0,
+        depth: 0.0,
+        section: vec![0.0],
+        z: (0..nz).map(|j| z0 + dpz * j as f64).collect(),
+        xi: (0..nx).map(|i| x0 + dpx * i as f64).collect(),
+        eta_xi: Vec::new(),
+        samples,
     })
 }
 
