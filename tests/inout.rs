@@ -244,11 +244,26 @@ fn bad_zones_are_refused() {
     assert!(e.contains("gridveldata"), "{e}");
     let e = err(&base.replacen("<refilling value=\"1\" />", "<refilling value=\"2\" />", 1));
     assert!(e.contains("<refilling> 2"), "{e}");
-    let e = err(&base.replacen("<imposerhop mode=\"1\" />", "<imposerhop mode=\"1\" wave=\"linear\" />", 1));
-    assert!(e.contains("wave") && e.contains("<absorbing> with a design period"), "{e}");
-    let e = err(&base.replacen("<imposerhop mode=\"1\" />", "<imposerhop mode=\"2\" wave=\"linear\" />", 1));
+    let e = err(&base.replacen(
+        "<imposerhop mode=\"1\" />",
+        "<imposerhop mode=\"1\" wave=\"linear\" />",
+        1,
+    ));
+    assert!(
+        e.contains("wave") && e.contains("<absorbing> with a design period"),
+        "{e}"
+    );
+    let e = err(&base.replacen(
+        "<imposerhop mode=\"1\" />",
+        "<imposerhop mode=\"2\" wave=\"linear\" />",
+        1,
+    ));
     assert!(e.contains("needs mode 1"), "{e}");
-    let e = err(&base.replacen("<imposerhop mode=\"1\" />", "<imposerhop mode=\"1\" wave=\"cubic\" />", 1));
+    let e = err(&base.replacen(
+        "<imposerhop mode=\"1\" />",
+        "<imposerhop mode=\"1\" wave=\"cubic\" />",
+        1,
+    ));
     assert!(e.contains("cubic"), "{e}");
     let e = err(&base.replacen("<imposerhop mode=\"1\" />", "<imposerhop mode=\"7\" />", 1));
     assert!(e.contains("<imposerhop> mode 7"), "{e}");

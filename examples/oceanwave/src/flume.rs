@@ -41,8 +41,10 @@ pub struct FlumeConfig {
 
 impl FlumeConfig {
     /// The coupled demo's flume for a wave: generation 2 L, free 1 L, footprint 1 L (blend
-    /// 0.5 L), absorption 2 L, 32 points per wavelength; four gauges 0.2–0.9 L seaward of the
-    /// interface.
+    /// 0.5 L), absorption 3 L, 32 points per wavelength; four gauges 0.2–0.9 L seaward of the
+    /// interface. The relaxation acts once per step, so a zone is steeper (and reflects more)
+    /// the shorter the step: at the demo's 0.01 s steps (T 1.3 s) a 2 L absorber reflects 2.2 %
+    /// over the footprint, a 3 L one 0.6 % (the 2 L one 0.9 % at T/50 steps).
     pub fn standard(g: f64, depth: f64, height: f64, period: f64) -> FlumeConfig {
         let l = std::f64::consts::TAU / wavenumber(period, depth, g);
         FlumeConfig {
@@ -55,7 +57,7 @@ impl FlumeConfig {
             free: 1.0,
             footprint: 1.0,
             blend: 0.5,
-            absorption: 2.0,
+            absorption: 3.0,
             points_per_wavelength: 32,
             gauges: [0.9, 0.7, 0.45, 0.2]
                 .iter()

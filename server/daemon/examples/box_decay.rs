@@ -9,13 +9,15 @@
 //!
 //! ```text
 //! cargo run --release -p surfzone-server --example box_decay -- [--dp 0.0167] [--periods 8]
-//!     [--coefh 1.2] [--outlet-density hydrostatic|extrapolated] [--outlet-gauge-dp 8]
-//!     [--inlet wave|coupled-linear|coupled-wheeler]
+//!     [--coefh 1.2] [--outlet-density hydrostatic|extrapolated|linear] [--outlet-gauge-dp 8]
+//!     [--inlet wave|coupled-linear|coupled-wheeler] [--return-current]
 //! ```
 //! The overrides rewrite the box's XML; the defaults are the box's own. `--inlet coupled-*`
 //! drives a coupled inlet (`mode="coupled"`) with the same Airy wave, ramped over 2 periods,
 //! pushed every 0.05 s window as 6 samples (as the stub sends them), its velocity profile
 //! linear theory held constant above the still water level, or Wheeler-stretched (the stub's).
+//! `--return-current` subtracts the waves' depth-mean return flow from the coupled samples, as
+//! the stub does.
 
 use surfzone_engine::Simulation;
 use surfzone_engine::gauges::GaugeValue;
@@ -30,6 +32,7 @@ fn main() -> Result<(), String> {
     let mut density: Option<String> = None;
     let mut gauge_dp: Option<String> = None;
     let mut inlet = "wave".to_string();
+    let mut return_current = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = || args.next().ok_or(format!("{a} needs a value"));
@@ -40,6 +43,7 @@ fn main() -> Result<(), String> {
             "--outlet-density" => density = Some(value()?),
             "--outlet-gauge-dp" => gauge_dp = Some(value()?),
             "--inlet" => inlet = value()?,
+            "--return-current" => return_current = true,
             other => return Err(format!("unknown argument {other}")),
         }
     }
@@ -82,7 +86,14 @@ fn main() -> Result<(), String> {
                     <imposezsurf mode="2">"#
                 .into(),
         )?,
-        Some(other) => return Err(format!("--outlet-density {other}: hydrostatic or extrapolated")),
+        Some("linear") => rewrite(
+            r#"<imposerhop mode="1" />
+                    <imposezsurf mode="2">"#,
+            r#"<imposerhop mode="1" wave="linear" />
+                    <imposezsurf mode="2">"#
+                .into(),
+        )?,
+        Some(other) => return Err(format!("--outlet-density {other}: hydrostatic, extrapolated or linear")),
     }
     if let Some(g) = gauge_dp {
         rewrite(
@@ -111,7 +122,7 @@ fn main() -> Result<(), String> {
         g: wave.g,
         swl,
         ramp: 2.0 * period,
-        return_current: false,
+        return_current,
     };
     let wheeler = inlet == "coupled-wheeler";
     let mut window_end = 0.0;

@@ -720,9 +720,7 @@ impl ZoneSet {
             wave_k: defs
                 .iter()
                 .map(|d| match (d.density, d.absorbing) {
-                    (DensityMode::LinearWave, Some(a)) => {
-                        a.period.map(|t| crate::waves::wavenumber(t, a.depth, ctx.g))
-                    }
+                    (DensityMode::LinearWave, Some(a)) => a.period.map(|t| crate::waves::wavenumber(t, a.depth, ctx.g)),
                     _ => None,
                 })
                 .collect(),
@@ -822,9 +820,9 @@ impl ZoneSet {
                 },
                 DensityMode::Extrapolated => interp.map_or(c.eos.rho0, |g| g.0),
                 DensityMode::LinearWave => match (self.zsurf_now[k], self.wave_k[k], d.absorbing) {
-                    (Some(zs), Some(kw), Some(a)) if zs > x.z => {
-                        c.eos.hydrostatic_density(c.g, linear_wave_head(x.z, zs, a.swl, a.depth, kw))
-                    }
+                    (Some(zs), Some(kw), Some(a)) if zs > x.z => c
+                        .eos
+                        .hydrostatic_density(c.g, linear_wave_head(x.z, zs, a.swl, a.depth, kw)),
                     _ => c.eos.rho0,
                 },
             };
