@@ -10,14 +10,14 @@
 //! ```text
 //! cargo run --release -p surfzone-server --example box_decay -- [--dp 0.0167] [--periods 8]
 //!     [--coefh 1.2] [--outlet-density hydrostatic|extrapolated|linear] [--outlet-gauge-dp 8]
-//!     [--inlet wave|coupled-linear|coupled-wheeler] [--return-current]
+//!     [--inlet wave|coupled-linear|coupled-wheeler] [--return-current] [--inlet-density-linear]
 //! ```
 //! The overrides rewrite the box's XML; the defaults are the box's own. `--inlet coupled-*`
 //! drives a coupled inlet (`mode="coupled"`) with the same Airy wave, ramped over 2 periods,
 //! pushed every 0.05 s window as 6 samples (as the stub sends them), its velocity profile
 //! linear theory held constant above the still water level, or Wheeler-stretched (the stub's).
 //! `--return-current` subtracts the waves' depth-mean return flow from the coupled samples, as
-//! the stub does.
+//! the stub does; `--inlet-density-linear` gives a coupled inlet `<imposerhop wave="linear">`.
 
 use surfzone_engine::Simulation;
 use surfzone_engine::gauges::GaugeValue;
@@ -33,6 +33,7 @@ fn main() -> Result<(), String> {
     let mut gauge_dp: Option<String> = None;
     let mut inlet = "wave".to_string();
     let mut return_current = false;
+    let mut inlet_linear = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = || args.next().ok_or(format!("{a} needs a value"));
@@ -44,6 +45,7 @@ fn main() -> Result<(), String> {
             "--outlet-gauge-dp" => gauge_dp = Some(value()?),
             "--inlet" => inlet = value()?,
             "--return-current" => return_current = true,
+            "--inlet-density-linear" => inlet_linear = true,
             other => return Err(format!("unknown argument {other}")),
         }
     }
@@ -94,6 +96,15 @@ fn main() -> Result<(), String> {
                 .into(),
         )?,
         Some(other) => return Err(format!("--outlet-density {other}: hydrostatic, extrapolated or linear")),
+    }
+    if inlet_linear {
+        rewrite(
+            r#"<imposerhop mode="1" />
+                    <imposezsurf mode="coupled" />"#,
+            r#"<imposerhop mode="1" wave="linear" />
+                    <imposezsurf mode="coupled" />"#
+                .into(),
+        )?;
     }
     if let Some(g) = gauge_dp {
         rewrite(

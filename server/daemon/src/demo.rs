@@ -75,7 +75,7 @@ pub struct DemoOptions {
     pub case: Case,
     pub out: PathBuf,
     /// Particle spacing (default 0.0125 m) and periods analysed after the waves settle
-    /// (default 6).
+    /// (default 4).
     pub dp: f64,
     pub periods: f64,
     pub threads: usize,

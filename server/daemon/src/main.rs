@@ -315,8 +315,9 @@ enum DemoCmd {
         /// Particle spacing (m).
         #[arg(long, default_value_t = 0.0125)]
         dp: f64,
-        /// Periods analysed once the waves have settled.
-        #[arg(long, default_value_t = 6.0)]
+        /// Periods analysed once the waves have settled (4 keeps each case within 5 minutes on
+        /// 2 cores at the default dp; the validations' full forms analyse 6).
+        #[arg(long, default_value_t = 4.0)]
         periods: f64,
         #[arg(long)]
         threads: Option<usize>,

@@ -4,11 +4,12 @@
 //!
 //! Full: dp 0.01 m (H/dp 5), 6 periods analysed, the bounds (height 5 %, phase
 //! 0.05 T, Kr ≥ 0.8, Kr < 5 %). Reduced (CI): dp 0.015 m (H/dp 3.3), 3 periods, the issue's
-//! phase and reflecting bounds (0.05 T, Kr ≥ 0.8: 0.873 measured), and two widened where this
-//! resolution costs height: the coupled inlet makes its wave 3–5 % low and the box loses about
-//! 3 % per wavelength (`examples/box_decay.rs`), on top of the stub's own ±2 % along its
-//! footprint, so the one-way height bound is 15 % (−6 to −11 % measured); the absorbing case's
-//! stub sees the mismatch of the two waves as 8 % reflection, so its bound is Kr < 10 %.
+//! phase and reflecting bounds (0.05 T, Kr ≥ 0.8: 0.870 measured), and two widened where this
+//! resolution costs height: SPH's incident wave is 4.4 % below the stub's over the gauges and its
+//! outlet reflects 4.9 % (Mansard–Funke on SPH's gauges), whose standing pattern puts the 0.25 and
+//! 0.75 L gauges lower still, so the one-way height bound is 15 % (−7.0, −0.3, −10.0 % measured);
+//! the absorbing case's stub sees the two waves' mismatch over its footprint as 7 % reflection,
+//! so its bound is Kr < 10 %.
 
 use crate::demo::{Case, DemoOptions, Limits, Transport, demo_coupled};
 use crate::error::CliError;
