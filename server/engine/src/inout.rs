@@ -685,8 +685,10 @@ pub struct ZoneSet {
     eta_history: Vec<Vec<(f64, f64)>>,
     /// Each absorbing zone's elevation excess at the plane now (η_SPH − η_target, delayed).
     excess: Vec<Option<f64>>,
-    /// The design wavenumber of each zone whose density is `LinearWave`.
-    wave_k: Vec<Option<f64>>,
+    /// Each zone's absorbing rate c/d (0 without `<absorbing>`) and design wavenumber (with an
+    /// absorbing period), solved once here rather than per buffer particle and step.
+    absorb_rate: Vec<f64>,
+    design_k: Vec<Option<f64>>,
     /// Each buffer particle's zone, by particle id.
     zone_of: std::collections::HashMap<u32, usize>,
     next_id: u32,
@@ -717,11 +719,15 @@ impl ZoneSet {
             ],
             eta_history: vec![Vec::new(); defs.len()],
             excess: vec![None; defs.len()],
-            wave_k: defs
+            absorb_rate: defs
                 .iter()
-                .map(|d| match (d.density, d.absorbing) {
-                    (DensityMode::LinearWave, Some(a)) => a.period.map(|t| crate::waves::wavenumber(t, a.depth, ctx.g)),
-                    _ => None,
+                .map(|d| d.absorbing.map_or(0.0, |a| a.rate(ctx.g)))
+                .collect(),
+            design_k: defs
+                .iter()
+                .map(|d| {
+                    d.absorbing
+                        .and_then(|a| a.period.map(|t| crate::waves::wavenumber(t, a.depth, ctx.g)))
                 })
                 .collect(),
             defs,
@@ -760,7 +766,7 @@ impl ZoneSet {
                 // absorb travel toward the zone): the correction uses the reading of that much
                 // earlier, against the target there and then. Without the delay the correction
                 // leads by k·gaugedist and reflects about half that (17 % at 5 dp here).
-                let tau = a.gauge_dist / (a.rate(c.g) * a.depth);
+                let tau = a.gauge_dist / (self.absorb_rate[k] * a.depth);
                 let h = &mut self.eta_history[k];
                 if eta.is_finite() {
                     h.push((t, eta));
@@ -809,8 +815,8 @@ impl ZoneSet {
                 Some(v) => v,
                 None => interp.map_or(DVec3::ZERO, |g| g.1),
             };
-            if let (Some(a), Some(excess)) = (d.absorbing, self.excess[k]) {
-                v -= d.normal * (excess * a.rate(c.g));
+            if let Some(excess) = self.excess[k] {
+                v -= d.normal * (excess * self.absorb_rate[k]);
             }
             let rho = match d.density {
                 DensityMode::Fixed => c.eos.rho0,
@@ -819,7 +825,7 @@ impl ZoneSet {
                     _ => c.eos.rho0,
                 },
                 DensityMode::Extrapolated => interp.map_or(c.eos.rho0, |g| g.0),
-                DensityMode::LinearWave => match (self.zsurf_now[k], self.wave_k[k], d.absorbing) {
+                DensityMode::LinearWave => match (self.zsurf_now[k], self.design_k[k], d.absorbing) {
                     (Some(zs), Some(kw), Some(a)) if zs > x.z => c
                         .eos
                         .hydrostatic_density(c.g, linear_wave_head(x.z, zs, a.swl, a.depth, kw)),
