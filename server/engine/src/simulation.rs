@@ -351,6 +351,19 @@ impl Simulation {
         self.deriv.resize(self.particles.len(), [0.0; 4]);
     }
 
+    /// One force evaluation of the current state by the baseline and by the AVX2 build of the
+    /// pair loops (for the test that they agree bit for bit).
+    #[cfg(test)]
+    pub(crate) fn derivatives_both_builds(&mut self) -> (Vec<[f32; 4]>, Vec<[f32; 4]>, ForceSummary, ForceSummary) {
+        self.prepare_inputs();
+        let c = &self.consts;
+        let mut d = [self.deriv.clone(), self.deriv.clone()];
+        let s0 = interaction::compute_forces_with(c, &self.grid, &self.sort, &self.inputs, &mut d[0], false);
+        let s1 = interaction::compute_forces_with(c, &self.grid, &self.sort, &self.inputs, &mut d[1], true);
+        let [d0, d1] = d;
+        (d0, d1, s0, s1)
+    }
+
     fn forces(&mut self) -> ForceSummary {
         let t0 = Instant::now();
         self.prepare_inputs();

@@ -247,7 +247,11 @@ impl<'a, K: Kernel> Ctx<'a, K> {
     /// a time. Gathering apart from the arithmetic keeps the arithmetic vectorised and its loads
     /// clear of the stores that just filled the arrays.
     #[inline(always)]
-    fn fluid<const D3: bool, const LAM: bool, const DDT: u8>(&self, i: usize, nb: &mut Neighbours) -> ([f32; 4], f32) {
+    fn fluid<const D3: bool, const LAM: bool, const DDT: u8, const AVX: bool>(
+        &self,
+        i: usize,
+        nb: &mut Neighbours,
+    ) -> ([f32; 4], f32) {
         let c = &self.c;
         let pa = self.inp.posc(i);
         let [vax, vay, vaz, rhoa] = self.inp.velrho[i];
@@ -270,14 +274,14 @@ impl<'a, K: Kernel> Ctx<'a, K> {
         let rows = &rows[..n_rows];
         nb.n = 0;
         for &(first, last, sh) in rows {
-            self.screen::<D3, LAM, DDT, true>(&a, sh, self.sort.fluid_window(first, last), nb, &mut acc);
+            self.screen::<D3, LAM, DDT, true, AVX>(&a, sh, self.sort.fluid_window(first, last), nb, &mut acc);
         }
-        self.pair_terms::<D3, LAM, DDT, true>(&a, nb, &mut acc);
+        self.pair_terms::<D3, LAM, DDT, true, AVX>(&a, nb, &mut acc);
         nb.n = 0;
         for &(first, last, sh) in rows {
-            self.screen::<D3, LAM, DDT, false>(&a, sh, self.sort.boundary_window(first, last), nb, &mut acc);
+            self.screen::<D3, LAM, DDT, false, AVX>(&a, sh, self.sort.boundary_window(first, last), nb, &mut acc);
         }
-        self.pair_terms::<D3, LAM, DDT, false>(&a, nb, &mut acc);
+        self.pair_terms::<D3, LAM, DDT, false, AVX>(&a, nb, &mut acc);
         let mut sum = [0f32; 4];
         for k in 0..4 {
             sum[k] = acc.s[k].iter().sum();
@@ -300,7 +304,7 @@ impl<'a, K: Kernel> Ctx<'a, K> {
     /// mispredicts about one time in three. The test is one unsigned compare on the bits of r²
     /// (non-negative floats order as their bits): 1e-18 ≤ r² < 4h², which also drops a NaN.
     #[inline(always)]
-    fn screen<const D3: bool, const LAM: bool, const DDT: u8, const FLUID_B: bool>(
+    fn screen<const D3: bool, const LAM: bool, const DDT: u8, const FLUID_B: bool, const AVX: bool>(
         &self,
         a: &Side,
         sh: [f32; 3],
@@ -318,11 +322,21 @@ impl<'a, K: Kernel> Ctx<'a, K> {
             let end = (start + CHUNK).min(range.end);
             let len = end - start;
             if nb.n + CHUNK > NB_CAP {
-                self.pair_terms::<D3, LAM, DDT, FLUID_B>(a, nb, acc);
+                self.pair_terms::<D3, LAM, DDT, FLUID_B, AVX>(a, nb, acc);
                 nb.n = 0;
             }
-            let rr = &mut nb.scratch;
             let (cx, cy, cz, cw) = (&xs[start..end], &ys[start..end], &zs[start..end], &ws[start..end]);
+            #[cfg(target_arch = "x86_64")]
+            if AVX {
+                // SAFETY: AVX is only true inside `fluid_avx2`, which runs where `has_avx2()`.
+                #[allow(unsafe_code)]
+                unsafe {
+                    nb.n = avx2::screen_chunk::<D3>([px, py, pz, pw], c.cell, c.four_h2, [cx, cy, cz, cw], start, nb);
+                }
+                start = end;
+                continue;
+            }
+            let rr = &mut nb.scratch;
             for k in 0..len {
                 let drx = (px - cx[k]) + (pw - cw[k]) * c.cell;
                 let dry = if D3 { py - cy[k] } else { 0.0 };
@@ -351,7 +365,7 @@ impl<'a, K: Kernel> Ctx<'a, K> {
     /// boundary: `FLUID_B`). One division per pair (1/(r² + η²)) and one more for the viscous
     /// terms; (P_a + P_b)/(ρ_a ρ_b) is formed as (P_a/ρ_a)(1/ρ_b) + (P_b/ρ_b)(1/ρ_a).
     #[inline(always)]
-    fn pair_terms<const D3: bool, const LAM: bool, const DDT: u8, const FLUID_B: bool>(
+    fn pair_terms<const D3: bool, const LAM: bool, const DDT: u8, const FLUID_B: bool, const AVX: bool>(
         &self,
         a: &Side,
         nb: &mut Neighbours,
@@ -380,7 +394,23 @@ impl<'a, K: Kernel> Ctx<'a, K> {
         }
         // Fourtakas's hydrostatic part: over fluid pairs (2), or all pairs (3).
         let with_hyd = DDT == 3 || (DDT == 2 && FLUID_B);
-        for k in 0..np {
+        #[cfg(target_arch = "x86_64")]
+        let gathered = if AVX {
+            // SAFETY: AVX is only true inside `fluid_avx2`, which runs where `has_avx2()`.
+            #[allow(unsafe_code)]
+            unsafe {
+                avx2::gather::<D3>(a.v, &self.inp.velrho, &self.inp.pq, nb, np);
+                if with_hyd {
+                    avx2::hydrostatic(c.rho0, c.ddt_gz, c.inv_gamma, nb, np);
+                }
+            }
+            true
+        } else {
+            false
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let gathered = false;
+        for k in 0..if gathered { 0 } else { np } {
             let b = nb.b[k] as usize;
             let vb = &self.inp.velrho[b];
             let [q_b, inv_b] = self.inp.pq[b];
@@ -522,6 +552,221 @@ impl<'a, K: Kernel> Ctx<'a, K> {
     }
 }
 
+/// The candidate screening with AVX2 intrinsics: the one place the engine uses `unsafe` (loads
+/// and stores through pointers, always from slices whose length was checked).
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod avx2 {
+    use super::{CHUNK, NB_CAP, Neighbours};
+    use std::arch::x86_64::*;
+
+    /// For each 8-bit mask of kept lanes, the lanes to gather so the kept ones come first.
+    const PACK: [[i32; 8]; 256] = {
+        let mut t = [[0i32; 8]; 256];
+        let mut m = 0;
+        while m < 256 {
+            let (mut j, mut l) = (0, 0);
+            while l < 8 {
+                if m & (1 << l) != 0 {
+                    t[m][j] = l;
+                    j += 1;
+                }
+                l += 1;
+            }
+            m += 1;
+        }
+        t
+    };
+
+    /// Screens the candidates `cand` (x, y, z offsets and the cell's x index; sorted indices
+    /// from `start`) against particle `p` (the row's frame), appending those with
+    /// 1e-18 ≤ r² < 4h² to `nb` exactly as the scalar loop does: same r², same order.
+    /// Returns the new neighbour count.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn screen_chunk<const D3: bool>(
+        p: [f32; 4],
+        cell: f32,
+        four_h2: f32,
+        cand: [&[f32]; 4],
+        start: usize,
+        nb: &mut Neighbours,
+    ) -> usize {
+        let [cx, cy, cz, cw] = cand;
+        let len = cx.len();
+        assert!(len <= CHUNK && cy.len() == len && cz.len() == len && cw.len() == len);
+        assert!(nb.n + CHUNK <= NB_CAP, "room for a whole chunk");
+        let mut n = nb.n;
+        let (vpx, vpy, vpz, vpw) = (
+            _mm256_set1_ps(p[0]),
+            _mm256_set1_ps(p[1]),
+            _mm256_set1_ps(p[2]),
+            _mm256_set1_ps(p[3]),
+        );
+        let (vcell, vlo, vhi) = (_mm256_set1_ps(cell), _mm256_set1_ps(1e-18), _mm256_set1_ps(four_h2));
+        let iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let zero = _mm256_setzero_ps();
+        let mut k = 0;
+        while k + 8 <= len {
+            // SAFETY (loads): k + 8 <= len, the length of every candidate slice.
+            let (x, y, z, w) = unsafe {
+                (
+                    _mm256_loadu_ps(cx.as_ptr().add(k)),
+                    _mm256_loadu_ps(cy.as_ptr().add(k)),
+                    _mm256_loadu_ps(cz.as_ptr().add(k)),
+                    _mm256_loadu_ps(cw.as_ptr().add(k)),
+                )
+            };
+            let drx = _mm256_add_ps(_mm256_sub_ps(vpx, x), _mm256_mul_ps(_mm256_sub_ps(vpw, w), vcell));
+            let dry = if D3 { _mm256_sub_ps(vpy, y) } else { zero };
+            let drz = _mm256_sub_ps(vpz, z);
+            let rr = if D3 {
+                _mm256_add_ps(
+                    _mm256_add_ps(_mm256_mul_ps(drx, drx), _mm256_mul_ps(dry, dry)),
+                    _mm256_mul_ps(drz, drz),
+                )
+            } else {
+                // The scalar loop adds dry² = 0 too: x + 0 = x, so the sum is the same.
+                _mm256_add_ps(_mm256_mul_ps(drx, drx), _mm256_mul_ps(drz, drz))
+            };
+            let keep = _mm256_and_ps(
+                _mm256_cmp_ps::<_CMP_GE_OQ>(rr, vlo),
+                _mm256_cmp_ps::<_CMP_LT_OQ>(rr, vhi),
+            );
+            let mask = _mm256_movemask_ps(keep) as usize;
+            if mask != 0 {
+                // SAFETY (table load): PACK has 256 rows of 8 i32.
+                let perm = unsafe { _mm256_loadu_si256(PACK[mask].as_ptr().cast()) };
+                let idx = _mm256_add_epi32(_mm256_set1_epi32((start + k) as i32), iota);
+                // SAFETY (stores): n + 8 <= nb.n + k + 8 <= nb.n + CHUNK <= NB_CAP, the length
+                // of every neighbour array; lanes past the kept ones are overwritten later or
+                // lie past the count.
+                debug_assert!(n + 8 <= NB_CAP);
+                unsafe {
+                    _mm256_storeu_si256(nb.b.as_mut_ptr().add(n).cast(), _mm256_permutevar8x32_epi32(idx, perm));
+                    _mm256_storeu_ps(nb.dr[0].as_mut_ptr().add(n), _mm256_permutevar8x32_ps(drx, perm));
+                    _mm256_storeu_ps(nb.dr[1].as_mut_ptr().add(n), _mm256_permutevar8x32_ps(dry, perm));
+                    _mm256_storeu_ps(nb.dr[2].as_mut_ptr().add(n), _mm256_permutevar8x32_ps(drz, perm));
+                    _mm256_storeu_ps(nb.rr2.as_mut_ptr().add(n), _mm256_permutevar8x32_ps(rr, perm));
+                }
+                n += mask.count_ones() as usize;
+            }
+            k += 8;
+        }
+        // The tail, one candidate at a time, with the same operations.
+        let (lo, span) = (1e-18f32.to_bits(), four_h2.to_bits() - 1e-18f32.to_bits());
+        while k < len {
+            let drx = (p[0] - cx[k]) + (p[3] - cw[k]) * cell;
+            let dry = if D3 { p[1] - cy[k] } else { 0.0 };
+            let drz = p[2] - cz[k];
+            let rr = drx * drx + dry * dry + drz * drz;
+            if rr.to_bits().wrapping_sub(lo) < span {
+                nb.b[n] = (start + k) as u32;
+                nb.dr[0][n] = drx;
+                nb.dr[1][n] = dry;
+                nb.dr[2][n] = drz;
+                nb.rr2[n] = rr;
+                n += 1;
+            }
+            k += 1;
+        }
+        n
+    }
+
+    /// Fills `nb`'s v_a − v_b, ρ_b, P_b/ρ_b and 1/ρ_b for its first `np` neighbours (a whole
+    /// number of lane groups) with 8-lane gathers: the values the scalar loop copies.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn gather<const D3: bool>(
+        va: [f32; 3],
+        velrho: &[[f32; 4]],
+        pq: &[[f32; 2]],
+        nb: &mut Neighbours,
+        np: usize,
+    ) {
+        assert!(np.is_multiple_of(8) && np <= NB_CAP && pq.len() == velrho.len() && !velrho.is_empty());
+        assert!(velrho.len() <= i32::MAX as usize / 4, "gather offsets fit in i32");
+        // The gathers read through raw offsets, so every index is clamped to the last particle
+        // (a no-op: the screening only keeps indices of particles).
+        let last = _mm256_set1_epi32((velrho.len() - 1) as i32);
+        let vr = velrho.as_ptr().cast::<f32>();
+        let q = pq.as_ptr().cast::<f32>();
+        let (vax, vay, vaz) = (_mm256_set1_ps(va[0]), _mm256_set1_ps(va[1]), _mm256_set1_ps(va[2]));
+        for g in (0..np).step_by(8) {
+            // SAFETY: g + 8 <= np <= NB_CAP; every b <= velrho.len() − 1 (clamped), so 4b + 3
+            // and 2b + 1 are inside `velrho` and `pq`.
+            unsafe {
+                let b = _mm256_min_epu32(_mm256_loadu_si256(nb.b.as_ptr().add(g).cast()), last);
+                let b4 = _mm256_slli_epi32::<2>(b);
+                let b2 = _mm256_slli_epi32::<1>(b);
+                let one = _mm256_set1_epi32(1);
+                let vbx = _mm256_i32gather_ps::<4>(vr, b4);
+                let vbz = _mm256_i32gather_ps::<4>(vr, _mm256_add_epi32(b4, _mm256_set1_epi32(2)));
+                let rhob = _mm256_i32gather_ps::<4>(vr, _mm256_add_epi32(b4, _mm256_set1_epi32(3)));
+                let qb = _mm256_i32gather_ps::<4>(q, b2);
+                let invb = _mm256_i32gather_ps::<4>(q, _mm256_add_epi32(b2, one));
+                _mm256_storeu_ps(nb.dv[0].as_mut_ptr().add(g), _mm256_sub_ps(vax, vbx));
+                let dvy = if D3 {
+                    let vby = _mm256_i32gather_ps::<4>(vr, _mm256_add_epi32(b4, one));
+                    _mm256_sub_ps(vay, vby)
+                } else {
+                    _mm256_setzero_ps()
+                };
+                _mm256_storeu_ps(nb.dv[1].as_mut_ptr().add(g), dvy);
+                _mm256_storeu_ps(nb.dv[2].as_mut_ptr().add(g), _mm256_sub_ps(vaz, vbz));
+                _mm256_storeu_ps(nb.rhob.as_mut_ptr().add(g), rhob);
+                _mm256_storeu_ps(nb.qb.as_mut_ptr().add(g), qb);
+                _mm256_storeu_ps(nb.invb.as_mut_ptr().add(g), invb);
+            }
+        }
+    }
+
+    /// Fourtakas's hydrostatic term ρ0 ((1 + ddt_gz Δz)^(1/γ) − 1) of `nb`'s first `np`
+    /// neighbours: 8 lanes of `hydrostatic_ratio_m1`'s series where all 8 are inside its
+    /// range, the scalar function otherwise; the same operations either way.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn hydrostatic(rho0: f32, ddt_gz: f32, inv_gamma: f32, nb: &mut Neighbours, np: usize) {
+        assert!(np.is_multiple_of(8) && np <= NB_CAP);
+        let a = inv_gamma;
+        let c2 = a * (a - 1.0) * 0.5;
+        let c3 = c2 * (a - 2.0) / 3.0;
+        let c4 = c3 * (a - 3.0) * 0.25;
+        let (va, vc2, vc3, vc4) = (
+            _mm256_set1_ps(a),
+            _mm256_set1_ps(c2),
+            _mm256_set1_ps(c3),
+            _mm256_set1_ps(c4),
+        );
+        let (vgz, vrho0, lim) = (_mm256_set1_ps(ddt_gz), _mm256_set1_ps(rho0), _mm256_set1_ps(0.05));
+        let abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fff_ffff));
+        for g in (0..np).step_by(8) {
+            // SAFETY: g + 8 <= np <= NB_CAP.
+            let dz = unsafe { _mm256_loadu_ps(nb.dr[2].as_ptr().add(g)) };
+            let x = _mm256_mul_ps(vgz, dz);
+            let small = _mm256_cmp_ps::<_CMP_LT_OQ>(_mm256_and_ps(x, abs_mask), lim);
+            if _mm256_movemask_ps(small) == 0xff {
+                let t = _mm256_add_ps(vc3, _mm256_mul_ps(x, vc4));
+                let t = _mm256_add_ps(vc2, _mm256_mul_ps(x, t));
+                let t = _mm256_add_ps(va, _mm256_mul_ps(x, t));
+                let r = _mm256_mul_ps(vrho0, _mm256_mul_ps(x, t));
+                // SAFETY: as the load.
+                unsafe { _mm256_storeu_ps(nb.hyd.as_mut_ptr().add(g), r) };
+            } else {
+                for k in g..g + 8 {
+                    nb.hyd[k] = rho0 * super::hydrostatic_ratio_m1(ddt_gz * nb.dr[2][k], inv_gamma);
+                }
+            }
+        }
+    }
+}
+
 /// Candidates screened per pass of the two-pass pair loop.
 const CHUNK: usize = 64;
 
@@ -531,10 +776,57 @@ const LANES: usize = 8;
 /// Minimum number of particles per parallel task: big enough to amortise scheduling.
 const MIN_TASK: usize = 128;
 
+/// Whether this CPU runs the pair loops' AVX2 build (`fluid_avx2`). Checked at run time, so one
+/// binary runs everywhere; std caches the answer.
+pub(crate) fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// `Ctx::fluid` compiled for AVX2: candidates are screened 8 at a time and packed with a
+/// permutation (`avx2::screen_chunk`), and the pair terms run 8 lanes to a register instead of
+/// the baseline's 4 (SSE2). Only the instruction width changes: the neighbours, their order, the
+/// operations and their order are the same (no fused multiply-add; Rust does not contract
+/// `a * b + c`), so the results are bit-identical to the baseline build's.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn fluid_avx2<K: Kernel, const D3: bool, const LAM: bool, const DDT: u8>(
+    ctx: &Ctx<K>,
+    i: usize,
+    nb: &mut Neighbours,
+) -> ([f32; 4], f32) {
+    ctx.fluid::<D3, LAM, DDT, true>(i, nb)
+}
+
+/// Derivatives of fluid particle `i` by the widest build this CPU runs.
+#[inline(always)]
+fn fluid_best<K: Kernel, const D3: bool, const LAM: bool, const DDT: u8>(
+    ctx: &Ctx<K>,
+    avx2: bool,
+    i: usize,
+    nb: &mut Neighbours,
+) -> ([f32; 4], f32) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is `has_avx2()`: the CPU has the feature `fluid_avx2` is built for.
+        #[allow(unsafe_code)]
+        return unsafe { fluid_avx2::<K, D3, LAM, DDT>(ctx, i, nb) };
+    }
+    let _ = avx2;
+    ctx.fluid::<D3, LAM, DDT, false>(i, nb)
+}
+
 fn run<K: Kernel, const D3: bool, const LAM: bool, const DDT: u8>(
     ctx: &Ctx<K>,
     mdbc: bool,
     deriv: &mut [[f32; 4]],
+    avx2: bool,
 ) -> ForceSummary {
     let nb = ctx.sort.n_boundary();
     let (bound, fluid) = deriv.split_at_mut(nb);
@@ -553,7 +845,7 @@ fn run<K: Kernel, const D3: bool, const LAM: bool, const DDT: u8>(
         .with_min_len(MIN_TASK)
         .enumerate()
         .map_init(Neighbours::new, |buf, (j, d)| {
-            let (r, v) = ctx.fluid::<D3, LAM, DDT>(nb + j, buf);
+            let (r, v) = fluid_best::<K, D3, LAM, DDT>(ctx, avx2, nb + j, buf);
             *d = r;
             (v, r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
         })
@@ -579,21 +871,21 @@ pub fn ddt_code(c: &SphConstants) -> u8 {
     }
 }
 
-fn dispatch<K: Kernel>(ctx: &Ctx<K>, c: &SphConstants, deriv: &mut [[f32; 4]]) -> ForceSummary {
+fn dispatch<K: Kernel>(ctx: &Ctx<K>, c: &SphConstants, deriv: &mut [[f32; 4]], avx2: bool) -> ForceSummary {
     let lam = c.visco_kind == ViscoKind::Laminar;
     let ddt = ddt_code(c);
     let mdbc = c.mdbc;
     macro_rules! go {
         ($d3:literal) => {
             match (lam, ddt) {
-                (false, 0) => run::<K, $d3, false, 0>(ctx, mdbc, deriv),
-                (false, 1) => run::<K, $d3, false, 1>(ctx, mdbc, deriv),
-                (false, 2) => run::<K, $d3, false, 2>(ctx, mdbc, deriv),
-                (false, _) => run::<K, $d3, false, 3>(ctx, mdbc, deriv),
-                (true, 0) => run::<K, $d3, true, 0>(ctx, mdbc, deriv),
-                (true, 1) => run::<K, $d3, true, 1>(ctx, mdbc, deriv),
-                (true, 2) => run::<K, $d3, true, 2>(ctx, mdbc, deriv),
-                (true, _) => run::<K, $d3, true, 3>(ctx, mdbc, deriv),
+                (false, 0) => run::<K, $d3, false, 0>(ctx, mdbc, deriv, avx2),
+                (false, 1) => run::<K, $d3, false, 1>(ctx, mdbc, deriv, avx2),
+                (false, 2) => run::<K, $d3, false, 2>(ctx, mdbc, deriv, avx2),
+                (false, _) => run::<K, $d3, false, 3>(ctx, mdbc, deriv, avx2),
+                (true, 0) => run::<K, $d3, true, 0>(ctx, mdbc, deriv, avx2),
+                (true, 1) => run::<K, $d3, true, 1>(ctx, mdbc, deriv, avx2),
+                (true, 2) => run::<K, $d3, true, 2>(ctx, mdbc, deriv, avx2),
+                (true, _) => run::<K, $d3, true, 3>(ctx, mdbc, deriv, avx2),
             }
         };
     }
@@ -625,7 +917,21 @@ pub fn compute_forces(
     inp: &KernelInputs,
     deriv: &mut [[f32; 4]],
 ) -> ForceSummary {
-    with_ctx!(c, grid, sort, inp, ctx => dispatch(&ctx, c, deriv))
+    compute_forces_with(c, grid, sort, inp, deriv, has_avx2())
+}
+
+/// `compute_forces` by the baseline build (`avx2` false) or the AVX2 one (true, only where
+/// `has_avx2()`): the tests compare the two.
+pub(crate) fn compute_forces_with(
+    c: &SphConstants,
+    grid: &CellGrid,
+    sort: &CellSort,
+    inp: &KernelInputs,
+    deriv: &mut [[f32; 4]],
+    avx2: bool,
+) -> ForceSummary {
+    let avx2 = avx2 && has_avx2();
+    with_ctx!(c, grid, sort, inp, ctx => dispatch(&ctx, c, deriv, avx2))
 }
 
 /// Accelerations of the boundary particles `which` (sorted indices) due to the fluid.
@@ -651,6 +957,68 @@ pub fn boundary_accelerations(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::{Scene, Simulation};
+
+    /// A dam break (column 0.4 × 0.4 m, 0.4 m deep in 3D) at dp 0.02 (2D) or 0.04 (3D), with the
+    /// given viscosity treatment and density diffusion.
+    fn dam_break(three_d: bool, visco_treatment: u8, ddt: u8) -> Scene {
+        let (dp, y0, y1) = if three_d { (0.04, -0.2, 0.6) } else { (0.02, 0.0, 0.0) };
+        let (fy, fs, by, bs) = if three_d {
+            (0.0, 0.4, -0.04, 0.84)
+        } else {
+            (-1.0, 2.0, -1.0, 2.0)
+        };
+        let xml = format!(
+            r#"<case><casedef>
+            <constantsdef><gravity x="0" y="0" z="-9.81" /><rhop0 value="1000" /><hswl value="0" auto="true" />
+            <gamma value="7" /><speedsystem value="0" auto="true" /><coefsound value="20" />
+            <speedsound value="0" auto="true" /><coefh value="1.0" /><cflnumber value="0.2" /></constantsdef>
+            <mkconfig boundcount="240" fluidcount="9" />
+            <geometry><definition dp="{dp}"><pointmin x="-0.2" y="{y0}" z="-0.2" /><pointmax x="1.4" y="{y1}" z="1" /></definition>
+            <commands><mainlist><setdrawmode mode="full" /><setmkfluid mk="0" />
+            <drawbox><boxfill>solid</boxfill><point x="0" y="{fy}" z="0" /><size x="0.4" y="{fs}" z="0.4" /></drawbox>
+            <setmkbound mk="0" />
+            <drawbox><boxfill>bottom | left | right | front | back</boxfill><point x="0" y="{by}" z="0" /><size x="1" y="{bs}" z="0.8" /></drawbox>
+            </mainlist></commands></geometry></casedef>
+            <execution><parameters><parameter key="StepAlgorithm" value="2" />
+            <parameter key="ViscoTreatment" value="{visco_treatment}" /><parameter key="Visco" value="{visco}" />
+            <parameter key="DensityDT" value="{ddt}" /><parameter key="TimeMax" value="1" /><parameter key="TimeOut" value="1" />
+            </parameters></execution></case>"#,
+            visco = if visco_treatment == 3 { 1e-6 } else { 0.01 },
+        );
+        Scene::from_xml(&xml, "dam_break.xml").expect("scene")
+    }
+
+    /// The AVX2 build of the pair loops (packed screening, gathers, 8-lane pair terms) gives the
+    /// baseline build's derivatives and time-step terms bit for bit: same neighbours, same order,
+    /// same operations. Checked on a moving dam break in 2D and 3D, with artificial and laminar
+    /// viscosity and each density diffusion (Fourtakas's hydrostatic series included).
+    #[test]
+    fn avx2_build_matches_baseline_bit_for_bit() {
+        if !has_avx2() {
+            eprintln!("this CPU has no AVX2: only the baseline build runs here");
+        }
+        for three_d in [false, true] {
+            for (visco, ddt) in [(1, 0), (1, 1), (1, 2), (1, 3), (3, 2)] {
+                let mut sim = Simulation::new(&dam_break(three_d, visco, ddt)).expect("simulation");
+                for _ in 0..40 {
+                    sim.step().expect("step");
+                }
+                let (d0, d1, s0, s1) = sim.derivatives_both_builds();
+                assert!(d0.iter().flatten().any(|x| *x != 0.0));
+                let differ = d0
+                    .iter()
+                    .zip(&d1)
+                    .position(|(a, b)| a.map(f32::to_bits) != b.map(f32::to_bits));
+                assert_eq!(
+                    differ, None,
+                    "3D {three_d}, visco {visco}, ddt {ddt}: first differing particle"
+                );
+                assert_eq!(s0.visc_dt_max.to_bits(), s1.visc_dt_max.to_bits());
+                assert_eq!(s0.ace_max.to_bits(), s1.ace_max.to_bits());
+            }
+        }
+    }
 
     /// Both branches are exact to 1e-6 relative (a few f32 ulps).
     #[test]
