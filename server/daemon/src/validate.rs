@@ -304,8 +304,17 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     let length = if three_d { d } else { 2.0 * d };
     // 3D uses DualSPHysics's 3D smoothing length h = 1.5 dp (coefh 0.866025), as its 3D dam
     // break does; 2D uses coefh 1.0 as Val2D.
+    //
+    // 3D walls are mDBC (DualSPHysics 5's modified DBC). With DBC the 3D tank keeps its bed
+    // pressure (+0.9 %) but not the residual-speed criterion: the free-surface particles next to
+    // the walls, where DBC's wall particles above the water gain density from the fluid below
+    // them, drift along the walls at 3–4 mm/s, 2.3e-3 sqrt(g d) after 40 sqrt(d/g) (10 layers,
+    // measured here; `--write-scene` and Boundary 1 reproduce it). mDBC's wall densities follow
+    // the fluid's, and the drift is 5.9e-4 sqrt(g d) on the same tank. In 2D DBC settles below
+    // the criterion (4.3e-4 sqrt(g d)) and stays.
     let physics = Physics {
         coefh: if three_d { 0.866025 } else { 1.0 },
+        boundary: if three_d { 2 } else { 1 },
         ..Physics::default()
     };
     let xml = scenes::still_tank(
@@ -410,8 +419,9 @@ pub fn hydrostatic(mode: Mode, threads: usize, three_d: bool) -> Result<Report, 
         name,
         mode,
         format!(
-            "d = {surface:.3} m, dp = {dp} m ({layers} layers), {:.2} s = 40 sqrt(d/g), Symplectic, Wendland, artificial visco 0.01, Fourtakas DDT 0.1",
-            t_end
+            "d = {surface:.3} m, dp = {dp} m ({layers} layers), {:.2} s = 40 sqrt(d/g), Symplectic, Wendland, artificial visco 0.01, Fourtakas DDT 0.1, {} walls",
+            t_end,
+            if three_d { "mDBC" } else { "DBC" }
         ),
         metrics,
         wall,
