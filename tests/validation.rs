@@ -89,3 +89,12 @@ fn inout_waves_rmse_drift_and_absorption() {
     let kr = r.metrics.iter().find(|m| m.name == "Kr").expect("Kr");
     assert!(kr.value < 0.10, "Kr {}", kr.value);
 }
+
+/// A JONSWAP sea (Hs 0.05 m, Tp 1 s, 50 components) through the same box at Hs/dp = 3.3, 8 Tp:
+/// Hm0 at the middle within 15 % of the sea's own linear series there and correlation at least
+/// 0.8 (the reduced bounds; `validate_inout::inout_jonswap` says why they are wider than the
+/// issue's 7 %, which the full form checks).
+#[test]
+fn inout_jonswap_hm0_at_the_middle() {
+    check("inout_jonswap");
+}

@@ -109,6 +109,12 @@ pub const ALL: &[Validation] = &[
         scene: crate::validate_inout::waves_scene_xml,
     },
     Validation {
+        name: "inout_jonswap",
+        about: "open boundaries: a JONSWAP sea from an inlet to an absorbing outlet, 2 L box: Hm0 at the middle within 7 % of the target series",
+        run: crate::validate_inout::inout_jonswap,
+        scene: crate::validate_inout::jonswap_scene_xml,
+    },
+    Validation {
         name: "coupled_oneway",
         about: "coupling over gRPC: the stub's regular wave (kh 0.96) through a coupled inlet; SPH gauges' height within 5 %, phase within 0.05 T",
         run: |m, t| crate::validate_coupled::coupled(crate::demo::Case::Oneway, crate::demo::Transport::Grpc, m, t),

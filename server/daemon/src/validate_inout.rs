@@ -497,3 +497,112 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
         run.steps,
     ))
 }
+
+/// The JONSWAP sea of `inout_jonswap`: Hs 0.05 m, Tp 1 s in the same 0.3 m (kd 1.37 at the
+/// peak), γ 3.3, 50 stretched components.
+const HS: f64 = 0.05;
+const TP: f64 = 1.0;
+
+/// The window of `inout_jonswap` (s): from 6 Tp (the 2 Tp ramp, then 3.5 s for the components
+/// at twice the peak frequency to reach the middle at their group velocity) for 20 Tp (full)
+/// or 8 Tp (reduced).
+fn jonswap_window(mode: Mode) -> (f64, f64) {
+    let t0 = 6.0 * TP;
+    (t0, t0 + if mode == Mode::Full { 20.0 } else { 8.0 } * TP)
+}
+
+pub fn jonswap_scene_xml(mode: Mode) -> String {
+    box_xml(
+        dp_of(mode),
+        BoxSea::Jonswap { hs: HS, tp: TP },
+        jonswap_window(mode).1 + 0.01,
+    )
+}
+
+/// `inout_jonswap`: a JONSWAP sea generated at the inlet of the `inout_waves` box (2 L at Tp)
+/// and absorbed at its outlet. At the middle, over the window: Hm0 = 4 std(η) within 7 % of the
+/// target series' (the sea's own linear components at that position, `WaveZone::eta`, the
+/// issue's figure) and the correlation with that series at least 0.9 (full: dp 0.0075 m,
+/// Hs/dp 6.7, 20 Tp). Reduced (CI): dp 0.015 m (Hs/dp 3.3), 8 Tp, Hm0 within 15 % and
+/// correlation at least 0.8: at 3 particles per Hs the short components (at 2 fp, 27 dp per
+/// wavelength) lose height and phase over the box, as in `waves_irregular`'s reduced form
+/// (bound 20 % at Hs/dp 3).
+pub fn inout_jonswap(mode: Mode, threads: usize) -> Result<Report, CliError> {
+    let wall = std::time::Instant::now();
+    let dp = dp_of(mode);
+    let xml = jonswap_scene_xml(mode);
+    let (t0, t1) = jonswap_window(mode);
+    let (run, scene) = in_pool(threads, || run_box(&xml, t0 - 0.05))??;
+    let zone = &scene.inout.as_ref().expect("zones").zones[0];
+    let w = match &zone.velocity {
+        VelocityMode::Wave(w) => w,
+        _ => unreachable!("the inlet makes waves"),
+    };
+    let gx: Vec<f64> = scene
+        .gauges
+        .iter()
+        .map(|g| match &g.kind {
+            surfzone_engine::gauges::GaugeKind::Swl { point0, .. } => point0.x,
+            _ => f64::NAN,
+        })
+        .collect();
+    let n = ((t1 - t0) / TP * 50.0).round() as usize;
+    let dt = (t1 - t0) / n as f64;
+    let eta: Vec<Vec<f64>> = resample(&run.records, (t0, t1), n)
+        .into_iter()
+        .map(|e| e.iter().map(|z| z - w.swl).collect())
+        .collect();
+    let mid = eta.len() - 1;
+    let xi = gx[mid] - zone.origin.x;
+    let target: Vec<f64> = (0..n).map(|i| w.eta(xi, t0 + i as f64 * dt)).collect();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (ms, mt) = (mean(&eta[mid]), mean(&target));
+    let (mut sss, mut stt, mut sst) = (0.0, 0.0, 0.0);
+    for (a, b) in eta[mid].iter().zip(&target) {
+        sss += (a - ms) * (a - ms);
+        stt += (b - mt) * (b - mt);
+        sst += (a - ms) * (b - mt);
+    }
+    let hm0_sph = 4.0 * (sss / n as f64).sqrt();
+    let hm0_target = 4.0 * (stt / n as f64).sqrt();
+    let corr = sst / (sss * stt).sqrt();
+    let (h_limit, c_limit) = if mode == Mode::Full { (0.07, 0.9) } else { (0.15, 0.8) };
+    let metrics = vec![
+        metric(
+            "Hm0 error at the middle (relative)",
+            hm0_sph / hm0_target - 1.0,
+            h_limit,
+            &format!(
+                "Hm0 {hm0_sph:.4} m at x = {:.3} m vs {hm0_target:.4} m in the target series (Hs {HS} m)",
+                gx[mid]
+            ),
+        ),
+        metric(
+            "1 - correlation",
+            1.0 - corr,
+            1.0 - c_limit,
+            &format!("correlation {corr:.3} with the target series at the middle"),
+        ),
+        metric(
+            "mean water level at the middle / (dp/2)",
+            ms / (0.5 * dp),
+            1.0,
+            &format!(
+                "{ms:.2e} m over the window; fluid mass in the box {:+.2} % over the run",
+                100.0 * (run.mass.1 / run.mass.0 - 1.0)
+            ),
+        ),
+    ];
+    Ok(finish(
+        "inout_jonswap",
+        mode,
+        format!(
+            "2D box 2 L long (L at Tp) between an inlet (JONSWAP Hs = {HS} m, Tp = {TP} s, gamma 3.3, 50 stretched components, seed 1, absorbing) and an outlet (absorbing), d = {DEPTH} m, dp = {dp} m (Hs/dp = {:.1}), window {t0}-{t1} s; laminar visco 1e-6, Fourtakas DDT 0.1, DBC bed, coefh 1.2",
+            HS / dp
+        ),
+        metrics,
+        wall,
+        run.particles,
+        run.steps,
+    ))
+}

@@ -9,6 +9,11 @@
 //! Positions arrive as f32 offsets from the corner of each particle's cell; a pair's separation
 //! is formed in the frame of the neighbour's cell, so precision does not depend on where in the
 //! domain the pair is.
+//!
+//! On x86-64 CPUs with AVX2 (detected at run time) the fluid loop runs a second build of the
+//! same code, `fluid_avx2`, whose screening, gathers and pair terms work 8 lanes at a time
+//! (module `avx2`, the engine's only `unsafe`); it finds the same neighbours in the same order
+//! and does the same operations, so both builds give the same bits (tested).
 
 use super::SphConstants;
 use super::eos::Tait;
