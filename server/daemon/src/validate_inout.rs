@@ -4,7 +4,7 @@
 
 use crate::error::CliError;
 use crate::validate::{Mode, Report, finish, in_pool, metric, parse};
-use crate::validate_waves::resample;
+use crate::validate_waves::{SeaMatch, resample, sea_match};
 use surfzone_engine::Simulation;
 use surfzone_engine::gauges::GaugeValue;
 use surfzone_engine::inout::{VelocityMode, WaveSea};
@@ -352,6 +352,18 @@ struct BoxRun {
     mass: (f64, f64),
 }
 
+/// The x of each of a box's SWL gauges (NaN for other kinds).
+fn gauge_xs(scene: &surfzone_engine::Scene) -> Vec<f64> {
+    scene
+        .gauges
+        .iter()
+        .map(|g| match &g.kind {
+            surfzone_engine::gauges::GaugeKind::Swl { point0, .. } => point0.x,
+            _ => f64::NAN,
+        })
+        .collect()
+}
+
 fn run_box(xml: &str, from: f64) -> Result<(BoxRun, surfzone_engine::Scene), CliError> {
     let scene = parse(xml, "inout_box.xml")?;
     let mut sim = Simulation::new(&scene).map_err(CliError::Other)?;
@@ -405,14 +417,7 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
         },
         _ => unreachable!("the inlet makes waves"),
     };
-    let gx: Vec<f64> = scene
-        .gauges
-        .iter()
-        .map(|g| match &g.kind {
-            surfzone_engine::gauges::GaugeKind::Swl { point0, .. } => point0.x,
-            _ => f64::NAN,
-        })
-        .collect();
+    let gx = gauge_xs(&scene);
     // Whole periods from t0 to the end.
     let n_per = ((tmax - t0) / PERIOD).floor();
     let t1 = t0 + n_per * PERIOD;
@@ -538,14 +543,7 @@ pub fn inout_jonswap(mode: Mode, threads: usize) -> Result<Report, CliError> {
         VelocityMode::Wave(w) => w,
         _ => unreachable!("the inlet makes waves"),
     };
-    let gx: Vec<f64> = scene
-        .gauges
-        .iter()
-        .map(|g| match &g.kind {
-            surfzone_engine::gauges::GaugeKind::Swl { point0, .. } => point0.x,
-            _ => f64::NAN,
-        })
-        .collect();
+    let gx = gauge_xs(&scene);
     let n = ((t1 - t0) / TP * 50.0).round() as usize;
     let dt = (t1 - t0) / n as f64;
     let eta: Vec<Vec<f64>> = resample(&run.records, (t0, t1), n)
@@ -555,17 +553,12 @@ pub fn inout_jonswap(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let mid = eta.len() - 1;
     let xi = gx[mid] - zone.origin.x;
     let target: Vec<f64> = (0..n).map(|i| w.eta(xi, t0 + i as f64 * dt)).collect();
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    let (ms, mt) = (mean(&eta[mid]), mean(&target));
-    let (mut sss, mut stt, mut sst) = (0.0, 0.0, 0.0);
-    for (a, b) in eta[mid].iter().zip(&target) {
-        sss += (a - ms) * (a - ms);
-        stt += (b - mt) * (b - mt);
-        sst += (a - ms) * (b - mt);
-    }
-    let hm0_sph = 4.0 * (sss / n as f64).sqrt();
-    let hm0_target = 4.0 * (stt / n as f64).sqrt();
-    let corr = sst / (sss * stt).sqrt();
+    let ms = eta[mid].iter().sum::<f64>() / n as f64;
+    let SeaMatch {
+        hm0: hm0_sph,
+        hm0_target,
+        correlation: corr,
+    } = sea_match(&eta[mid], &target);
     let (h_limit, c_limit) = if mode == Mode::Full { (0.07, 0.9) } else { (0.15, 0.8) };
     let metrics = vec![
         metric(

@@ -347,6 +347,33 @@ pub fn irregular_flume(mode: Mode) -> (Flume, (f64, f64)) {
     (f, window)
 }
 
+/// How a measured sea matches its target series (the same instants).
+pub(crate) struct SeaMatch {
+    /// 4 std(η) of the measured series.
+    pub hm0: f64,
+    /// 4 std(η) of the target.
+    pub hm0_target: f64,
+    /// Pearson's correlation of the two.
+    pub correlation: f64,
+}
+
+pub(crate) fn sea_match(eta: &[f64], target: &[f64]) -> SeaMatch {
+    let n = eta.len().min(target.len()) as f64;
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let (ms, mt) = (mean(eta), mean(target));
+    let (mut sss, mut stt, mut sst) = (0.0, 0.0, 0.0);
+    for (a, b) in eta.iter().zip(target) {
+        sss += (a - ms) * (a - ms);
+        stt += (b - mt) * (b - mt);
+        sst += (a - ms) * (b - mt);
+    }
+    SeaMatch {
+        hm0: 4.0 * (sss / n).sqrt(),
+        hm0_target: 4.0 * (stt / n).sqrt(),
+        correlation: sst / (sss * stt).sqrt(),
+    }
+}
+
 pub fn irregular_scene_xml(mode: Mode) -> String {
     scenes::piston_flume(&irregular_flume(mode).0, &physics())
 }
@@ -377,17 +404,11 @@ pub fn waves_irregular(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let target: Vec<f64> = (0..n)
         .map(|i| paddle.eta(x_rel, window.0 + i as f64 * dt - paddle.start))
         .collect();
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    let (ms, mt) = (mean(eta_sph), mean(&target));
-    let (mut sst, mut stt, mut sts) = (0.0, 0.0, 0.0);
-    for (a, b) in eta_sph.iter().zip(&target) {
-        sst += (a - ms) * (a - ms);
-        stt += (b - mt) * (b - mt);
-        sts += (a - ms) * (b - mt);
-    }
-    let hm0_sph = 4.0 * (sst / n as f64).sqrt();
-    let hm0_target = 4.0 * (stt / n as f64).sqrt();
-    let corr = sts / (sst * stt).sqrt();
+    let SeaMatch {
+        hm0: hm0_sph,
+        hm0_target,
+        correlation: corr,
+    } = sea_match(eta_sph, &target);
     let (h_limit, c_limit) = if mode == Mode::Full { (0.07, 0.9) } else { (0.20, 0.8) };
     let metrics = vec![
         metric(
