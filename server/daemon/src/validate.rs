@@ -317,8 +317,9 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     // them, drift along the walls at 3–4 mm/s, 2.3e-3 sqrt(g d) after 40 sqrt(d/g) (10 layers,
     // measured here; `--write-scene` and Boundary 1 reproduce it). mDBC's wall densities follow
     // the fluid's, and the drift is 5.9e-4 sqrt(g d) on the same tank. The full form (20 layers)
-    // does not settle by 40 sqrt(d/g) with mDBC either: 5.8e-3 sqrt(g d) (10 mm/s; bed pressure
-    // +0.9 %, 2026-12-13, 1873 s). In 2D DBC settles below the criterion (4.3e-4 sqrt(g d)).
+    // does not settle by 40 sqrt(d/g) with either wall: mDBC 5.8e-3 sqrt(g d) (10 mm/s; bed
+    // pressure +0.9 %, 2026-12-13, 1873 s), DBC 2.8e-3 sqrt(g d) (the same scene with Boundary 1,
+    // `surfzone run`, 858 s). In 2D DBC settles below the criterion (4.3e-4 sqrt(g d)).
     let physics = Physics {
         coefh: if three_d { 0.866025 } else { 1.0 },
         boundary: if three_d { 2 } else { 1 },
