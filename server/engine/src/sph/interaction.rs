@@ -415,18 +415,20 @@ impl<'a, K: Kernel> Ctx<'a, K> {
         };
         #[cfg(not(target_arch = "x86_64"))]
         let gathered = false;
-        for k in 0..if gathered { 0 } else { np } {
-            let b = nb.b[k] as usize;
-            let vb = &self.inp.velrho[b];
-            let [q_b, inv_b] = self.inp.pq[b];
-            nb.dv[0][k] = a.v[0] - vb[0];
-            nb.dv[1][k] = if D3 { a.v[1] - vb[1] } else { 0.0 };
-            nb.dv[2][k] = a.v[2] - vb[2];
-            nb.rhob[k] = vb[3];
-            nb.qb[k] = q_b;
-            nb.invb[k] = inv_b;
-            if with_hyd {
-                nb.hyd[k] = c.rho0 * hydrostatic_ratio_m1(c.ddt_gz * nb.dr[2][k], self.c.inv_gamma);
+        if !gathered {
+            for k in 0..np {
+                let b = nb.b[k] as usize;
+                let vb = &self.inp.velrho[b];
+                let [q_b, inv_b] = self.inp.pq[b];
+                nb.dv[0][k] = a.v[0] - vb[0];
+                nb.dv[1][k] = if D3 { a.v[1] - vb[1] } else { 0.0 };
+                nb.dv[2][k] = a.v[2] - vb[2];
+                nb.rhob[k] = vb[3];
+                nb.qb[k] = q_b;
+                nb.invb[k] = inv_b;
+                if with_hyd {
+                    nb.hyd[k] = c.rho0 * hydrostatic_ratio_m1(c.ddt_gz * nb.dr[2][k], self.c.inv_gamma);
+                }
             }
         }
         for g in (0..np).step_by(LANES) {
@@ -660,7 +662,10 @@ mod avx2 {
             }
             k += 8;
         }
-        // The tail, one candidate at a time, with the same operations.
+        // The tail (fewer than 8), one candidate at a time with the same operations. Handing it
+        // to `screen`'s two scalar passes instead was measured 2–7 % slower per particle-step
+        // (21k dam break, 1 thread, best of 4 and of 6): a 2D row has about 13 candidates, so
+        // the tail is a large share of the screening.
         let (lo, span) = (1e-18f32.to_bits(), four_h2.to_bits() - 1e-18f32.to_bits());
         while k < len {
             let drx = (p[0] - cx[k]) + (p[3] - cw[k]) * cell;
