@@ -210,7 +210,75 @@ fn bad_boundary_parameters_are_refused_with_their_line() {
         r#"<parameter key="Boundary" value="1" />"#,
         r#"<parameter key="Boundary" value="2" /><parameter key="SlipMode" value="2" />"#,
     ));
-    assert!(e.contains("SlipMode") && e.contains("no-slip"), "{e}");
+    assert!(
+        e.contains("tank.xml:") && e.contains("SlipMode 2") && e.contains("ViscoBoundFactor 1"),
+        "{e}"
+    );
+    let e = error_of(&edited(
+        r#"<parameter key="Boundary" value="1" />"#,
+        r#"<parameter key="Boundary" value="2" /><parameter key="SlipMode" value="4" />"#,
+    ));
+    assert!(e.contains("SlipMode") && e.contains("3 (mDBC2 free slip)"), "{e}");
+    let e = error_of(&edited(
+        r#"<parameter key="Boundary" value="1" />"#,
+        r#"<parameter key="Boundary" value="2" /><parameter key="NoPenetration" value="1" />"#,
+    ));
+    assert!(e.contains("NoPenetration") && e.contains("no-penetration"), "{e}");
+}
+
+/// mDBC2 (`SlipMode` 3): each wall particle takes its ghost's density, corrected to first order
+/// (exact for a linear field), with the hydrostatic pressure across the gap added,
+/// p_b = p(ρ_g) − ρ0 gravity·g (g the ghost vector; on the bed ρ0 g |g|): on the bed the
+/// field's own slope (20 kg/m³ per m) is replaced by the hydrostatic one (ρ0 g/c0², 8 kg/m³ per
+/// m here), and on the side walls the field's slope along x is not carried at all. A wall
+/// taking `SlipMode` 1's value (the field at its own position) misses by up to 0.8 kg/m³ on the
+/// bed and 0.35 on the walls; the bound, 0.01 kg/m³, is the f32 rounding of the first test.
+#[test]
+fn mdbc2_walls_clone_the_ghost_pressure() {
+    let physics = Physics {
+        boundary: 2,
+        slip_mode: 3,
+        visco_bound_factor: 0.0,
+        density_dt: 0,
+        ..Physics::default()
+    };
+    let xml = still_tank(DEPTH, LENGTH, DP, None, &physics, 1.0, 1.0);
+    let mut scene = Scene::from_xml(&xml, "tank.xml").expect("tank scene");
+    for i in 0..scene.particles.len() {
+        scene.particles.rho[i] = if scene.particles.kind[i].is_fluid() {
+            field(scene.particles.pos[i]) as f32
+        } else {
+            1000.0
+        };
+    }
+    let mut sim = Simulation::new(&scene).expect("simulation");
+    let eos = sim.consts.eos;
+    let gravity = sim.consts.gravity;
+    sim.step().expect("one step");
+    let p = sim.particles().clone();
+    let (mut checked, mut worst, mut worst_rule1) = (0, 0f64, 0f64);
+    for i in 0..p.len() {
+        if p.kind[i].is_fluid() || p.pos[i].z > 0.2 {
+            continue;
+        }
+        let g = scene.bound_normals[p.idp[i] as usize].as_dvec3();
+        let ghost = p.pos[i] + g;
+        let inside = ghost.x > 0.0 && ghost.x < LENGTH && ghost.z > 0.0;
+        if g == glam::DVec3::ZERO || !inside {
+            continue;
+        }
+        let p_b = eos.pressure(field(ghost) as f32) as f64 - 1000.0 * gravity.dot(g);
+        let want = eos.density_for_pressure(p_b);
+        worst = worst.max((p.rho[i] as f64 - want).abs());
+        worst_rule1 = worst_rule1.max((field(p.pos[i]) - want).abs());
+        checked += 1;
+    }
+    eprintln!(
+        "mDBC2: {checked} wall particles: worst {worst:.2e} kg/m³ (SlipMode 1's value would be {worst_rule1:.2} off)"
+    );
+    assert!(checked >= 80, "{checked} wall particles checked");
+    assert!(worst_rule1 > 0.3, "the test tells the rules apart ({worst_rule1})");
+    assert!(worst < 0.01, "worst mDBC2 wall density error {worst} kg/m³");
 }
 
 /// The GPU backend's mDBC gives the CPU's densities and motion, in 2D and 3D.
@@ -223,6 +291,27 @@ fn gpu_mdbc_matches_the_cpu() {
         ..Physics::default()
     };
     let xml = still_tank(0.12, 0.2, 0.02, Some(0.2), &physics, 0.02, 0.02);
+    gpu_matches_cpu(&Scene::from_xml(&xml, "tank3d.xml").expect("3D tank"), 0.02, 0.02);
+}
+
+/// The same with mDBC2's rule (`SlipMode` 3), in 2D and 3D.
+#[test]
+fn gpu_mdbc2_matches_the_cpu() {
+    let physics = Physics {
+        boundary: 2,
+        slip_mode: 3,
+        visco_bound_factor: 0.0,
+        density_dt: 1,
+        coefh: 1.2,
+        ..Physics::default()
+    };
+    let xml = still_tank(DEPTH, LENGTH, DP, None, &physics, 0.05, 0.05);
+    gpu_matches_cpu(&Scene::from_xml(&xml, "tank.xml").expect("tank"), 0.05, DP);
+    let physics3 = Physics {
+        coefh: 0.866025,
+        ..physics
+    };
+    let xml = still_tank(0.12, 0.2, 0.02, Some(0.2), &physics3, 0.02, 0.02);
     gpu_matches_cpu(&Scene::from_xml(&xml, "tank3d.xml").expect("3D tank"), 0.02, 0.02);
 }
 

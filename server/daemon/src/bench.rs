@@ -69,6 +69,7 @@ fn physics(c: &Case) -> Physics {
         // One layer of wall particles, as DualSPHysics's Val2D and GenCase's boxfill faces.
         wall_layers: Some(1),
         boundary: 1,
+        slip_mode: 1,
         visco_bound_factor: 1.0,
     }
 }

@@ -3,7 +3,9 @@
 use crate::error::CliError;
 use serde::Serialize;
 use surfzone_engine::Scene;
-use surfzone_engine::scene::params::{BoundaryMethod, DensityDiffusion, KernelKind, StepAlgorithm, ViscoKind};
+use surfzone_engine::scene::params::{
+    BoundaryMethod, DensityDiffusion, KernelKind, SlipMode, StepAlgorithm, ViscoKind,
+};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct CheckReport {
@@ -66,7 +68,12 @@ pub fn check(scene: &Scene) -> CheckReport {
         match p.boundary {
             BoundaryMethod::Dbc => "boundaries: DBC".into(),
             BoundaryMethod::Mdbc => format!(
-                "boundaries: mDBC (slip mode 1), {} of {} boundary particles with a wall normal",
+                "boundaries: mDBC ({}), {} of {} boundary particles with a wall normal",
+                match p.slip_mode {
+                    SlipMode::Vel0 => "SlipMode 1, English et al. 2021",
+                    SlipMode::NoSlip => "SlipMode 2, mDBC2 density, no wall viscosity",
+                    SlipMode::FreeSlip => "SlipMode 3, mDBC2 density, free slip",
+                },
                 scene.bound_normals.iter().filter(|g| **g != glam::Vec3::ZERO).count(),
                 scene.bound_normals.len()
             ),

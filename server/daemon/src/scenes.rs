@@ -17,6 +17,9 @@ pub struct Physics {
     pub wall_layers: Option<u32>,
     /// DualSPHysics Boundary: 1 DBC, 2 mDBC.
     pub boundary: u8,
+    /// DualSPHysics SlipMode (mDBC's rule): 1 English et al. 2021, 2 or 3 mDBC2
+    /// (`surfzone_engine::sph::mdbc`). Written only when not 1.
+    pub slip_mode: u8,
     /// DualSPHysics ViscoBoundFactor: the viscosity between fluid and walls, times Visco.
     pub visco_bound_factor: f64,
 }
@@ -31,6 +34,7 @@ impl Default for Physics {
             coefh: 1.0,
             wall_layers: None,
             boundary: 1,
+            slip_mode: 1,
             visco_bound_factor: 1.0,
         }
     }
@@ -89,7 +93,7 @@ fn walls(length: f64, height: f64, dp: f64, width: Option<f64>, layers: u32) -> 
 fn parameters(p: &Physics, time_max: f64, time_out: f64) -> String {
     format!(
         r#"        <parameters>
-            <parameter key="Boundary" value="{}" />
+            <parameter key="Boundary" value="{}" />{}
             <parameter key="StepAlgorithm" value="{}" />
             <parameter key="Kernel" value="2" />
             <parameter key="ViscoTreatment" value="{}" />
@@ -107,7 +111,17 @@ fn parameters(p: &Physics, time_max: f64, time_out: f64) -> String {
                 <posmax x="default" y="default" z="default + 50%" />
             </simulationdomain>
         </parameters>"#,
-        p.boundary, p.step_algorithm, p.visco_treatment, p.visco, p.visco_bound_factor, p.density_dt
+        p.boundary,
+        if p.slip_mode == 1 {
+            String::new()
+        } else {
+            format!("\n            <parameter key=\"SlipMode\" value=\"{}\" />", p.slip_mode)
+        },
+        p.step_algorithm,
+        p.visco_treatment,
+        p.visco,
+        p.visco_bound_factor,
+        p.density_dt
     )
 }
 

@@ -609,9 +609,21 @@ pub fn decay_flume(mode: Mode) -> (Flume, (f64, f64)) {
 /// height between 1 L and 2 L (H/dp = 5, α = 0.01: DBC 0.0812 → 0.0736 m, mDBC 0.0790 →
 /// 0.0710 m); without it DBC loses 2.7 % there and mDBC nothing (0.0827 → 0.0805 m and
 /// 0.0827 → 0.0835 m).
+///
+/// Why coefh 1.2 and mDBC2 (`SlipMode` 3): at coefh 1.0 (h = 1.41 dp, 25 neighbours) the
+/// kernel's own error costs the wave height along the flume (in the open-boundary box, 10 % per
+/// wavelength at 1.0 against 2.7 % at 1.2: `validate_inout::box_xml`). At 1.2 the mDBC of
+/// English et al. (`SlipMode` 1) let the bed's fluid sink through it: on the reduced flume 30
+/// particles passed under the bed from t = 7 s and dt_min was raised 21 times. mDBC2's rule
+/// (the ghost's density, the hydrostatic pressure cloned across the gap) holds it: no particle
+/// lost to t = 9 s, and the fundamental at 2 L came to 0.0914 m against 0.0900 m at coefh 1.0
+/// with `SlipMode` 1 (stream function 0.091 m; 2026-12-13, this machine). Without wall
+/// viscosity free slip and no-slip are the same scheme; 3 names what is meant.
 fn decay_physics(boundary: u8) -> Physics {
     Physics {
         boundary,
+        slip_mode: 3,
+        coefh: 1.2,
         visco_treatment: 3,
         visco: 1e-6,
         visco_bound_factor: 0.0,

@@ -152,6 +152,8 @@ impl Kernels {
             ("LAM", b(c.visco_kind == ViscoKind::Laminar)),
             ("DDT", ddt),
             ("MDBC", b(c.mdbc)),
+            ("MDBC2", b(c.mdbc2)),
+            ("DP", c.dp),
         ];
         let k = Kernels {
             bin_keys: pipe(&sort, "bin_keys", &[]),

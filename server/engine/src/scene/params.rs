@@ -44,9 +44,25 @@ pub enum DensityDiffusion {
 pub enum BoundaryMethod {
     /// Dynamic boundary conditions (Crespo et al. 2007): density by continuity (DualSPHysics 1).
     Dbc,
-    /// Modified DBC (English et al. 2021): density extrapolated from a ghost node mirrored
-    /// across the wall, with the wall velocity kept (`SlipMode` 1) (DualSPHysics 2).
+    /// Modified DBC (English et al. 2021): density from a ghost node mirrored across the wall
+    /// (DualSPHysics 2); `SlipMode` picks the rule.
     Mdbc,
+}
+
+/// mDBC's rule (`SlipMode`), as DualSPHysics 5.4 numbers them. surfzone keeps the wall's own
+/// velocity in every mode: modes 2 and 3 differ from each other only in the velocity the walls
+/// lend to the fluid–wall viscosity, so they are taken only where that viscosity is off
+/// (`ViscoBoundFactor` 0), where the two are the same scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SlipMode {
+    /// 1: mDBC as English et al. 2021: the ghost's density carried to the wall particle by the
+    /// fitted density gradient; the wall keeps its velocity.
+    Vel0,
+    /// 2 (no-slip) and 3 (free slip), DualSPHysics's mDBC2 density: the ghost's density, the
+    /// hydrostatic pressure across the gap cloned onto the wall, Shepard where the fit is
+    /// ill-conditioned, never below ρ0 where the ghost is nearly dry.
+    NoSlip,
+    FreeSlip,
 }
 
 /// One limit of `simulationdomain`: `default`, a number, `default ± value` or `default ± N%`.
@@ -110,6 +126,7 @@ impl Default for DomainSpec {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parameters {
     pub boundary: BoundaryMethod,
+    pub slip_mode: SlipMode,
     pub step_algorithm: StepAlgorithm,
     pub verlet_steps: u32,
     pub kernel: KernelKind,
@@ -143,6 +160,7 @@ impl Default for Parameters {
     fn default() -> Self {
         Parameters {
             boundary: BoundaryMethod::Dbc,
+            slip_mode: SlipMode::Vel0,
             step_algorithm: StepAlgorithm::Verlet,
             verlet_steps: 40,
             kernel: KernelKind::Wendland,
@@ -177,9 +195,9 @@ type OffOnly = (&'static str, fn(f64) -> bool, &'static str);
 const OFF_ONLY: &[OffOnly] = &[
     ("Shifting", |v| v == 0.0, "particle shifting"),
     (
-        "SlipMode",
-        |v| v == 1.0,
-        "mDBC slip modes 2 (no-slip) and 3 (free slip)",
+        "NoPenetration",
+        |v| v == 0.0,
+        "mDBC2's no-penetration velocity correction",
     ),
     ("ShiftAdvALE", |v| v == 0.0, "ALE advanced shifting"),
     (
@@ -201,8 +219,6 @@ const OFF_ONLY: &[OffOnly] = &[
 /// Keys whose value does not change what surfzone computes (they tune features that are off, or
 /// only DualSPHysics's own console or file output).
 const INERT: &[&str] = &[
-    // Acts only with SlipMode 2 and 3, which are refused.
-    "NoPenetration",
     "ShiftCoef",
     "ShiftTFS",
     "ShiftAdvCoef",
@@ -218,6 +234,7 @@ const INERT: &[&str] = &[
 /// Every key surfzone implements.
 const IMPLEMENTED: &[&str] = &[
     "Boundary",
+    "SlipMode",
     "StepAlgorithm",
     "VerletSteps",
     "Kernel",
@@ -264,6 +281,13 @@ pub fn read_parameters(el: &El) -> Result<Parameters> {
     }
     if p.dt_fixed.is_none() && p.time_out <= 0.0 {
         return Err(el.err("parameter TimeOut must be > 0"));
+    }
+    if p.boundary == BoundaryMethod::Mdbc && p.slip_mode != SlipMode::Vel0 && p.visco_bound_factor != 0.0 {
+        return Err(el.err(format!(
+            "parameter SlipMode {} with ViscoBoundFactor {}: mDBC2's fluid-wall viscosity (the wall velocity cloned from the ghost node) is not built; set ViscoBoundFactor 0 (no wall viscosity, where no-slip and free slip are the same scheme) or SlipMode 1",
+            if p.slip_mode == SlipMode::NoSlip { 2 } else { 3 },
+            p.visco_bound_factor
+        )));
     }
     Ok(p)
 }
@@ -313,6 +337,17 @@ fn read_parameter(c: &El, p: &mut Parameters) -> Result<()> {
             p.boundary = match choice(&[1.0, 2.0], "1 (DBC), 2 (mDBC)")? as i32 {
                 1 => BoundaryMethod::Dbc,
                 _ => BoundaryMethod::Mdbc,
+            }
+        }
+        "SlipMode" => {
+            p.slip_mode = match choice(
+                &[1.0, 2.0, 3.0],
+                "1 (mDBC, wall velocity kept), 2 (mDBC2 no-slip), 3 (mDBC2 free slip)",
+            )? as i32
+            {
+                1 => SlipMode::Vel0,
+                2 => SlipMode::NoSlip,
+                _ => SlipMode::FreeSlip,
             }
         }
         "StepAlgorithm" => {

@@ -1,7 +1,7 @@
 //! The constants of a run, derived once from the scene as DualSPHysics derives them.
 
 use super::eos::Tait;
-use crate::scene::params::{BoundaryMethod, DensityDiffusion, KernelKind, Parameters, ViscoKind};
+use crate::scene::params::{BoundaryMethod, DensityDiffusion, KernelKind, Parameters, SlipMode, ViscoKind};
 use glam::DVec3;
 
 /// Everything the interaction loops and integrators need to know about the physics.
@@ -29,6 +29,8 @@ pub struct SphConstants {
     /// mDBC (`Boundary` 2): boundary density from ghost nodes (`sph::mdbc`) instead of
     /// continuity.
     pub mdbc: bool,
+    /// mDBC with DualSPHysics's mDBC2 density rule (`SlipMode` 2 or 3, `sph::mdbc`).
+    pub mdbc2: bool,
 }
 
 impl SphConstants {
@@ -66,6 +68,7 @@ impl SphConstants {
             density_dt: p.density_dt,
             delta: p.density_dt_value,
             mdbc: p.boundary == BoundaryMethod::Mdbc,
+            mdbc2: p.boundary == BoundaryMethod::Mdbc && p.slip_mode != SlipMode::Vel0,
         }
     }
 

@@ -147,6 +147,9 @@ fn density_at_ghost<K: Kernel, const D3: bool>(
     if m[0][0] <= 0.0 {
         return c.rho0() as f32;
     }
+    if c.mdbc2 {
+        return mdbc2_density::<D3>(c, &m, &rhs, g);
+    }
     let (x, det) = if D3 { solve::<4>(m, rhs) } else { solve::<3>(m, rhs) };
     if det.abs() >= DETERMINANT_LIMIT {
         let mut rho = x[0];
@@ -157,6 +160,73 @@ fn density_at_ghost<K: Kernel, const D3: bool>(
     } else {
         rhs[0] / m[0][0]
     }
+}
+
+/// DualSPHysics's mDBC2 density of a wall particle (`SlipMode` 2 and 3) from its ghost's
+/// assembled system `m`·x = `rhs` (with fluid near the ghost):
+/// - the ghost's density: ρ0 or more, by Shepard, where the ghost is nearly dry (Σ V W < 0.1);
+///   else the corrected value where the system is invertible (|det| ≥ 1e-3) and its scaled
+///   condition number is at most 50; else Shepard;
+/// - the wall's pressure is the ghost's plus the hydrostatic pressure across the gap,
+///   p_b = p_g − ρ0 (g·n̂) |g|, n̂ = g/|g| pointing into the fluid, and its density the Tait
+///   density of that pressure (DualSPHysics converts with c0² both ways; the same to first
+///   order in ρ − ρ0).
+///
+/// DualSPHysics also subtracts the wall's own acceleration from g; surfzone leaves it out (the
+/// wall-normal acceleration of a piston, ω²S/2 ≈ 1.2 m/s² in the flumes here, changes p_b by
+/// ρ0 a |g|, under a tenth of the wave's dynamic pressure).
+fn mdbc2_density<const D3: bool>(c: &SphConstants, m: &[[f32; 4]; 4], rhs: &[f32; 4], g: Vec3) -> f32 {
+    let rho0 = c.rho0() as f32;
+    let shepard = rhs[0] / m[0][0];
+    let rho_g = if m[0][0] < 0.1 {
+        shepard.max(rho0)
+    } else {
+        let (x, det) = if D3 { solve::<4>(*m, *rhs) } else { solve::<3>(*m, *rhs) };
+        if det.abs() >= DETERMINANT_LIMIT && condition::<D3>(m, c.h as f32, c.dp as f32) <= CONDITION_LIMIT {
+            x[0]
+        } else {
+            shepard
+        }
+    };
+    let gap = g.length();
+    let gravity = Vec3::new(c.gravity.x as f32, c.gravity.y as f32, c.gravity.z as f32);
+    let p_b = c.eos.pressure(rho_g) - rho0 * gravity.dot(g / gap) * gap;
+    // Tait has no density for p ≤ −B; a wall that far in tension (a degenerate fit under a
+    // ceiling) is held just above it.
+    let b = c.eos.b;
+    c.eos.density_for_pressure((p_b as f64).max(-0.99 * b)) as f32
+}
+
+/// mDBC2's bound on the scaled condition number, above which Shepard is used (DualSPHysics).
+pub const CONDITION_LIMIT: f32 = 50.0;
+
+/// DualSPHysics's scaled condition number dp²·‖A‖∞·‖A⁻¹‖∞ of the unscaled system A, rebuilt
+/// from the scaled one `m` (gradient rows × h, gradient unknowns / h).
+fn condition<const D3: bool>(m: &[[f32; 4]; 4], h: f32, dp: f32) -> f32 {
+    let n = if D3 { 4 } else { 3 };
+    let mut a = [[0f32; 4]; 4];
+    for r in 0..n {
+        for c in 0..n {
+            let rs = if r == 0 { 1.0 } else { 1.0 / h };
+            let cs = if c == 0 { 1.0 } else { h };
+            a[r][c] = m[r][c] * rs * cs;
+        }
+    }
+    let norm = |x: &[[f32; 4]; 4]| {
+        (0..n)
+            .map(|r| (0..n).map(|c| x[r][c].abs()).sum::<f32>())
+            .fold(0f32, f32::max)
+    };
+    let mut inv = [[0f32; 4]; 4];
+    for c in 0..n {
+        let mut e = [0f32; 4];
+        e[c] = 1.0;
+        let (x, _) = if D3 { solve::<4>(a, e) } else { solve::<3>(a, e) };
+        for r in 0..n {
+            inv[r][c] = x[r];
+        }
+    }
+    dp * dp * norm(&a) * norm(&inv)
 }
 
 /// Sets the density of every boundary particle with a ghost vector from the fluid around its

@@ -10,6 +10,10 @@ override LAM: bool = false;
 override DDT: u32 = 0u;
 // mDBC: boundary densities come from the `mdbc` kernel, not continuity.
 override MDBC: bool = false;
+// mDBC2's density rule (SlipMode 2 or 3; surfzone_engine::sph::mdbc::mdbc2_density), with the
+// particle spacing its condition number is scaled by.
+override MDBC2: bool = false;
+override DP: f32 = 0.0;
 // The time step's |v|max over all particles (DtAllParticles), not only the fluid.
 override DT_ALL: bool = false;
 
@@ -285,6 +289,59 @@ fn solve(m_in: array<array<f32, 4>, 4>, rhs_in: array<f32, 4>, n: u32) -> Solved
     return Solved(x, det);
 }
 
+// DualSPHysics's scaled condition number dp²·‖A‖∞·‖A⁻¹‖∞ of the unscaled system rebuilt from
+// the scaled one (surfzone_engine::sph::mdbc::condition).
+fn condition(m: array<array<f32, 4>, 4>, n: u32) -> f32 {
+    var a: array<array<f32, 4>, 4>;
+    for (var r = 0u; r < n; r++) {
+        for (var c = 0u; c < n; c++) {
+            let rs = select(1.0 / P.h, 1.0, r == 0u);
+            let cs = select(P.h, 1.0, c == 0u);
+            a[r][c] = m[r][c] * rs * cs;
+        }
+    }
+    var inv: array<array<f32, 4>, 4>;
+    for (var c = 0u; c < n; c++) {
+        var e = array<f32, 4>(0.0, 0.0, 0.0, 0.0);
+        e[c] = 1.0;
+        let x = solve(a, e, n).x;
+        for (var r = 0u; r < n; r++) {
+            inv[r][c] = x[r];
+        }
+    }
+    var na = 0.0;
+    var ni = 0.0;
+    for (var r = 0u; r < n; r++) {
+        var sa = 0.0;
+        var si = 0.0;
+        for (var c = 0u; c < n; c++) {
+            sa += abs(a[r][c]);
+            si += abs(inv[r][c]);
+        }
+        na = max(na, sa);
+        ni = max(ni, si);
+    }
+    return DP * DP * na * ni;
+}
+
+// mDBC2's wall density from the ghost's system (surfzone_engine::sph::mdbc::mdbc2_density).
+fn mdbc2_density(m: array<array<f32, 4>, 4>, rhs: array<f32, 4>, n: u32, g: vec3<f32>) -> f32 {
+    let shepard = rhs[0] / m[0][0];
+    var rho_g = shepard;
+    if (m[0][0] < 0.1) {
+        rho_g = max(shepard, P.rho0);
+    } else {
+        let sol = solve(m, rhs, n);
+        if (abs(sol.det) >= 1e-3 && condition(m, n) <= 50.0) {
+            rho_g = sol.x[0];
+        }
+    }
+    let gap = length(g);
+    let p_b = pressure(rho_g) - P.rho0 * dot(P.gravity.xyz, g / gap) * gap;
+    let x = 1.0 + max(p_b, -0.99 * P.eos_b) / P.eos_b;
+    return P.rho0 * exp(P.inv_gamma * log(x));
+}
+
 // The axis of unknown `col` of the mDBC system: x, z in 2D; x, y, z in 3D.
 fn mdbc_axis(col: u32) -> u32 {
     if (D3) {
@@ -371,6 +428,10 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     if (m[0][0] <= 0.0) {
         velrho[i].w = P.rho0;
+        return;
+    }
+    if (MDBC2) {
+        velrho[i].w = mdbc2_density(m, rhs, na + 1u, g);
         return;
     }
     let sol = solve(m, rhs, na + 1u);
