@@ -393,3 +393,20 @@ fn coupled_zones_declare_their_grid() {
     let e = err(&xml.replacen(r#"<coupled "#, r#"<coupled typo="1" "#, 1));
     assert!(e.contains("typo"), "{e}");
 }
+
+/// The validations' generated boxes write their SWL gauges as CSV under `surfzone run`, as the
+/// flumes' do (DualSPHysics writes a gauge only with `<output value="true">`, so a box scene
+/// saved with `--write-scene` and run by hand gave no gauge files before).
+#[test]
+fn generated_box_gauges_write_their_series() {
+    use surfzone_server::validate_inout::{BoxSea, box_xml};
+    let sea = BoxSea::Regular {
+        height: 0.05,
+        period: 1.3,
+    };
+    let s = scene(&box_xml(0.015, sea, 1.0));
+    assert_eq!(s.gauges.len(), 3, "three SWL gauges");
+    for g in &s.gauges {
+        assert!(g.timing.output && g.timing.output_dt > 0.0, "{g:?}");
+    }
+}

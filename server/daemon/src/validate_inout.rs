@@ -135,6 +135,8 @@ pub fn box_with(b: &BoxSpec) -> String {
             format!(
                 r#"                <swl name="m{k}">
                     <computedt value="0.02" />
+                    <output value="true" />
+                    <outputdt value="0.02" />
                     <point0 x="{x}" y="0" z="{dp}" />
                     <point2 x="{x}" y="0" z="{ztop}" />
                     <pointdp coefdp="0.25" />

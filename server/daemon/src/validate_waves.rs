@@ -216,7 +216,15 @@ pub fn waves_regular(mode: Mode, threads: usize) -> Result<Report, CliError> {
 }
 
 /// `waves_flap`: `waves_regular` with a flap hinged on the bed making H = 0.08 m, the same
-/// bounds.
+/// bounds, the same physics.
+///
+/// With `waves_decay`'s walls and viscosity (mDBC2 without wall viscosity, laminar ν, coefh
+/// 1.2), which keep the height along that flume, the reduced flap flume came out 12 % *high*:
+/// crest-to-trough 0.0896 m, incident fundamental 0.0775 m (3 % under the first-order target
+/// 0.08 m, 2.8 % over the stream-function wave's 0.0754 m), Kr 1.3 %, no loss (2026-12-13).
+/// A first-order flap sheds free second harmonics whose beat sets the crest-to-trough height
+/// at a gauge; with little dissipation it shows. So the flap keeps DBC and α = 0.01 until it
+/// generates to second order.
 pub fn waves_flap(mode: Mode, threads: usize) -> Result<Report, CliError> {
     regular(mode, threads, Maker::Flap)
 }
@@ -746,7 +754,7 @@ pub fn waves_decay(mode: Mode, threads: usize) -> Result<Report, CliError> {
         "waves_decay",
         mode,
         format!(
-            "Piston with AWAS, H = {HEIGHT} m, T = {PERIOD} s, d = {} m, dp = {} m (H/dp = {}), gauges at 1..{} L, damping zone past them, window {:.2}-{:.2} s; mDBC (and, reduced, DBC) walls without viscosity (ViscoBoundFactor 0), Symplectic, Wendland, laminar visco 1e-6 m2/s, Molteni DDT 0.1",
+            "Piston with AWAS, H = {HEIGHT} m, T = {PERIOD} s, d = {} m, dp = {} m (H/dp = {}), gauges at 1..{} L, damping zone past them, window {:.2}-{:.2} s; mDBC2 (SlipMode 3; and, reduced, DBC) walls without viscosity (ViscoBoundFactor 0), coefh 1.2, Symplectic, Wendland, laminar visco 1e-6 m2/s, Molteni DDT 0.1",
             f.depth,
             f.dp,
             HEIGHT / f.dp,
