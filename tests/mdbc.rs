@@ -22,6 +22,22 @@ fn field(x: glam::DVec3) -> f64 {
     1000.0 + 5.0 * (x.x - 0.5 * LENGTH) + 20.0 * (DEPTH - x.z)
 }
 
+/// The 2D tank with its fluid at rest holding `field` and its walls at ρ0, ready to step.
+fn tank_holding_the_field(physics: &Physics) -> (Scene, Simulation) {
+    let xml = still_tank(DEPTH, LENGTH, DP, None, physics, 1.0, 1.0);
+    let mut scene = Scene::from_xml(&xml, "tank.xml").expect("tank scene");
+    assert_eq!(scene.bound_normals.len(), scene.particles.n_boundary());
+    for i in 0..scene.particles.len() {
+        scene.particles.rho[i] = if scene.particles.kind[i].is_fluid() {
+            field(scene.particles.pos[i]) as f32
+        } else {
+            1000.0
+        };
+    }
+    let sim = Simulation::new(&scene).expect("simulation");
+    (scene, sim)
+}
+
 /// The first-order corrected ghost interpolation reproduces a linear density field exactly: with
 /// the fluid at rest holding one, every wall particle whose ghost node has fluid on all sides
 /// (below 0.2 m, 0.1 m under the surface) gets the field's value at its own position. The fluid
@@ -37,17 +53,7 @@ fn wall_densities_continue_a_linear_field() {
         density_dt: 0,
         ..Physics::default()
     };
-    let xml = still_tank(DEPTH, LENGTH, DP, None, &physics, 1.0, 1.0);
-    let mut scene = Scene::from_xml(&xml, "tank.xml").expect("tank scene");
-    assert_eq!(scene.bound_normals.len(), scene.particles.n_boundary());
-    for i in 0..scene.particles.len() {
-        scene.particles.rho[i] = if scene.particles.kind[i].is_fluid() {
-            field(scene.particles.pos[i]) as f32
-        } else {
-            1000.0
-        };
-    }
-    let mut sim = Simulation::new(&scene).expect("simulation");
+    let (scene, mut sim) = tank_holding_the_field(&physics);
     sim.step().expect("one step");
     let p = sim.particles().clone();
     let (mut checked, mut worst) = (0, 0f64);
@@ -242,16 +248,7 @@ fn mdbc2_walls_clone_the_ghost_pressure() {
         density_dt: 0,
         ..Physics::default()
     };
-    let xml = still_tank(DEPTH, LENGTH, DP, None, &physics, 1.0, 1.0);
-    let mut scene = Scene::from_xml(&xml, "tank.xml").expect("tank scene");
-    for i in 0..scene.particles.len() {
-        scene.particles.rho[i] = if scene.particles.kind[i].is_fluid() {
-            field(scene.particles.pos[i]) as f32
-        } else {
-            1000.0
-        };
-    }
-    let mut sim = Simulation::new(&scene).expect("simulation");
+    let (scene, mut sim) = tank_holding_the_field(&physics);
     let eos = sim.consts.eos;
     let gravity = sim.consts.gravity;
     sim.step().expect("one step");
