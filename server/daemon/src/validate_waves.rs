@@ -223,8 +223,10 @@ pub fn waves_regular(mode: Mode, threads: usize) -> Result<Report, CliError> {
 /// crest-to-trough 0.0896 m, incident fundamental 0.0775 m (3 % under the first-order target
 /// 0.08 m, 2.8 % over the stream-function wave's 0.0754 m), Kr 1.3 %, no loss (2026-12-13).
 /// A first-order flap sheds free second harmonics whose beat sets the crest-to-trough height
-/// at a gauge; with little dissipation it shows. So the flap keeps DBC and α = 0.01 until it
-/// generates to second order.
+/// at a gauge, but that is not all of it: the same flume generating to second order
+/// (`waveorder` 2, Madsen) was still 9.4 % high (0.0875 m; `surfzone run` on the
+/// `--write-scene` file, same window). So the flap keeps DBC and α = 0.01 until the excess is
+/// understood.
 pub fn waves_flap(mode: Mode, threads: usize) -> Result<Report, CliError> {
     regular(mode, threads, Maker::Flap)
 }
