@@ -38,6 +38,19 @@ fn tank_holding_the_field(physics: &Physics) -> (Scene, Simulation) {
     (scene, sim)
 }
 
+/// The 2D tank's wall particles below 0.2 m (0.1 m under the surface) whose ghost nodes lie
+/// inside the water, with fluid all round (the corners' included), with their ghost vectors.
+fn walls_with_wet_ghosts(scene: &Scene, p: &surfzone_engine::particles::Particles) -> Vec<(usize, glam::DVec3)> {
+    (0..p.len())
+        .filter(|&i| !p.kind[i].is_fluid() && p.pos[i].z <= 0.2)
+        .map(|i| (i, scene.bound_normals[p.idp[i] as usize].as_dvec3()))
+        .filter(|&(i, g)| {
+            let ghost = p.pos[i] + g;
+            g != glam::DVec3::ZERO && ghost.x > 0.0 && ghost.x < LENGTH && ghost.z > 0.0
+        })
+        .collect()
+}
+
 /// The first-order corrected ghost interpolation reproduces a linear density field exactly: with
 /// the fluid at rest holding one, every wall particle whose ghost node has fluid on all sides
 /// (below 0.2 m, 0.1 m under the surface) gets the field's value at its own position. The fluid
@@ -58,17 +71,7 @@ fn wall_densities_continue_a_linear_field() {
     let p = sim.particles().clone();
     let (mut checked, mut worst) = (0, 0f64);
     let (mut walls, mut bed) = (0, 0);
-    for i in 0..p.len() {
-        if p.kind[i].is_fluid() || p.pos[i].z > 0.2 {
-            continue;
-        }
-        let g = scene.bound_normals[p.idp[i] as usize].as_dvec3();
-        let ghost = p.pos[i] + g;
-        // Ghosts inside the water, with fluid all round (the corners' included).
-        let inside = ghost.x > 0.0 && ghost.x < LENGTH && ghost.z > 0.0;
-        if g == glam::DVec3::ZERO || !inside {
-            continue;
-        }
+    for (i, g) in walls_with_wet_ghosts(&scene, &p) {
         if g.x.abs() > 1e-6 && g.z.abs() < 1e-6 {
             walls += 1;
         }
@@ -254,16 +257,8 @@ fn mdbc2_walls_clone_the_ghost_pressure() {
     sim.step().expect("one step");
     let p = sim.particles().clone();
     let (mut checked, mut worst, mut worst_rule1) = (0, 0f64, 0f64);
-    for i in 0..p.len() {
-        if p.kind[i].is_fluid() || p.pos[i].z > 0.2 {
-            continue;
-        }
-        let g = scene.bound_normals[p.idp[i] as usize].as_dvec3();
+    for (i, g) in walls_with_wet_ghosts(&scene, &p) {
         let ghost = p.pos[i] + g;
-        let inside = ghost.x > 0.0 && ghost.x < LENGTH && ghost.z > 0.0;
-        if g == glam::DVec3::ZERO || !inside {
-            continue;
-        }
         let p_b = eos.pressure(field(ghost) as f32) as f64 - 1000.0 * gravity.dot(g);
         let want = eos.density_for_pressure(p_b);
         worst = worst.max((p.rho[i] as f64 - want).abs());
