@@ -232,7 +232,10 @@ fn bad_boundary_parameters_are_refused_with_their_line() {
         r#"<parameter key="Boundary" value="1" />"#,
         r#"<parameter key="Boundary" value="2" /><parameter key="NoPenetration" value="1" />"#,
     ));
-    assert!(e.contains("NoPenetration") && e.contains("no-penetration"), "{e}");
+    assert!(
+        e.contains("tank.xml:") && e.contains("NoPenetration") && e.contains("SlipMode 2 or 3"),
+        "{e}"
+    );
 }
 
 /// mDBC2 (`SlipMode` 3): each wall particle takes its ghost's density, corrected to first order
@@ -342,4 +345,71 @@ fn gpu_matches_cpu(scene: &Scene, t: f64, dp: f64) {
     // would sit at ρ0, 2.5 kg/m³ below the bed's hydrostatic density.
     assert!(drho_b < 0.01, "boundary density gap {drho_b}");
     assert!(dpos < 1e-3 * dp, "fluid position gap {dpos}");
+}
+
+/// The tank of mDBC2 walls (coefh 1.2, no wall viscosity, laminar ν) with its fluid thrown at
+/// the bed: the bottom `rows` rows move down at `speed` m/s when the run starts.
+fn slammed_tank(no_penetration: bool, speed: f32, time_max: f64) -> Scene {
+    let physics = Physics {
+        boundary: 2,
+        slip_mode: 3,
+        no_penetration,
+        visco_bound_factor: 0.0,
+        visco_treatment: 3,
+        visco: 1e-6,
+        density_dt: 1,
+        coefh: 1.2,
+        ..Physics::default()
+    };
+    let xml = still_tank(DEPTH, LENGTH, DP, None, &physics, time_max, time_max);
+    let mut scene = Scene::from_xml(&xml, "tank.xml").expect("tank scene");
+    for i in 0..scene.particles.len() {
+        if scene.particles.kind[i].is_fluid() && scene.particles.pos[i].z < 3.5 * DP {
+            scene.particles.vel[i].z = -speed;
+        }
+    }
+    scene
+}
+
+/// The lowest fluid particle's height over a run of `scene` to `t`.
+fn lowest_fluid(scene: &Scene, t: f64) -> f64 {
+    let mut sim = Simulation::new(scene).expect("simulation");
+    let mut lowest = f64::INFINITY;
+    while sim.time() < t {
+        sim.step().expect("step");
+        let p = sim.particles();
+        for i in 0..p.len() {
+            if p.kind[i].is_fluid() {
+                lowest = lowest.min(p.pos[i].z);
+            }
+        }
+    }
+    lowest
+}
+
+/// `NoPenetration` holds fluid thrown at a wall off it. The tank's three bottom rows hit the bed
+/// at 2 m/s (1.2 sqrt(g d), a slam). The resting bottom row sits dp above the first wall
+/// layer; the correction starts at 3/4 of that and reflects the approach from 1/4, so with it the
+/// lowest fluid particle stays above 0.6 dp (0.69 dp measured). Without it the slam drives the
+/// row to 0.32 dp (measured): below 0.45 dp, so the test tells the two apart. At 0.5 m/s the row
+/// never comes within 3/4 dp and the two runs are the same.
+#[test]
+fn no_penetration_keeps_a_slam_off_the_bed() {
+    let off = lowest_fluid(&slammed_tank(false, 2.0, 0.1), 0.1);
+    let on = lowest_fluid(&slammed_tank(true, 2.0, 0.1), 0.1);
+    eprintln!("slam at 2 m/s: lowest fluid z {off:.5} m without NoPenetration, {on:.5} m with");
+    assert!(
+        on > 0.6 * DP,
+        "with NoPenetration the fluid came to {on} m of the wall layer"
+    );
+    assert!(
+        off < 0.45 * DP,
+        "without it the fluid stayed at {off} m: the slam tests nothing"
+    );
+}
+
+/// The GPU backend's no-penetration correction moves the slammed fluid as the CPU's does.
+#[test]
+fn gpu_no_penetration_matches_the_cpu() {
+    gpu_matches_cpu(&slammed_tank(true, 2.0, 0.02), 0.02, DP);
 }

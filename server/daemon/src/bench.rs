@@ -70,6 +70,7 @@ fn physics(c: &Case) -> Physics {
         wall_layers: Some(1),
         boundary: 1,
         slip_mode: 1,
+        no_penetration: false,
         visco_bound_factor: 1.0,
     }
 }

@@ -68,11 +68,16 @@ pub fn check(scene: &Scene) -> CheckReport {
         match p.boundary {
             BoundaryMethod::Dbc => "boundaries: DBC".into(),
             BoundaryMethod::Mdbc => format!(
-                "boundaries: mDBC ({}), {} of {} boundary particles with a wall normal",
+                "boundaries: mDBC ({}{}), {} of {} boundary particles with a wall normal",
                 match p.slip_mode {
                     SlipMode::Vel0 => "SlipMode 1, English et al. 2021",
                     SlipMode::NoSlip => "SlipMode 2, mDBC2 density, no wall viscosity",
                     SlipMode::FreeSlip => "SlipMode 3, mDBC2 density, free slip",
+                },
+                if p.no_penetration {
+                    ", no-penetration correction"
+                } else {
+                    ""
                 },
                 scene.bound_normals.iter().filter(|g| **g != glam::Vec3::ZERO).count(),
                 scene.bound_normals.len()

@@ -20,6 +20,10 @@ pub struct Physics {
     /// DualSPHysics SlipMode (mDBC's rule): 1 English et al. 2021, 2 or 3 mDBC2
     /// (`surfzone_engine::sph::mdbc`). Written only when not 1.
     pub slip_mode: u8,
+    /// DualSPHysics NoPenetration (mDBC2 only): the fluid's approach to a wall reflected
+    /// within 3/4 of its resting distance (`surfzone_engine::sph::mdbc::no_penetration`).
+    /// Written only when set.
+    pub no_penetration: bool,
     /// DualSPHysics ViscoBoundFactor: the viscosity between fluid and walls, times Visco.
     pub visco_bound_factor: f64,
 }
@@ -35,6 +39,7 @@ impl Default for Physics {
             wall_layers: None,
             boundary: 1,
             slip_mode: 1,
+            no_penetration: false,
             visco_bound_factor: 1.0,
         }
     }
@@ -116,6 +121,10 @@ fn parameters(p: &Physics, time_max: f64, time_out: f64) -> String {
             String::new()
         } else {
             format!("\n            <parameter key=\"SlipMode\" value=\"{}\" />", p.slip_mode)
+        } + if p.no_penetration {
+            "\n            <parameter key=\"NoPenetration\" value=\"1\" />"
+        } else {
+            ""
         },
         p.step_algorithm,
         p.visco_treatment,

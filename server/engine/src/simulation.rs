@@ -77,6 +77,9 @@ pub struct Simulation {
     sorted: bool,
     inputs: KernelInputs,
     deriv: Vec<[f32; 4]>,
+    /// mDBC2's no-penetration velocity changes of the last correcting evaluation, sorted order
+    /// (empty unless `NoPenetration`).
+    nopen: Vec<[f32; 4]>,
     saved: SavedState,
     motions: Vec<BodyTrack>,
     damping: Vec<crate::damping::DampingZone>,
@@ -210,6 +213,7 @@ impl Simulation {
             sorted: false,
             inputs: KernelInputs::default(),
             deriv: Vec::new(),
+            nopen: Vec::new(),
             saved,
             motions,
             damping: scene.damping.clone(),
@@ -364,7 +368,9 @@ impl Simulation {
         (d0, d1, s0, s1)
     }
 
-    fn forces(&mut self) -> ForceSummary {
+    /// One force evaluation; `correcting` where its derivatives finish the step (Symplectic's
+    /// corrector, Verlet), which is where the no-penetration correction is computed.
+    fn forces(&mut self, correcting: bool) -> ForceSummary {
         let t0 = Instant::now();
         self.prepare_inputs();
         let c = &self.consts;
@@ -378,6 +384,17 @@ impl Simulation {
                 &p.idp,
                 &mut p.rho,
                 &self.ghost,
+            );
+        }
+        if c.no_penetration && correcting {
+            crate::sph::mdbc::no_penetration(
+                c,
+                &self.grid,
+                &self.sort,
+                &self.inputs,
+                &self.particles.idp,
+                &self.ghost,
+                &mut self.nopen,
             );
         }
         let mut s = interaction::compute_forces(c, &self.grid, &self.sort, &self.inputs, &mut self.deriv);
@@ -501,22 +518,23 @@ impl Simulation {
         match self.params.step_algorithm {
             StepAlgorithm::Symplectic => {
                 dt = self.dt_next;
-                let s1 = self.forces();
+                let s1 = self.forces(false);
                 let dt_p = self.dt_from(s1);
                 let t0 = Instant::now();
                 self.saved.copy_from(&self.particles);
                 integrator::symplectic_predictor(&mut self.particles, &self.saved, &self.deriv, dt, rho0);
                 self.timings.integrate += t0.elapsed();
                 self.set_moving(self.time + 0.5 * dt);
-                let s2 = self.forces();
+                let s2 = self.forces(true);
                 let dt_c = self.dt_from(s2);
                 let t0 = Instant::now();
-                integrator::symplectic_corrector(&mut self.particles, &self.saved, &self.deriv, dt, rho0);
+                let nopen = self.consts.no_penetration.then_some(&self.nopen[..]);
+                integrator::symplectic_corrector(&mut self.particles, &self.saved, &self.deriv, nopen, dt, rho0);
                 self.timings.integrate += t0.elapsed();
                 self.dt_next = dt_p.min(dt_c);
             }
             StepAlgorithm::Verlet => {
-                let s = self.forces();
+                let s = self.forces(true);
                 dt = self.dt_from(s);
                 self.verlet_counter += 1;
                 let euler = self.verlet_counter >= self.params.verlet_steps;
@@ -524,7 +542,16 @@ impl Simulation {
                     self.verlet_counter = 0;
                 }
                 let t0 = Instant::now();
-                integrator::verlet(&mut self.particles, &mut self.saved, &self.deriv, dt, euler, rho0);
+                let nopen = self.consts.no_penetration.then_some(&self.nopen[..]);
+                integrator::verlet(
+                    &mut self.particles,
+                    &mut self.saved,
+                    &self.deriv,
+                    nopen,
+                    dt,
+                    euler,
+                    rho0,
+                );
                 self.timings.integrate += t0.elapsed();
                 self.dt_next = dt;
             }

@@ -23,8 +23,8 @@ const REDUCE: &str = include_str!("shaders/reduce.wgsl");
 const INTEGRATE: &str = include_str!("shaders/integrate.wgsl");
 const GAUGES: &str = include_str!("shaders/gauges.wgsl");
 
-/// Storage buffers bound in `common.wgsl` (bindings 1–27).
-pub const STORAGE_BUFFERS: u32 = 27;
+/// Storage buffers bound in `common.wgsl` (bindings 1–28).
+pub const STORAGE_BUFFERS: u32 = 28;
 
 /// Every pipeline of a run.
 pub struct Kernels {
@@ -43,6 +43,9 @@ pub struct Kernels {
     pub forces: wgpu::ComputePipeline,
     /// mDBC boundary densities, before each `forces` (mDBC scenes only).
     pub mdbc: wgpu::ComputePipeline,
+    /// mDBC2's no-penetration correction, before the evaluation that finishes a step
+    /// (`NoPenetration` scenes only).
+    pub no_penetration: wgpu::ComputePipeline,
     pub reduce_partial: wgpu::ComputePipeline,
     /// reduce_dt with MODE 0 (predictor), 1 (corrector), 2 (Verlet).
     pub reduce_dt: [wgpu::ComputePipeline; 3],
@@ -155,6 +158,7 @@ impl Kernels {
             ("MDBC2", b(c.mdbc2)),
             ("DP", c.dp),
         ];
+        let nopen = [("NOPEN", b(c.no_penetration))];
         let k = Kernels {
             bin_keys: pipe(&sort, "bin_keys", &[]),
             clear_counts: pipe(&sort, "clear_counts", &[]),
@@ -169,12 +173,13 @@ impl Kernels {
             set_count: pipe(&sort, "set_count", &[]),
             forces: pipe(&forces, "forces", &force_consts),
             mdbc: pipe(&forces, "mdbc", &force_consts),
+            no_penetration: pipe(&forces, "no_penetration", &force_consts),
             reduce_partial: pipe(&reduce, "reduce_partial", &[]),
             reduce_dt: [0.0, 1.0, 2.0].map(|m| pipe(&reduce, "reduce_dt", &[("MODE", m)])),
             save: pipe(&integrate, "save", &[]),
             predictor: pipe(&integrate, "predictor", &[]),
-            corrector: pipe(&integrate, "corrector", &[]),
-            verlet: pipe(&integrate, "verlet", &[]),
+            corrector: pipe(&integrate, "corrector", &nopen),
+            verlet: pipe(&integrate, "verlet", &nopen),
             damp: pipe(&integrate, "damp", &[]),
             motion: [0.0, 1.0, 2.0, 3.0].map(|m| pipe(&integrate, "apply_motion", &[("MOTION_AT", m)])),
             check: pipe(&integrate, "check", &[]),

@@ -326,6 +326,7 @@ impl GpuSimulation {
             )));
         }
         let ghost = init(d, "ghost", bytemuck::cast_slice(&ghost_table));
+        let nopen = storage(d, "nopen", if consts.no_penetration { n64 * 16 } else { 16 });
         let all = [
             &prm,
             &state,
@@ -355,6 +356,7 @@ impl GpuSimulation {
             &motion,
             &damping,
             &ghost,
+            &nopen,
         ];
         let entries: Vec<wgpu::BindGroupEntry> = all
             .iter()
@@ -459,6 +461,10 @@ impl GpuSimulation {
         let k = &self.k;
         if self.consts.mdbc {
             self.dispatch(pass, &k.mdbc, self.n_cap, WG);
+        }
+        // Modes 1 and 2 finish a step (corrector, Verlet): the no-penetration changes are theirs.
+        if self.consts.no_penetration && mode != 0 {
+            self.dispatch(pass, &k.no_penetration, self.n_cap, WG);
         }
         self.dispatch(pass, &k.forces, self.n_cap, WG);
         pass.set_pipeline(&k.reduce_partial);

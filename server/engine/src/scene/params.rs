@@ -127,6 +127,8 @@ impl Default for DomainSpec {
 pub struct Parameters {
     pub boundary: BoundaryMethod,
     pub slip_mode: SlipMode,
+    /// mDBC2's no-penetration velocity correction (`NoPenetration`; `sph::mdbc::no_penetration`).
+    pub no_penetration: bool,
     pub step_algorithm: StepAlgorithm,
     pub verlet_steps: u32,
     pub kernel: KernelKind,
@@ -161,6 +163,7 @@ impl Default for Parameters {
         Parameters {
             boundary: BoundaryMethod::Dbc,
             slip_mode: SlipMode::Vel0,
+            no_penetration: false,
             step_algorithm: StepAlgorithm::Verlet,
             verlet_steps: 40,
             kernel: KernelKind::Wendland,
@@ -194,11 +197,6 @@ type OffOnly = (&'static str, fn(f64) -> bool, &'static str);
 
 const OFF_ONLY: &[OffOnly] = &[
     ("Shifting", |v| v == 0.0, "particle shifting"),
-    (
-        "NoPenetration",
-        |v| v == 0.0,
-        "mDBC2's no-penetration velocity correction",
-    ),
     ("ShiftAdvALE", |v| v == 0.0, "ALE advanced shifting"),
     (
         "ShiftAdvNCPress",
@@ -235,6 +233,7 @@ const INERT: &[&str] = &[
 const IMPLEMENTED: &[&str] = &[
     "Boundary",
     "SlipMode",
+    "NoPenetration",
     "StepAlgorithm",
     "VerletSteps",
     "Kernel",
@@ -288,6 +287,11 @@ pub fn read_parameters(el: &El) -> Result<Parameters> {
             if p.slip_mode == SlipMode::NoSlip { 2 } else { 3 },
             p.visco_bound_factor
         )));
+    }
+    if p.no_penetration && (p.boundary != BoundaryMethod::Mdbc || p.slip_mode == SlipMode::Vel0) {
+        return Err(el.err(
+            "parameter NoPenetration 1 corrects mDBC2 walls only: it needs Boundary 2 with SlipMode 2 or 3 (DualSPHysics reads it only there)",
+        ));
     }
     Ok(p)
 }
@@ -350,6 +354,7 @@ fn read_parameter(c: &El, p: &mut Parameters) -> Result<()> {
                 _ => SlipMode::FreeSlip,
             }
         }
+        "NoPenetration" => p.no_penetration = choice(&[0.0, 1.0], "0 (off), 1 (on)")? != 0.0,
         "StepAlgorithm" => {
             p.step_algorithm = match choice(&[1.0, 2.0], "1 (Verlet), 2 (Symplectic)")? as i32 {
                 1 => StepAlgorithm::Verlet,

@@ -31,6 +31,8 @@ pub struct SphConstants {
     pub mdbc: bool,
     /// mDBC with DualSPHysics's mDBC2 density rule (`SlipMode` 2 or 3, `sph::mdbc`).
     pub mdbc2: bool,
+    /// mDBC2's no-penetration correction (`NoPenetration`, `sph::mdbc::no_penetration`).
+    pub no_penetration: bool,
 }
 
 impl SphConstants {
@@ -69,6 +71,7 @@ impl SphConstants {
             delta: p.density_dt_value,
             mdbc: p.boundary == BoundaryMethod::Mdbc,
             mdbc2: p.boundary == BoundaryMethod::Mdbc && p.slip_mode != SlipMode::Vel0,
+            no_penetration: p.no_penetration,
         }
     }
 

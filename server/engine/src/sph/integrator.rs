@@ -32,9 +32,33 @@ pub fn symplectic_predictor(p: &mut Particles, pre: &SavedState, deriv: &[[f32; 
     }
 }
 
+/// The no-penetration correction (`sph::mdbc::no_penetration`), as DualSPHysics applies it:
+/// along each axis with a change s, the new velocity is `base + s` in place of the integrated
+/// one and that axis's displacement is the new velocity times dt.
+#[inline]
+fn no_penetration(s: &[f32; 4], base: Vec3, v: &mut Vec3, dpos: &mut DVec3, dt: f64) {
+    if s[3] == 0.0 {
+        return;
+    }
+    for a in 0..3 {
+        if s[a] != 0.0 {
+            v[a] = base[a] + s[a];
+            dpos[a] = v[a] as f64 * dt;
+        }
+    }
+}
+
 /// Symplectic corrector: v^{n+1} = v^n + dt a^{n+½}; r^{n+1} = r^n + dt (v^n + v^{n+1})/2;
-/// ρ^{n+1} = ρ^n (2 − ε)/(2 + ε), ε = −(dρ/dt)^{n+½}/ρ^{n+½} · dt.
-pub fn symplectic_corrector(p: &mut Particles, pre: &SavedState, deriv: &[[f32; 4]], dt: f64, rho0: f32) {
+/// ρ^{n+1} = ρ^n (2 − ε)/(2 + ε), ε = −(dρ/dt)^{n+½}/ρ^{n+½} · dt. `nopen`: the no-penetration
+/// changes, applied from v^n.
+pub fn symplectic_corrector(
+    p: &mut Particles,
+    pre: &SavedState,
+    deriv: &[[f32; 4]],
+    nopen: Option<&[[f32; 4]]>,
+    dt: f64,
+    rho0: f32,
+) {
     let dtf = dt as f32;
     for i in 0..p.len() {
         let d = &deriv[i];
@@ -45,8 +69,12 @@ pub fn symplectic_corrector(p: &mut Particles, pre: &SavedState, deriv: &[[f32; 
         }
         if p.kind[i].is_fluid() {
             p.rho[i] = rho;
-            let v = pre.vel[i] + dtf * ace_of(d);
-            p.pos[i] = pre.pos[i] + (pre.vel[i].as_dvec3() + v.as_dvec3()) * (0.5 * dt);
+            let mut v = pre.vel[i] + dtf * ace_of(d);
+            let mut dpos = (pre.vel[i].as_dvec3() + v.as_dvec3()) * (0.5 * dt);
+            if let Some(s) = nopen {
+                no_penetration(&s[i], pre.vel[i], &mut v, &mut dpos, dt);
+            }
+            p.pos[i] = pre.pos[i] + dpos;
             p.vel[i] = v;
         } else {
             p.rho[i] = rho.max(rho0);
@@ -56,13 +84,22 @@ pub fn symplectic_corrector(p: &mut Particles, pre: &SavedState, deriv: &[[f32; 
 
 /// One Verlet step. `prev` holds v^{n−1}, ρ^{n−1} and becomes v^n, ρ^n.
 /// Regular: v^{n+1} = v^{n−1} + 2dt a^n, ρ likewise; Euler (every VerletSteps):
-/// v^{n+1} = v^n + dt a^n. Both: r^{n+1} = r^n + dt v^n + dt²/2 a^n.
-pub fn verlet(p: &mut Particles, prev: &mut SavedState, deriv: &[[f32; 4]], dt: f64, euler: bool, rho0: f32) {
+/// v^{n+1} = v^n + dt a^n. Both: r^{n+1} = r^n + dt v^n + dt²/2 a^n. `nopen`: the
+/// no-penetration changes, applied from v^n.
+pub fn verlet(
+    p: &mut Particles,
+    prev: &mut SavedState,
+    deriv: &[[f32; 4]],
+    nopen: Option<&[[f32; 4]]>,
+    dt: f64,
+    euler: bool,
+    rho0: f32,
+) {
     let dtf = dt as f32;
     for i in 0..p.len() {
         let d = &deriv[i];
         let a = ace_of(d);
-        let (rho_new, v_new) = if euler {
+        let (rho_new, mut v_new) = if euler {
             (p.rho[i] + dtf * d[3], p.vel[i] + dtf * a)
         } else {
             (prev.rho[i] + 2.0 * dtf * d[3], prev.vel[i] + 2.0 * dtf * a)
@@ -73,7 +110,11 @@ pub fn verlet(p: &mut Particles, prev: &mut SavedState, deriv: &[[f32; 4]], dt: 
             continue;
         }
         if p.kind[i].is_fluid() {
-            p.pos[i] += p.vel[i].as_dvec3() * dt + a.as_dvec3() * (0.5 * dt * dt);
+            let mut dpos = p.vel[i].as_dvec3() * dt + a.as_dvec3() * (0.5 * dt * dt);
+            if let Some(s) = nopen {
+                no_penetration(&s[i], p.vel[i], &mut v_new, &mut dpos, dt);
+            }
+            p.pos[i] += dpos;
             prev.vel[i] = p.vel[i];
             p.vel[i] = v_new;
             p.rho[i] = rho_new;

@@ -289,6 +289,101 @@ fn correct_with<K: Kernel>(
     }
 }
 
+/// The no-penetration correction (`NoPenetration`, DualSPHysics 5.4's mDBC2 option), per fluid
+/// particle: a velocity change along each axis that the integrator puts in place of that axis's
+/// acceleration (`sph::integrator`), or nothing.
+///
+/// A fluid particle a is corrected by each first-layer wall particle b (ghost vector |g| below
+/// 1.75 dp) within 1.25 dp whose plane it is close to: with n̂ = g/|g| (into the fluid) and the
+/// normal distance d = n̂·(r_a − r_b) below 0.75 |g| (a resting fluid row sits at |g|). Along
+/// each axis c where the relative velocity dv = v_a − v_b runs towards the wall (dv_c n̂_c < 0)
+/// b asks for −f dv_c n̂_c², f = 3 − 4 max(d/|g|, 1/4): nothing at 3/4 of the resting distance,
+/// the approach cancelled at half of it, reflected at a quarter and closer. The change along c
+/// is the mean over the walls that asked.
+///
+/// DualSPHysics writes the ratio as |dr_c / n̂_c| in metres, which is below 1/4 for any dp under
+/// 0.3 m and so always reflects; surfzone takes the normal distance in units of |g|, the
+/// dimensionless ramp the constants 3, 4 and 1/4 describe. DualSPHysics's second test,
+/// dr_c n̂_c < 0.75 (metres), holds for every pair within 1.25 dp of a wall that small, and is
+/// left out.
+///
+/// `out` is indexed like the sorted particles; boundary entries are zero. The fourth lane is 1
+/// where some axis is corrected, else 0.
+pub fn no_penetration(
+    c: &SphConstants,
+    grid: &CellGrid,
+    sort: &CellSort,
+    inp: &KernelInputs,
+    idp: &[u32],
+    ghost: &[Vec3],
+    out: &mut Vec<[f32; 4]>,
+) {
+    let nb = sort.n_boundary();
+    let n = inp.velrho.len();
+    out.clear();
+    out.resize(n, [0.0; 4]);
+    let cell = grid.cell as f32;
+    let dp = c.dp as f32;
+    let reach2 = (1.25 * dp) * (1.25 * dp);
+    let first_layer = 1.75 * dp;
+    let three_d = c.three_d;
+    out[nb..]
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(1024)
+        .for_each(|(k, o)| {
+            let i = nb + k;
+            let pa = inp.posc(i);
+            let va = inp.velrho[i];
+            let mut sum = [0f32; 3];
+            let mut count = [0f32; 3];
+            let mut visit = |first: u32, last: u32, sh: [f32; 3]| {
+                for b in sort.boundary_run(first, last) {
+                    let pb = inp.posc(b);
+                    let dr = [
+                        (pa[0] - pb[0]) + (pa[3] - pb[3]) * cell,
+                        if three_d { pa[1] + sh[1] - pb[1] } else { 0.0 },
+                        pa[2] + sh[2] - pb[2],
+                    ];
+                    let rr2 = dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2];
+                    if rr2 >= reach2 {
+                        continue;
+                    }
+                    let g = ghost[idp[b] as usize];
+                    let len = g.length();
+                    if len == 0.0 || len >= first_layer {
+                        continue;
+                    }
+                    let nh = g / len;
+                    let d = nh.x * dr[0] + nh.y * dr[1] + nh.z * dr[2];
+                    if d >= 0.75 * len {
+                        continue;
+                    }
+                    let f = 3.0 - 4.0 * (d / len).max(0.25);
+                    let vb = inp.velrho[b];
+                    for a in 0..3 {
+                        let dv = va[a] - vb[a];
+                        if nh[a].abs() > 1e-3 && dv * nh[a] < 0.0 {
+                            count[a] += 1.0;
+                            sum[a] -= f * dv * nh[a] * nh[a];
+                        }
+                    }
+                }
+            };
+            if three_d {
+                for_each_neighbour_row::<true>(grid, inp.cells[i], cell, &mut visit);
+            } else {
+                for_each_neighbour_row::<false>(grid, inp.cells[i], cell, &mut visit);
+            }
+            for a in 0..3 {
+                if count[a] > 0.0 {
+                    o[a] = sum[a] / count[a];
+                    o[3] = 1.0;
+                }
+            }
+        });
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -118,6 +118,9 @@ struct Motion {
 @group(0) @binding(26) var<storage, read_write> damping: array<Damping>;
 // mDBC ghost vectors (surfzone_engine::scene::normals) by particle id; one zero entry with DBC.
 @group(0) @binding(27) var<storage, read_write> ghost: array<vec4<f32>>;
+// mDBC2's no-penetration velocity change per axis (xyz) and whether any applies (w), by sorted
+// index, from `no_penetration`; one entry unless NoPenetration.
+@group(0) @binding(28) var<storage, read_write> nopen: array<vec4<f32>>;
 // A damping zone (layout::Damping): kind 0 plane, 1 box, 2 cylinder.
 struct Damping {
     kind: u32,

@@ -444,3 +444,75 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     velrho[i].w = rho;
 }
+
+// mDBC2's no-penetration correction (surfzone_engine::sph::mdbc::no_penetration) of each fluid
+// particle, from the first-layer walls (|g| < 1.75 dp) within 1.25 dp whose plane it is within
+// 3/4 of |g| of: per axis, the mean over those walls of −f dv_c n̂_c² where dv_c n̂_c < 0, with
+// f = 3 − 4 max(d/|g|, 1/4). Run before the evaluation that finishes a step.
+@compute @workgroup_size(128)
+fn no_penetration(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = index(gid);
+    if (i >= S.n || i < S.n_bound) {
+        return;
+    }
+    let pa0 = posc[i];
+    let va = velrho[i];
+    let own = cell_coords(cell[i]);
+    let reach2 = (1.25 * DP) * (1.25 * DP);
+    let first_layer = 1.75 * DP;
+    var sum = vec3<f32>(0.0);
+    var count = vec3<f32>(0.0);
+    let x0 = select(own.x - 1u, 0u, own.x == 0u);
+    let x1 = min(own.x + 1u, P.dims_x - 1u);
+    var ylo = 0u;
+    var yhi = 0u;
+    if (D3) {
+        ylo = select(own.y - 1u, 0u, own.y == 0u);
+        yhi = min(own.y + 1u, P.dims_y - 1u);
+    }
+    let zlo = select(own.z - 1u, 0u, own.z == 0u);
+    let zhi = min(own.z + 1u, P.dims_z - 1u);
+    for (var z = zlo; z <= zhi; z++) {
+        for (var y = ylo; y <= yhi; y++) {
+            let sh_y = (f32(own.y) - f32(y)) * P.cell;
+            let sh_z = (f32(own.z) - f32(z)) * P.cell;
+            let pa = vec4<f32>(pa0.x, pa0.y + sh_y, pa0.z + sh_z, pa0.w);
+            let row = P.dims_x * (y + P.dims_y * z);
+            let lo = begin[row + x0];
+            let hi = begin[row + x1 + 1u];
+            for (var b = lo; b < hi; b++) {
+                let dr = separation(pa, posc[b]);
+                if (dr.w >= reach2) {
+                    continue;
+                }
+                let g = ghost[ident[b].x].xyz;
+                let len = sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
+                if (len == 0.0 || len >= first_layer) {
+                    continue;
+                }
+                let nh = g / len;
+                let d = nh.x * dr.x + nh.y * dr.y + nh.z * dr.z;
+                if (d >= 0.75 * len) {
+                    continue;
+                }
+                let f = 3.0 - 4.0 * max(d / len, 0.25);
+                let vb = velrho[b];
+                for (var a = 0u; a < 3u; a++) {
+                    let dv = va[a] - vb[a];
+                    if (abs(nh[a]) > 1e-3 && dv * nh[a] < 0.0) {
+                        count[a] += 1.0;
+                        sum[a] -= f * dv * nh[a] * nh[a];
+                    }
+                }
+            }
+        }
+    }
+    var out = vec4<f32>(0.0);
+    for (var a = 0u; a < 3u; a++) {
+        if (count[a] > 0.0) {
+            out[a] = sum[a] / count[a];
+            out.w = 1.0;
+        }
+    }
+    nopen[i] = out;
+}

@@ -8,6 +8,26 @@
 // 3 a whole Verlet step, t → t + dt. t is the batch's clock S.t_batch.
 override MOTION_AT: u32 = 0u;
 // Verlet's periodic Euler step is decided on the device from the step count.
+// mDBC2's no-penetration correction (`no_penetration` in forces.wgsl) in the corrector and Verlet.
+override NOPEN: bool = false;
+
+// The no-penetration correction as sph::integrator applies it: along each axis with a change
+// s, the new velocity is base + s and that axis's displacement the new velocity times dt.
+// Returns the velocity (xyz) in [0] and the displacement in [1].
+fn no_penetration_fix(i: u32, base: vec3<f32>, v_in: vec3<f32>, dpos_in: vec3<f32>, dt: f32) -> array<vec3<f32>, 2> {
+    var v = v_in;
+    var dpos = dpos_in;
+    let s = nopen[i];
+    if (s.w != 0.0) {
+        for (var a = 0u; a < 3u; a++) {
+            if (s[a] != 0.0) {
+                v[a] = base[a] + s[a];
+                dpos[a] = v[a] * dt;
+            }
+        }
+    }
+    return array<vec3<f32>, 2>(v, dpos);
+}
 
 @compute @workgroup_size(128)
 fn save(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -51,8 +71,14 @@ fn corrector(@builtin(global_invocation_id) gid: vec3<u32>) {
     let rho = pv.w * (2.0 - eps) / (2.0 + eps);
     if (i >= S.n_bound) {
         let pp = pre_posc[i];
-        let v = pv.xyz + dt * d.xyz;
-        posc[i] = vec4<f32>(pp.xyz + (pv.xyz + v) * (0.5 * dt), pp.w);
+        var v = pv.xyz + dt * d.xyz;
+        var dpos = (pv.xyz + v) * (0.5 * dt);
+        if (NOPEN) {
+            let fixed = no_penetration_fix(i, pv.xyz, v, dpos, dt);
+            v = fixed[0];
+            dpos = fixed[1];
+        }
+        posc[i] = vec4<f32>(pp.xyz + dpos, pp.w);
         velrho[i] = vec4<f32>(v, rho);
     } else {
         velrho[i].w = max(rho, P.rho0);
@@ -78,9 +104,16 @@ fn verlet(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     if (i >= S.n_bound) {
         let p = posc[i];
-        posc[i] = vec4<f32>(p.xyz + cur.xyz * dt + d.xyz * (0.5 * dt * dt), p.w);
+        var v = nv.xyz;
+        var dpos = cur.xyz * dt + d.xyz * (0.5 * dt * dt);
+        if (NOPEN) {
+            let fixed = no_penetration_fix(i, cur.xyz, v, dpos, dt);
+            v = fixed[0];
+            dpos = fixed[1];
+        }
+        posc[i] = vec4<f32>(p.xyz + dpos, p.w);
         prev[i] = cur;
-        velrho[i] = nv;
+        velrho[i] = vec4<f32>(v, nv.w);
     } else {
         prev[i].w = cur.w;
         velrho[i].w = max(nv.w, P.rho0);
