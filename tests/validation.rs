@@ -43,10 +43,11 @@ fn waves_irregular_follow_their_components() {
 }
 
 /// AWAS over 50 periods: no particle is lost and the mass is exact. The drift criteria (mean
-/// paddle position within 1 % of the stroke, mean level within 1 % of the depth) are reported by
-/// `surfzone validate awas_long` and not met yet at this resolution: the AWAS correction wanders
-/// by a few millimetres over tens of seconds (the flume's long waves, which AWAS absorbs too),
-/// 2 % of the stroke over the last ten periods; this test holds what passes so it cannot regress.
+/// paddle position within 1 % of the stroke, mean level's drift within 1 % of the depth) are
+/// reported by `surfzone validate awas_long` and not both met yet: reduced (d/dp 8) the paddle
+/// sits −2.3 % of the stroke off over the last ten periods and the level drifts +0.49 %; full
+/// (dp 0.02, 100 periods) the paddle is within 0.08 % but the level drifts +1.16 % (2026-12-14).
+/// This test holds what passes so it cannot regress.
 #[test]
 fn awas_long_run_keeps_its_particles() {
     let v = validate::find("awas_long").expect("known validation");

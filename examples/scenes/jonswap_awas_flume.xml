@@ -6,7 +6,11 @@
        surfzone waves series examples/scenes/jonswap_awas_flume.xml
      then run it and compare the gauges:
        surfzone run examples/scenes/jonswap_awas_flume.xml
-     dp = 0.01 m (Hs/dp = 6). -->
+     dp = 0.01 m (Hs/dp = 6). The walls and viscosity are those of surfzone validate
+     waves_irregular, which keeps Hm0 within 3.5 % of the components' linear series at 0.5 Lp
+     with no fluid lost (docs/waves.md): mDBC with the mDBC2 density rule (Boundary 2,
+     SlipMode 3) and its no-penetration correction (NoPenetration 1), no fluid-wall viscosity
+     (ViscoBoundFactor 0), water's laminar viscosity, coefh 1.2. -->
 <case>
     <casedef>
         <constantsdef>
@@ -18,7 +22,7 @@
             <speedsystem value="0" auto="true" />
             <coefsound value="20" />
             <speedsound value="0" auto="true" />
-            <coefh value="1" />
+            <coefh value="1.2" />
             <cflnumber value="0.2" />
         </constantsdef>
         <mkconfig boundcount="240" fluidcount="9" />
@@ -132,11 +136,14 @@
             </gauges>
         </special>
         <parameters>
+            <parameter key="Boundary" value="2" comment="Boundary method 1:DBC, 2:mDBC (default=1)" />
+            <parameter key="SlipMode" value="3" comment="mDBC rule 1:English et al., 2:mDBC2 no-slip, 3:mDBC2 free slip (default=1)" />
+            <parameter key="NoPenetration" value="1" comment="mDBC2 no-penetration correction 0:Off, 1:On (default=0)" />
             <parameter key="StepAlgorithm" value="2" />
             <parameter key="Kernel" value="2" />
-            <parameter key="ViscoTreatment" value="1" />
-            <parameter key="Visco" value="0.01" />
-            <parameter key="ViscoBoundFactor" value="1" />
+            <parameter key="ViscoTreatment" value="3" comment="3: laminar, Visco is the kinematic viscosity" />
+            <parameter key="Visco" value="1e-6" />
+            <parameter key="ViscoBoundFactor" value="0" />
             <parameter key="DensityDT" value="1" />
             <parameter key="DensityDTvalue" value="0.1" />
             <parameter key="CoefDtMin" value="0.05" />

@@ -2,9 +2,12 @@
 <!-- The damping flume with mDBC walls (surfzone example, DualSPHysics XML): 6 m of still water
      0.27 m deep, H = 0.1 m, T = 1.3 s (L = 1.877 m) from a piston with AWAS, a damping zone over
      the last 2 m, three SWL gauges around 1 L from the paddle, as damping_flume.xml; here the
-     walls are mDBC (Boundary 2, wall normals computed from the geometry) without artificial
-     viscosity between fluid and walls (ViscoBoundFactor 0), the combination that keeps the wave's
-     height along the flume (surfzone validate waves_decay; docs/scenes.md, docs/waves.md):
+     walls are mDBC (Boundary 2, wall normals computed from the geometry) with DualSPHysics 5.4's
+     mDBC2 density rule (SlipMode 3) and its no-penetration correction (NoPenetration 1), no
+     viscosity between fluid and walls (ViscoBoundFactor 0), water's laminar viscosity and
+     coefh 1.2: the physics that keeps the wave's height over 5 wavelengths (surfzone validate
+     waves_decay, full form: +0.6 %) and loses no fluid over 20 peak periods of an irregular sea
+     (waves_irregular; docs/scenes.md, docs/waves.md):
        surfzone run examples/scenes/mdbc_flume.xml
      dp = 0.01 m (H/dp = 10), Molteni density diffusion. -->
 <case>
@@ -18,7 +21,7 @@
             <speedsystem value="0" auto="true" />
             <coefsound value="20" />
             <speedsound value="0" auto="true" />
-            <coefh value="1" />
+            <coefh value="1.2" />
             <cflnumber value="0.2" />
         </constantsdef>
         <mkconfig boundcount="240" fluidcount="9" />
@@ -128,10 +131,12 @@
         </special>
         <parameters>
             <parameter key="Boundary" value="2" comment="Boundary method 1:DBC, 2:mDBC (default=1)" />
+            <parameter key="SlipMode" value="3" comment="mDBC rule 1:English et al., 2:mDBC2 no-slip, 3:mDBC2 free slip (default=1)" />
+            <parameter key="NoPenetration" value="1" comment="mDBC2 no-penetration correction 0:Off, 1:On (default=0)" />
             <parameter key="StepAlgorithm" value="2" />
             <parameter key="Kernel" value="2" />
-            <parameter key="ViscoTreatment" value="1" />
-            <parameter key="Visco" value="0.01" />
+            <parameter key="ViscoTreatment" value="3" comment="3: laminar, Visco is the kinematic viscosity" />
+            <parameter key="Visco" value="1e-6" />
             <parameter key="ViscoBoundFactor" value="0" />
             <parameter key="DensityDT" value="1" />
             <parameter key="DensityDTvalue" value="0.1" />
