@@ -347,10 +347,16 @@ fn gpu_matches_cpu(scene: &Scene, t: f64, dp: f64) {
     assert!(dpos < 1e-3 * dp, "fluid position gap {dpos}");
 }
 
-/// The tank of mDBC2 walls (coefh 1.2, no wall viscosity, laminar ν) with its fluid thrown at
-/// the bed: the bottom `rows` rows move down at `speed` m/s when the run starts.
+/// The tank of mDBC2 walls (coefh 1.2, no wall viscosity, laminar ν, Symplectic) with its
+/// fluid thrown at the bed: the bottom three rows move down at `speed` m/s when the run starts.
 fn slammed_tank(no_penetration: bool, speed: f32, time_max: f64) -> Scene {
+    slammed_tank_with(no_penetration, speed, time_max, 2)
+}
+
+/// [`slammed_tank`] with DualSPHysics's StepAlgorithm `step_algorithm` (1 Verlet, 2 Symplectic).
+fn slammed_tank_with(no_penetration: bool, speed: f32, time_max: f64, step_algorithm: u8) -> Scene {
     let physics = Physics {
+        step_algorithm,
         boundary: 2,
         slip_mode: 3,
         no_penetration,
@@ -392,7 +398,8 @@ fn lowest_fluid(scene: &Scene, t: f64) -> f64 {
 /// layer; the correction starts at 3/4 of that and reflects the approach from 1/4, so with it the
 /// lowest fluid particle stays above 0.6 dp (0.69 dp measured). Without it the slam drives the
 /// row to 0.32 dp (measured): below 0.45 dp, so the test tells the two apart. At 0.5 m/s the row
-/// never comes within 3/4 dp and the two runs are the same.
+/// never comes within 3/4 dp and the two runs are the same. Verlet's step applies the correction
+/// too and is held to the same bound.
 #[test]
 fn no_penetration_keeps_a_slam_off_the_bed() {
     let off = lowest_fluid(&slammed_tank(false, 2.0, 0.1), 0.1);
@@ -406,10 +413,18 @@ fn no_penetration_keeps_a_slam_off_the_bed() {
         off < 0.45 * DP,
         "without it the fluid stayed at {off} m: the slam tests nothing"
     );
+    let verlet = lowest_fluid(&slammed_tank_with(true, 2.0, 0.1, 1), 0.1);
+    eprintln!("the same with Verlet: {verlet:.5} m");
+    assert!(
+        verlet > 0.6 * DP,
+        "Verlet with NoPenetration: the fluid came to {verlet} m"
+    );
 }
 
-/// The GPU backend's no-penetration correction moves the slammed fluid as the CPU's does.
+/// The GPU backend's no-penetration correction moves the slammed fluid as the CPU's does, in
+/// Symplectic's corrector and in Verlet's step.
 #[test]
 fn gpu_no_penetration_matches_the_cpu() {
     gpu_matches_cpu(&slammed_tank(true, 2.0, 0.02), 0.02, DP);
+    gpu_matches_cpu(&slammed_tank_with(true, 2.0, 0.02, 1), 0.02, DP);
 }
