@@ -225,8 +225,12 @@ pub fn waves_regular(mode: Mode, threads: usize) -> Result<Report, CliError> {
 /// A first-order flap sheds free second harmonics whose beat sets the crest-to-trough height
 /// at a gauge, but that is not all of it: the same flume generating to second order
 /// (`waveorder` 2, Madsen) was still 9.4 % high (0.0875 m; `surfzone run` on the
-/// `--write-scene` file, same window). So the flap keeps DBC and α = 0.01 until the excess is
-/// understood.
+/// `--write-scene` file, same window). With DualSPHysics's `NoPenetration` as well (the walls
+/// of `waves_irregular`) it was +4.9 % reduced (0.0839 m, fundamental 0.0772 m) and +6.4 %
+/// full (0.0851 m; fundamental 0.0780 m against 0.0759 m, Kr 1.6 %; 1702 s, 2026-12-14), where
+/// DBC and α = 0.01 give −6.0 % and −4.7 %. So the flap keeps DBC and α = 0.01 until the excess
+/// is understood: with little dissipation the flap makes a fundamental 2.8 % above the
+/// stream-function wave's for its Biesel stroke.
 pub fn waves_flap(mode: Mode, threads: usize) -> Result<Report, CliError> {
     regular(mode, threads, Maker::Flap)
 }
