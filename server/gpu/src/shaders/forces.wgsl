@@ -63,6 +63,30 @@ fn separation(pa: vec4<f32>, pb: vec4<f32>) -> vec4<f32> {
     return vec4<f32>(drx, dry, drz, drx * drx + dry * dry + drz * drz);
 }
 
+// The cells whose particles can lie within 2h of a point in cell `c`: x0..=x1, ylo..=yhi (0..=0
+// in 2D) and zlo..=zhi, clamped to the grid (as nsearch::for_each_neighbour_row).
+struct Rows {
+    x0: u32,
+    x1: u32,
+    ylo: u32,
+    yhi: u32,
+    zlo: u32,
+    zhi: u32,
+}
+
+fn neighbour_rows(c: vec3<u32>) -> Rows {
+    var r = Rows(0u, 0u, 0u, 0u, 0u, 0u);
+    r.x0 = select(c.x - 1u, 0u, c.x == 0u);
+    r.x1 = min(c.x + 1u, P.dims_x - 1u);
+    if (D3) {
+        r.ylo = select(c.y - 1u, 0u, c.y == 0u);
+        r.yhi = min(c.y + 1u, P.dims_y - 1u);
+    }
+    r.zlo = select(c.z - 1u, 0u, c.z == 0u);
+    r.zhi = min(c.z + 1u, P.dims_z - 1u);
+    return r;
+}
+
 struct Acc {
     a: vec4<f32>,
     viscdt: f32,
@@ -176,24 +200,15 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
         inva = 1.0 / va.w;
         qa = pressure(va.w) / va.w;
     }
-    let x0 = select(own.x - 1u, 0u, own.x == 0u);
-    let x1 = min(own.x + 1u, P.dims_x - 1u);
-    var ylo = 0u;
-    var yhi = 0u;
-    if (D3) {
-        ylo = select(own.y - 1u, 0u, own.y == 0u);
-        yhi = min(own.y + 1u, P.dims_y - 1u);
-    }
-    let zlo = select(own.z - 1u, 0u, own.z == 0u);
-    let zhi = min(own.z + 1u, P.dims_z - 1u);
-    for (var z = zlo; z <= zhi; z++) {
-        for (var y = ylo; y <= yhi; y++) {
+    let rows = neighbour_rows(own);
+    for (var z = rows.zlo; z <= rows.zhi; z++) {
+        for (var y = rows.ylo; y <= rows.yhi; y++) {
             let sh_y = (f32(own.y) - f32(y)) * P.cell;
             let sh_z = (f32(own.z) - f32(z)) * P.cell;
             let pa = vec4<f32>(pa0.x, pa0.y + sh_y, pa0.z + sh_z, pa0.w);
             let row = P.dims_x * (y + P.dims_y * z);
-            let first = row + x0;
-            let last = row + x1;
+            let first = row + rows.x0;
+            let last = row + rows.x1;
             if (fluid) {
                 acc = fluid_pairs(pa, va, qa, inva, begin[nc + first], begin[nc + last + 1u], true, acc);
                 acc = fluid_pairs(pa, va, qa, inva, begin[first], begin[last + 1u], false, acc);
@@ -382,24 +397,15 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
     var m: array<array<f32, 4>, 4>;
     var rhs = array<f32, 4>(0.0, 0.0, 0.0, 0.0);
     let nc = P.n_cells;
-    let x0 = select(gc.x - 1u, 0u, gc.x == 0u);
-    let x1 = min(gc.x + 1u, P.dims_x - 1u);
-    var ylo = 0u;
-    var yhi = 0u;
-    if (D3) {
-        ylo = select(gc.y - 1u, 0u, gc.y == 0u);
-        yhi = min(gc.y + 1u, P.dims_y - 1u);
-    }
-    let zlo = select(gc.z - 1u, 0u, gc.z == 0u);
-    let zhi = min(gc.z + 1u, P.dims_z - 1u);
-    for (var z = zlo; z <= zhi; z++) {
-        for (var y = ylo; y <= yhi; y++) {
+    let rows = neighbour_rows(gc);
+    for (var z = rows.zlo; z <= rows.zhi; z++) {
+        for (var y = rows.ylo; y <= rows.yhi; y++) {
             let sh_y = (f32(gc.y) - f32(y)) * P.cell;
             let sh_z = (f32(gc.z) - f32(z)) * P.cell;
             let pa = vec4<f32>(go.x, go.y + sh_y, go.z + sh_z, f32(gc.x));
             let row = P.dims_x * (y + P.dims_y * z);
-            let lo = begin[nc + row + x0];
-            let hi = begin[nc + row + x1 + 1u];
+            let lo = begin[nc + row + rows.x0];
+            let hi = begin[nc + row + rows.x1 + 1u];
             for (var j = lo; j < hi; j++) {
                 let dr4 = separation(pa, posc[j]);
                 if (dr4.w >= P.four_h2) {
@@ -462,24 +468,15 @@ fn no_penetration(@builtin(global_invocation_id) gid: vec3<u32>) {
     let first_layer = 1.75 * DP;
     var sum = vec3<f32>(0.0);
     var count = vec3<f32>(0.0);
-    let x0 = select(own.x - 1u, 0u, own.x == 0u);
-    let x1 = min(own.x + 1u, P.dims_x - 1u);
-    var ylo = 0u;
-    var yhi = 0u;
-    if (D3) {
-        ylo = select(own.y - 1u, 0u, own.y == 0u);
-        yhi = min(own.y + 1u, P.dims_y - 1u);
-    }
-    let zlo = select(own.z - 1u, 0u, own.z == 0u);
-    let zhi = min(own.z + 1u, P.dims_z - 1u);
-    for (var z = zlo; z <= zhi; z++) {
-        for (var y = ylo; y <= yhi; y++) {
+    let rows = neighbour_rows(own);
+    for (var z = rows.zlo; z <= rows.zhi; z++) {
+        for (var y = rows.ylo; y <= rows.yhi; y++) {
             let sh_y = (f32(own.y) - f32(y)) * P.cell;
             let sh_z = (f32(own.z) - f32(z)) * P.cell;
             let pa = vec4<f32>(pa0.x, pa0.y + sh_y, pa0.z + sh_z, pa0.w);
             let row = P.dims_x * (y + P.dims_y * z);
-            let lo = begin[row + x0];
-            let hi = begin[row + x1 + 1u];
+            let lo = begin[row + rows.x0];
+            let hi = begin[row + rows.x1 + 1u];
             for (var b = lo; b < hi; b++) {
                 let dr = separation(pa, posc[b]);
                 if (dr.w >= reach2) {
