@@ -11,6 +11,8 @@
 //! cargo run --release -p surfzone-server --example box_decay -- [--dp 0.0167] [--periods 8]
 //!     [--coefh 1.2] [--outlet-density hydrostatic|extrapolated|linear] [--outlet-gauge-dp 8]
 //!     [--inlet wave|coupled-linear|coupled-wheeler] [--return-current] [--inlet-density-linear]
+//!     [--bed dbc|mdbc2] [--coefsound 10] [--profile]
+//!     [--period 1.3] [--height 0.05] [--depth 0.3] [--inlet-absorbing true|false] [--ddt 1|2]
 //! ```
 //! The overrides rewrite the box's XML; the defaults are the box's own. `--inlet coupled-*`
 //! drives a coupled inlet (`mode="coupled"`) with the same Airy wave, ramped over 2 periods,
@@ -18,6 +20,9 @@
 //! linear theory held constant above the still water level, or Wheeler-stretched (the stub's).
 //! `--return-current` subtracts the waves' depth-mean return flow from the coupled samples, as
 //! the stub does; `--inlet-density-linear` gives a coupled inlet `<imposerhop wave="linear">`.
+//! `--bed mdbc2` gives the bed `waves_irregular`'s walls: mDBC2 (`Boundary 2`, `SlipMode 3`)
+//! with `NoPenetration`. `--profile` prints each gauge's fundamental height (twice the
+//! amplitude of its Fourier component at the wave's frequency).
 
 use surfzone_engine::Simulation;
 use surfzone_engine::gauges::GaugeValue;
@@ -34,6 +39,13 @@ fn main() -> Result<(), String> {
     let mut inlet = "wave".to_string();
     let mut return_current = false;
     let mut inlet_linear = false;
+    let mut bed = "dbc".to_string();
+    let mut coefsound: Option<String> = None;
+    let mut profile = false;
+    let (mut period, mut height) = (1.3, 0.05);
+    let mut inlet_absorbing = true;
+    let mut depth = 0.3;
+    let mut ddt: Option<String> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = || args.next().ok_or(format!("{a} needs a value"));
@@ -46,10 +58,17 @@ fn main() -> Result<(), String> {
             "--inlet" => inlet = value()?,
             "--return-current" => return_current = true,
             "--inlet-density-linear" => inlet_linear = true,
+            "--bed" => bed = value()?,
+            "--coefsound" => coefsound = Some(value()?),
+            "--profile" => profile = true,
+            "--inlet-absorbing" => inlet_absorbing = value()?.parse().map_err(|e| format!("--inlet-absorbing: {e}"))?,
+            "--depth" => depth = value()?.parse().map_err(|e| format!("--depth: {e}"))?,
+            "--ddt" => ddt = Some(value()?),
+            "--period" => period = value()?.parse().map_err(|e| format!("--period: {e}"))?,
+            "--height" => height = value()?.parse().map_err(|e| format!("--height: {e}"))?,
             other => return Err(format!("unknown argument {other}")),
         }
     }
-    let (depth, period, height) = (0.3, 1.3, 0.05);
     let wave = RegularWave::new(depth, period, height, 9.81);
     let l = wave.wavelength();
     let at: Vec<f64> = (0..29).map(|i| (0.02 + i as f64 / 16.0) * l).collect();
@@ -78,6 +97,19 @@ fn main() -> Result<(), String> {
     };
     if let Some(c) = coefh {
         rewrite(r#"<coefh value="1.2" />"#, format!(r#"<coefh value="{c}" />"#))?;
+    }
+    if !inlet_absorbing {
+        let zs = box_swl(dp, depth);
+        rewrite(&format!(r#"<absorbing swl="{zs}" depth="{depth}" />"#), String::new())?;
+    }
+    if let Some(d) = ddt {
+        rewrite(
+            r#"<parameter key="DensityDT" value="2" />"#,
+            format!(r#"<parameter key="DensityDT" value="{d}" />"#),
+        )?;
+    }
+    if let Some(c) = coefsound {
+        rewrite(r#"<coefsound value="10" />"#, format!(r#"<coefsound value="{c}" />"#))?;
     }
     match density.as_deref() {
         None | Some("hydrostatic") => {}
@@ -111,6 +143,18 @@ fn main() -> Result<(), String> {
             r#"<gaugedist valuedp="8" />"#,
             format!(r#"<gaugedist valuedp="{g}" />"#),
         )?;
+    }
+    match bed.as_str() {
+        "dbc" => {}
+        "mdbc2" => rewrite(
+            r#"<parameter key="ViscoBoundFactor" value="0" />"#,
+            r#"<parameter key="ViscoBoundFactor" value="0" />
+            <parameter key="Boundary" value="2" />
+            <parameter key="SlipMode" value="3" />
+            <parameter key="NoPenetration" value="1" />"#
+                .into(),
+        )?,
+        other => return Err(format!("--bed {other}: dbc or mdbc2")),
     }
     let scene = surfzone_engine::Scene::from_xml(&xml, "box_decay.xml").map_err(|e| e.to_string())?;
     let mut sim = Simulation::new(&scene)?;
@@ -162,6 +206,18 @@ fn main() -> Result<(), String> {
         .iter()
         .map(|x| surfzone_server::validate_inout::box_gauge_x(dp, *x) + 0.5 * dp)
         .collect();
+    if profile {
+        for (x, r) in xs.iter().zip(&records) {
+            let (mut a, mut b) = (0.0, 0.0);
+            for (i, e) in r.iter().enumerate() {
+                let phase = wave.omega * i as f64 * dt;
+                a += e * phase.cos();
+                b += e * phase.sin();
+            }
+            let h = 4.0 * (a * a + b * b).sqrt() / r.len() as f64;
+            println!("x/L {:.3} fundamental H {h:.4} m", x / l);
+        }
+    }
     let fit = reflection::fit_decaying(&xs, &records, dt, wave.omega, wave.k)?;
     let excluded = sim.excluded().len();
     println!("inlet {inlet}");

@@ -517,7 +517,12 @@ pub fn long_scene_xml(mode: Mode) -> String {
 /// 0.2855, 0.2858 m against 0.2820 m in still water, with the fluid's mean density (1001.3
 /// kg/m³) and the particles in front of the damping zone (404–423) steady throughout
 /// (2026-12-14): the offset is there from the first periods, the drift is what grows after.
-/// The offset is reported beside it.
+/// The offset is reported beside it, and so are the fluid's mean density and its particles in
+/// front of the damping zone (sampled once a period, at the same phase) over both windows. In
+/// the full run the level rose 1.16 % of the depth (3 mm, 0.15 dp) while the density held
+/// (1001.23, 1001.25 kg/m³) and the water in front of the damping zone grew by 0.44 % (1054.6
+/// to 1059.2 particles): a third of the rise is water that moved out of the damping zone, the
+/// rest the wave field's own mean at that gauge (2026-12-14, 939 s, 1 thread).
 pub fn awas_long(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let wall = std::time::Instant::now();
     let f = long_flume(mode);
@@ -528,7 +533,8 @@ pub fn awas_long(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let t_end = long_periods(mode) * PERIOD;
     let t_from = t_end - 10.0 * PERIOD;
     let early = (10.0 * PERIOD, 20.0 * PERIOD);
-    let (paddle, level, level0, steps, mass, excluded) = in_pool(threads, || -> Result<_, CliError> {
+    let damping_start = f.damping.map_or(f64::INFINITY, |d| d.0);
+    let (paddle, level, level0, fluid, steps, mass, excluded) = in_pool(threads, || -> Result<_, CliError> {
         use surfzone_engine::Backend;
         let mut sim = Simulation::new(&scene).map_err(CliError::Other)?;
         let m0 = sim.fluid_mass();
@@ -537,9 +543,24 @@ pub fn awas_long(mode: Mode, threads: usize) -> Result<Report, CliError> {
             _ => f64::NAN,
         };
         let (mut paddle, mut level) = (Vec::new(), Vec::new());
+        // Once a period: the fluid's mean density and its particles in front of the damping
+        // zone, to tell a level that moved from a reading that moved.
+        let mut fluid = Vec::new();
         while sim.time() < t_end {
             sim.step().map_err(|e| CliError::Numerical(e.to_string()))?;
             let t = sim.time();
+            if t >= fluid.len() as f64 * PERIOD {
+                let p = sim.particles();
+                let (mut rho, mut n, mut front) = (0.0, 0usize, 0usize);
+                for i in 0..p.len() {
+                    if p.kind[i].is_fluid() {
+                        rho += f64::from(p.rho[i]);
+                        n += 1;
+                        front += usize::from(p.pos[i].x < damping_start);
+                    }
+                }
+                fluid.push((t, rho / n.max(1) as f64, front as f64));
+            }
             if t >= t_from {
                 paddle.push((t, sim.bodies()[0].applied().x));
             }
@@ -553,6 +574,7 @@ pub fn awas_long(mode: Mode, threads: usize) -> Result<Report, CliError> {
             paddle,
             level,
             level0,
+            fluid,
             sim.steps(),
             (m0, sim.fluid_mass()),
             sim.excluded().len(),
@@ -569,6 +591,17 @@ pub fn awas_long(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let within = |r: &[(f64, f64)], (a, b): (f64, f64)| -> Vec<(f64, f64)> {
         r.iter().copied().filter(|&(t, _)| t >= a && t <= b).collect()
     };
+    // The once-a-period samples' means over a window: (density, particles in front).
+    let fluid_mean = |(a, b): (f64, f64)| {
+        let w: Vec<_> = fluid.iter().filter(|s| s.0 >= a && s.0 <= b).collect();
+        let n = w.len().max(1) as f64;
+        (
+            w.iter().map(|s| s.1).sum::<f64>() / n,
+            w.iter().map(|s| s.2).sum::<f64>() / n,
+        )
+    };
+    let (rho_early, front_early) = fluid_mean(early);
+    let (rho_late, front_late) = fluid_mean((t_from, t_end));
     let x_mean = time_mean(&paddle);
     let z_mean = time_mean(&within(&level, (t_from, t_end)));
     let z_early = time_mean(&within(&level, early));
@@ -588,7 +621,7 @@ pub fn awas_long(mode: Mode, threads: usize) -> Result<Report, CliError> {
             (z_mean - z_early) / f.depth,
             0.01,
             &format!(
-                "gauge 0.5 L from the paddle: mean {z_mean:.4} m over the last 10 periods vs {z_early:.4} m over periods 10-20; the still-water reading was {level0:.4} m (offset of the last 10 periods {:+.2} % of the depth)",
+                "gauge 0.5 L from the paddle: mean {z_mean:.4} m over the last 10 periods vs {z_early:.4} m over periods 10-20; the still-water reading was {level0:.4} m (offset of the last 10 periods {:+.2} % of the depth); the fluid's mean density {rho_early:.2} then {rho_late:.2} kg/m3, its particles in front of the damping zone {front_early:.1} then {front_late:.1}",
                 100.0 * (z_mean - level0) / f.depth
             ),
         ),
