@@ -13,6 +13,7 @@
 //!     [--inlet wave|coupled-linear|coupled-wheeler] [--return-current] [--inlet-density-linear]
 //!     [--bed dbc|mdbc2] [--coefsound 10] [--profile]
 //!     [--period 1.3] [--height 0.05] [--depth 0.3] [--inlet-absorbing true|false] [--ddt 1|2]
+//!     [--velocity]
 //! ```
 //! The overrides rewrite the box's XML; the defaults are the box's own. `--inlet coupled-*`
 //! drives a coupled inlet (`mode="coupled"`) with the same Airy wave, ramped over 2 periods,
@@ -22,7 +23,10 @@
 //! the stub does; `--inlet-density-linear` gives a coupled inlet `<imposerhop wave="linear">`.
 //! `--bed mdbc2` gives the bed `waves_irregular`'s walls: mDBC2 (`Boundary 2`, `SlipMode 3`)
 //! with `NoPenetration`. `--profile` prints each gauge's fundamental height (twice the
-//! amplitude of its Fourier component at the wave's frequency).
+//! amplitude of its Fourier component at the wave's frequency). `--velocity` adds a velocity
+//! gauge at mid-depth under each SWL gauge and fits the horizontal velocity the same way, as the
+//! height a linear wave with that velocity amplitude has: a second instrument, free of the SWL
+//! gauge's mass threshold at the surface.
 
 use surfzone_engine::Simulation;
 use surfzone_engine::gauges::GaugeValue;
@@ -44,6 +48,7 @@ fn main() -> Result<(), String> {
     let mut profile = false;
     let (mut period, mut height) = (1.3, 0.05);
     let mut inlet_absorbing = true;
+    let mut velocity = false;
     let mut depth = 0.3;
     let mut ddt: Option<String> = None;
     let mut args = std::env::args().skip(1);
@@ -62,6 +67,7 @@ fn main() -> Result<(), String> {
             "--coefsound" => coefsound = Some(value()?),
             "--profile" => profile = true,
             "--inlet-absorbing" => inlet_absorbing = value()?.parse().map_err(|e| format!("--inlet-absorbing: {e}"))?,
+            "--velocity" => velocity = true,
             "--depth" => depth = value()?.parse().map_err(|e| format!("--depth: {e}"))?,
             "--ddt" => ddt = Some(value()?),
             "--period" => period = value()?.parse().map_err(|e| format!("--period: {e}"))?,
@@ -156,6 +162,21 @@ fn main() -> Result<(), String> {
         )?,
         other => return Err(format!("--bed {other}: dbc or mdbc2")),
     }
+    let z_mid = box_swl(dp, depth) - 0.5 * depth;
+    if velocity {
+        let gauges: String = at
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| {
+                format!(
+                    r#"<velocity name="u{k}"><point x="{}" y="0" z="{z_mid}" /></velocity>
+"#,
+                    surfzone_server::validate_inout::box_gauge_x(dp, x)
+                )
+            })
+            .collect();
+        rewrite("</gauges>", format!("{gauges}</gauges>"))?;
+    }
     let scene = surfzone_engine::Scene::from_xml(&xml, "box_decay.xml").map_err(|e| e.to_string())?;
     let mut sim = Simulation::new(&scene)?;
     let swl = box_swl(dp, depth);
@@ -196,8 +217,10 @@ fn main() -> Result<(), String> {
         // One sample per dt from t0, each at the first step past its time.
         if sim.time() >= t0 + records[0].len() as f64 * dt {
             for (k, v) in sim.measure(&scene.gauges).into_iter().enumerate() {
-                if let GaugeValue::Swl(p) = v {
-                    records[k].push(p.z - swl);
+                match v {
+                    GaugeValue::Swl(p) => records[k].push(p.z - swl),
+                    GaugeValue::Velocity(u) => records[k].push(u.x),
+                    _ => {}
                 }
             }
         }
@@ -206,6 +229,11 @@ fn main() -> Result<(), String> {
         .iter()
         .map(|x| surfzone_server::validate_inout::box_gauge_x(dp, *x) + 0.5 * dp)
         .collect();
+    let (records, u_records) = {
+        let mut r = records;
+        let u = r.split_off(at.len());
+        (r, u)
+    };
     if profile {
         for (x, r) in xs.iter().zip(&records) {
             let (mut a, mut b) = (0.0, 0.0);
@@ -238,6 +266,20 @@ fn main() -> Result<(), String> {
         fit.k_ratio,
         fit.rms
     );
+    if velocity {
+        // u = (ω H/2) cosh(k(z − z_bed))/sinh(kd) under a linear wave of height H (the fit
+        // gives twice the amplitude, as for η).
+        let to_h = (wave.k * depth).sinh() / (wave.omega * (wave.k * (z_mid - (swl - depth))).cosh());
+        let fu = reflection::fit_decaying(&xs, &u_records, dt, wave.omega, wave.k)?;
+        println!(
+            "from u at mid-depth: incident H {:.4} m ({:+.1} %), lost per wavelength {:.1} %, Kr {:.1} %, k/k_linear {:.3}",
+            fu.incident * to_h,
+            100.0 * (fu.incident * to_h / height - 1.0),
+            100.0 * fu.loss_over(l),
+            100.0 * fu.kr(),
+            fu.k_ratio
+        );
+    }
     Ok(())
 }
 
