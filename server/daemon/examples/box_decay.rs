@@ -2,7 +2,7 @@
 //! the harness behind `validate_inout::box_xml`'s choices (coefh 1.2, the outlet's hydrostatic
 //! density and its gauge 8 dp in).
 //!
-//! An Airy wave (H 0.05 m, T 1.3 s, d 0.3 m: kd 0.96, the coupled demo's) enters a box 2 L long
+//! An Airy wave (Stokes 2nd order with `--theory stokes2`; H 0.05 m, T 1.3 s, d 0.3 m: kd 0.96, the coupled demo's) enters a box 2 L long
 //! through an inlet (`mode="wave"`) and leaves through the absorbing outlet; 29 SWL gauges from
 //! 0.02 L to 1.77 L every L/16. Over the last 3 of `--periods` periods (the first two ramp),
 //! `reflection::fit_decaying` fits an incident wave decaying from the inlet and a reflected one.
@@ -13,7 +13,7 @@
 //!     [--inlet wave|coupled-linear|coupled-wheeler] [--return-current] [--inlet-density-linear]
 //!     [--bed dbc|mdbc2] [--coefsound 10] [--profile]
 //!     [--period 1.3] [--height 0.05] [--depth 0.3] [--inlet-absorbing true|false] [--ddt 1|2]
-//!     [--velocity]
+//!     [--velocity] [--theory airy|stokes2]
 //! ```
 //! The overrides rewrite the box's XML; the defaults are the box's own. `--inlet coupled-*`
 //! drives a coupled inlet (`mode="coupled"`) with the same Airy wave, ramped over 2 periods,
@@ -49,6 +49,7 @@ fn main() -> Result<(), String> {
     let (mut period, mut height) = (1.3, 0.05);
     let mut inlet_absorbing = true;
     let mut velocity = false;
+    let mut theory = "airy".to_string();
     let mut depth = 0.3;
     let mut ddt: Option<String> = None;
     let mut args = std::env::args().skip(1);
@@ -68,6 +69,7 @@ fn main() -> Result<(), String> {
             "--profile" => profile = true,
             "--inlet-absorbing" => inlet_absorbing = value()?.parse().map_err(|e| format!("--inlet-absorbing: {e}"))?,
             "--velocity" => velocity = true,
+            "--theory" => theory = value()?,
             "--depth" => depth = value()?.parse().map_err(|e| format!("--depth: {e}"))?,
             "--ddt" => ddt = Some(value()?),
             "--period" => period = value()?.parse().map_err(|e| format!("--period: {e}"))?,
@@ -93,7 +95,7 @@ fn main() -> Result<(), String> {
         gauges: at.clone(),
         time_max: periods * period,
     })
-    .replace(r#"theory="stokes2""#, r#"theory="airy""#);
+    .replace(r#"theory="stokes2""#, &format!(r#"theory="{theory}""#));
     let mut rewrite = |from: &str, to: String| -> Result<(), String> {
         if !xml.contains(from) {
             return Err(format!("the box's XML has no {from}"));
