@@ -86,7 +86,7 @@ pub const ALL: &[Validation] = &[
     },
     Validation {
         name: "waves_flap",
-        about: "flap flume (hinge on the bed), H = 0.08 m: incident H within 3 % (dp 0.01), Kr < 5 % with AWAS + damping, >= 3x without",
+        about: "flap flume (hinge on the bed), H = 0.08 m: incident H within 3 % (dp 0.008, H/dp 10), Kr < 5 % with AWAS + damping, >= 3x without",
         run: crate::validate_waves::waves_flap,
         scene: crate::validate_waves::flap_scene_xml,
     },
