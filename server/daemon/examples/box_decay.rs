@@ -231,20 +231,10 @@ fn main() -> Result<(), String> {
         .iter()
         .map(|x| surfzone_server::validate_inout::box_gauge_x(dp, *x) + 0.5 * dp)
         .collect();
-    let (records, u_records) = {
-        let mut r = records;
-        let u = r.split_off(at.len());
-        (r, u)
-    };
+    let u_records = records.split_off(at.len());
     if profile {
         for (x, r) in xs.iter().zip(&records) {
-            let (mut a, mut b) = (0.0, 0.0);
-            for (i, e) in r.iter().enumerate() {
-                let phase = wave.omega * i as f64 * dt;
-                a += e * phase.cos();
-                b += e * phase.sin();
-            }
-            let h = 4.0 * (a * a + b * b).sqrt() / r.len() as f64;
+            let h = reflection::component_height(r, dt, wave.omega);
             println!("x/L {:.3} fundamental H {h:.4} m", x / l);
         }
     }

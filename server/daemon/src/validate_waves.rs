@@ -543,52 +543,54 @@ pub fn awas_long(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let t_from = t_end - 10.0 * PERIOD;
     let early = (10.0 * PERIOD, 20.0 * PERIOD);
     let damping_start = f.damping.map_or(f64::INFINITY, |d| d.0);
-    let (paddle, level, level0, fluid, steps, mass, excluded) = in_pool(threads, || -> Result<_, CliError> {
-        use surfzone_engine::Backend;
-        let mut sim = Simulation::new(&scene).map_err(CliError::Other)?;
-        let m0 = sim.fluid_mass();
-        let level0 = match sim.measure(&scene.gauges)[0] {
-            GaugeValue::Swl(p) => p.z,
-            _ => f64::NAN,
-        };
-        let (mut paddle, mut level) = (Vec::new(), Vec::new());
-        // Once a period: the fluid's mean density and its particles in front of the damping
-        // zone, to tell a level that moved from a reading that moved.
-        let mut fluid = Vec::new();
-        while sim.time() < t_end {
-            sim.step().map_err(|e| CliError::Numerical(e.to_string()))?;
-            let t = sim.time();
-            if t >= fluid.len() as f64 * PERIOD {
-                let p = sim.particles();
-                let (mut rho, mut n, mut front) = (0.0, 0usize, 0usize);
-                for i in 0..p.len() {
-                    if p.kind[i].is_fluid() {
-                        rho += f64::from(p.rho[i]);
-                        n += 1;
-                        front += usize::from(p.pos[i].x < damping_start);
+    let (paddle, level, level0, (density, front), steps, mass, excluded) =
+        in_pool(threads, || -> Result<_, CliError> {
+            use surfzone_engine::Backend;
+            let mut sim = Simulation::new(&scene).map_err(CliError::Other)?;
+            let m0 = sim.fluid_mass();
+            let level0 = match sim.measure(&scene.gauges)[0] {
+                GaugeValue::Swl(p) => p.z,
+                _ => f64::NAN,
+            };
+            let (mut paddle, mut level) = (Vec::new(), Vec::new());
+            // Once a period: the fluid's mean density and its particles in front of the damping
+            // zone, to tell a level that moved from a reading that moved.
+            let (mut density, mut front) = (Vec::new(), Vec::new());
+            while sim.time() < t_end {
+                sim.step().map_err(|e| CliError::Numerical(e.to_string()))?;
+                let t = sim.time();
+                if t >= density.len() as f64 * PERIOD {
+                    let p = sim.particles();
+                    let (mut rho, mut n, mut ahead) = (0.0, 0usize, 0usize);
+                    for i in 0..p.len() {
+                        if p.kind[i].is_fluid() {
+                            rho += f64::from(p.rho[i]);
+                            n += 1;
+                            ahead += usize::from(p.pos[i].x < damping_start);
+                        }
                     }
+                    density.push((t, rho / n.max(1) as f64));
+                    front.push((t, ahead as f64));
                 }
-                fluid.push((t, rho / n.max(1) as f64, front as f64));
+                if t >= early.0 {
+                    paddle.push((t, sim.bodies()[0].applied().x));
+                }
+                if t >= early.0
+                    && let GaugeValue::Swl(p) = sim.measure(&scene.gauges)[0]
+                {
+                    level.push((t, p.z));
+                }
             }
-            if t >= early.0 {
-                paddle.push((t, sim.bodies()[0].applied().x));
-            }
-            if t >= early.0
-                && let GaugeValue::Swl(p) = sim.measure(&scene.gauges)[0]
-            {
-                level.push((t, p.z));
-            }
-        }
-        Ok((
-            paddle,
-            level,
-            level0,
-            fluid,
-            sim.steps(),
-            (m0, sim.fluid_mass()),
-            sim.excluded().len(),
-        ))
-    })??;
+            Ok((
+                paddle,
+                level,
+                level0,
+                (density, front),
+                sim.steps(),
+                (m0, sim.fluid_mass()),
+                sim.excluded().len(),
+            ))
+        })??;
     // Time means over the last 10 periods (records at every step: weight by the step).
     let time_mean = |r: &[(f64, f64)]| {
         let mut num = 0.0;
@@ -600,49 +602,34 @@ pub fn awas_long(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let within = |r: &[(f64, f64)], (a, b): (f64, f64)| -> Vec<(f64, f64)> {
         r.iter().copied().filter(|&(t, _)| t >= a && t <= b).collect()
     };
-    // The once-a-period samples' means over a window: (density, particles in front).
-    let fluid_mean = |(a, b): (f64, f64)| {
-        let w: Vec<_> = fluid.iter().filter(|s| s.0 >= a && s.0 <= b).collect();
-        let n = w.len().max(1) as f64;
-        (
-            w.iter().map(|s| s.1).sum::<f64>() / n,
-            w.iter().map(|s| s.2).sum::<f64>() / n,
-        )
+    // The means of a record over `n` equal windows of (a, b).
+    let means = |r: &[(f64, f64)], (a, b): (f64, f64), n: usize| -> Vec<f64> {
+        let w = (b - a) / n as f64;
+        (0..n)
+            .map(|k| time_mean(&within(r, (a + k as f64 * w, a + (k + 1) as f64 * w))))
+            .collect()
     };
-    let (rho_early, front_early) = fluid_mean(early);
-    let (rho_late, front_late) = fluid_mean((t_from, t_end));
+    let rho = |window| means(&density, window, 1)[0];
     let x_mean = time_mean(&within(&paddle, (t_from, t_end)));
     let z_mean = time_mean(&within(&level, (t_from, t_end)));
     let z_early = time_mean(&within(&level, early));
     // The criterion: over the run's second half (after as long a spin-up), the means of its
     // five equal windows (10 periods each in full, 5 reduced) lie within 1 % of the depth of
     // each other.
-    let half = 0.5 * t_end;
-    let fifth = (t_end - half) / 5.0;
-    let second_half: Vec<f64> = (0..5)
-        .map(|k| {
-            time_mean(&within(
-                &level,
-                (half + k as f64 * fifth, half + (k + 1) as f64 * fifth),
-            ))
-        })
-        .collect();
+    let second_half = means(&level, (0.5 * t_end, t_end), 5);
     let spread =
         second_half.iter().fold(f64::MIN, |a, &b| a.max(b)) - second_half.iter().fold(f64::MAX, |a, &b| a.min(b));
-    // The level's 10-period means from period 10 on, in mm above the still-water reading: does
-    // it grow throughout or settle?
-    // And the paddle's, in mm: a paddle standing back moves the level with it.
-    let decade = |k: usize| (10.0 * k as f64 * PERIOD, 10.0 * (k + 1) as f64 * PERIOD);
-    let n_decades = (long_periods(mode) / 10.0) as usize;
-    let decades: Vec<String> = (1..n_decades)
-        .map(|k| format!("{:+.1}", 1e3 * (time_mean(&within(&level, decade(k))) - level0)))
-        .collect();
-    let paddle_decades: Vec<String> = (1..n_decades)
-        .map(|k| format!("{:+.1}", 1e3 * time_mean(&within(&paddle, decade(k)))))
-        .collect();
-    let front_decades: Vec<String> = (1..n_decades)
-        .map(|k| format!("{:.1}", fluid_mean(decade(k)).1))
-        .collect();
+    // The 10-period means from period 10 on: the level's and the paddle's (a paddle standing
+    // back moves the level with it) in mm, the level's above the still-water reading, and the
+    // fluid particles in front of the damping zone. Does the flume drift throughout or settle?
+    let decades = long_periods(mode) as usize / 10 - 1;
+    let listed = |v: &[f64], scale: f64, offset: f64| -> String {
+        v.iter()
+            .map(|x| format!("{:+.1}", scale * (x - offset)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let from_10 = (early.0, t_end);
     let metrics = vec![
         metric(
             "mean paddle position / stroke",
@@ -659,18 +646,16 @@ pub fn awas_long(mode: Mode, threads: usize) -> Result<Report, CliError> {
             spread / f.depth,
             0.01,
             &format!(
-                "gauge 0.5 L from the paddle: the second half's five window means {} mm above the still-water reading, spread {:.1} mm; from periods 10-20 ({z_early:.4} m) to the last 10 ({z_mean:.4} m) {:+.2} % of the depth; the still-water reading was {level0:.4} m (offset of the last 10 periods {:+.2} % of the depth); the fluid's mean density {rho_early:.2} then {rho_late:.2} kg/m3, its particles in front of the damping zone {front_early:.1} then {front_late:.1}; 10-period means from period 10 on, mm above the still-water reading: {}; the paddle's, mm: {}; the particles in front of the damping zone: {}",
-                second_half
-                    .iter()
-                    .map(|z| format!("{:+.1}", 1e3 * (z - level0)))
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                "gauge 0.5 L from the paddle: the second half's five window means {} mm above the still-water reading, spread {:.1} mm; from periods 10-20 ({z_early:.4} m) to the last 10 ({z_mean:.4} m) {:+.2} % of the depth; the still-water reading was {level0:.4} m (offset of the last 10 periods {:+.2} % of the depth); the fluid's mean density {:.2} over periods 10-20, {:.2} over the last 10 kg/m3; 10-period means from period 10 on, mm above the still-water reading: {}; the paddle's, mm: {}; the particles in front of the damping zone: {}",
+                listed(&second_half, 1e3, level0),
                 1e3 * spread,
                 100.0 * (z_mean - z_early) / f.depth,
                 100.0 * (z_mean - level0) / f.depth,
-                decades.join(", "),
-                paddle_decades.join(", "),
-                front_decades.join(", ")
+                rho(early),
+                rho((t_from, t_end)),
+                listed(&means(&level, from_10, decades), 1e3, level0),
+                listed(&means(&paddle, from_10, decades), 1e3, 0.0),
+                listed(&means(&front, from_10, decades), 1.0, 0.0)
             ),
         ),
         metric("fluid particles lost", excluded as f64, 0.0, ""),
@@ -767,15 +752,7 @@ pub fn decay_scene_xml(mode: Mode) -> String {
 /// The height of the fundamental in `eta` (uniform samples over whole periods of `PERIOD`):
 /// twice the amplitude of its Fourier component.
 fn fundamental_height(eta: &[f64], dt: f64) -> f64 {
-    let w = 2.0 * std::f64::consts::PI / PERIOD;
-    let (mut a, mut b) = (0.0, 0.0);
-    for (i, z) in eta.iter().enumerate() {
-        let t = i as f64 * dt;
-        a += z * (w * t).cos();
-        b += z * (w * t).sin();
-    }
-    let n = eta.len() as f64;
-    2.0 * (2.0 / n) * (a * a + b * b).sqrt()
+    reflection::component_height(eta, dt, std::f64::consts::TAU / PERIOD)
 }
 
 /// `waves_decay`: how much height the regular wave keeps along the flume, with mDBC and with

@@ -195,6 +195,22 @@ impl DecayFit {
     }
 }
 
+/// The complex amplitude of angular frequency ω in `record` (uniform samples every `dt`, over
+/// whole periods of ω): (2/n) Σ e_i exp(−iω i dt).
+pub fn component(record: &[f64], dt: f64, omega: f64) -> Complex64 {
+    let sum: Complex64 = record
+        .iter()
+        .enumerate()
+        .map(|(i, e)| Complex64::from_polar(*e, -omega * i as f64 * dt))
+        .sum();
+    sum * (2.0 / record.len() as f64)
+}
+
+/// The height of ω's component in `record`: twice its amplitude ([`component`]).
+pub fn component_height(record: &[f64], dt: f64, omega: f64) -> f64 {
+    2.0 * component(record, dt, omega).norm()
+}
+
 /// Fits [`DecayFit`] to records sampled every `dt` over whole periods of ω at gauges `xs`: I
 /// and R by least squares for each (α, κ) on a grid (α from 0 to 3/span in 600 steps, κ/k from
 /// 0.95 to 1.05 in steps of 0.001), keeping the pair of least residual. Needs at least four
@@ -211,17 +227,7 @@ pub fn fit_decaying(xs: &[f64], records: &[Vec<f64>], dt: f64, omega: f64, k: f6
     if span.is_nan() || span * k <= std::f64::consts::PI {
         return Err(format!("the gauges span {span} m, less than half a wavelength"));
     }
-    let z: Vec<Complex64> = records
-        .iter()
-        .map(|r| {
-            let sum: Complex64 = r
-                .iter()
-                .enumerate()
-                .map(|(i, e)| Complex64::from_polar(*e, -omega * i as f64 * dt))
-                .sum();
-            sum * (2.0 / r.len() as f64)
-        })
-        .collect();
+    let z: Vec<Complex64> = records.iter().map(|r| component(r, dt, omega)).collect();
     let mut best: Option<(f64, DecayFit)> = None;
     for ik in -50..=50 {
         let ratio = 1.0 + 0.001 * ik as f64;
