@@ -350,6 +350,66 @@ fn wave_zones() {
     assert!(e.contains("mode=\"wave\"") && e.contains("imposevelocity"), "{e}");
 }
 
+/// `<wave theory="stream">`: the zone's surface and kinematics are the stream-function wave's
+/// (`waves::stream`, solved with the zone's terms) with its crest at the plane at t = 0, the
+/// velocity taken no higher than the wave's own surface, less the wave's mean volume flux
+/// (c d − Q)/d; `terms` belongs to the stream theory only and a wave the method cannot solve is
+/// refused naming the element.
+#[test]
+fn stream_function_wave_zones() {
+    use surfzone_engine::inout::ZoneInput;
+    use surfzone_engine::waves::stream::{Given, StreamWave};
+    let base = example("inout_current.xml").replacen(
+        "<imposezsurf mode=\"0\">\n                        <zsurf value=\"0.31\" />\n                    </imposezsurf>",
+        "<imposezsurf mode=\"wave\" />",
+        1,
+    );
+    let with = |wave: &str| {
+        base.replacen(
+            "<imposevelocity mode=\"0\">\n                        <velocity v=\"0.2\" />",
+            &format!("<imposevelocity mode=\"wave\">\n{wave}"),
+            1,
+        )
+    };
+    let xml = with(r#"<wave theory="stream" height="0.1" period="1.2" depth="0.3" swl="0.31" ramp="0" terms="16" />"#);
+    let s = scene(&xml);
+    let z = &s.inout.as_ref().expect("zones").zones[0];
+    let w = StreamWave::solve(0.1, 0.3, Given::Period(1.2), 16, 9.81).expect("solves");
+    let back = (w.celerity * 0.3 - w.q) / 0.3;
+    assert!(back > 0.0 && back < 0.05, "mean flux {back}");
+    // The crest at the plane at t = 0, higher than half the height above the still level.
+    let crest = z.zsurf(0.0).expect("surface") - 0.31;
+    assert!(
+        (crest - (w.surface(0.0) - 0.3)).abs() < 1e-12 && crest > 0.055,
+        "{crest}"
+    );
+    // A quarter period on, the plane is at X = −L/4.
+    let t = 0.3;
+    let x = -w.wavelength / 4.0;
+    assert!((z.zsurf(t).expect("surface") - 0.31 - (w.surface(x) - 0.3)).abs() < 1e-12);
+    // Under the crest, at mid-depth and above the surface (clamped to it).
+    for (zabs, zb) in [(0.16, 0.15), (0.5, w.surface(0.0))] {
+        let v = z.velocity(0.0, glam::DVec3::new(-0.01, 0.0, zabs)).expect("wave");
+        let (u, ww) = w.velocity(0.0, zb);
+        assert!(
+            (v.x - (u - back)).abs() < 1e-9 && (v.z - ww).abs() < 1e-9,
+            "{v} vs {u}, {ww}"
+        );
+    }
+    let e = err(&with(
+        r#"<wave theory="airy" height="0.04" period="1.2" depth="0.3" swl="0.31" terms="16" />"#,
+    ));
+    assert!(e.contains("terms") && e.contains("stream"), "{e}");
+    let e = err(&with(
+        r#"<wave theory="stream" height="0.04" period="1.2" depth="0.3" swl="0.31" terms="1" />"#,
+    ));
+    assert!(e.contains("terms must be 2..64"), "{e}");
+    let e = err(&with(
+        r#"<wave theory="cnoidal" height="0.04" period="1.2" depth="0.3" swl="0.31" />"#,
+    ));
+    assert!(e.contains("airy, stokes2 or stream"), "{e}");
+}
+
 /// surfzone's coupled zones: `<imposevelocity mode="coupled">` declares the grid a coupling
 /// peer fills (levels from the bed to zmax, η at the plane and the absorbing gauge), and bad
 /// declarations are refused naming the rule.

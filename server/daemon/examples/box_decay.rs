@@ -13,7 +13,7 @@
 //!     [--inlet wave|coupled-linear|coupled-wheeler] [--return-current] [--inlet-density-linear]
 //!     [--bed dbc|mdbc2] [--coefsound 10] [--profile]
 //!     [--period 1.3] [--height 0.05] [--depth 0.3] [--inlet-absorbing true|false] [--ddt 1|2]
-//!     [--velocity] [--theory airy|stokes2]
+//!     [--velocity] [--theory airy|stokes2] [--cfl 0.2]
 //! ```
 //! The overrides rewrite the box's XML; the defaults are the box's own. `--inlet coupled-*`
 //! drives a coupled inlet (`mode="coupled"`) with the same Airy wave, ramped over 2 periods,
@@ -52,6 +52,7 @@ fn main() -> Result<(), String> {
     let mut theory = "airy".to_string();
     let mut depth = 0.3;
     let mut ddt: Option<String> = None;
+    let mut cfl: Option<String> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = || args.next().ok_or(format!("{a} needs a value"));
@@ -72,6 +73,7 @@ fn main() -> Result<(), String> {
             "--theory" => theory = value()?,
             "--depth" => depth = value()?.parse().map_err(|e| format!("--depth: {e}"))?,
             "--ddt" => ddt = Some(value()?),
+            "--cfl" => cfl = Some(value()?),
             "--period" => period = value()?.parse().map_err(|e| format!("--period: {e}"))?,
             "--height" => height = value()?.parse().map_err(|e| format!("--height: {e}"))?,
             other => return Err(format!("unknown argument {other}")),
@@ -115,6 +117,9 @@ fn main() -> Result<(), String> {
             r#"<parameter key="DensityDT" value="2" />"#,
             format!(r#"<parameter key="DensityDT" value="{d}" />"#),
         )?;
+    }
+    if let Some(c) = cfl {
+        rewrite(r#"<cflnumber value="0.2" />"#, format!(r#"<cflnumber value="{c}" />"#))?;
     }
     if let Some(c) = coefsound {
         rewrite(r#"<coefsound value="10" />"#, format!(r#"<coefsound value="{c}" />"#))?;
@@ -283,6 +288,7 @@ fn theory_sample(wave: &WaveZone, t: f64, levels: &[f64], xi: &[f64], eta_xi: &[
     let swl = wave.swl;
     let d = match &wave.sea {
         WaveSea::Regular { wave, .. } => wave.depth,
+        WaveSea::Stream { wave, .. } => wave.depth,
         WaveSea::Irregular(sea) => sea.depth,
     };
     let (u, w) = xi

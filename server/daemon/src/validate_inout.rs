@@ -415,7 +415,7 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let (wave, swl) = match &zone.velocity {
         VelocityMode::Wave(w) => match &w.sea {
             WaveSea::Regular { wave, .. } => (*wave, w.swl),
-            WaveSea::Irregular(_) => unreachable!("a regular box"),
+            WaveSea::Stream { .. } | WaveSea::Irregular(_) => unreachable!("a Stokes box"),
         },
         _ => unreachable!("the inlet makes waves"),
     };

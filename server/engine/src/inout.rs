@@ -312,8 +312,26 @@ pub enum WaveSea {
         order: u8,
         phase: f64,
     },
+    /// A steep regular wave by the stream-function method (`waves::stream`), its crest at the
+    /// plane at t = −phase/ω. Its kinematics hold up to the wave's own surface, so none is
+    /// taken at the still water level.
+    Stream {
+        wave: Box<crate::waves::stream::StreamWave>,
+        phase: f64,
+    },
     /// A linear irregular sea (its components' phases as drawn).
     Irregular(crate::waves::irregular::IrregularSea),
+}
+
+impl WaveSea {
+    /// The regular wave's period, or the sea's peak period.
+    pub fn period(&self) -> f64 {
+        match self {
+            WaveSea::Regular { wave, .. } => wave.period,
+            WaveSea::Stream { wave, .. } => wave.period,
+            WaveSea::Irregular(sea) => sea.spectrum.tp,
+        }
+    }
 }
 
 /// A wave entering a zone: the sea, the still water level, a ramp over the first `ramp`
@@ -352,6 +370,10 @@ impl WaveZone {
                 let th = wave.k * xi - wave.omega * t - phase;
                 if *order == 2 { wave.eta2(th) } else { wave.eta1(th) }
             }
+            WaveSea::Stream { wave, phase } => {
+                let omega = 2.0 * std::f64::consts::PI / wave.period;
+                wave.surface(xi - (omega * t + phase) / wave.k) - wave.depth
+            }
             WaveSea::Irregular(sea) => sea.eta(xi, t),
         };
         self.ramp_at(t) * e
@@ -369,6 +391,17 @@ impl WaveZone {
                     wave.velocity1(th, zr)
                 };
                 let back = wave.g * wave.height * wave.height / (8.0 * wave.celerity() * wave.depth);
+                (u, w, back)
+            }
+            WaveSea::Stream { wave, phase } => {
+                let omega = 2.0 * std::f64::consts::PI / wave.period;
+                let x = xi - (omega * t + phase) / wave.k;
+                // Above the bed, no higher than the wave's own surface there.
+                let zb = (z - self.swl + wave.depth).clamp(0.0, wave.surface(x));
+                let (u, w) = wave.velocity(x, zb);
+                // The mean volume flux in the fixed frame, c d − Q (Stokes's first definition:
+                // no mean Eulerian current), returned as a depth-mean flow.
+                let back = (wave.celerity * wave.depth - wave.q) / wave.depth;
                 (u, w, back)
             }
             WaveSea::Irregular(sea) => {

@@ -232,10 +232,7 @@ fn read_zone(el: &El, three_d: bool, dp: f64, y2d: f64, g: f64, files: DataFiles
                 Some(t) if t > 0.0 && t.is_finite() => Some(t),
                 Some(t) => return Err(a.attr_err("period", format!("<absorbing> period must be > 0, got {t}"))),
                 None => match &velocity {
-                    VelocityMode::Wave(w) => Some(match &w.sea {
-                        WaveSea::Regular { wave, .. } => wave.period,
-                        WaveSea::Irregular(sea) => sea.spectrum.tp,
-                    }),
+                    VelocityMode::Wave(w) => Some(w.sea.period()),
                     _ => None,
                 },
             };
@@ -923,8 +920,9 @@ fn read_grid(v: &El, files: DataFiles) -> Result<CoupledInput> {
 }
 
 /// surfzone's `<imposevelocity mode="wave">`: one of
-/// - `<wave theory="airy|stokes2" height period depth swl [phase] [ramp] [returncurrent]/>`
-///   (phase in units of π as the wavemakers', ramp in periods, default 2);
+/// - `<wave theory="airy|stokes2|stream" height period depth swl [phase] [ramp] [returncurrent]
+///   [terms]/>` (phase in units of π as the wavemakers', ramp in periods, default 2; `stream`:
+///   Rienecker & Fenton's stream-function wave with `terms` Fourier terms, default 20);
 /// - `<wavespectrum spectrum="jonswap|pierson-moskowitz" hs tp depth swl [gamma] [waves]
 ///   [randomseed] [discretization] [ramp] [returncurrent]/>` (a linear sea, ramp in seconds,
 ///   default 2 Tp).
@@ -956,19 +954,44 @@ fn read_wave(v: &El, g: f64) -> Result<WaveZone> {
             "phase",
             "ramp",
             "returncurrent",
+            "terms",
         ])?;
-        let order = match c.req_attr("theory")? {
-            "airy" => 1,
-            "stokes2" => 2,
+        let (depth, period, height) = (pos("depth")?, pos("period")?, pos("height")?);
+        let phase = c.opt_f64("phase")?.unwrap_or(0.0) * std::f64::consts::PI;
+        let ramp = c.opt_f64("ramp")?.unwrap_or(2.0).max(0.0) * period;
+        let theory = c.req_attr("theory")?;
+        if theory != "stream" && c.attr("terms").is_some() {
+            return Err(c.attr_err("terms", "<wave> terms is for theory=\"stream\" only"));
+        }
+        let sea = match theory {
+            "airy" | "stokes2" => WaveSea::Regular {
+                wave: RegularWave::new(depth, period, height, g),
+                order: if theory == "airy" { 1 } else { 2 },
+                phase,
+            },
+            "stream" => {
+                let terms = match c.opt_i64("terms")? {
+                    None => 20,
+                    Some(n) if (2..=64).contains(&n) => n as usize,
+                    Some(n) => return Err(c.attr_err("terms", format!("terms must be 2..64, got {n}"))),
+                };
+                let given = crate::waves::stream::Given::Period(period);
+                let wave = crate::waves::stream::StreamWave::solve(height, depth, given, terms, g)
+                    .map_err(|e| c.err(format!("<wave theory=\"stream\">: {e}")))?;
+                WaveSea::Stream {
+                    wave: Box::new(wave),
+                    phase,
+                }
+            }
             other => {
-                return Err(c.attr_err("theory", format!("<wave> theory \"{other}\": expected airy or stokes2")));
+                return Err(c.attr_err(
+                    "theory",
+                    format!("<wave> theory \"{other}\": expected airy, stokes2 or stream"),
+                ));
             }
         };
-        let wave = RegularWave::new(pos("depth")?, pos("period")?, pos("height")?, g);
-        let phase = c.opt_f64("phase")?.unwrap_or(0.0) * std::f64::consts::PI;
-        let ramp = c.opt_f64("ramp")?.unwrap_or(2.0).max(0.0) * wave.period;
         return Ok(WaveZone {
-            sea: WaveSea::Regular { wave, order, phase },
+            sea,
             g,
             swl,
             ramp,
