@@ -106,7 +106,8 @@ fn main() -> Result<(), String> {
         Ok(())
     };
     if let Some(c) = coefh {
-        rewrite(r#"<coefh value="1.2" />"#, format!(r#"<coefh value="{c}" />"#))?;
+        let from = format!(r#"<coefh value="{}" />"#, surfzone_server::validate_inout::BOX_COEFH);
+        rewrite(&from, format!(r#"<coefh value="{c}" />"#))?;
     }
     if !inlet_absorbing {
         let zs = box_swl(dp, depth);

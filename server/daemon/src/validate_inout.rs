@@ -28,6 +28,9 @@ pub enum BoxSea {
     Jonswap { hs: f64, tp: f64 },
 }
 
+/// The boxes' coefh (see [`box_xml`] for why).
+pub const BOX_COEFH: f64 = 1.2;
+
 /// Resolution of each form: full dp = 0.0075 m (H/dp = 8), reduced 0.015 m (H/dp = 4).
 fn dp_of(mode: Mode) -> f64 {
     if mode == Mode::Full { 0.0075 } else { 0.015 }
@@ -43,12 +46,17 @@ fn dp_of(mode: Mode) -> f64 {
 /// α = 0.01), Fourtakas density diffusion 0.1, DBC bed without wall viscosity, Symplectic,
 /// Wendland, coefh 1.2, coefsound 10.
 ///
-/// Why coefh 1.2 (h = 1.70 dp, 36 neighbours) and not 1.0 (h = 1.41 dp, 25): the wave lost
-/// 10 % of its height per wavelength along the box at 1.0, 2.7 % at 1.2 and 1.9 % at 1.5 (Airy
-/// H 0.05 m, T 1.3 s, d 0.3 m, kd 0.96, dp 0.0167 m; incident height and decay fitted to 29
-/// gauges over 1.8 L, 2026-12-13, this machine); Fourtakas DDT 0.05 instead of 0.1 and an
-/// mDBC bed changed nothing. The cost per simulated second hardly moves: the larger h allows a
-/// time step 1.2 times longer.
+/// Why coefh 1.2 ([`BOX_COEFH`], h = 1.70 dp): SPH's discretisation error at a fixed h/dp does
+/// not vanish as dp shrinks (Quinlan, Basa & Lastiwka 2006, Int. J. Numer. Meth. Eng. 66), and
+/// a wave along the box loses height to it at a rate set by h/dp, not by dp. The same wave loses
+/// the same in a piston flume with no open boundary (`examples/flume_decay`), so the loss is the
+/// interior's, not the zones'. Measured (incident height and decay fitted to 29 gauges over
+/// 1.8 L, this machine, 2026-12-13/14): Airy H 0.05 m, T 1.3 s, d 0.3 m, dp 0.0167 m, per L:
+/// 10 % at coefh 1.0, 2.8 % at 1.2, 2.0 % at 1.5, 0.9 % at 2.0 (the piston flume: 2.8, 1.4,
+/// 0.6 %); `inout_waves`'s Stokes wave at H/dp 4: 2.0 % at 1.2, 0.6 % at 1.5. But the outlet
+/// reflects more with a larger h: that wave's fitted Kr is 3.7 % at 1.2, 3.8 % at 1.5, 7.5 % at
+/// 1.7, 7.9 % at 2.0, and `inout_waves --full` at 1.5 gave H −6.2 %, η RMSE 7.5 % and Kr
+/// 10.4 % (Mansard–Funke) against −5.9 %, 6.3 % and 5.0 % at 1.2, so the boxes stay at 1.2.
 ///
 /// Why the outlet's density is hydrostatic below its measured surface and its gauge 8 dp in
 /// (not extrapolated, 5 dp): in the same box, Kr was 6.5 % extrapolated with the gauge at
@@ -242,7 +250,7 @@ pub fn box_with(b: &BoxSpec) -> String {
             <speedsystem value="0" auto="true" />
             <coefsound value="10" />
             <speedsound value="0" auto="true" />
-            <coefh value="1.2" />
+            <coefh value="{BOX_COEFH}" />
             <cflnumber value="0.2" />
         </constantsdef>
         <mkconfig boundcount="240" fluidcount="9" />
@@ -438,6 +446,41 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
         })
         .collect();
     let rmse = (eta[mid].iter().zip(&theory).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n as f64).sqrt();
+    // The fundamental's lag behind theory's (periods) and its height: what the RMSE is made of.
+    let (z_sph, z_th) = (
+        reflection::component(&eta[mid], dt, wave.omega),
+        reflection::component(&theory, dt, wave.omega),
+    );
+    let lag = -(z_sph / z_th).arg() / std::f64::consts::TAU;
+    let h2 = |r: &[f64]| 2.0 * reflection::component(r, dt, 2.0 * wave.omega).norm();
+    // What is left after the first three harmonics: the noise's share of the RMSE.
+    let harmonics: Vec<Vec<f64>> = [&eta[mid], &theory]
+        .iter()
+        .map(|r| {
+            let c: Vec<_> = (1..=3)
+                .map(|j| reflection::component(r, dt, j as f64 * wave.omega))
+                .collect();
+            (0..n)
+                .map(|i| {
+                    let t = i as f64 * dt;
+                    c.iter()
+                        .enumerate()
+                        .map(|(j, z)| {
+                            let (sin, cos) = ((j + 1) as f64 * wave.omega * t).sin_cos();
+                            z.re * cos - z.im * sin
+                        })
+                        .sum::<f64>()
+                })
+                .collect()
+        })
+        .collect();
+    let rmse_harmonics = (harmonics[0]
+        .iter()
+        .zip(&harmonics[1])
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        / n as f64)
+        .sqrt();
     let samples: Vec<(f64, f64)> = eta[mid]
         .iter()
         .enumerate()
@@ -465,7 +508,14 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
             "eta RMSE at the middle / H",
             rmse / HEIGHT,
             h_limit,
-            "against Stokes 2nd order at the gauge, from 2 periods after the ramp",
+            &format!(
+                "against Stokes 2nd order at the gauge, from 2 periods after the ramp; the fundamental {:.4} m against {:.4} m, lagging by {lag:+.4} T; the 2nd harmonic {:.4} m against {:.4} m; the first three harmonics alone give {:.1} % of H",
+                2.0 * z_sph.norm(),
+                2.0 * z_th.norm(),
+                h2(&eta[mid]),
+                h2(&theory),
+                100.0 * rmse_harmonics / HEIGHT
+            ),
         ),
         metric(
             "Kr",
@@ -493,7 +543,7 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
         "inout_waves",
         mode,
         format!(
-            "2D box 2 L long between an inlet (Stokes 2nd order, absorbing) and an outlet (absorbing), H = {HEIGHT} m, T = {PERIOD} s, d = {DEPTH} m (kd = {:.2}), dp = {dp} m (H/dp = {}), {} periods after a 2-period ramp; laminar visco 1e-6, Fourtakas DDT 0.1, DBC bed, coefh 1.2",
+            "2D box 2 L long between an inlet (Stokes 2nd order, absorbing) and an outlet (absorbing), H = {HEIGHT} m, T = {PERIOD} s, d = {DEPTH} m (kd = {:.2}), dp = {dp} m (H/dp = {}), {} periods after a 2-period ramp; laminar visco 1e-6, Fourtakas DDT 0.1, DBC bed, coefh {BOX_COEFH}",
             wave.k * DEPTH,
             HEIGHT / dp,
             periods(mode)
@@ -592,7 +642,7 @@ pub fn inout_jonswap(mode: Mode, threads: usize) -> Result<Report, CliError> {
         "inout_jonswap",
         mode,
         format!(
-            "2D box 2 L long (L at Tp) between an inlet (JONSWAP Hs = {HS} m, Tp = {TP} s, gamma 3.3, 50 stretched components, seed 1, absorbing) and an outlet (absorbing), d = {DEPTH} m, dp = {dp} m (Hs/dp = {:.1}), window {t0}-{t1} s; laminar visco 1e-6, Fourtakas DDT 0.1, DBC bed, coefh 1.2",
+            "2D box 2 L long (L at Tp) between an inlet (JONSWAP Hs = {HS} m, Tp = {TP} s, gamma 3.3, 50 stretched components, seed 1, absorbing) and an outlet (absorbing), d = {DEPTH} m, dp = {dp} m (Hs/dp = {:.1}), window {t0}-{t1} s; laminar visco 1e-6, Fourtakas DDT 0.1, DBC bed, coefh {BOX_COEFH}",
             HS / dp
         ),
         metrics,
