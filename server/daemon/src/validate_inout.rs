@@ -360,6 +360,8 @@ struct BoxRun {
     steps: u64,
     particles: usize,
     mass: (f64, f64),
+    /// Each SWL gauge's reading in the still water at t = 0 (NaN for other kinds).
+    still: Vec<f64>,
 }
 
 /// The x of each of a box's SWL gauges (NaN for other kinds).
@@ -378,6 +380,14 @@ fn run_box(xml: &str, from: f64) -> Result<(BoxRun, surfzone_engine::Scene), Cli
     let scene = parse(xml, "inout_box.xml")?;
     let mut sim = Simulation::new(&scene).map_err(CliError::Other)?;
     let m0 = sim.fluid_mass();
+    let still = sim
+        .measure(&scene.gauges)
+        .into_iter()
+        .map(|v| match v {
+            GaugeValue::Swl(p) => p.z,
+            _ => f64::NAN,
+        })
+        .collect();
     let mut records = vec![Vec::new(); scene.gauges.len()];
     let mut next = from;
     while sim.time() < scene.params.time_max {
@@ -398,6 +408,7 @@ fn run_box(xml: &str, from: f64) -> Result<(BoxRun, surfzone_engine::Scene), Cli
             steps: sim.steps(),
             particles,
             mass: (m0, sim.fluid_mass()),
+            still,
         },
         scene,
     ))
@@ -438,6 +449,10 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
         .map(|e| e.iter().map(|z| z - swl).collect())
         .collect();
     let mid = eta.len() - 1;
+    // The gauge's reading of the resting surface (above the lattice's nominal one: its mass
+    // threshold's offset) and the mean of η over the window: the mean level's share of the RMSE.
+    let offset = run.still[mid] - swl;
+    let eta_mean = eta[mid].iter().sum::<f64>() / n as f64;
     let xi = gx[mid] - zone.origin.x;
     let theory: Vec<f64> = (0..n)
         .map(|i| {
@@ -509,7 +524,7 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
             rmse / HEIGHT,
             h_limit,
             &format!(
-                "against Stokes 2nd order at the gauge, from 2 periods after the ramp; the fundamental {:.4} m against {:.4} m, lagging by {lag:+.4} T; the 2nd harmonic {:.4} m against {:.4} m; the first three harmonics alone give {:.1} % of H",
+                "against Stokes 2nd order at the gauge, from 2 periods after the ramp; mean η {eta_mean:+.2e} m (the gauge read {offset:+.2e} m at rest); the fundamental {:.4} m against {:.4} m, lagging by {lag:+.4} T; the 2nd harmonic {:.4} m against {:.4} m; the first three harmonics alone give {:.1} % of H",
                 2.0 * z_sph.norm(),
                 2.0 * z_th.norm(),
                 h2(&eta[mid]),
