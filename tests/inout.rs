@@ -232,6 +232,48 @@ fn still_box_between_closed_zones() {
     eprintln!("still box: max speed {vmax_late:.2e} m/s (limit {limit:.2e}), mass {m0} -> {m1}");
 }
 
+/// `inout_waves`'s box (an inlet and an absorbing outlet, both with `<absorbing>`, the outlet's
+/// density hydrostatic below its measured surface) on still water (the inlet's wave 1 µm high):
+/// each zone's gauge is zeroed on the still water at the start (`gauge_offset_m`), so the
+/// corrections leave the water where it is. The SWL gauge reads a resting surface above the
+/// lattice's (its mass threshold); measured from swl, that offset drove both zones outward and
+/// drained the box: 1.6 % of its fluid in these 2 s (454.5 → 447.1 kg, measured with the
+/// zeroing taken out, 2026-12-14). Bound: the fluid mass within 0.2 % over 2 s, the offsets
+/// between 0 and dp/2.
+#[test]
+fn absorbing_gauges_are_zeroed_on_still_water() {
+    use surfzone_server::validate_inout::{BoxEnd, BoxInlet, BoxSea, BoxSpec, box_with};
+    let dp = 0.015;
+    let xml = box_with(&BoxSpec {
+        dp,
+        depth: 0.3,
+        period: 1.0,
+        height: 0.06,
+        length: 1.5,
+        inlet: BoxInlet::Sea(BoxSea::Regular {
+            height: 1e-6,
+            period: 1.0,
+        }),
+        end: BoxEnd::Outlet,
+        gauges: vec![0.75],
+        time_max: 2.0,
+    });
+    let s = scene(&xml);
+    let mut sim = Simulation::new(&s).expect("simulation");
+    let m0 = sim.fluid_mass();
+    while sim.time() < 2.0 {
+        sim.step().expect("step");
+    }
+    let m1 = sim.fluid_mass();
+    let offsets: Vec<Option<f64>> = sim.zones().expect("zones").gauge_offsets().to_vec();
+    eprintln!("still box with absorbing zones: mass {m0} -> {m1}, gauge offsets {offsets:?}");
+    assert!((m1 / m0 - 1.0).abs() < 0.002, "fluid mass {m0} -> {m1}");
+    for o in offsets {
+        let o = o.expect("each zone zeroed its gauge");
+        assert!(o > 0.0 && o <= 0.5 * dp, "offset {o}");
+    }
+}
+
 /// Bad zones are errors naming the element and the rule.
 #[test]
 fn bad_zones_are_refused() {

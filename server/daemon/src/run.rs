@@ -404,6 +404,7 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
                     mass_out_kg: z.from_fluid as f64 * m,
                     zsurf_m: finite(z.zsurf),
                     eta_measured_m: finite(z.eta_measured),
+                    gauge_offset_m: finite(z.gauge_offset),
                 }
             })
             .collect(),

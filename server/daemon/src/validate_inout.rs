@@ -416,8 +416,8 @@ fn run_box(xml: &str, from: f64) -> Result<(BoxRun, surfzone_engine::Scene), Cli
 
 /// `inout_waves`: Stokes 2nd-order waves (H 0.06 m, T 1 s, d 0.3 m: kd 1.37) generated at an
 /// inlet and absorbed at an outlet of a box two wavelengths long. At the middle: the mean
-/// crest-to-trough height within 4 % of H, the RMSE of η against Stokes theory there within 4 %
-/// of H, the reflection coefficient (three gauges, Mansard & Funke) at most 4 %, and the mean
+/// crest-to-trough height within 4 % of H, the RMSE of η (from the gauge's still-water reading)
+/// against Stokes theory there within 4 % of H, the reflection coefficient (three gauges, Mansard & Funke) at most 4 %, and the mean
 /// water level drifting less than dp/2 from the first to the last two periods (the issue's
 /// figures; Verbrugghe et al. 2019 report < 5 % and 4.3 %). Full: dp 0.0075 m (H/dp 8), 20
 /// periods after the ramp. Reduced (CI): dp 0.015 m (H/dp 4), 10 periods, the same bounds but
@@ -444,13 +444,16 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let t1 = t0 + n_per * PERIOD;
     let n = (n_per * 50.0) as usize;
     let dt = (t1 - t0) / n as f64;
+    // η from each gauge's own reading of the still water at t = 0, as a laboratory gauge is
+    // zeroed and as the zones' absorbing gauges are (`inout::ZoneSet::gauge_offsets`): the SWL
+    // gauge's mass threshold reads the resting surface above the lattice's nominal one (3.3 mm,
+    // 0.2 dp, at H/dp 4), the instrument's offset, not the water's.
     let eta: Vec<Vec<f64>> = resample(&run.records, (t0, t1), n)
         .into_iter()
-        .map(|e| e.iter().map(|z| z - swl).collect())
+        .zip(&run.still)
+        .map(|(e, z0)| e.iter().map(|z| z - z0).collect())
         .collect();
     let mid = eta.len() - 1;
-    // The gauge's reading of the resting surface (above the lattice's nominal one: its mass
-    // threshold's offset) and the mean of η over the window: the mean level's share of the RMSE.
     let offset = run.still[mid] - swl;
     let eta_mean = eta[mid].iter().sum::<f64>() / n as f64;
     let xi = gx[mid] - zone.origin.x;
@@ -524,7 +527,7 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
             rmse / HEIGHT,
             h_limit,
             &format!(
-                "against Stokes 2nd order at the gauge, from 2 periods after the ramp; mean η {eta_mean:+.2e} m (the gauge read {offset:+.2e} m at rest); the fundamental {:.4} m against {:.4} m, lagging by {lag:+.4} T; the 2nd harmonic {:.4} m against {:.4} m; the first three harmonics alone give {:.1} % of H",
+                "against Stokes 2nd order at the gauge, from 2 periods after the ramp; mean η {eta_mean:+.2e} m, from the gauge's reading at rest ({offset:+.2e} m above swl); the fundamental {:.4} m against {:.4} m, lagging by {lag:+.4} T; the 2nd harmonic {:.4} m against {:.4} m; the first three harmonics alone give {:.1} % of H",
                 2.0 * z_sph.norm(),
                 2.0 * z_th.norm(),
                 h2(&eta[mid]),

@@ -23,7 +23,8 @@
 //! With `absorbing`, the inward-normal velocity becomes u_n − (η_SPH − η_target)·c/d (c/d =
 //! sqrt(g/d) in shallow water, ω/(kd) for a design period: `Absorbing::rate`), η_SPH
 //! measured by a gauge `gauge_dist` inside the fluid gauge_dist/c earlier (the travel time of the
-//! waves to absorb from the gauge to the plane) and η_target the surface the zone imposes at the
+//! waves to absorb from the gauge to the plane), from the gauge's first reading of the still
+//! water (its offset), and η_target the surface the zone imposes at the
 //! gauge then (a series or its wave; none, still water, where zsurf is measured or absent).
 //!
 //! The data a zone imposes reaches it through [`ZoneInput`] — series from the scene or a file
@@ -689,6 +690,8 @@ pub struct ZoneStats {
     /// zsurf the zone used last (NaN: none) and η its gauge measured last (NaN: none).
     pub zsurf: f64,
     pub eta_measured: f64,
+    /// The absorbing gauge's offset, its first reading minus swl (NaN: none).
+    pub gauge_offset: f64,
 }
 
 /// Everything the zones need from the run's constants.
@@ -718,6 +721,9 @@ pub struct ZoneSet {
     eta_history: Vec<Vec<(f64, f64)>>,
     /// Each absorbing zone's elevation excess at the plane now (η_SPH − η_target, delayed).
     excess: Vec<Option<f64>>,
+    /// Each absorbing zone's gauge offset: its first reading, in the still water the run
+    /// starts from, minus swl (see [`ZoneSet::gauge_offsets`]).
+    gauge_offset: Vec<Option<f64>>,
     /// Each zone's absorbing rate c/d (0 without `<absorbing>`) and design wavenumber (with an
     /// absorbing period), solved once here rather than per buffer particle and step.
     absorb_rate: Vec<f64>,
@@ -746,12 +752,14 @@ impl ZoneSet {
                 ZoneStats {
                     zsurf: f64::NAN,
                     eta_measured: f64::NAN,
+                    gauge_offset: f64::NAN,
                     ..Default::default()
                 };
                 defs.len()
             ],
             eta_history: vec![Vec::new(); defs.len()],
             excess: vec![None; defs.len()],
+            gauge_offset: vec![None; defs.len()],
             absorb_rate: defs
                 .iter()
                 .map(|d| d.absorbing.map_or(0.0, |a| a.rate(ctx.g)))
@@ -793,7 +801,21 @@ impl ZoneSet {
             };
             self.stats[k].zsurf = self.zsurf_now[k].unwrap_or(f64::NAN);
             if let Some(a) = d.absorbing {
-                let eta = measure(a.gauge_dist, c.zmin) - a.swl;
+                let reading = measure(a.gauge_dist, c.zmin) - a.swl;
+                // Zeroed on the still water the run starts from, as a laboratory gauge is: the
+                // SWL gauge's mass threshold reads a resting surface about 0.2 dp above the
+                // lattice's (3.3 mm at dp 0.015), and uncorrected that offset drives the
+                // correction outward until the zones have drained the box by as much. A first
+                // reading more than dp from swl is water at another level, not the gauge's
+                // offset, and is left for the correction to act on.
+                let first = if reading.is_finite() && reading.abs() <= c.dp {
+                    reading
+                } else {
+                    0.0
+                };
+                let offset = *self.gauge_offset[k].get_or_insert(first);
+                self.stats[k].gauge_offset = offset;
+                let eta = reading - offset;
                 self.stats[k].eta_measured = eta;
                 // What the gauge reads now reaches the plane gaugedist/c later (the waves to
                 // absorb travel toward the zone): the correction uses the reading of that much
@@ -808,6 +830,12 @@ impl ZoneSet {
                 self.excess[k] = delayed(h, t - tau).map(|e| e - d.target_eta(a.gauge_dist, t - tau, a.swl));
             }
         }
+    }
+
+    /// Each zone's absorbing gauge offset (m; None before the first step or without
+    /// `<absorbing>`): the gauge's first reading minus swl. The correction measures η from it.
+    pub fn gauge_offsets(&self) -> &[Option<f64>] {
+        &self.gauge_offset
     }
 
     /// Gives every buffer particle its zone's velocity and density at time t (sorted state:

@@ -58,4 +58,7 @@ pub struct ZoneSummary {
     /// none).
     pub zsurf_m: Option<f64>,
     pub eta_measured_m: Option<f64>,
+    /// The absorbing gauge's reading of the still water at the start, minus swl: the offset its
+    /// η is measured from (null: no `<absorbing>`).
+    pub gauge_offset_m: Option<f64>,
 }
