@@ -254,16 +254,7 @@ fn main() -> Result<(), String> {
         sim.steps(),
         wall.elapsed().as_secs_f64()
     );
-    println!(
-        "incident H at the inlet {:.4} m ({:+.1} %), lost per wavelength {:.1} %, reflected H {:.4} m (Kr {:.1} %), k/k_linear {:.3}, rms residual {:.1e} m",
-        fit.incident,
-        100.0 * (fit.incident / height - 1.0),
-        100.0 * fit.loss_over(l),
-        fit.reflected,
-        100.0 * fit.kr(),
-        fit.k_ratio,
-        fit.rms
-    );
+    println!("from the inlet: {}", fit.describe(height, l));
     if velocity {
         // u = (ω H/2) cosh(k(z − z_bed))/sinh(kd) under a linear wave of height H (the fit
         // gives twice the amplitude, as for η).

@@ -131,15 +131,6 @@ fn main() -> Result<(), String> {
         wall.elapsed().as_secs_f64(),
         sim.excluded().len()
     );
-    println!(
-        "incident H at the first gauge {:.4} m ({:+.1} %), lost per wavelength {:.1} %, reflected H {:.4} m (Kr {:.1} %), k/k_linear {:.3}, rms residual {:.1e} m",
-        fit.incident,
-        100.0 * (fit.incident / height - 1.0),
-        100.0 * fit.loss_over(l),
-        fit.reflected,
-        100.0 * fit.kr(),
-        fit.k_ratio,
-        fit.rms
-    );
+    println!("from the first gauge: {}", fit.describe(height, l));
     Ok(())
 }

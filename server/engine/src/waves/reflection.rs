@@ -193,6 +193,20 @@ impl DecayFit {
     pub fn kr(&self) -> f64 {
         self.reflected / self.incident
     }
+
+    /// One line of the fit against a target `height`, its loss over a `wavelength`.
+    pub fn describe(&self, height: f64, wavelength: f64) -> String {
+        format!(
+            "incident H {:.4} m ({:+.1} %), lost per wavelength {:.1} %, reflected H {:.4} m (Kr {:.1} %), k/k_linear {:.3}, rms residual {:.1e} m",
+            self.incident,
+            100.0 * (self.incident / height - 1.0),
+            100.0 * self.loss_over(wavelength),
+            self.reflected,
+            100.0 * self.kr(),
+            self.k_ratio,
+            self.rms
+        )
+    }
 }
 
 /// The complex amplitude of angular frequency ω in `record` (uniform samples every `dt`, over
