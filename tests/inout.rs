@@ -265,11 +265,11 @@ fn absorbing_gauges_are_zeroed_on_still_water() {
         sim.step().expect("step");
     }
     let m1 = sim.fluid_mass();
-    let offsets: Vec<Option<f64>> = sim.zones().expect("zones").gauge_offsets().to_vec();
+    let offsets: Vec<f64> = sim.zone_stats().iter().map(|z| z.gauge_offset).collect();
     eprintln!("still box with absorbing zones: mass {m0} -> {m1}, gauge offsets {offsets:?}");
     assert!((m1 / m0 - 1.0).abs() < 0.002, "fluid mass {m0} -> {m1}");
     for o in offsets {
-        let o = o.expect("each zone zeroed its gauge");
+        // NaN (a zone that never zeroed its gauge) fails this too.
         assert!(o > 0.0 && o <= 0.5 * dp, "offset {o}");
     }
 }

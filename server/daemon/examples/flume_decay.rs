@@ -20,6 +20,7 @@ use surfzone_engine::Simulation;
 use surfzone_engine::gauges::GaugeValue;
 use surfzone_engine::waves::{RegularWave, reflection};
 use surfzone_server::scenes::{Flume, Physics, piston_flume};
+use surfzone_server::validate_waves::base_flume;
 
 fn main() -> Result<(), String> {
     let mut dp: f64 = 0.0167;
@@ -70,20 +71,10 @@ fn main() -> Result<(), String> {
     let l = wave.wavelength();
     let mut f = Flume {
         depth,
-        length: 0.0,
-        dp,
-        wave_height: height,
-        wave_period: period,
-        ramp_periods: 2.0,
-        awas: true,
-        awas_drift: None,
-        damping: None,
-        gauges_x: Vec::new(),
-        jonswap: None,
-        flap: false,
         gauge_dt: 0.02,
         time_max: periods * period,
         time_out: periods * period / 4.0,
+        ..base_flume(dp, height, period)
     };
     let face = f.piston_face();
     f.length = ((face + 3.6 * l) / dp).ceil() * dp;

@@ -445,7 +445,7 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let n = (n_per * 50.0) as usize;
     let dt = (t1 - t0) / n as f64;
     // η from each gauge's own reading of the still water at t = 0, as a laboratory gauge is
-    // zeroed and as the zones' absorbing gauges are (`inout::ZoneSet::gauge_offsets`): the SWL
+    // zeroed and as the zones' absorbing gauges are (`inout::ZoneStats::gauge_offset`): the SWL
     // gauge's mass threshold reads the resting surface above the lattice's nominal one (3.3 mm,
     // 0.2 dp, at H/dp 4), the instrument's offset, not the water's.
     let eta: Vec<Vec<f64>> = resample(&run.records, (t0, t1), n)

@@ -40,7 +40,7 @@ impl Maker {
 /// A flume of the seed's depth at `dp` (the lattice's depth: the nearest whole number of dp,
 /// 0.26 m at dp 0.02, 0.27 m at 0.01) with a piston and AWAS, a 2-period ramp, nothing else yet:
 /// each validation sets its length, zone, gauges and duration.
-fn base_flume(dp: f64, wave_height: f64, wave_period: f64) -> Flume {
+pub fn base_flume(dp: f64, wave_height: f64, wave_period: f64) -> Flume {
     Flume {
         depth: (DEPTH / dp).round() * dp,
         length: 0.0,

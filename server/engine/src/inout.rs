@@ -371,10 +371,7 @@ impl WaveZone {
                 let th = wave.k * xi - wave.omega * t - phase;
                 if *order == 2 { wave.eta2(th) } else { wave.eta1(th) }
             }
-            WaveSea::Stream { wave, phase } => {
-                let omega = 2.0 * std::f64::consts::PI / wave.period;
-                wave.surface(xi - (omega * t + phase) / wave.k) - wave.depth
-            }
+            WaveSea::Stream { wave, phase } => wave.surface(stream_x(wave, *phase, xi, t)) - wave.depth,
             WaveSea::Irregular(sea) => sea.eta(xi, t),
         };
         self.ramp_at(t) * e
@@ -395,8 +392,7 @@ impl WaveZone {
                 (u, w, back)
             }
             WaveSea::Stream { wave, phase } => {
-                let omega = 2.0 * std::f64::consts::PI / wave.period;
-                let x = xi - (omega * t + phase) / wave.k;
+                let x = stream_x(wave, *phase, xi, t);
                 // Above the bed, no higher than the wave's own surface there.
                 let zb = (z - self.swl + wave.depth).clamp(0.0, wave.surface(x));
                 let (u, w) = wave.velocity(x, zb);
@@ -420,6 +416,12 @@ impl WaveZone {
         let back = if self.return_current { back * r } else { 0.0 };
         (r * u - back, r * w)
     }
+}
+
+/// Where ξ is at time t in a stream-function wave's own frame (its crest at x = 0 at t = 0):
+/// x = ξ − (ωt + phase)/k.
+fn stream_x(wave: &crate::waves::stream::StreamWave, phase: f64, xi: f64, t: f64) -> f64 {
+    xi - (std::f64::consts::TAU / wave.period * t + phase) / wave.k
 }
 
 /// The pressure head (p/(ρ0 g), m) at height z under a surface at zs of a linear wave of
@@ -690,7 +692,9 @@ pub struct ZoneStats {
     /// zsurf the zone used last (NaN: none) and η its gauge measured last (NaN: none).
     pub zsurf: f64,
     pub eta_measured: f64,
-    /// The absorbing gauge's offset, its first reading minus swl (NaN: none).
+    /// The absorbing gauge's offset, its first reading (of the still water the run starts
+    /// from) minus swl, which the correction measures η from (NaN: none, or before the first
+    /// step).
     pub gauge_offset: f64,
 }
 
@@ -721,9 +725,6 @@ pub struct ZoneSet {
     eta_history: Vec<Vec<(f64, f64)>>,
     /// Each absorbing zone's elevation excess at the plane now (η_SPH − η_target, delayed).
     excess: Vec<Option<f64>>,
-    /// Each absorbing zone's gauge offset: its first reading, in the still water the run
-    /// starts from, minus swl (see [`ZoneSet::gauge_offsets`]).
-    gauge_offset: Vec<Option<f64>>,
     /// Each zone's absorbing rate c/d (0 without `<absorbing>`) and design wavenumber (with an
     /// absorbing period), solved once here rather than per buffer particle and step.
     absorb_rate: Vec<f64>,
@@ -759,7 +760,6 @@ impl ZoneSet {
             ],
             eta_history: vec![Vec::new(); defs.len()],
             excess: vec![None; defs.len()],
-            gauge_offset: vec![None; defs.len()],
             absorb_rate: defs
                 .iter()
                 .map(|d| d.absorbing.map_or(0.0, |a| a.rate(ctx.g)))
@@ -813,9 +813,10 @@ impl ZoneSet {
                 } else {
                     0.0
                 };
-                let offset = *self.gauge_offset[k].get_or_insert(first);
-                self.stats[k].gauge_offset = offset;
-                let eta = reading - offset;
+                if self.stats[k].gauge_offset.is_nan() {
+                    self.stats[k].gauge_offset = first;
+                }
+                let eta = reading - self.stats[k].gauge_offset;
                 self.stats[k].eta_measured = eta;
                 // What the gauge reads now reaches the plane gaugedist/c later (the waves to
                 // absorb travel toward the zone): the correction uses the reading of that much
@@ -830,12 +831,6 @@ impl ZoneSet {
                 self.excess[k] = delayed(h, t - tau).map(|e| e - d.target_eta(a.gauge_dist, t - tau, a.swl));
             }
         }
-    }
-
-    /// Each zone's absorbing gauge offset (m; None before the first step or without
-    /// `<absorbing>`): the gauge's first reading minus swl. The correction measures η from it.
-    pub fn gauge_offsets(&self) -> &[Option<f64>] {
-        &self.gauge_offset
     }
 
     /// Gives every buffer particle its zone's velocity and density at time t (sorted state:
