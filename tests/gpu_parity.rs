@@ -135,6 +135,53 @@ fn two_gpu_runs_are_bit_identical() {
     assert_eq!(a, b);
 }
 
+/// Particle shifting on the device (Shifting 3, ShiftTFS 1.5, then Shifting 1) against the
+/// CPU's, over 0.1 s of the dam break (a few hundred steps, speeds up to about 1.4 m/s): the
+/// backends' positions agree to 1e-4 of the largest (one step's tolerance, as the rounding
+/// of the two summation orders grows little over so short a run), while shifting itself moves
+/// the CPU's particles by far more than that (at least 10 times the backends' difference; the
+/// unshifted run stops at the first step past 0.1 s, and one step's motion is about 1e-4 of
+/// the largest position, against the 5e-3 shifting makes), so a device shift that was
+/// missing, reversed or misweighted would fail.
+#[test]
+fn shifting_matches_cpu() {
+    let at = "<parameter key=\"CoefDtMin\" value=\"0.05\" />";
+    let plain = scene(2, 1, false, &[]);
+    let Some(_) = gpu(&plain) else { return };
+    let mut c0 = Simulation::new(&plain).expect("cpu");
+    while Backend::time(&c0) < 0.1 {
+        c0.step().expect("cpu step");
+    }
+    let p0 = c0.particles().clone();
+    for mode in [3, 1] {
+        let with = format!(
+            "<parameter key=\"Shifting\" value=\"{mode}\" />\n<parameter key=\"ShiftTFS\" value=\"1.5\" />\n{at}"
+        );
+        let s = scene(2, 1, false, &[(at, &with)]);
+        let mut g = gpu(&s).expect("gpu");
+        g.advance(0.1).expect("gpu run");
+        // The same number of steps on the CPU (the two clocks may round either side of 0.1 s).
+        let mut c = Simulation::new(&s).expect("cpu");
+        while c.steps() < g.steps() {
+            c.step().expect("cpu step");
+        }
+        let pc = c.particles().clone();
+        let pg = g.particles().expect("download").clone();
+        let mut ids = pc.idp.clone();
+        ids.sort();
+        let rho0 = c.consts.rho0();
+        let pos = |p: &Particles| fields(p, s.domain_min, &ids, rho0)[0].clone();
+        let backends = rel(&pos(&pc), &pos(&pg));
+        let shifted = rel(&pos(&pc), &pos(&p0));
+        eprintln!("Shifting {mode}: CPU vs GPU {backends:.2e}, shifted vs not {shifted:.2e}");
+        assert!(backends <= 1e-4, "Shifting {mode}: positions differ by {backends:.2e}");
+        assert!(
+            shifted >= 10.0 * backends,
+            "Shifting {mode}: shifting moved {shifted:.2e}, the backends differ by {backends:.2e}"
+        );
+    }
+}
+
 fn numbers(v: &GaugeValue) -> Vec<f64> {
     match v {
         GaugeValue::Swl(p) | GaugeValue::Velocity(p) | GaugeValue::Force(p) => p.to_array().to_vec(),

@@ -73,9 +73,9 @@ fn parameter_typo_names_the_closest_key() {
 fn parameters_that_switch_on_unimplemented_features_are_errors() {
     let on = base().replace(
         "<parameter key=\"CoefDtMin\"",
-        "<parameter key=\"Shifting\" value=\"1\" />\n<parameter key=\"CoefDtMin\"",
+        "<parameter key=\"ShiftAdvALE\" value=\"1\" />\n<parameter key=\"CoefDtMin\"",
     );
-    assert!(err(&on).contains("Shifting=1 switches on particle shifting"));
+    assert!(err(&on).contains("ShiftAdvALE=1 switches on ALE advanced shifting"));
     let sps = base().replace(
         "key=\"ViscoTreatment\" value=\"1\"",
         "key=\"ViscoTreatment\" value=\"2\"",
@@ -90,6 +90,29 @@ fn parameters_that_switch_on_unimplemented_features_are_errors() {
     assert!(err(&focused).contains("<piston_focused> is a DualSPHysics wavemaker surfzone does not implement yet"));
     let relax = base().replace("<special>", "<special>\n<relaxationzones />");
     assert!(err(&relax).contains("not implement"));
+}
+
+/// Particle shifting's keys are read, and values outside their rules are refused by name.
+#[test]
+fn shifting_parameters_are_read_and_checked() {
+    let with = |extra: &str| {
+        base().replace(
+            "<parameter key=\"CoefDtMin\"",
+            &format!("{extra}\n<parameter key=\"CoefDtMin\""),
+        )
+    };
+    let ok = with(
+        "<parameter key=\"Shifting\" value=\"2\" />\n<parameter key=\"ShiftCoef\" value=\"-3\" />\n<parameter key=\"ShiftTFS\" value=\"1.5\" />",
+    );
+    let scene = Scene::from_xml(&ok, "case.xml").expect("scene");
+    assert_eq!(scene.params.shifting, surfzone_engine::scene::params::Shifting::NoFixed);
+    assert_eq!((scene.params.shift_coef, scene.params.shift_tfs), (-3.0, 1.5));
+    let e = err(&with("<parameter key=\"Shifting\" value=\"4\" />"));
+    assert!(e.contains("parameter Shifting: value 4 is not one of"), "{e}");
+    let e = err(&with("<parameter key=\"ShiftCoef\" value=\"2\" />"));
+    assert!(e.contains("ShiftCoef must be < 0"), "{e}");
+    let e = err(&with("<parameter key=\"ShiftTFS\" value=\"2\" />"));
+    assert!(e.contains("ShiftTFS 2 must be below 2"), "{e}");
 }
 
 #[test]

@@ -13,7 +13,7 @@
 //!     [--inlet wave|coupled-linear|coupled-wheeler] [--return-current] [--inlet-density-linear]
 //!     [--bed dbc|mdbc2] [--coefsound 10] [--profile]
 //!     [--period 1.3] [--height 0.05] [--depth 0.3] [--inlet-absorbing true|false] [--ddt 1|2]
-//!     [--velocity] [--theory airy|stokes2] [--cfl 0.2]
+//!     [--velocity] [--theory airy|stokes2] [--cfl 0.2] [--shifting MODE[:TFS]]
 //! ```
 //! The overrides rewrite the box's XML; the defaults are the box's own. `--inlet coupled-*`
 //! drives a coupled inlet (`mode="coupled"`) with the same Airy wave, ramped over 2 periods,
@@ -26,7 +26,8 @@
 //! amplitude of its Fourier component at the wave's frequency). `--velocity` adds a velocity
 //! gauge at mid-depth under each SWL gauge and fits the horizontal velocity the same way, as the
 //! height a linear wave with that velocity amplitude has: a second instrument, free of the SWL
-//! gauge's mass threshold at the surface.
+//! gauge's mass threshold at the surface. `--shifting 3:1.5` switches on particle shifting
+//! (DualSPHysics's `Shifting` 3 with `ShiftTFS` 1.5).
 
 use surfzone_engine::Simulation;
 use surfzone_engine::gauges::GaugeValue;
@@ -53,6 +54,7 @@ fn main() -> Result<(), String> {
     let mut depth = 0.3;
     let mut ddt: Option<String> = None;
     let mut cfl: Option<String> = None;
+    let mut shifting: Option<String> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = || args.next().ok_or(format!("{a} needs a value"));
@@ -74,6 +76,7 @@ fn main() -> Result<(), String> {
             "--depth" => depth = value()?.parse().map_err(|e| format!("--depth: {e}"))?,
             "--ddt" => ddt = Some(value()?),
             "--cfl" => cfl = Some(value()?),
+            "--shifting" => shifting = Some(value()?),
             "--period" => period = value()?.parse().map_err(|e| format!("--period: {e}"))?,
             "--height" => height = value()?.parse().map_err(|e| format!("--height: {e}"))?,
             other => return Err(format!("unknown argument {other}")),
@@ -121,6 +124,18 @@ fn main() -> Result<(), String> {
     }
     if let Some(c) = cfl {
         rewrite(r#"<cflnumber value="0.2" />"#, format!(r#"<cflnumber value="{c}" />"#))?;
+    }
+    if let Some(s) = shifting {
+        // MODE or MODE:TFS (DualSPHysics's Shifting and ShiftTFS; ShiftCoef stays -2).
+        let (mode, tfs) = s.split_once(':').unwrap_or((s.as_str(), "0"));
+        rewrite(
+            r#"<parameter key="CoefDtMin" value="0.05" />"#,
+            format!(
+                r#"<parameter key="CoefDtMin" value="0.05" />
+            <parameter key="Shifting" value="{mode}" />
+            <parameter key="ShiftTFS" value="{tfs}" />"#
+            ),
+        )?;
     }
     if let Some(c) = coefsound {
         rewrite(r#"<coefsound value="10" />"#, format!(r#"<coefsound value="{c}" />"#))?;

@@ -4,7 +4,7 @@ use crate::error::CliError;
 use serde::Serialize;
 use surfzone_engine::Scene;
 use surfzone_engine::scene::params::{
-    BoundaryMethod, DensityDiffusion, KernelKind, SlipMode, StepAlgorithm, ViscoKind,
+    BoundaryMethod, DensityDiffusion, KernelKind, Shifting, SlipMode, StepAlgorithm, ViscoKind,
 };
 
 #[derive(Debug, Clone, Serialize)]
@@ -88,6 +88,22 @@ pub fn check(scene: &Scene) -> CheckReport {
             None => format!("time step: variable, CFL {}", scene.cfl),
         },
     ];
+    if p.shifting != Shifting::Off {
+        modules.push(format!(
+            "particle shifting: {}, ShiftCoef {}, {} (CPU backend)",
+            match p.shifting {
+                Shifting::NoBound => "Shifting 1 (none next to walls)",
+                Shifting::NoFixed => "Shifting 2 (none next to fixed walls)",
+                _ => "Shifting 3 (full)",
+            },
+            p.shift_coef,
+            if p.shift_tfs > 0.0 {
+                format!("free surface below div r = {}", p.shift_tfs)
+            } else {
+                "no free-surface detection".into()
+            }
+        ));
+    }
     if !scene.motions.is_empty() {
         modules.push(format!("motion: {} moving bodies", scene.motions.len()));
     }

@@ -8,7 +8,7 @@ use crate::motion::BodyTrack;
 use crate::nsearch::{CellGrid, CellSort, SortClass};
 use crate::particles::{Kind, Particles};
 use crate::scene::Scene;
-use crate::scene::params::{Parameters, StepAlgorithm};
+use crate::scene::params::{Parameters, Shifting, StepAlgorithm};
 use crate::sph::SphConstants;
 use crate::sph::integrator::{self, SavedState};
 use crate::sph::interaction::{self, ForceSummary, KernelInputs};
@@ -80,6 +80,9 @@ pub struct Simulation {
     /// mDBC2's no-penetration velocity changes of the last correcting evaluation, sorted order
     /// (empty unless `NoPenetration`).
     nopen: Vec<[f32; 4]>,
+    /// Particle shifting's gradients and weights of the last correcting evaluation, sorted
+    /// order (empty unless `Shifting`).
+    shift: Vec<crate::sph::shifting::ShiftInput>,
     saved: SavedState,
     motions: Vec<BodyTrack>,
     damping: Vec<crate::damping::DampingZone>,
@@ -214,6 +217,7 @@ impl Simulation {
             inputs: KernelInputs::default(),
             deriv: Vec::new(),
             nopen: Vec::new(),
+            shift: Vec::new(),
             saved,
             motions,
             damping: scene.damping.clone(),
@@ -355,6 +359,30 @@ impl Simulation {
         self.deriv.resize(self.particles.len(), [0.0; 4]);
     }
 
+    /// Particle shifting's gather on the state `edit` leaves (sorted first), for the shifting
+    /// tests: the inputs and the sorted particles they index.
+    #[cfg(test)]
+    pub(crate) fn shifting_inputs(
+        &mut self,
+        edit: impl FnOnce(&mut Particles),
+    ) -> (Vec<crate::sph::shifting::ShiftInput>, Particles) {
+        edit(&mut self.particles);
+        self.sorted = false;
+        self.ensure_sorted();
+        self.prepare_inputs();
+        crate::sph::shifting::gather(
+            &self.consts,
+            self.params.shifting,
+            self.params.shift_tfs,
+            &self.grid,
+            &self.sort,
+            &self.inputs,
+            &self.particles.kind,
+            &mut self.shift,
+        );
+        (self.shift.clone(), self.particles.clone())
+    }
+
     /// One force evaluation of the current state by the baseline and by the AVX2 build of the
     /// pair loops (for the test that they agree bit for bit).
     #[cfg(test)]
@@ -397,6 +425,18 @@ impl Simulation {
                 &mut self.nopen,
             );
         }
+        if self.params.shifting != Shifting::Off && correcting {
+            crate::sph::shifting::gather(
+                c,
+                self.params.shifting,
+                self.params.shift_tfs,
+                &self.grid,
+                &self.sort,
+                &self.inputs,
+                &self.particles.kind,
+                &mut self.shift,
+            );
+        }
         let mut s = interaction::compute_forces(c, &self.grid, &self.sort, &self.inputs, &mut self.deriv);
         if self.zones.is_some() {
             // Buffer particles get forces too (they sit with the fluid), but their zone moves
@@ -414,6 +454,14 @@ impl Simulation {
         }
         self.timings.forces += t0.elapsed();
         s
+    }
+
+    /// Moves the fluid by the shift of the last correcting evaluation (`sph::shifting`).
+    fn apply_shifting(&mut self, dt: f64) {
+        if self.params.shifting != Shifting::Off {
+            let c = &self.consts;
+            crate::sph::shifting::apply(&mut self.particles, &self.shift, self.params.shift_coef, c.h, c.dp, dt);
+        }
     }
 
     fn vel_max(&self) -> f64 {
@@ -530,6 +578,7 @@ impl Simulation {
                 let t0 = Instant::now();
                 let nopen = self.consts.no_penetration.then_some(&self.nopen[..]);
                 integrator::symplectic_corrector(&mut self.particles, &self.saved, &self.deriv, nopen, dt, rho0);
+                self.apply_shifting(dt);
                 self.timings.integrate += t0.elapsed();
                 self.dt_next = dt_p.min(dt_c);
             }
@@ -552,6 +601,7 @@ impl Simulation {
                     euler,
                     rho0,
                 );
+                self.apply_shifting(dt);
                 self.timings.integrate += t0.elapsed();
                 self.dt_next = dt;
             }

@@ -12,7 +12,7 @@
 //! - `gauges.wgsl`: the engine's `gauges::measure::Probe` (`gauge_kernels_match_their_cpu_twin`).
 
 use crate::context::GpuError;
-use surfzone_engine::scene::params::{KernelKind, ViscoKind};
+use surfzone_engine::scene::params::{KernelKind, Parameters, Shifting, ViscoKind};
 use surfzone_engine::sph::SphConstants;
 
 const COMMON: &str = include_str!("shaders/common.wgsl");
@@ -23,8 +23,8 @@ const REDUCE: &str = include_str!("shaders/reduce.wgsl");
 const INTEGRATE: &str = include_str!("shaders/integrate.wgsl");
 const GAUGES: &str = include_str!("shaders/gauges.wgsl");
 
-/// Storage buffers bound in `common.wgsl` (bindings 1–28).
-pub const STORAGE_BUFFERS: u32 = 28;
+/// Storage buffers bound in `common.wgsl` (bindings 1–29).
+pub const STORAGE_BUFFERS: u32 = 29;
 
 /// Every pipeline of a run.
 pub struct Kernels {
@@ -46,6 +46,9 @@ pub struct Kernels {
     /// mDBC2's no-penetration correction, before the evaluation that finishes a step
     /// (`NoPenetration` scenes only).
     pub no_penetration: wgpu::ComputePipeline,
+    /// Particle shifting's gradients, before the evaluation that finishes a step (`Shifting`
+    /// scenes only).
+    pub shifting: wgpu::ComputePipeline,
     pub reduce_partial: wgpu::ComputePipeline,
     /// reduce_dt with MODE 0 (predictor), 1 (corrector), 2 (Verlet).
     pub reduce_dt: [wgpu::ComputePipeline; 3],
@@ -99,7 +102,7 @@ fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
 }
 
 impl Kernels {
-    pub fn new(device: &wgpu::Device, c: &SphConstants) -> Result<Kernels, GpuError> {
+    pub fn new(device: &wgpu::Device, c: &SphConstants, params: &Parameters) -> Result<Kernels, GpuError> {
         let layout = layout(device);
         let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("surfzone"),
@@ -158,7 +161,20 @@ impl Kernels {
             ("MDBC2", b(c.mdbc2)),
             ("DP", c.dp),
         ];
-        let nopen = [("NOPEN", b(c.no_penetration))];
+        let shift_mode = match params.shifting {
+            Shifting::Off => 0.0,
+            Shifting::NoBound => 1.0,
+            Shifting::NoFixed => 2.0,
+            Shifting::Full => 3.0,
+        };
+        let mut shift_consts = force_consts.to_vec();
+        shift_consts.extend([("SHIFT", shift_mode), ("SHIFT_TFS", params.shift_tfs)]);
+        let step_consts = [
+            ("NOPEN", b(c.no_penetration)),
+            ("SHIFT_ON", b(params.shifting != Shifting::Off)),
+            ("SHIFT_A", params.shift_coef * c.h),
+            ("SHIFT_CAP", 0.1 * c.dp),
+        ];
         let k = Kernels {
             bin_keys: pipe(&sort, "bin_keys", &[]),
             clear_counts: pipe(&sort, "clear_counts", &[]),
@@ -174,12 +190,13 @@ impl Kernels {
             forces: pipe(&forces, "forces", &force_consts),
             mdbc: pipe(&forces, "mdbc", &force_consts),
             no_penetration: pipe(&forces, "no_penetration", &force_consts),
+            shifting: pipe(&forces, "shifting", &shift_consts),
             reduce_partial: pipe(&reduce, "reduce_partial", &[]),
             reduce_dt: [0.0, 1.0, 2.0].map(|m| pipe(&reduce, "reduce_dt", &[("MODE", m)])),
             save: pipe(&integrate, "save", &[]),
             predictor: pipe(&integrate, "predictor", &[]),
-            corrector: pipe(&integrate, "corrector", &nopen),
-            verlet: pipe(&integrate, "verlet", &nopen),
+            corrector: pipe(&integrate, "corrector", &step_consts),
+            verlet: pipe(&integrate, "verlet", &step_consts),
             damp: pipe(&integrate, "damp", &[]),
             motion: [0.0, 1.0, 2.0, 3.0].map(|m| pipe(&integrate, "apply_motion", &[("MOTION_AT", m)])),
             check: pipe(&integrate, "check", &[]),

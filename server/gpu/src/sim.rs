@@ -15,7 +15,7 @@ use surfzone_engine::motion::BodyTrack;
 use surfzone_engine::nsearch::{CellGrid, CellSort};
 use surfzone_engine::particles::{Kind, Particles};
 use surfzone_engine::scene::Scene;
-use surfzone_engine::scene::params::{KernelKind, Parameters, StepAlgorithm};
+use surfzone_engine::scene::params::{KernelKind, Parameters, Shifting, StepAlgorithm};
 use surfzone_engine::simulation::{ExcludedParticle, ExclusionReason, check_exclusion_limits, measure_gauges};
 use surfzone_engine::sph::SphConstants;
 use surfzone_engine::sph::interaction::{Coefs, KernelInputs};
@@ -232,7 +232,7 @@ impl GpuSimulation {
         let n_chunks = n_bins.div_ceil(1024);
         let largest = (n_cap as u64 * 16).max(n_bins as u64 * 4);
         let gpu = context::open(adapter, largest, STORAGE_BUFFERS)?;
-        let k = Kernels::new(&gpu.device, &consts)?;
+        let k = Kernels::new(&gpu.device, &consts, p)?;
         let motions = BodyTrack::of_scene(scene).map_err(GpuError::Device)?;
 
         // Initial state, unsorted: the first sort puts it in order.
@@ -327,6 +327,8 @@ impl GpuSimulation {
         }
         let ghost = init(d, "ghost", bytemuck::cast_slice(&ghost_table));
         let nopen = storage(d, "nopen", if consts.no_penetration { n64 * 16 } else { 16 });
+        let shifting = p.shifting != Shifting::Off;
+        let shift = storage(d, "shift", if shifting { n64 * 16 } else { 16 });
         let all = [
             &prm,
             &state,
@@ -357,6 +359,7 @@ impl GpuSimulation {
             &damping,
             &ghost,
             &nopen,
+            &shift,
         ];
         let entries: Vec<wgpu::BindGroupEntry> = all
             .iter()
@@ -465,6 +468,9 @@ impl GpuSimulation {
         // Modes 1 and 2 finish a step (corrector, Verlet): the no-penetration changes are theirs.
         if self.consts.no_penetration && mode != 0 {
             self.dispatch(pass, &k.no_penetration, self.n_cap, WG);
+        }
+        if self.params.shifting != Shifting::Off && mode != 0 {
+            self.dispatch(pass, &k.shifting, self.n_cap, WG);
         }
         self.dispatch(pass, &k.forces, self.n_cap, WG);
         pass.set_pipeline(&k.reduce_partial);

@@ -193,7 +193,15 @@ pub fn read_case(text: &str, file: &str, files: super::inout_xml::DataFiles) -> 
         exe.check_attrs(&[])?;
         for c in exe.children()? {
             match c.name() {
-                "parameters" => params = read_parameters(&c)?,
+                "parameters" => {
+                    params = read_parameters(&c)?;
+                    if params.shift_tfs >= dim {
+                        return Err(c.err(format!(
+                            "parameter ShiftTFS {} must be below {dim}, the position divergence inside the fluid in {}D (DualSPHysics suggests 1.5 in 2D, 2.75 in 3D)",
+                            params.shift_tfs, dim
+                        )));
+                    }
+                }
                 "special" => {
                     c.check_attrs(&[])?;
                     for s in c.children()? {

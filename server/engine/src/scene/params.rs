@@ -39,6 +39,19 @@ pub enum DensityDiffusion {
     FourtakasFull,
 }
 
+/// Particle shifting (`Shifting`; `sph::shifting`): which particles shift, and what walls do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shifting {
+    /// 0: no shifting.
+    Off,
+    /// 1: no shift for fluid with a wall neighbour (DualSPHysics's "ignore bound").
+    NoBound,
+    /// 2: no shift for fluid with a fixed-wall neighbour; moving walls count in the sums.
+    NoFixed,
+    /// 3: every fluid particle, every wall in the sums.
+    Full,
+}
+
 /// Boundary condition of the boundary particles (`Boundary`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BoundaryMethod {
@@ -137,6 +150,12 @@ pub struct Parameters {
     pub visco_bound_factor: f64,
     pub density_dt: DensityDiffusion,
     pub density_dt_value: f64,
+    pub shifting: Shifting,
+    /// `ShiftCoef`: A in δr = A h |v| dt ∇C (negative; DualSPHysics's default −2).
+    pub shift_coef: f64,
+    /// `ShiftTFS`: the position divergence below which a particle counts as free surface and
+    /// is not shifted (0: no detection; DualSPHysics suggests 1.5 in 2D, 2.75 in 3D).
+    pub shift_tfs: f64,
     pub coef_dt_min: f64,
     /// Initial time step; `None`: h / c0.
     pub dt_ini: Option<f64>,
@@ -172,6 +191,9 @@ impl Default for Parameters {
             visco_bound_factor: 1.0,
             density_dt: DensityDiffusion::None,
             density_dt_value: 0.1,
+            shifting: Shifting::Off,
+            shift_coef: -2.0,
+            shift_tfs: 0.0,
             coef_dt_min: 0.05,
             dt_ini: None,
             dt_min: None,
@@ -196,7 +218,6 @@ impl Default for Parameters {
 type OffOnly = (&'static str, fn(f64) -> bool, &'static str);
 
 const OFF_ONLY: &[OffOnly] = &[
-    ("Shifting", |v| v == 0.0, "particle shifting"),
     ("ShiftAdvALE", |v| v == 0.0, "ALE advanced shifting"),
     (
         "ShiftAdvNCPress",
@@ -217,8 +238,6 @@ const OFF_ONLY: &[OffOnly] = &[
 /// Keys whose value does not change what surfzone computes (they tune features that are off, or
 /// only DualSPHysics's own console or file output).
 const INERT: &[&str] = &[
-    "ShiftCoef",
-    "ShiftTFS",
     "ShiftAdvCoef",
     "RigidAlgorithm",
     "FtPause",
@@ -243,6 +262,9 @@ const IMPLEMENTED: &[&str] = &[
     "DensityDT",
     "DensityDTvalue",
     "DeltaSPH",
+    "Shifting",
+    "ShiftCoef",
+    "ShiftTFS",
     "CoefDtMin",
     "DtIni",
     "DtMin",
@@ -408,6 +430,29 @@ fn read_parameter(c: &El, p: &mut Parameters) -> Result<()> {
             }
         }
         "DensityDTvalue" => p.density_dt_value = non_negative()?,
+        "Shifting" => {
+            p.shifting = match choice(
+                &[0.0, 1.0, 2.0, 3.0],
+                "0 (none), 1 (ignore walls), 2 (ignore fixed walls), 3 (full)",
+            )? as i32
+            {
+                0 => Shifting::Off,
+                1 => Shifting::NoBound,
+                2 => Shifting::NoFixed,
+                _ => Shifting::Full,
+            }
+        }
+        "ShiftCoef" => {
+            let v = num()?;
+            if v >= 0.0 {
+                return Err(c.attr_err(
+                    "value",
+                    format!("parameter ShiftCoef must be < 0 (the shift runs down the concentration gradient; DualSPHysics's default is -2), found {raw}"),
+                ));
+            }
+            p.shift_coef = v;
+        }
+        "ShiftTFS" => p.shift_tfs = non_negative()?,
         // v4: DeltaSPH is the δ of Molteni & Colagrossi's term; 0 switches it off.
         "DeltaSPH" => {
             let v = non_negative()?;

@@ -7,6 +7,7 @@ pub mod integrator;
 pub mod interaction;
 pub mod kernel;
 pub mod mdbc;
+pub mod shifting;
 pub mod timestep;
 
 pub use constants::SphConstants;

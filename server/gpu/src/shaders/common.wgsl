@@ -121,6 +121,9 @@ struct Motion {
 // mDBC2's no-penetration velocity change per axis (xyz) and whether any applies (w), by sorted
 // index, from `no_penetration`; one entry unless NoPenetration.
 @group(0) @binding(28) var<storage, read_write> nopen: array<vec4<f32>>;
+// Particle shifting's concentration gradient (xyz) and weight |v| · free-surface factor (w), by
+// sorted index, from `shifting`; one entry unless Shifting.
+@group(0) @binding(29) var<storage, read_write> shift: array<vec4<f32>>;
 // A damping zone (layout::Damping): kind 0 plane, 1 box, 2 cylinder.
 struct Damping {
     kind: u32,

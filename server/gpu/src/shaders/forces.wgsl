@@ -451,6 +451,75 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
     velrho[i].w = rho;
 }
 
+// Particle shifting (surfzone_engine::sph::shifting): 1 none next to walls, 2 none next to
+// fixed walls, 3 full; ShiftTFS (0: no free-surface detection).
+override SHIFT: u32 = 0u;
+override SHIFT_TFS: f32 = 0.0;
+
+// Each fluid particle's concentration gradient Σ V_b ∇W_ab and shift weight |v| · (∇·r − T)/
+// (dim − T) (0 below T, or next to the walls its mode ignores), as the CPU's
+// sph::shifting::gather. Run before the evaluation that finishes a step.
+@compute @workgroup_size(128)
+fn shifting(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = index(gid);
+    if (i >= S.n || i < S.n_bound) {
+        return;
+    }
+    let pa0 = posc[i];
+    let own = cell_coords(cell[i]);
+    let nc = P.n_cells;
+    var grad = vec3<f32>(0.0);
+    var divr = 0.0;
+    var blocked = false;
+    let rows = neighbour_rows(own);
+    for (var z = rows.zlo; z <= rows.zhi; z++) {
+        for (var y = rows.ylo; y <= rows.yhi; y++) {
+            let sh_y = (f32(own.y) - f32(y)) * P.cell;
+            let sh_z = (f32(own.z) - f32(z)) * P.cell;
+            let pa = vec4<f32>(pa0.x, pa0.y + sh_y, pa0.z + sh_z, pa0.w);
+            let row = P.dims_x * (y + P.dims_y * z);
+            let first = row + rows.x0;
+            let last = row + rows.x1;
+            for (var b = begin[first]; b < begin[last + 1u]; b++) {
+                let dr = separation(pa, posc[b]);
+                if (dr.w >= P.four_h2) {
+                    continue;
+                }
+                if (SHIFT == 1u || (SHIFT == 2u && kind_of(ident[b].y) == KIND_FIXED)) {
+                    blocked = true;
+                    continue;
+                }
+                if (dr.w < 1e-18) {
+                    continue;
+                }
+                let f = kernel_fac(dr.w) * P.mass_b / velrho[b].w;
+                grad += f * dr.xyz;
+                divr -= f * dr.w;
+            }
+            for (var b = begin[nc + first]; b < begin[nc + last + 1u]; b++) {
+                let dr = separation(pa, posc[b]);
+                if (dr.w >= P.four_h2 || dr.w < 1e-18) {
+                    continue;
+                }
+                let f = kernel_fac(dr.w) * P.mass_f / velrho[b].w;
+                grad += f * dr.xyz;
+                divr -= f * dr.w;
+            }
+        }
+    }
+    var weight = 0.0;
+    if (!blocked) {
+        var surface = 1.0;
+        if (SHIFT_TFS > 0.0) {
+            let dim = select(2.0, 3.0, D3);
+            surface = select((divr - SHIFT_TFS) / (dim - SHIFT_TFS), 0.0, divr < SHIFT_TFS);
+        }
+        let va = velrho[i];
+        weight = sqrt(va.x * va.x + va.y * va.y + va.z * va.z) * surface;
+    }
+    shift[i] = vec4<f32>(grad, weight);
+}
+
 // mDBC2's no-penetration correction (surfzone_engine::sph::mdbc::no_penetration) of each fluid
 // particle, from the first-layer walls (|g| < 1.75 dp) within 1.25 dp whose plane it is within
 // 3/4 of |g| of: per axis, the mean over those walls of −f dv_c n̂_c² where dv_c n̂_c < 0, with

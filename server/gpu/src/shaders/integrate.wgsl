@@ -8,6 +8,23 @@
 // 3 a whole Verlet step, t → t + dt. t is the batch's clock S.t_batch.
 override MOTION_AT: u32 = 0u;
 // Verlet's periodic Euler step is decided on the device from the step count.
+// Particle shifting (`shifting` in forces.wgsl) in the corrector and Verlet: the shift
+// ShiftCoef · h · dt · weight · ∇C, each component within ±0.1 dp.
+override SHIFT_ON: bool = false;
+override SHIFT_A: f32 = 0.0;
+override SHIFT_CAP: f32 = 0.0;
+
+fn shift_of(i: u32, dt: f32) -> vec3<f32> {
+    if (!SHIFT_ON) {
+        return vec3<f32>(0.0);
+    }
+    let s = shift[i];
+    if (s.w == 0.0) {
+        return vec3<f32>(0.0);
+    }
+    return clamp(s.xyz * (SHIFT_A * dt * s.w), vec3<f32>(-SHIFT_CAP), vec3<f32>(SHIFT_CAP));
+}
+
 // mDBC2's no-penetration correction (`no_penetration` in forces.wgsl) in the corrector and Verlet.
 override NOPEN: bool = false;
 
@@ -78,7 +95,7 @@ fn corrector(@builtin(global_invocation_id) gid: vec3<u32>) {
             v = fixed[0];
             dpos = fixed[1];
         }
-        posc[i] = vec4<f32>(pp.xyz + dpos, pp.w);
+        posc[i] = vec4<f32>(pp.xyz + dpos + shift_of(i, dt), pp.w);
         velrho[i] = vec4<f32>(v, rho);
     } else {
         velrho[i].w = max(rho, P.rho0);
@@ -111,7 +128,7 @@ fn verlet(@builtin(global_invocation_id) gid: vec3<u32>) {
             v = fixed[0];
             dpos = fixed[1];
         }
-        posc[i] = vec4<f32>(p.xyz + dpos, p.w);
+        posc[i] = vec4<f32>(p.xyz + dpos + shift_of(i, dt), p.w);
         prev[i] = cur;
         velrho[i] = vec4<f32>(v, nv.w);
     } else {
