@@ -370,6 +370,12 @@ impl Simulation {
         self.sorted = false;
         self.ensure_sorted();
         self.prepare_inputs();
+        self.gather_shifting();
+        (self.shift.clone(), self.particles.clone())
+    }
+
+    /// Particle shifting's gradients and weights of the current (sorted, prepared) state.
+    fn gather_shifting(&mut self) {
         crate::sph::shifting::gather(
             &self.consts,
             self.params.shifting,
@@ -380,7 +386,6 @@ impl Simulation {
             &self.particles.kind,
             &mut self.shift,
         );
-        (self.shift.clone(), self.particles.clone())
     }
 
     /// One force evaluation of the current state by the baseline and by the AVX2 build of the
@@ -426,17 +431,9 @@ impl Simulation {
             );
         }
         if self.params.shifting != Shifting::Off && correcting {
-            crate::sph::shifting::gather(
-                c,
-                self.params.shifting,
-                self.params.shift_tfs,
-                &self.grid,
-                &self.sort,
-                &self.inputs,
-                &self.particles.kind,
-                &mut self.shift,
-            );
+            self.gather_shifting();
         }
+        let c = &self.consts;
         let mut s = interaction::compute_forces(c, &self.grid, &self.sort, &self.inputs, &mut self.deriv);
         if self.zones.is_some() {
             // Buffer particles get forces too (they sit with the fluid), but their zone moves

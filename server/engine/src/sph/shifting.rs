@@ -100,14 +100,18 @@ fn gather_with<K: Kernel>(
             let mut divr = 0f32;
             let mut blocked = false;
             let mut visit = |first: u32, last: u32, sh: [f32; 3]| {
-                let mut add = |b: usize, m: f32| {
+                // r_a − r_b and its square.
+                let sep = |b: usize| {
                     let pb = inp.posc(b);
                     let dr = [
                         (pa[0] - pb[0]) + (pa[3] - pb[3]) * cell,
                         if three_d { pa[1] + sh[1] - pb[1] } else { 0.0 },
                         pa[2] + sh[2] - pb[2],
                     ];
-                    let rr2 = dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2];
+                    (dr, dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2])
+                };
+                let mut add = |b: usize, m: f32| {
+                    let (dr, rr2) = sep(b);
                     if rr2 >= reach2 || rr2 < 1e-18 {
                         return;
                     }
@@ -118,13 +122,7 @@ fn gather_with<K: Kernel>(
                     divr -= f * rr2;
                 };
                 for b in sort.boundary_run(first, last) {
-                    let pb = inp.posc(b);
-                    let dr = [
-                        (pa[0] - pb[0]) + (pa[3] - pb[3]) * cell,
-                        if three_d { pa[1] + sh[1] - pb[1] } else { 0.0 },
-                        pa[2] + sh[2] - pb[2],
-                    ];
-                    if dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2] >= reach2 {
+                    if sep(b).1 >= reach2 {
                         continue;
                     }
                     match mode {
