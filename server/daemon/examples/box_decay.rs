@@ -14,6 +14,7 @@
 //!     [--bed dbc|mdbc2] [--coefsound 10] [--profile]
 //!     [--period 1.3] [--height 0.05] [--depth 0.3] [--inlet-absorbing true|false] [--ddt 1|2]
 //!     [--velocity] [--theory airy|stokes2] [--cfl 0.2] [--shifting MODE[:TFS]]
+//!     [--inlet-gauge-dp 5]
 //! ```
 //! The overrides rewrite the box's XML; the defaults are the box's own. `--inlet coupled-*`
 //! drives a coupled inlet (`mode="coupled"`) with the same Airy wave, ramped over 2 periods,
@@ -27,7 +28,8 @@
 //! gauge at mid-depth under each SWL gauge and fits the horizontal velocity the same way, as the
 //! height a linear wave with that velocity amplitude has: a second instrument, free of the SWL
 //! gauge's mass threshold at the surface. `--shifting 3:1.5` switches on particle shifting
-//! (DualSPHysics's `Shifting` 3 with `ShiftTFS` 1.5).
+//! (DualSPHysics's `Shifting` 3 with `ShiftTFS` 1.5). `--inlet-gauge-dp N` puts the wave inlet's
+//! absorbing gauge N dp inside the fluid (default 5).
 
 use surfzone_engine::Simulation;
 use surfzone_engine::gauges::GaugeValue;
@@ -55,6 +57,7 @@ fn main() -> Result<(), String> {
     let mut ddt: Option<String> = None;
     let mut cfl: Option<String> = None;
     let mut shifting: Option<String> = None;
+    let mut inlet_gauge_dp: Option<String> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut value = || args.next().ok_or(format!("{a} needs a value"));
@@ -77,6 +80,7 @@ fn main() -> Result<(), String> {
             "--ddt" => ddt = Some(value()?),
             "--cfl" => cfl = Some(value()?),
             "--shifting" => shifting = Some(value()?),
+            "--inlet-gauge-dp" => inlet_gauge_dp = Some(value()?),
             "--period" => period = value()?.parse().map_err(|e| format!("--period: {e}"))?,
             "--height" => height = value()?.parse().map_err(|e| format!("--height: {e}"))?,
             other => return Err(format!("unknown argument {other}")),
@@ -115,6 +119,16 @@ fn main() -> Result<(), String> {
     if !inlet_absorbing {
         let zs = box_swl(dp, depth);
         rewrite(&format!(r#"<absorbing swl="{zs}" depth="{depth}" />"#), String::new())?;
+    }
+    if let Some(g) = inlet_gauge_dp {
+        if !inlet_absorbing || inlet != "wave" {
+            return Err("--inlet-gauge-dp needs the wave inlet with its absorbing correction".into());
+        }
+        let zs = box_swl(dp, depth);
+        rewrite(
+            &format!(r#"<absorbing swl="{zs}" depth="{depth}" />"#),
+            format!(r#"<absorbing swl="{zs}" depth="{depth}"><gaugedist valuedp="{g}" /></absorbing>"#),
+        )?;
     }
     if let Some(d) = ddt {
         rewrite(

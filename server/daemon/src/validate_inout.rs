@@ -616,11 +616,15 @@ pub fn inout_jonswap(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let gx = gauge_xs(&scene);
     let n = ((t1 - t0) / TP * 50.0).round() as usize;
     let dt = (t1 - t0) / n as f64;
+    // η from each gauge's reading of the still water at t = 0, as in `inout_waves` (the SWL
+    // gauge reads a resting surface about 0.2 dp above the lattice's nominal one).
     let eta: Vec<Vec<f64>> = resample(&run.records, (t0, t1), n)
         .into_iter()
-        .map(|e| e.iter().map(|z| z - w.swl).collect())
+        .zip(&run.still)
+        .map(|(e, z0)| e.iter().map(|z| z - z0).collect())
         .collect();
     let mid = eta.len() - 1;
+    let offset = run.still[mid] - w.swl;
     let xi = gx[mid] - zone.origin.x;
     let target: Vec<f64> = (0..n).map(|i| w.eta(xi, t0 + i as f64 * dt)).collect();
     let ms = eta[mid].iter().sum::<f64>() / n as f64;
@@ -651,7 +655,7 @@ pub fn inout_jonswap(mode: Mode, threads: usize) -> Result<Report, CliError> {
             ms / (0.5 * dp),
             1.0,
             &format!(
-                "{ms:.2e} m over the window; fluid mass in the box {:+.2} % over the run",
+                "{ms:.2e} m over the window (from the gauge's still reading, {offset:+.2e} m above the nominal still water level); fluid mass in the box {:+.2} % over the run",
                 100.0 * (run.mass.1 / run.mass.0 - 1.0)
             ),
         ),
