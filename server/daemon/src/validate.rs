@@ -199,7 +199,11 @@ pub struct Case {
 /// DualSPHysics's Val2D measures it: a horizontal SWL gauge 0.03 a above the bed. Full: dp = 0.01
 /// (a/dp = 100, Val2D's resolution). Reduced (CI): dp = 0.02 (a/dp = 50), with the same 20 %
 /// bound: DualSPHysics 4.2 with Val2D's own settings (one-layer walls, Verlet, α = 0.02,
-/// DeltaSPH 0.1) gives −4.9 % to +17.1 % at this dp with this gauge (measured here).
+/// DeltaSPH 0.1) gives −4.9 % to +17.1 % at this dp with this gauge (measured here). On this
+/// very case with Molteni's diffusion on both codes (`examples/dsph_front`, 2026-12-14)
+/// DualSPHysics 4.2 gives −3.4 … +18.0 % at dp 0.02 and −0.0 … +21.7 % at dp 0.01, where
+/// surfzone gives −5.1 … +19.0 % and +0.1 … +21.9 %: at the full resolution the two codes'
+/// fronts agree within 0.2 % of Z at every point, and both exceed the 20 % bound at T = 2.72.
 pub fn dambreak_case(mode: Mode) -> Case {
     let a = 1.0;
     let dp = if mode == Mode::Full { 0.01 } else { 0.02 };
@@ -225,7 +229,6 @@ pub fn dambreak_case(mode: Mode) -> Case {
 pub fn dambreak2d(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let wall = std::time::Instant::now();
     let Case { xml, dp, t_end, a } = dambreak_case(mode);
-    let g: f64 = 9.81;
     let scene = parse(&xml, "dambreak2d.xml")?;
     let particles = scene.particles.len();
     let (series, steps, mass) = in_pool(threads, || -> Result<_, CliError> {
@@ -242,16 +245,13 @@ pub fn dambreak2d(mode: Mode, threads: usize) -> Result<Report, CliError> {
     })??;
     let mut metrics = Vec::new();
     let mut worst: f64 = 0.0;
-    for &(tt, z_exp) in KOSHIZUKA_OKA_1996.iter().filter(|(tt, _)| *tt > 0.0 && *tt <= 3.0) {
-        let t = tt / (2.0 * g / a).sqrt();
-        let x = interpolate(&series, t);
-        let err = (x / a - z_exp) / z_exp;
-        worst = if err.abs() > worst.abs() { err } else { worst };
+    for f in front_errors(&series, a) {
+        worst = if f.error.abs() > worst.abs() { f.error } else { worst };
         metrics.push(metric(
-            &format!("front error at T = {tt}"),
-            err,
+            &format!("front error at T = {}", f.t_nondim),
+            f.error,
             0.20,
-            &format!("Z_sph = {:.3}, Z_exp = {z_exp}", x / a),
+            &format!("Z_sph = {:.3}, Z_exp = {}", f.z_sph, f.z_exp),
         ));
     }
     metrics.push(metric(
@@ -273,6 +273,37 @@ pub fn dambreak2d(mode: Mode, threads: usize) -> Result<Report, CliError> {
         particles,
         steps,
     ))
+}
+
+/// A dam-break front against one of Koshizuka & Oka's points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrontError {
+    /// T = t·sqrt(2g/a).
+    pub t_nondim: f64,
+    /// Z = x/a, simulated and measured.
+    pub z_sph: f64,
+    pub z_exp: f64,
+    /// (Z_sph − Z_exp)/Z_exp.
+    pub error: f64,
+}
+
+/// A front series (t, x) against Koshizuka & Oka (1996) at each of their points with
+/// 0 < T ≤ 3, for a column `a` wide.
+pub fn front_errors(series: &[(f64, f64)], a: f64) -> Vec<FrontError> {
+    let g: f64 = 9.81;
+    KOSHIZUKA_OKA_1996
+        .iter()
+        .filter(|(tt, _)| *tt > 0.0 && *tt <= 3.0)
+        .map(|&(tt, z_exp)| {
+            let z_sph = interpolate(series, tt / (2.0 * g / a).sqrt()) / a;
+            FrontError {
+                t_nondim: tt,
+                z_sph,
+                z_exp,
+                error: (z_sph - z_exp) / z_exp,
+            }
+        })
+        .collect()
 }
 
 /// Linear interpolation in a time series (clamped at the ends).

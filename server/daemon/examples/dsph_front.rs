@@ -1,0 +1,251 @@
+//! The dam-break front of DualSPHysics 4.2 beside surfzone's, on `surfzone validate
+//! dambreak2d`'s own case and with its own instrument, so that issue 2's figure can be read
+//! against the code it is asked to beat at the same resolution.
+//!
+//! ```text
+//! cargo run --release -p surfzone-server --example dsph_front -- --dualsphysics DIR [--full]
+//!     [--threads 2]
+//! ```
+//! DIR holds `GenCase4_linux64`, `DualSPHysics4.2CPU_linux64` and `PartVTK4_linux64` (from the
+//! DualSPHysics/DualSPHysics repository, commit cc3956a, `bin/linux`; never committed here).
+//! The validation's scene (dp 0.02, or 0.01 with `--full`) runs with Molteni's density
+//! diffusion 0.1 on both codes, as DualSPHysics 4.2 has no other (`DeltaSPH`), everything else
+//! as the validation (Symplectic, Wendland, coefh 1.0, artificial viscosity 0.01, DBC).
+//! DualSPHysics writes its fluid every 0.005 s; `PartVTK4 -savecsv` gives positions and
+//! densities; the front is the validation's SWL gauge at z = 0.03 m applied to them
+//! (`gauges::measure::swl_points`, `swl_from_masses`, the mass Σ W m²/ρ with the same
+//! kernel). surfzone's front is its own gauge, every step.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use surfzone_engine::gauges::GaugeValue;
+use surfzone_engine::gauges::measure::{swl_from_masses, swl_points};
+use surfzone_engine::sph::kernel::{Kernel, Wendland};
+use surfzone_engine::{Scene, Simulation};
+use surfzone_server::validate::{Case, Mode, dambreak_case, front_errors};
+
+fn main() -> Result<(), String> {
+    let mut dir: Option<PathBuf> = None;
+    let mut mode = Mode::Reduced;
+    let mut threads = 2usize;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--dualsphysics" => dir = Some(args.next().ok_or("--dualsphysics needs a folder")?.into()),
+            "--full" => mode = Mode::Full,
+            "--threads" => {
+                threads = args
+                    .next()
+                    .ok_or("--threads needs a value")?
+                    .parse()
+                    .map_err(|e| format!("--threads: {e}"))?
+            }
+            other => return Err(format!("unknown argument {other}")),
+        }
+    }
+    let dir = dir.ok_or("give --dualsphysics DIR (DualSPHysics 4.2's bin/linux)")?;
+    for b in ["GenCase4_linux64", "DualSPHysics4.2CPU_linux64", "PartVTK4_linux64"] {
+        if !dir.join(b).is_file() {
+            return Err(format!(
+                "{} is not there: this comparison runs only with DualSPHysics 4.2",
+                dir.join(b).display()
+            ));
+        }
+    }
+    let Case { xml, dp, t_end, a } = dambreak_case(mode);
+    let v5 = xml.replace(
+        r#"<parameter key="DensityDT" value="2" />"#,
+        r#"<parameter key="DensityDT" value="1" />"#,
+    );
+    let work = std::env::temp_dir().join(format!("surfzone-dsph-front-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&work);
+    std::fs::create_dir_all(&work).map_err(|e| e.to_string())?;
+
+    // surfzone, every step.
+    let scene = Scene::from_xml(&v5, "dambreak2d_molteni.xml").map_err(|e| e.to_string())?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
+    let ours = pool.install(|| -> Result<Vec<(f64, f64)>, String> {
+        let mut sim = Simulation::new(&scene)?;
+        let mut s = Vec::new();
+        while sim.time() < t_end {
+            sim.step().map_err(|e| e.to_string())?;
+            if let GaugeValue::Swl(p) = sim.measure(&scene.gauges)[0] {
+                s.push((sim.time(), p.x));
+            }
+        }
+        Ok(s)
+    })?;
+
+    // DualSPHysics 4.2 on the same case in its v4 names.
+    let def = work.join("Case_Def.xml");
+    std::fs::write(&def, v4(&v5)?).map_err(|e| e.to_string())?;
+    let out = work.join("out");
+    run(Command::new(dir.join("GenCase4_linux64"))
+        .arg(work.join("Case_Def"))
+        .arg(out.join("Case")))?;
+    run(Command::new(dir.join("DualSPHysics4.2CPU_linux64"))
+        .arg(out.join("Case"))
+        .arg(&out)
+        .arg("-svres")
+        .arg("-cpu")
+        .arg(format!("-ompthreads:{threads}")))?;
+    let csv = work.join("csv");
+    run(Command::new(dir.join("PartVTK4_linux64"))
+        .arg("-dirin")
+        .arg(&out)
+        .arg("-savecsv")
+        .arg(csv.join("PartFluid"))
+        .arg("-onlytype:-all,+fluid")
+        .arg("-vars:-all,+rhop"))?;
+    let theirs = dsph_front(&csv, dp, scene.h, scene.rho0)?;
+
+    println!("dam break a = {a} m, dp = {dp} m, Molteni 0.1, the validation's SWL gauge at z = 0.03 m");
+    println!("  T      Z_exp   surfzone        DualSPHysics 4.2");
+    for (o, d) in front_errors(&ours, a).iter().zip(front_errors(&theirs, a)) {
+        println!(
+            "  {:.3}  {:.3}   {:.3} ({:+5.1} %)  {:.3} ({:+5.1} %)",
+            o.t_nondim,
+            o.z_exp,
+            o.z_sph,
+            100.0 * o.error,
+            d.z_sph,
+            100.0 * d.error
+        );
+    }
+    let _ = std::fs::remove_dir_all(&work);
+    Ok(())
+}
+
+/// The v5 scene in DualSPHysics 4.2's names: `lattice` in `constantsdef`, `DeltaSPH`, no
+/// `rhopgradient`, `Boundary` or gauges (v5 features; 4.2's DBC and hydrostatic start are the
+/// same), `IncZ` for the domain's headroom, single-precision positions, output every 0.005 s.
+fn v4(v5: &str) -> Result<String, String> {
+    let mut s = v5.to_string();
+    let mut swap = |from: &str, to: &str| -> Result<(), String> {
+        if !s.contains(from) {
+            return Err(format!("the dam break's scene has no {from}"));
+        }
+        s = s.replacen(from, to, 1);
+        Ok(())
+    };
+    swap(
+        "<constantsdef>",
+        "<constantsdef>\n            <lattice bound=\"1\" fluid=\"1\" />",
+    )?;
+    swap("            <rhopgradient value=\"2\" />\n", "")?;
+    swap(
+        "<parameter key=\"DensityDT\" value=\"1\" />",
+        "<parameter key=\"DeltaSPH\" value=\"0.1\" />",
+    )?;
+    swap("            <parameter key=\"DensityDTvalue\" value=\"0.1\" />\n", "")?;
+    swap("            <parameter key=\"Boundary\" value=\"1\" />\n", "")?;
+    let cut = |s: &mut String, from: &str, to: &str, with: &str| -> Result<(), String> {
+        let i = s.find(from).ok_or(format!("no {from}"))?;
+        let j = s[i..].find(to).ok_or(format!("no {to}"))? + i + to.len();
+        s.replace_range(i..j, with);
+        Ok(())
+    };
+    cut(&mut s, "        <special>", "        </special>\n", "")?;
+    cut(
+        &mut s,
+        "            <simulationdomain>",
+        "            </simulationdomain>\n",
+        "            <parameter key=\"IncZ\" value=\"0.5\" />\n            <parameter key=\"PosDouble\" value=\"0\" />\n",
+    )?;
+    let i = s.find("<parameter key=\"TimeOut\" value=\"").ok_or("no TimeOut")?;
+    let j = s[i..].find("/>").ok_or("no TimeOut end")? + i + 2;
+    s.replace_range(i..j, "<parameter key=\"TimeOut\" value=\"0.005\" />");
+    Ok(s)
+}
+
+fn run(cmd: &mut Command) -> Result<(), String> {
+    let o = cmd.output().map_err(|e| format!("{cmd:?}: {e}"))?;
+    if !o.status.success() {
+        return Err(format!(
+            "{cmd:?} failed: {}",
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .rev()
+                .take(5)
+                .collect::<Vec<_>>()
+                .join(" | ")
+        ));
+    }
+    Ok(())
+}
+
+/// The front of each `PartFluid_NNNN.csv` (PartVTK4's: a `TimeStep [s]` line and its value,
+/// then a `Pos.x [m];…` header and rows), by the validation's gauge: points every dp/2 along
+/// z = 0.03 m from x = −dp/2 to 4 m + dp/2, the mass Σ W m²/ρ at each, the front where it first
+/// falls below 0.4 m (DualSPHysics's 2D mass limit).
+fn dsph_front(csv: &Path, dp: f64, h: f64, rho0: f64) -> Result<Vec<(f64, f64)>, String> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(csv)
+        .map_err(|e| e.to_string())?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("PartFluid_") && n[10..].starts_with(|c: char| c.is_ascii_digit()))
+        })
+        .collect();
+    files.sort();
+    let k = Wendland::new(h, false);
+    let m = rho0 * dp * dp;
+    let z = 0.03;
+    let points = swl_points(
+        glam::DVec3::new(-0.5 * dp, 0.0, z),
+        glam::DVec3::new(4.0 + 0.5 * dp, 0.0, z),
+        0.5 * dp,
+    );
+    let mut series = Vec::new();
+    for f in files {
+        let text = std::fs::read_to_string(&f).map_err(|e| format!("{}: {e}", f.display()))?;
+        let lines: Vec<&str> = text.lines().collect();
+        let t_line = lines
+            .iter()
+            .position(|l| l.starts_with("TimeStep"))
+            .ok_or(format!("{}: no TimeStep", f.display()))?;
+        let t: f64 = lines[t_line + 1]
+            .split(';')
+            .next()
+            .and_then(|v| v.trim().parse().ok())
+            .ok_or(format!("{}: bad time", f.display()))?;
+        let head = lines
+            .iter()
+            .position(|l| l.starts_with("Pos.x"))
+            .ok_or(format!("{}: no header", f.display()))?;
+        // Particles near the gauge's line, bucketed by x in cells of 2h.
+        let mut cells: std::collections::HashMap<i64, Vec<(f64, f64, f64)>> = Default::default();
+        for l in &lines[head + 1..] {
+            let v: Vec<f64> = l.split(';').filter_map(|c| c.trim().parse().ok()).collect();
+            if v.len() >= 4 && (v[2] - z).abs() < 2.0 * h {
+                cells
+                    .entry((v[0] / (2.0 * h)).floor() as i64)
+                    .or_default()
+                    .push((v[0], v[2], v[3]));
+            }
+        }
+        let masses: Vec<f64> = points
+            .iter()
+            .map(|p| {
+                let c = (p.x / (2.0 * h)).floor() as i64;
+                let mut s = 0.0;
+                for cc in c - 1..=c + 1 {
+                    for &(x, pz, rho) in cells.get(&cc).map_or(&[][..], |v| &v[..]) {
+                        let r2 = ((x - p.x).powi(2) + (pz - z).powi(2)) as f32;
+                        s += k.w(r2) as f64 * m * m / rho;
+                    }
+                }
+                s
+            })
+            .collect();
+        series.push((t, swl_from_masses(&points, &masses, 0.4 * m).x));
+    }
+    if series.is_empty() {
+        return Err(format!("{} holds no PartFluid_NNNN.csv", csv.display()));
+    }
+    Ok(series)
+}
