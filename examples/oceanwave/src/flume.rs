@@ -41,10 +41,18 @@ pub struct FlumeConfig {
 
 impl FlumeConfig {
     /// The coupled demo's flume for a wave: generation 2 L, free 1 L, footprint 1 L (blend
-    /// 0.5 L), absorption 3 L, 32 points per wavelength; four gauges 0.2–0.9 L seaward of the
-    /// interface. The relaxation acts once per step, so a zone is steeper (and reflects more)
-    /// the shorter the step: at the demo's 0.01 s steps (T 1.3 s) a 2 L absorber reflects 2.2 %
-    /// over the footprint, a 3 L one 0.6 % (the 2 L one 0.9 % at T/50 steps).
+    /// 1 L: the whole footprint), absorption 3 L, 32 points per wavelength; four gauges
+    /// 0.2–0.9 L seaward of the interface. The relaxation acts once per step, so a zone is
+    /// steeper (and reflects more) the shorter the step: at the demo's 0.01 s steps (T 1.3 s) a
+    /// 2 L absorber reflects 2.2 % over the footprint, a 3 L one 0.6 % (the 2 L one 0.9 % at
+    /// T/50 steps).
+    ///
+    /// Why the blend spans the footprint: where SPH's wave differs from the model's (SPH's
+    /// incident wave is a few per cent lower at these resolutions), the assimilation changes
+    /// the model's wave along the blend, and a change made over a longer distance reflects
+    /// less. Measured (`surfzone validate coupled_absorbing`, 2026-12-14): Kr seen by the stub
+    /// 7.9 % with a 0.5 L blend and 4.8 % with 1 L at H/dp 3.3, 5.2 % and 4.7 % at H/dp 5
+    /// (`--full`); the reflecting case's Kr rose from 0.870 to 0.926 (H/dp 3.3).
     pub fn standard(g: f64, depth: f64, height: f64, period: f64) -> FlumeConfig {
         let l = std::f64::consts::TAU / wavenumber(period, depth, g);
         FlumeConfig {
@@ -56,7 +64,7 @@ impl FlumeConfig {
             generation: 2.0,
             free: 1.0,
             footprint: 1.0,
-            blend: 0.5,
+            blend: 1.0,
             absorption: 3.0,
             points_per_wavelength: 32,
             gauges: [0.9, 0.7, 0.45, 0.2]

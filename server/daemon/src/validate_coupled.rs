@@ -4,12 +4,12 @@
 //!
 //! Full: dp 0.01 m (H/dp 5), 6 periods analysed, the bounds (height 5 %, phase
 //! 0.05 T, Kr ≥ 0.8, Kr < 5 %). Reduced (CI): dp 0.015 m (H/dp 3.3), 3 periods, the issue's
-//! phase and reflecting bounds (0.05 T, Kr ≥ 0.8: 0.870 measured), and two widened where this
+//! phase and reflecting bounds (0.05 T, Kr ≥ 0.8: 0.926 measured), and two widened where this
 //! resolution costs height: SPH's incident wave is 4.4 % below the stub's over the gauges and its
 //! outlet reflects 4.9 % (Mansard–Funke on SPH's gauges), whose standing pattern puts the 0.25 and
 //! 0.75 L gauges lower still, so the one-way height bound is 15 % (−7.0, −0.3, −10.0 % measured);
-//! the absorbing case's stub sees the two waves' mismatch over its footprint as 7 % reflection,
-//! so its bound is Kr < 10 %.
+//! the absorbing case's stub sees the two waves' mismatch over its footprint as reflection (4.8 %
+//! with the 1 L blend, 7.9 % with the 0.5 L one before 2026-12-14), so its bound is Kr < 10 %.
 
 use crate::demo::{Case, DemoOptions, Limits, Transport, demo_coupled};
 use crate::error::CliError;
