@@ -22,6 +22,7 @@ use surfzone_engine::gauges::GaugeValue;
 use surfzone_engine::gauges::measure::{swl_from_masses, swl_points};
 use surfzone_engine::sph::kernel::{Kernel, Wendland};
 use surfzone_engine::{Scene, Simulation};
+use surfzone_server::bench::run_tool;
 use surfzone_server::validate::{Case, Mode, dambreak_case, front_errors};
 
 fn main() -> Result<(), String> {
@@ -83,23 +84,33 @@ fn main() -> Result<(), String> {
     let def = work.join("Case_Def.xml");
     std::fs::write(&def, v4(&v5)?).map_err(|e| e.to_string())?;
     let out = work.join("out");
-    run(Command::new(dir.join("GenCase4_linux64"))
-        .arg(work.join("Case_Def"))
-        .arg(out.join("Case")))?;
-    run(Command::new(dir.join("DualSPHysics4.2CPU_linux64"))
-        .arg(out.join("Case"))
-        .arg(&out)
-        .arg("-svres")
-        .arg("-cpu")
-        .arg(format!("-ompthreads:{threads}")))?;
+    let tool = |cmd: &mut Command, what: &str| run_tool(cmd, what).map_err(|e| e.to_string());
+    tool(
+        Command::new(dir.join("GenCase4_linux64"))
+            .arg(work.join("Case_Def"))
+            .arg(out.join("Case")),
+        "GenCase4",
+    )?;
+    tool(
+        Command::new(dir.join("DualSPHysics4.2CPU_linux64"))
+            .arg(out.join("Case"))
+            .arg(&out)
+            .arg("-svres")
+            .arg("-cpu")
+            .arg(format!("-ompthreads:{threads}")),
+        "DualSPHysics4.2",
+    )?;
     let csv = work.join("csv");
-    run(Command::new(dir.join("PartVTK4_linux64"))
-        .arg("-dirin")
-        .arg(&out)
-        .arg("-savecsv")
-        .arg(csv.join("PartFluid"))
-        .arg("-onlytype:-all,+fluid")
-        .arg("-vars:-all,+rhop"))?;
+    tool(
+        Command::new(dir.join("PartVTK4_linux64"))
+            .arg("-dirin")
+            .arg(&out)
+            .arg("-savecsv")
+            .arg(csv.join("PartFluid"))
+            .arg("-onlytype:-all,+fluid")
+            .arg("-vars:-all,+rhop"),
+        "PartVTK4",
+    )?;
     let theirs = dsph_front(&csv, dp, scene.h, scene.rho0)?;
 
     println!("dam break a = {a} m, dp = {dp} m, Molteni 0.1, the validation's SWL gauge at z = 0.03 m");
@@ -159,22 +170,6 @@ fn v4(v5: &str) -> Result<String, String> {
     let j = s[i..].find("/>").ok_or("no TimeOut end")? + i + 2;
     s.replace_range(i..j, "<parameter key=\"TimeOut\" value=\"0.005\" />");
     Ok(s)
-}
-
-fn run(cmd: &mut Command) -> Result<(), String> {
-    let o = cmd.output().map_err(|e| format!("{cmd:?}: {e}"))?;
-    if !o.status.success() {
-        return Err(format!(
-            "{cmd:?} failed: {}",
-            String::from_utf8_lossy(&o.stdout)
-                .lines()
-                .rev()
-                .take(5)
-                .collect::<Vec<_>>()
-                .join(" | ")
-        ));
-    }
-    Ok(())
 }
 
 /// The front of each `PartFluid_NNNN.csv` (PartVTK4's: a `TimeStep [s]` line and its value,

@@ -172,6 +172,24 @@ fn v4_case(c: &Case, scale: f64) -> String {
         )
 }
 
+/// Runs one of DualSPHysics's programs; a failure names it (`what`) with the last lines it
+/// printed.
+pub fn run_tool(cmd: &mut Command, what: &str) -> Result<(), CliError> {
+    let o = cmd.output().map_err(|e| CliError::Other(format!("{what}: {e}")))?;
+    if !o.status.success() {
+        return Err(CliError::Other(format!(
+            "{what} failed: {}",
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .rev()
+                .take(5)
+                .collect::<Vec<_>>()
+                .join(" | ")
+        )));
+    }
+    Ok(())
+}
+
 /// One DualSPHysics 4.2 run of a case: GenCase, then the solver; its own loop time and steps.
 pub fn run_dualsphysics(c: &Case, bin: &Path, work: &Path, threads: usize, scale: f64) -> Result<Row, CliError> {
     let dir = work.join(c.name);
@@ -180,28 +198,13 @@ pub fn run_dualsphysics(c: &Case, bin: &Path, work: &Path, threads: usize, scale
     let def = dir.join("Case_Def.xml");
     std::fs::write(&def, v4_case(c, scale)).map_err(|e| crate::error::io_err(&def, e))?;
     let out = dir.join("out");
-    let run = |cmd: &mut Command, what: &str| -> Result<(), CliError> {
-        let o = cmd.output().map_err(|e| CliError::Other(format!("{what}: {e}")))?;
-        if !o.status.success() {
-            return Err(CliError::Other(format!(
-                "{what} failed: {}",
-                String::from_utf8_lossy(&o.stdout)
-                    .lines()
-                    .rev()
-                    .take(5)
-                    .collect::<Vec<_>>()
-                    .join(" | ")
-            )));
-        }
-        Ok(())
-    };
-    run(
+    run_tool(
         Command::new(bin.join("GenCase4_linux64"))
             .arg(dir.join("Case_Def"))
             .arg(out.join("Case")),
         "GenCase4",
     )?;
-    run(
+    run_tool(
         Command::new(bin.join("DualSPHysics4.2CPU_linux64"))
             .arg(out.join("Case"))
             .arg(&out)
