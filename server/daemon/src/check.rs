@@ -90,7 +90,7 @@ pub fn check(scene: &Scene) -> CheckReport {
     ];
     if p.shifting != Shifting::Off {
         modules.push(format!(
-            "particle shifting: {}, ShiftCoef {}, {} (CPU backend)",
+            "particle shifting: {}, ShiftCoef {}, {}",
             match p.shifting {
                 Shifting::NoBound => "Shifting 1 (none next to walls)",
                 Shifting::NoFixed => "Shifting 2 (none next to fixed walls)",
