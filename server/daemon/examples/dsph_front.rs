@@ -22,7 +22,7 @@ use surfzone_engine::gauges::GaugeValue;
 use surfzone_engine::gauges::measure::{swl_from_masses, swl_points};
 use surfzone_engine::sph::kernel::{Kernel, Wendland};
 use surfzone_engine::{Scene, Simulation};
-use surfzone_server::bench::run_tool;
+use surfzone_server::bench::{gencase_and_solve, run_tool, v4_scene};
 use surfzone_server::validate::{Case, Mode, dambreak_case, front_errors};
 
 fn main() -> Result<(), String> {
@@ -80,28 +80,18 @@ fn main() -> Result<(), String> {
         Ok(s)
     })?;
 
-    // DualSPHysics 4.2 on the same case in its v4 names.
+    // DualSPHysics 4.2 on the same case in its v4 names, its fluid written every 0.005 s.
     let def = work.join("Case_Def.xml");
-    std::fs::write(&def, v4(&v5)?).map_err(|e| e.to_string())?;
-    let out = work.join("out");
-    let tool = |cmd: &mut Command, what: &str| run_tool(cmd, what).map_err(|e| e.to_string());
-    tool(
-        Command::new(dir.join("GenCase4_linux64"))
-            .arg(work.join("Case_Def"))
-            .arg(out.join("Case")),
-        "GenCase4",
-    )?;
-    tool(
-        Command::new(dir.join("DualSPHysics4.2CPU_linux64"))
-            .arg(out.join("Case"))
-            .arg(&out)
-            .arg("-svres")
-            .arg("-cpu")
-            .arg(format!("-ompthreads:{threads}")),
-        "DualSPHysics4.2",
-    )?;
+    let v4 = v4_scene(&v5);
+    let i = v4
+        .find("<parameter key=\"TimeOut\" value=\"")
+        .ok_or("the scene has no TimeOut")?;
+    let j = v4[i..].find("/>").ok_or("the scene's TimeOut is not closed")? + i + 2;
+    let v4 = format!("{}<parameter key=\"TimeOut\" value=\"0.005\" />{}", &v4[..i], &v4[j..]);
+    std::fs::write(&def, v4).map_err(|e| e.to_string())?;
+    let out = gencase_and_solve(&dir, &work, threads).map_err(|e| e.to_string())?;
     let csv = work.join("csv");
-    tool(
+    run_tool(
         Command::new(dir.join("PartVTK4_linux64"))
             .arg("-dirin")
             .arg(&out)
@@ -110,7 +100,8 @@ fn main() -> Result<(), String> {
             .arg("-onlytype:-all,+fluid")
             .arg("-vars:-all,+rhop"),
         "PartVTK4",
-    )?;
+    )
+    .map_err(|e| e.to_string())?;
     let theirs = dsph_front(&csv, dp, scene.h, scene.rho0)?;
 
     println!("dam break a = {a} m, dp = {dp} m, Molteni 0.1, the validation's SWL gauge at z = 0.03 m");
@@ -128,48 +119,6 @@ fn main() -> Result<(), String> {
     }
     let _ = std::fs::remove_dir_all(&work);
     Ok(())
-}
-
-/// The v5 scene in DualSPHysics 4.2's names: `lattice` in `constantsdef`, `DeltaSPH`, no
-/// `rhopgradient`, `Boundary` or gauges (v5 features; 4.2's DBC and hydrostatic start are the
-/// same), `IncZ` for the domain's headroom, single-precision positions, output every 0.005 s.
-fn v4(v5: &str) -> Result<String, String> {
-    let mut s = v5.to_string();
-    let mut swap = |from: &str, to: &str| -> Result<(), String> {
-        if !s.contains(from) {
-            return Err(format!("the dam break's scene has no {from}"));
-        }
-        s = s.replacen(from, to, 1);
-        Ok(())
-    };
-    swap(
-        "<constantsdef>",
-        "<constantsdef>\n            <lattice bound=\"1\" fluid=\"1\" />",
-    )?;
-    swap("            <rhopgradient value=\"2\" />\n", "")?;
-    swap(
-        "<parameter key=\"DensityDT\" value=\"1\" />",
-        "<parameter key=\"DeltaSPH\" value=\"0.1\" />",
-    )?;
-    swap("            <parameter key=\"DensityDTvalue\" value=\"0.1\" />\n", "")?;
-    swap("            <parameter key=\"Boundary\" value=\"1\" />\n", "")?;
-    let cut = |s: &mut String, from: &str, to: &str, with: &str| -> Result<(), String> {
-        let i = s.find(from).ok_or(format!("no {from}"))?;
-        let j = s[i..].find(to).ok_or(format!("no {to}"))? + i + to.len();
-        s.replace_range(i..j, with);
-        Ok(())
-    };
-    cut(&mut s, "        <special>", "        </special>\n", "")?;
-    cut(
-        &mut s,
-        "            <simulationdomain>",
-        "            </simulationdomain>\n",
-        "            <parameter key=\"IncZ\" value=\"0.5\" />\n            <parameter key=\"PosDouble\" value=\"0\" />\n",
-    )?;
-    let i = s.find("<parameter key=\"TimeOut\" value=\"").ok_or("no TimeOut")?;
-    let j = s[i..].find("/>").ok_or("no TimeOut end")? + i + 2;
-    s.replace_range(i..j, "<parameter key=\"TimeOut\" value=\"0.005\" />");
-    Ok(s)
 }
 
 /// The front of each `PartFluid_NNNN.csv` (PartVTK4's: a `TimeStep [s]` line and its value,

@@ -160,16 +160,72 @@ pub fn find_dualsphysics(dir: Option<&Path>) -> Option<PathBuf> {
 /// The same case as a DualSPHysics 4.2 (GenCase 4) case file: v4 names (`lattice` in
 /// `constantsdef`, `DeltaSPH`), single-precision positions (its fastest mode).
 fn v4_case(c: &Case, scale: f64) -> String {
-    let v5 = scenes::dam_break(1.0, 4.0, c.dp, c.width, &physics(c), c.time_max * scale, 100.0, "");
-    v5.replace("<constantsdef>", "<constantsdef>\n            <lattice bound=\"1\" fluid=\"1\" />")
-        .replace("            <rhopgradient value=\"2\" />\n", "")
-        .replace("<parameter key=\"DensityDT\" value=\"1\" />", "<parameter key=\"DeltaSPH\" value=\"0.1\" />")
-        .replace("            <parameter key=\"DensityDTvalue\" value=\"0.1\" />\n", "")
-        .replace("        <special>\n            <gauges>\n\n            </gauges>\n        </special>\n", "")
+    v4_scene(&scenes::dam_break(
+        1.0,
+        4.0,
+        c.dp,
+        c.width,
+        &physics(c),
+        c.time_max * scale,
+        100.0,
+        "",
+    ))
+}
+
+/// A `scenes::dam_break` scene in DualSPHysics 4.2's names: `lattice` in `constantsdef`,
+/// Molteni's diffusion (`DensityDT` 1) as `DeltaSPH`; no `rhopgradient`, `Boundary` or
+/// `<special>` (v5 features; 4.2's DBC and hydrostatic start are the same), `IncZ` for the
+/// domain's headroom (`default + 50%`), single-precision positions (its fastest mode).
+pub fn v4_scene(v5: &str) -> String {
+    let mut s = v5
         .replace(
-            "            <simulationdomain>\n                <posmin x=\"default\" y=\"default\" z=\"default\" />\n                <posmax x=\"default\" y=\"default\" z=\"default + 50%\" />\n            </simulationdomain>\n",
-            "            <parameter key=\"IncZ\" value=\"0.5\" />\n            <parameter key=\"PosDouble\" value=\"0\" />\n",
+            "<constantsdef>",
+            "<constantsdef>\n            <lattice bound=\"1\" fluid=\"1\" />",
         )
+        .replace("            <rhopgradient value=\"2\" />\n", "")
+        .replace(
+            "<parameter key=\"DensityDT\" value=\"1\" />",
+            "<parameter key=\"DeltaSPH\" value=\"0.1\" />",
+        )
+        .replace("            <parameter key=\"DensityDTvalue\" value=\"0.1\" />\n", "")
+        .replace("            <parameter key=\"Boundary\" value=\"1\" />\n", "");
+    let cut = |s: &mut String, from: &str, to: &str, with: &str| {
+        if let Some(i) = s.find(from)
+            && let Some(j) = s[i..].find(to)
+        {
+            s.replace_range(i..i + j + to.len(), with);
+        }
+    };
+    cut(&mut s, "        <special>", "        </special>\n", "");
+    cut(
+        &mut s,
+        "            <simulationdomain>",
+        "            </simulationdomain>\n",
+        "            <parameter key=\"IncZ\" value=\"0.5\" />\n            <parameter key=\"PosDouble\" value=\"0\" />\n",
+    );
+    s
+}
+
+/// GenCase 4 on `dir/Case_Def.xml`, then DualSPHysics 4.2's CPU solver on `threads` threads;
+/// the run's folder (`dir/out`, with `Run.out` and the `Part_NNNN.bi4` files).
+pub fn gencase_and_solve(bin: &Path, dir: &Path, threads: usize) -> Result<PathBuf, CliError> {
+    let out = dir.join("out");
+    run_tool(
+        Command::new(bin.join("GenCase4_linux64"))
+            .arg(dir.join("Case_Def"))
+            .arg(out.join("Case")),
+        "GenCase4",
+    )?;
+    run_tool(
+        Command::new(bin.join("DualSPHysics4.2CPU_linux64"))
+            .arg(out.join("Case"))
+            .arg(&out)
+            .arg("-svres")
+            .arg("-cpu")
+            .arg(format!("-ompthreads:{threads}")),
+        "DualSPHysics4.2",
+    )?;
+    Ok(out)
 }
 
 /// Runs one of DualSPHysics's programs; a failure names it (`what`) with the last lines it
@@ -197,22 +253,7 @@ pub fn run_dualsphysics(c: &Case, bin: &Path, work: &Path, threads: usize, scale
     std::fs::create_dir_all(&dir).map_err(|e| crate::error::io_err(&dir, e))?;
     let def = dir.join("Case_Def.xml");
     std::fs::write(&def, v4_case(c, scale)).map_err(|e| crate::error::io_err(&def, e))?;
-    let out = dir.join("out");
-    run_tool(
-        Command::new(bin.join("GenCase4_linux64"))
-            .arg(dir.join("Case_Def"))
-            .arg(out.join("Case")),
-        "GenCase4",
-    )?;
-    run_tool(
-        Command::new(bin.join("DualSPHysics4.2CPU_linux64"))
-            .arg(out.join("Case"))
-            .arg(&out)
-            .arg("-svres")
-            .arg("-cpu")
-            .arg(format!("-ompthreads:{threads}")),
-        "DualSPHysics4.2",
-    )?;
+    let out = gencase_and_solve(bin, &dir, threads)?;
     let text = std::fs::read_to_string(out.join("Run.out")).map_err(|e| CliError::Other(format!("Run.out: {e}")))?;
     let grab = |key: &str| -> Option<f64> {
         text.lines()

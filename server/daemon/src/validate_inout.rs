@@ -364,6 +364,21 @@ struct BoxRun {
     still: Vec<f64>,
 }
 
+impl BoxRun {
+    /// η at each gauge on n samples over [t0, t1), from the gauge's own reading of the still
+    /// water at t = 0, as a laboratory gauge is zeroed and as the zones' absorbing gauges are
+    /// (`inout::ZoneStats::gauge_offset`): the SWL gauge's mass threshold reads a resting
+    /// surface about 0.2 dp above the lattice's nominal one, the instrument's offset, not the
+    /// water's.
+    fn eta(&self, t0: f64, t1: f64, n: usize) -> Vec<Vec<f64>> {
+        resample(&self.records, (t0, t1), n)
+            .into_iter()
+            .zip(&self.still)
+            .map(|(e, z0)| e.iter().map(|z| z - z0).collect())
+            .collect()
+    }
+}
+
 /// The x of each of a box's SWL gauges (NaN for other kinds).
 fn gauge_xs(scene: &surfzone_engine::Scene) -> Vec<f64> {
     scene
@@ -444,15 +459,8 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let t1 = t0 + n_per * PERIOD;
     let n = (n_per * 50.0) as usize;
     let dt = (t1 - t0) / n as f64;
-    // η from each gauge's own reading of the still water at t = 0, as a laboratory gauge is
-    // zeroed and as the zones' absorbing gauges are (`inout::ZoneStats::gauge_offset`): the SWL
-    // gauge's mass threshold reads the resting surface above the lattice's nominal one (3.3 mm,
-    // 0.2 dp, at H/dp 4), the instrument's offset, not the water's.
-    let eta: Vec<Vec<f64>> = resample(&run.records, (t0, t1), n)
-        .into_iter()
-        .zip(&run.still)
-        .map(|(e, z0)| e.iter().map(|z| z - z0).collect())
-        .collect();
+    // η from each gauge's still-water reading (3.3 mm, 0.2 dp, above the nominal level at H/dp 4).
+    let eta = run.eta(t0, t1, n);
     let mid = eta.len() - 1;
     let offset = run.still[mid] - swl;
     let eta_mean = eta[mid].iter().sum::<f64>() / n as f64;
@@ -616,13 +624,8 @@ pub fn inout_jonswap(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let gx = gauge_xs(&scene);
     let n = ((t1 - t0) / TP * 50.0).round() as usize;
     let dt = (t1 - t0) / n as f64;
-    // η from each gauge's reading of the still water at t = 0, as in `inout_waves` (the SWL
-    // gauge reads a resting surface about 0.2 dp above the lattice's nominal one).
-    let eta: Vec<Vec<f64>> = resample(&run.records, (t0, t1), n)
-        .into_iter()
-        .zip(&run.still)
-        .map(|(e, z0)| e.iter().map(|z| z - z0).collect())
-        .collect();
+    // η from each gauge's still-water reading (3.3 mm, 0.2 dp, above the nominal level at H/dp 4).
+    let eta = run.eta(t0, t1, n);
     let mid = eta.len() - 1;
     let offset = run.still[mid] - w.swl;
     let xi = gx[mid] - zone.origin.x;
