@@ -453,7 +453,7 @@ fn stream_function_wave_zones() {
 }
 
 /// surfzone's coupled zones: `<imposevelocity mode="coupled">` declares the grid a coupling
-/// peer fills (levels from the bed to zmax, η at the plane and the absorbing gauge), and bad
+/// peer fills (levels from the bed to zmax, η across the buffer and at the absorbing gauge), and bad
 /// declarations are refused naming the rule.
 #[test]
 fn coupled_zones_declare_their_grid() {
@@ -469,8 +469,7 @@ fn coupled_zones_declare_their_grid() {
     assert_eq!(c.z.len(), 16);
     assert!((c.z[0] - (c.swl - c.depth)).abs() < 1e-12 && (c.z[15] - (c.swl + 0.5 * c.depth)).abs() < 1e-12);
     assert_eq!(c.section.len(), 1);
-    assert_eq!(c.eta_xi.len(), 2, "the plane and the absorbing gauge");
-    // u, w every dp from the back of the buffer to the plane.
+    // u, w every dp from the back of the buffer to the plane; η there too and at the gauge.
     let (layers, dp) = (z.layers as usize, s.dp);
     assert_eq!(c.xi.len(), layers + 1);
     assert!(
@@ -478,6 +477,14 @@ fn coupled_zones_declare_their_grid() {
         "{:?}",
         c.xi
     );
+    let gauge = z.absorbing.expect("the coupled inlet absorbs").gauge_dist;
+    assert_eq!(
+        c.eta_xi.len(),
+        layers + 2,
+        "the buffer's points and the absorbing gauge"
+    );
+    assert_eq!(&c.eta_xi[..=layers], &c.xi[..], "η where u and w are");
+    assert_eq!(c.eta_xi[layers + 1], gauge);
     let one = Scene::from_xml(&xml.replacen("<coupled ", r#"<coupled bufferpoints="1" "#, 1), "c.xml").expect("scene");
     let surfzone_engine::inout::VelocityMode::Coupled(c1) = &one.inout.as_ref().expect("zones").zones[0].velocity
     else {

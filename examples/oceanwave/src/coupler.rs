@@ -154,8 +154,8 @@ pub fn run_coupled(opts: &CoupleOptions, config: FlumeConfig) -> Result<CoupledR
     })
 }
 
-/// The zone's sample at `tick` from the flume's present state: η at the plane and the absorbing
-/// gauge, u and w on the zone's levels at each of its positions across the buffer (the return
+/// The zone's sample at `tick` from the flume's present state: η at the layout's `eta_xi` (across
+/// the buffer and at the absorbing gauge), u and w on the zone's levels at each of its positions across the buffer (the return
 /// current subtracted from u). The zone faces +x: a position ξ along its normal is x0 + ξ.
 fn sample(f: &Flume, zone: &proto::ZoneLayout, z_rel: &[f64], tick: i64) -> proto::ZoneSample {
     let x0 = f.interface_x;

@@ -27,6 +27,17 @@
 //! water (its offset), and η_target the surface the zone imposes at the
 //! gauge then (a series or its wave; none, still water, where zsurf is measured or absent).
 //!
+//! Across the buffer the waves go on as they would in the sea beyond it: a zone that makes waves
+//! takes its wave's surface at each buffer particle's own ξ for the hydrostatic density and the
+//! refilling, and a measured zone with `<absorbing>` its gauge's surface delayed by the outgoing
+//! waves' travel time to the particle; the correction's excess is delayed likewise
+//! ([`ZoneSet::surface_at`], `excess_at`). One flat surface over the whole buffer (as
+//! DualSPHysics's own zones have, and keep here) leaves the fluid within 2h of the plane without
+//! the wave's slope there, and the plane reflects: on `inout_waves`'s Stokes wave (H/dp 4) the
+//! outlet's Kr was 4.0 % at coefh 1.2 and 5.7 % at 1.5 that way, 2.0 % and 0.4 % now
+//! (`examples/box_decay`), and `inout_waves --full` (H/dp 8, coefh 1.2) went from H −5.3 %,
+//! Kr 5.1 % to −2.5 %, 3.8 %.
+//!
 //! The data a zone imposes reaches it through [`ZoneInput`] — series from the scene or a file
 //! today, the coupling server's samples next — so the physics here never knows the source.
 
@@ -723,8 +734,11 @@ pub struct ZoneSet {
     zsurf_now: Vec<Option<f64>>,
     /// Each absorbing zone's gauge record (t, η), kept for the travel-time delay.
     eta_history: Vec<Vec<(f64, f64)>>,
-    /// Each absorbing zone's elevation excess at the plane now (η_SPH − η_target, delayed).
-    excess: Vec<Option<f64>>,
+    /// Each measured zone's surface record (t, z) where the zone has `<absorbing>` (which gives
+    /// the waves' celerity), for the surface across its buffer.
+    zsurf_history: Vec<Vec<(f64, f64)>>,
+    /// The time of the last [`ZoneSet::impose`].
+    time: f64,
     /// Each zone's absorbing rate c/d (0 without `<absorbing>`) and design wavenumber (with an
     /// absorbing period), solved once here rather than per buffer particle and step.
     absorb_rate: Vec<f64>,
@@ -759,7 +773,8 @@ impl ZoneSet {
                 defs.len()
             ],
             eta_history: vec![Vec::new(); defs.len()],
-            excess: vec![None; defs.len()],
+            zsurf_history: vec![Vec::new(); defs.len()],
+            time: 0.0,
             absorb_rate: defs
                 .iter()
                 .map(|d| d.absorbing.map_or(0.0, |a| a.rate(ctx.g)))
@@ -818,19 +833,66 @@ impl ZoneSet {
                 }
                 let eta = reading - self.stats[k].gauge_offset;
                 self.stats[k].eta_measured = eta;
-                // What the gauge reads now reaches the plane gaugedist/c later (the waves to
-                // absorb travel toward the zone): the correction uses the reading of that much
-                // earlier, against the target there and then. Without the delay the correction
-                // leads by k·gaugedist and reflects about half that (17 % at 5 dp here).
-                let tau = a.gauge_dist / (self.absorb_rate[k] * a.depth);
+                // The record the correction reads into the past (`excess_at`).
+                let celerity = self.celerity(k);
+                let tau = a.gauge_dist / celerity;
+                let buffer_s = d.layers as f64 * c.dp / celerity;
                 let h = &mut self.eta_history[k];
                 if eta.is_finite() {
                     h.push((t, eta));
                 }
-                h.retain(|&(ts, _)| ts >= t - 2.0 * tau - 0.05);
-                self.excess[k] = delayed(h, t - tau).map(|e| e - d.target_eta(a.gauge_dist, t - tau, a.swl));
+                // Kept for the deepest layer's delay as well (see `excess_at`).
+                h.retain(|&(ts, _)| ts >= t - 2.0 * (tau + buffer_s) - 0.05);
+                if let (ZsurfMode::Measured { .. }, Some(z)) = (&d.zsurf, self.zsurf_now[k]) {
+                    let lead = 2.0 * c.dp / celerity + buffer_s;
+                    let hz = &mut self.zsurf_history[k];
+                    hz.push((t, z));
+                    hz.retain(|&(ts, _)| ts >= t - 2.0 * lead - 0.05);
+                }
             }
         }
+    }
+
+    /// The celerity of the waves an absorbing zone absorbs: rate · depth (ω/k at its design
+    /// period, sqrt(g d) without one).
+    fn celerity(&self, k: usize) -> f64 {
+        self.defs[k]
+            .absorbing
+            .map_or(f64::INFINITY, |a| self.absorb_rate[k] * a.depth)
+    }
+
+    /// The surface over a buffer particle at `xi` (< 0, behind the plane) at time t. A zone that
+    /// makes waves (`mode="wave"`, `"coupled"`) has its wave's surface there; a measured zone with
+    /// `<absorbing>` has the surface its gauge read 2 dp inside the fluid, delayed by the travel
+    /// time of the outgoing waves from there to `xi`: the waves go on through the buffer as they
+    /// would through the sea beyond it. Otherwise (DualSPHysics's zones) the one surface the zone
+    /// has now.
+    fn surface_at(&self, k: usize, xi: f64, t: f64) -> Option<f64> {
+        let d = &self.defs[k];
+        match (&d.zsurf, &d.velocity) {
+            (ZsurfMode::Wave, VelocityMode::Wave(w)) => Some(w.swl + w.eta(xi, t)),
+            (ZsurfMode::Coupled, VelocityMode::Coupled(c)) => Some(c.swl + c.eta(t, xi)),
+            (ZsurfMode::Measured { zmin, .. }, _) if d.absorbing.is_some() => {
+                let lag = (2.0 * self.ctx.dp - xi.min(0.0)) / self.celerity(k);
+                delayed(&self.zsurf_history[k], t - lag)
+                    .map(|z| z.max(*zmin))
+                    .or(self.zsurf_now[k])
+            }
+            _ => self.zsurf_now[k],
+        }
+    }
+
+    /// The absorbing correction's elevation excess (η_SPH − η_target) over a buffer particle at
+    /// `xi` at time t: the gauge's reading `gauge_dist`/c earlier, when the outgoing waves now
+    /// at the plane passed it, and −xi/c earlier still behind the plane, against the target
+    /// there and then. Without the delay the correction leads by k·gaugedist and reflects about
+    /// half that (17 % at 5 dp here).
+    fn excess_at(&self, k: usize, xi: f64, t: f64) -> Option<f64> {
+        let d = &self.defs[k];
+        let a = d.absorbing?;
+        let xi = xi.min(0.0);
+        let ts = t - (a.gauge_dist - xi) / self.celerity(k);
+        delayed(&self.eta_history[k], ts).map(|e| e - d.target_eta(a.gauge_dist, ts, a.swl))
     }
 
     /// Gives every buffer particle its zone's velocity and density at time t (sorted state:
@@ -847,6 +909,7 @@ impl ZoneSet {
             domain_min_z: c.zmin,
         };
         self.update_surfaces(t, &probe);
+        self.time = t;
         let ghosts = GhostInterpolator {
             p: &*p,
             grid,
@@ -871,17 +934,18 @@ impl ZoneSet {
                 Some(v) => v,
                 None => interp.map_or(DVec3::ZERO, |g| g.1),
             };
-            if let Some(excess) = self.excess[k] {
+            if let Some(excess) = self.excess_at(k, s, t) {
                 v -= d.normal * (excess * self.absorb_rate[k]);
             }
+            let zsurf = self.surface_at(k, s, t);
             let rho = match d.density {
                 DensityMode::Fixed => c.eos.rho0,
-                DensityMode::Hydrostatic => match self.zsurf_now[k] {
+                DensityMode::Hydrostatic => match zsurf {
                     Some(zs) if zs > x.z => c.eos.hydrostatic_density(c.g, zs - x.z),
                     _ => c.eos.rho0,
                 },
                 DensityMode::Extrapolated => interp.map_or(c.eos.rho0, |g| g.0),
-                DensityMode::LinearWave => match (self.zsurf_now[k], self.design_k[k], d.absorbing) {
+                DensityMode::LinearWave => match (zsurf, self.design_k[k], d.absorbing) {
                     (Some(zs), Some(kw), Some(a)) if zs > x.z => c
                         .eos
                         .hydrostatic_density(c.g, linear_wave_head(x.z, zs, a.swl, a.depth, kw)),
@@ -925,7 +989,8 @@ impl ZoneSet {
                     let d = &self.defs[k];
                     let depth = d.layers as f64 * c.dp;
                     let (s, inside) = d.locate(p.pos[i], c.three_d, tol);
-                    let above = d.remove_above_zsurf && self.zsurf_now[k].is_some_and(|z| p.pos[i].z > z);
+                    let above =
+                        d.remove_above_zsurf && self.surface_at(k, s, self.time).is_some_and(|z| p.pos[i].z > z);
                     if s >= 0.0 && inside {
                         // Into the fluid: it becomes fluid, and the buffer is refilled behind.
                         p.kind[i] = Kind::Fluid;
@@ -934,7 +999,9 @@ impl ZoneSet {
                         let new = p.pos[i] - d.normal * depth;
                         let refill = match d.refilling {
                             Refilling::Full => true,
-                            Refilling::BelowZsurf => self.zsurf_now[k].is_none_or(|z| new.z <= z),
+                            Refilling::BelowZsurf => {
+                                self.surface_at(k, s - depth, self.time).is_none_or(|z| new.z <= z)
+                            }
                         } && occupied[k].iter().all(|q| (*q - new).length_squared() >= clear2);
                         if refill {
                             let id = self.next_id;
@@ -1163,6 +1230,108 @@ fn solve(mut m: [[f64; 4]; 4], mut rhs: [f64; 4], n: usize) -> Option<([f64; 4],
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A 2D zone at x = 0 facing +x, 8 layers, with the given velocity and surface.
+    fn zone(velocity: VelocityMode, zsurf: ZsurfMode, absorbing: Option<Absorbing>) -> ZoneSet {
+        let def = ZoneDef {
+            origin: DVec3::ZERO,
+            normal: DVec3::X,
+            tangents: [DVec3::Z, DVec3::ZERO],
+            extent: [0.5, 0.0],
+            layers: 8,
+            refilling: Refilling::BelowZsurf,
+            input: InputTreatment::Convert,
+            velocity,
+            density: DensityMode::Hydrostatic,
+            zsurf,
+            remove_above_zsurf: false,
+            absorbing,
+        };
+        let ctx = ZoneContext {
+            dp: 0.01,
+            h: 0.015,
+            three_d: false,
+            g: 9.81,
+            mass_fluid: 0.1,
+            eos: Tait::new(1000.0, 17.0, 7.0),
+            zmax: 0.6,
+            zmin: -0.05,
+            determ_limit: 1e-3,
+        };
+        ZoneSet::new(vec![def], &[], 0, ctx)
+    }
+
+    #[test]
+    fn the_buffer_surface_follows_the_wave_behind_the_plane() {
+        // A wave zone: at each buffer particle the wave's own surface there, not the plane's
+        // (the phase changes by k·8dp = 0.36 rad across this buffer).
+        let wave = crate::waves::RegularWave::new(0.3, 1.0, 0.06, 9.81);
+        let w = WaveZone {
+            sea: WaveSea::Regular {
+                wave,
+                order: 2,
+                phase: 0.0,
+            },
+            g: 9.81,
+            swl: 0.3,
+            ramp: 0.0,
+            return_current: false,
+        };
+        let set = zone(VelocityMode::Wave(Box::new(w.clone())), ZsurfMode::Wave, None);
+        for xi in [0.0, -0.035, -0.08] {
+            let z = set.surface_at(0, xi, 0.3).expect("a wave zone has a surface");
+            assert!((z - (0.3 + w.eta(xi, 0.3))).abs() < 1e-12, "xi {xi}: {z}");
+        }
+        assert!((set.surface_at(0, -0.08, 0.3).unwrap() - set.surface_at(0, 0.0, 0.3).unwrap()).abs() > 5e-3);
+
+        // A measured outlet with <absorbing>: its gauge's reading 2 dp inside, delayed by the
+        // outgoing waves' travel time to the particle (c = ω/k at the design period).
+        let a = Absorbing {
+            swl: 0.3,
+            depth: 0.3,
+            gauge_dist: 0.08,
+            period: Some(1.0),
+        };
+        let measured = ZsurfMode::Measured {
+            zsurf0: 0.3,
+            zmin: 0.0,
+            fit: 0.0,
+        };
+        let mut set = zone(
+            VelocityMode::Imposed(Series::constant(Profile::Uniform(0.0))),
+            measured,
+            Some(a),
+        );
+        let c = set.celerity(0);
+        assert!((c - wave.celerity()).abs() < 1e-9 * c);
+        let reading = |t: f64| 0.3 + 0.02 * (6.0 * t).sin();
+        set.zsurf_history[0] = (0..400).map(|i| i as f64 * 1e-3).map(|t| (t, reading(t))).collect();
+        set.zsurf_now[0] = Some(reading(0.399));
+        for xi in [0.0, -0.04, -0.08] {
+            let expect = reading(0.35 - (0.02 - xi) / c);
+            let z = set.surface_at(0, xi, 0.35).unwrap();
+            assert!((z - expect).abs() < 1e-6, "xi {xi}: {z} against {expect}");
+        }
+        // The correction's excess likewise: the gauge's η (gaugedist/c − xi/c earlier).
+        set.eta_history[0] = (0..400)
+            .map(|i| i as f64 * 1e-3)
+            .map(|t| (t, reading(t) - 0.3))
+            .collect();
+        let e = set.excess_at(0, -0.04, 0.35).unwrap();
+        assert!((e - (reading(0.35 - 0.12 / c) - 0.3)).abs() < 1e-6, "{e}");
+        // DualSPHysics's own measured zone (no <absorbing>) keeps one surface for its buffer.
+        let mut plain = zone(
+            VelocityMode::Extrapolated,
+            ZsurfMode::Measured {
+                zsurf0: 0.3,
+                zmin: 0.0,
+                fit: 0.0,
+            },
+            None,
+        );
+        plain.zsurf_now[0] = Some(0.31);
+        assert_eq!(plain.surface_at(0, -0.08, 0.35), Some(0.31));
+    }
 
     #[test]
     fn profiles_and_series() {

@@ -253,7 +253,7 @@ fn read_zone(el: &El, three_d: bool, dp: f64, y2d: f64, g: f64, files: DataFiles
     let mut velocity = velocity;
     if let VelocityMode::Coupled(c) = &mut velocity {
         // The grid: sections spread over the zone's horizontal extent, and η wanted at the
-        // plane and at the absorbing gauge.
+        // plane, over the buffer and at the absorbing gauge.
         let tmp = ZoneDef {
             origin,
             normal,
@@ -295,6 +295,8 @@ fn read_zone(el: &El, three_d: bool, dp: f64, y2d: f64, g: f64, files: DataFiles
                 }
             })
             .collect();
+        // η across the buffer too (its surface follows the wave there: `ZoneSet::surface_at`).
+        c.eta_xi = c.xi.clone();
         if let Some(a) = absorbing {
             c.eta_xi.push(a.gauge_dist);
         }
