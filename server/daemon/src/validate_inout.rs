@@ -57,6 +57,10 @@ fn dp_of(mode: Mode) -> f64 {
 /// reflects more with a larger h: that wave's fitted Kr is 3.7 % at 1.2, 3.8 % at 1.5, 7.5 % at
 /// 1.7, 7.9 % at 2.0, and `inout_waves --full` at 1.5 gave H −6.2 %, η RMSE 7.5 % and Kr
 /// 10.4 % (Mansard–Funke) against −5.9 %, 6.3 % and 5.0 % at 1.2, so the boxes stay at 1.2.
+/// Most of that growth was the buffer's one flat surface; with the waves going on across the
+/// buffer (`ZoneSet::surface_at`, 2026-12-14) the Stokes wave's Kr at H/dp 4 is 2.0 % at 1.2 and
+/// 0.4 % at 1.5, but `inout_waves --full` (H/dp 8) still gave Kr 7.8 % at 1.5 against 3.8 % at
+/// 1.2, so the boxes stay at 1.2.
 ///
 /// Why the outlet's density is hydrostatic below its measured surface and its gauge 8 dp in
 /// (not extrapolated, 5 dp): in the same box, Kr was 6.5 % extrapolated with the gauge at
