@@ -3,9 +3,15 @@
 
 use surfzone_server::validate::{self, Mode};
 
+/// Threads per validation. The test harness runs as many tests at once as the machine has
+/// cores (two on CI), so one thread each keeps every core busy without oversubscribing it;
+/// two each put four busy threads on two cores. The figures do not depend on it: the CPU
+/// backend is bit-identical for any thread count (`thread_count_determinism`).
+const THREADS: usize = 1;
+
 fn check(name: &str) {
     let v = validate::find(name).expect("known validation");
-    let r = (v.run)(Mode::Reduced, 2).expect("validation runs");
+    let r = (v.run)(Mode::Reduced, THREADS).expect("validation runs");
     validate::print(&r);
     assert!(r.passed, "validation {name} failed: {:#?}", r.metrics);
 }
@@ -51,7 +57,7 @@ fn waves_irregular_follow_their_components() {
 #[test]
 fn awas_long_run_keeps_its_particles() {
     let v = validate::find("awas_long").expect("known validation");
-    let r = (v.run)(Mode::Reduced, 2).expect("validation runs");
+    let r = (v.run)(Mode::Reduced, THREADS).expect("validation runs");
     validate::print(&r);
     for name in ["fluid particles lost", "fluid mass change (relative)"] {
         let m = r.metrics.iter().find(|m| m.name == name).expect("metric");
@@ -73,17 +79,24 @@ fn waves_decay_mdbc_keeps_more_height() {
 }
 
 /// Stokes waves through a box two wavelengths long between an inlet and an outlet (open
-/// boundaries with the absorbing correction), H/dp = 4. The η RMSE at the middle and the mean
-/// level drift hold the figures (RMSE within 8 % at this resolution, drift below dp/2).
-/// The reflection coefficient does not meet the 4 % yet (9.2 % measured): the test holds
-/// it below 10 %, the evidence that the zones absorb (the same outlet without its correction
-/// reflected 98 %). `surfzone validate inout_waves` reports the rest.
+/// boundaries with the absorbing correction), H/dp = 4. The height and η RMSE at the middle,
+/// the mean level drift and the box's mass hold the figures (height and RMSE within 8 %
+/// at this resolution, drift below dp/2, mass within 1 %: the linear absorbing correction lost
+/// 1.2 % here, the flux form of `Absorbing::flux_factor` 0.3 %).
+/// The reflection coefficient does not meet the 4 % here (7.4 % measured by three
+/// gauges at H/dp 4, where their fundamentals scatter by ±5 %): the test holds it below 10 %,
+/// the evidence that the zones absorb (the same outlet without its correction reflected 98 %). `surfzone validate inout_waves` reports the rest.
 #[test]
 fn inout_waves_rmse_drift_and_absorption() {
     let v = validate::find("inout_waves").expect("known validation");
-    let r = (v.run)(Mode::Reduced, 2).expect("validation runs");
+    let r = (v.run)(Mode::Reduced, THREADS).expect("validation runs");
     validate::print(&r);
-    for name in ["eta RMSE at the middle / H", "mean water level drift / (dp/2)"] {
+    for name in [
+        "wave height error at the middle (relative)",
+        "eta RMSE at the middle / H",
+        "mean water level drift / (dp/2)",
+        "fluid mass change in the box (relative)",
+    ] {
         let m = r.metrics.iter().find(|m| m.name == name).expect("metric");
         assert!(m.passed, "{name}: {} (limit {})", m.value, m.limit);
     }

@@ -438,7 +438,8 @@ fn run_box(xml: &str, from: f64) -> Result<(BoxRun, surfzone_engine::Scene), Cli
 /// crest-to-trough height within 4 % of H, the RMSE of η (from the gauge's still-water reading)
 /// against Stokes theory there within 4 % of H, the reflection coefficient (three gauges, Mansard & Funke) at most 4 %, and the mean
 /// water level drifting less than dp/2 from the first to the last two periods (the issue's
-/// figures; Verbrugghe et al. 2019 report < 5 % and 4.3 %). Full: dp 0.0075 m (H/dp 8), 20
+/// figures; Verbrugghe et al. 2019 report < 5 % and 4.3 %), and the box's fluid mass within
+/// 1 % over the run (issue 5's bound for the current box). Full: dp 0.0075 m (H/dp 8), 20
 /// periods after the ramp. Reduced (CI): dp 0.015 m (H/dp 4), 10 periods, the same bounds but
 /// 8 % on height and RMSE: at H/dp 4 the waves lose height to the resolution over a
 /// wavelength, as `waves_regular`'s reduced form at H/dp 5 does (−5 % there).
@@ -563,9 +564,15 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
             "mean water level drift / (dp/2)",
             drift / (0.5 * dp),
             1.0,
+            &format!("{drift:.2e} m between the first and the last two periods at the middle",),
+        ),
+        metric(
+            "fluid mass change in the box (relative)",
+            run.mass.1 / run.mass.0 - 1.0,
+            0.01,
             &format!(
-                "{drift:.2e} m between the first and the last two periods at the middle; fluid mass in the box {:+.2} % over the run",
-                100.0 * (run.mass.1 / run.mass.0 - 1.0)
+                "{:.2} kg to {:.2} kg (per metre of width) over the run; the bound is issue 5's for the current box",
+                run.mass.0, run.mass.1
             ),
         ),
     ];

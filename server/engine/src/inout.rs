@@ -514,6 +514,17 @@ pub struct Absorbing {
 }
 
 impl Absorbing {
+    /// d/(d + η) under a surface at `zsurf` (d where there is none): the correction is a
+    /// volume flux, c·(η − η_target) per unit width, spread over the water column above the
+    /// particle, d + η deep. Spread over d alone (the linear form, u = (η − η_target)·c/d) an
+    /// outgoing wave carries a mean outflow c·⟨η²⟩/d = c·H²/(8d), and the level falls until
+    /// ⟨η⟩ = −H²/(8d) (1.5 mm under `inout_waves`'s wave) to stop it; with the flux form
+    /// the outflow is c·⟨η − η_target⟩ and the level holds.
+    pub fn flux_factor(&self, zsurf: Option<f64>) -> f64 {
+        let column = zsurf.map_or(self.depth, |z| z - (self.swl - self.depth));
+        self.depth / column.max(0.5 * self.depth)
+    }
+
     /// c/d (1/s): the normal velocity correction per metre of elevation error.
     pub fn rate(&self, g: f64) -> f64 {
         match self.period {
@@ -934,10 +945,10 @@ impl ZoneSet {
                 Some(v) => v,
                 None => interp.map_or(DVec3::ZERO, |g| g.1),
             };
-            if let Some(excess) = self.excess_at(k, s, t) {
-                v -= d.normal * (excess * self.absorb_rate[k]);
-            }
             let zsurf = self.surface_at(k, s, t);
+            if let (Some(excess), Some(a)) = (self.excess_at(k, s, t), d.absorbing) {
+                v -= d.normal * (excess * self.absorb_rate[k] * a.flux_factor(zsurf));
+            }
             let rho = match d.density {
                 DensityMode::Fixed => c.eos.rho0,
                 DensityMode::Hydrostatic => match zsurf {
@@ -1456,6 +1467,40 @@ mod tests {
         assert_eq!(linear_wave_head(swl + 2.0 * eta, swl + eta, swl, d, k), 0.0);
         let shallow = linear_wave_head(0.1, swl - eta, swl, d, 1e-6);
         assert!((shallow - (swl - eta - 0.1)).abs() < 1e-9, "{shallow}");
+    }
+
+    /// An outlet absorbing a progressive wave η = a cos θ (its target still water): the flux
+    /// form's correction carries out c·⟨η⟩ = 0 over a period, so the level holds; the linear
+    /// form's carries out c a²/(2d), which only a fallen level would stop.
+    #[test]
+    fn the_flux_form_takes_out_no_mean_flow() {
+        let a = Absorbing {
+            swl: 0.3,
+            depth: 0.3,
+            gauge_dist: 0.05,
+            period: Some(1.0),
+        };
+        let (amp, n) = (0.03, 1000);
+        let c = a.rate(9.81) * a.depth;
+        let mean = |flux: bool| {
+            (0..n)
+                .map(|i| {
+                    let eta = amp * (std::f64::consts::TAU * i as f64 / n as f64).cos();
+                    let factor = if flux { a.flux_factor(Some(a.swl + eta)) } else { 1.0 };
+                    let u = eta * c / a.depth * factor;
+                    u * (a.depth + eta)
+                })
+                .sum::<f64>()
+                / n as f64
+        };
+        assert!(mean(true).abs() < 1e-12, "{}", mean(true));
+        let linear = c * amp * amp / (2.0 * a.depth);
+        assert!(
+            (mean(false) - linear).abs() < 1e-9 * linear.max(1.0),
+            "{} {linear}",
+            mean(false)
+        );
+        assert_eq!(a.flux_factor(None), 1.0);
     }
 
     #[test]
