@@ -85,7 +85,8 @@ fn waves_decay_mdbc_keeps_more_height() {
 /// 1.2 % here, the flux form of `Absorbing::flux_factor` 0.3 %).
 /// The reflection coefficient does not meet the 4 % here (7.4 % measured by three
 /// gauges at H/dp 4, where their fundamentals scatter by ±5 %): the test holds it below 10 %,
-/// the evidence that the zones absorb (the same outlet without its correction reflected 98 %). `surfzone validate inout_waves` reports the rest.
+/// the evidence that the zones absorb (the same outlet without its correction reflected 98 %).
+/// `surfzone validate inout_waves` reports the rest.
 #[test]
 fn inout_waves_rmse_drift_and_absorption() {
     let v = validate::find("inout_waves").expect("known validation");

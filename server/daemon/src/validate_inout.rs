@@ -564,7 +564,7 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
             "mean water level drift / (dp/2)",
             drift / (0.5 * dp),
             1.0,
-            &format!("{drift:.2e} m between the first and the last two periods at the middle",),
+            &format!("{drift:.2e} m between the first and the last two periods at the middle"),
         ),
         metric(
             "fluid mass change in the box (relative)",

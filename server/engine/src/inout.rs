@@ -1495,11 +1495,7 @@ mod tests {
         };
         assert!(mean(true).abs() < 1e-12, "{}", mean(true));
         let linear = c * amp * amp / (2.0 * a.depth);
-        assert!(
-            (mean(false) - linear).abs() < 1e-9 * linear.max(1.0),
-            "{} {linear}",
-            mean(false)
-        );
+        assert!((mean(false) / linear - 1.0).abs() < 1e-9, "{} {linear}", mean(false));
         assert_eq!(a.flux_factor(None), 1.0);
     }
 
