@@ -1,6 +1,7 @@
 //! The coupling server over loopback gRPC, with a real server (in-process, real sockets) and the
-//! client SDK: the protocol's refusals, a vanished peer, idempotent re-sends, and the three
-//! coupled cases of `surfzone demo coupled` (issue 6).
+//! client SDK: the protocol's refusals, a vanished peer, idempotent re-sends, and the two
+//! transports giving the same run (issue 6). The three coupled cases of `surfzone demo coupled`
+//! run end to end in `validation.rs`, with the other reduced validations.
 
 use std::time::Duration;
 use surfzone_client::{Error, Participant, proto};
@@ -248,36 +249,6 @@ fn a_vanished_peer_fails_the_session_within_its_timeout() {
     // Its run is freed: a window sent now is refused with the reason.
     let m = refused_message(q.send_window(w1));
     assert!(m.contains("ended") && m.contains("failed"), "{m}");
-}
-
-/// The three coupled cases end to end (server and stub on loopback gRPC), in their reduced
-/// forms: `surfzone validate coupled_* ` (bounds and why in `validate_coupled.rs`).
-fn coupled_case(name: &str) {
-    let v = surfzone_server::validate::find(name).expect("known validation");
-    let r = (v.run)(surfzone_server::validate::Mode::Reduced, 1).expect("validation runs");
-    surfzone_server::validate::print(&r);
-    for m in &r.metrics {
-        assert!(
-            m.passed,
-            "{name}: {} = {} (limit {}): {}",
-            m.name, m.value, m.limit, m.note
-        );
-    }
-}
-
-#[test]
-fn one_way_wave_enters_the_sph_box() {
-    coupled_case("coupled_oneway");
-}
-
-#[test]
-fn two_way_reflecting_wall_is_seen_by_the_stub() {
-    coupled_case("coupled_reflecting");
-}
-
-#[test]
-fn two_way_absorbing_interface_does_not_reflect() {
-    coupled_case("coupled_absorbing");
 }
 
 /// The transports carry the same messages: the same two-way run (2 s of the reflecting box at

@@ -33,16 +33,16 @@ fn hydrostatic3d_settles() {
     check("hydrostatic3d");
 }
 
-/// Regular waves from a piston at H/dp = 5: wave height within 20 % (DualSPHysics 4.2's own
-/// loss on this flume is 15 %; see `validate_waves`), Kr below 5 % with AWAS and a damping zone,
-/// at least 3 times larger without.
+/// Regular waves from a piston at H/dp = 5, coefsound 10: wave height within 20 %
+/// (DualSPHysics 4.2's own loss on this flume at coefsound 20 is 15 %; see `validate_waves`),
+/// Kr below 5 % with AWAS and a damping zone, at least 3 times larger without.
 #[test]
 fn waves_regular_height_and_reflection() {
     check("waves_regular");
 }
 
-/// A JONSWAP sea from a piston with AWAS at Hs/dp = 3: the gauge's Hm0 and correlation with the
-/// components' linear series.
+/// A JONSWAP sea from a piston with AWAS at Hs/dp = 3, 10 Tp: the gauge's Hm0 and correlation
+/// with the components' linear series.
 #[test]
 fn waves_irregular_follow_their_components() {
     check("waves_irregular");
@@ -50,10 +50,10 @@ fn waves_irregular_follow_their_components() {
 
 /// AWAS over 50 periods: no particle is lost and the mass is exact. The drift criteria (mean
 /// paddle position within 1 % of the stroke, mean level's drift within 1 % of the depth) are
-/// reported by `surfzone validate awas_long` and not both met yet: reduced (d/dp 8) the paddle
-/// sits −2.3 % of the stroke off over the last ten periods and the level drifts +0.49 %; full
-/// (dp 0.02, 100 periods) the paddle is within 0.08 % but the level drifts +1.16 % (2026-12-14).
-/// This test holds what passes so it cannot regress.
+/// reported by `surfzone validate awas_long`. Reduced (d/dp 8, coefsound 10) the paddle sits
+/// +1.08 % of the stroke off over the last ten periods (fails 1 %) and the level's window means
+/// spread 0.25 % of the depth; full (dp 0.02, 100 periods) both pass, 0.08 % and 0.58 %
+/// (2026-12-14). This test holds what passes at the reduced resolution so it cannot regress.
 #[test]
 fn awas_long_run_keeps_its_particles() {
     let v = validate::find("awas_long").expect("known validation");
@@ -105,11 +105,30 @@ fn inout_waves_rmse_drift_and_absorption() {
     assert!(kr.value < 0.10, "Kr {}", kr.value);
 }
 
-/// A JONSWAP sea (Hs 0.05 m, Tp 1 s, 50 components) through the same box at Hs/dp = 3.3, 8 Tp:
+/// A JONSWAP sea (Hs 0.05 m, Tp 1 s, 50 components) through the same box at Hs/dp = 3.3, 5 Tp:
 /// Hm0 at the middle within 15 % of the sea's own linear series there and correlation at least
 /// 0.8 (the reduced bounds; `validate_inout::inout_jonswap` says why they are wider than the
 /// issue's 7 %, which the full form checks).
 #[test]
 fn inout_jonswap_hm0_at_the_middle() {
     check("inout_jonswap");
+}
+
+/// The three coupled cases end to end (server and stub on loopback gRPC, issue 6), in their
+/// reduced forms: `surfzone validate coupled_*` (bounds and why in `validate_coupled.rs`). They
+/// run here rather than in `coupling.rs` so the harness balances them with the other long
+/// validations on the machine's cores.
+#[test]
+fn coupled_one_way_wave_enters_the_sph_box() {
+    check("coupled_oneway");
+}
+
+#[test]
+fn coupled_two_way_reflecting_wall_is_seen_by_the_stub() {
+    check("coupled_reflecting");
+}
+
+#[test]
+fn coupled_two_way_absorbing_interface_does_not_reflect() {
+    check("coupled_absorbing");
 }

@@ -66,6 +66,7 @@ fn physics(c: &Case) -> Physics {
         visco: 0.01,
         density_dt: 1,
         coefh: c.coefh,
+        coefsound: 20.0,
         // One layer of wall particles, as DualSPHysics's Val2D and GenCase's boxfill faces.
         wall_layers: Some(1),
         boundary: 1,

@@ -12,6 +12,8 @@ pub struct Physics {
     /// DualSPHysics DensityDT: 0 none, 1 Molteni, 2 Fourtakas.
     pub density_dt: u8,
     pub coefh: f64,
+    /// DualSPHysics coefsound: c0 = coefsound·sqrt(g·hswl).
+    pub coefsound: f64,
     /// Layers of boundary particles in the walls; `None`: enough to hold the whole kernel
     /// support (2h) of the fluid next to them. DualSPHysics's Val2D draws a single layer.
     pub wall_layers: Option<u32>,
@@ -36,6 +38,7 @@ impl Default for Physics {
             visco: 0.01,
             density_dt: 2,
             coefh: 1.0,
+            coefsound: 20.0,
             wall_layers: None,
             boundary: 1,
             slip_mode: 1,
@@ -134,7 +137,8 @@ fn parameters(p: &Physics, time_max: f64, time_out: f64) -> String {
     )
 }
 
-fn constants(coefh: f64) -> String {
+fn constants(p: &Physics) -> String {
+    let (coefh, coefsound) = (p.coefh, p.coefsound);
     format!(
         r#"        <constantsdef>
             <gravity x="0" y="0" z="-9.81" />
@@ -143,7 +147,7 @@ fn constants(coefh: f64) -> String {
             <hswl value="0" auto="true" />
             <gamma value="7" />
             <speedsystem value="0" auto="true" />
-            <coefsound value="20" />
+            <coefsound value="{coefsound}" />
             <speedsound value="0" auto="true" />
             <coefh value="{coefh}" />
             <cflnumber value="0.2" />
@@ -230,7 +234,7 @@ pub fn dam_break(
     </execution>
 </case>
 "#,
-        consts = constants(p.coefh),
+        consts = constants(p),
         h2 = 2.0 * a,
         h3 = 3.0 * a,
         fa = a - dp,
@@ -284,7 +288,7 @@ pub fn still_tank(
     </execution>
 </case>
 "#,
-        consts = constants(p.coefh),
+        consts = constants(p),
         clip = clip_box(length, 2.0 * depth, width, (layers + 1) as f64 * dp),
         walls = walls(length, 2.0 * depth, dp, width, layers),
         seedx = 0.5 * length,
@@ -534,7 +538,7 @@ pub fn piston_flume(f: &Flume, p: &Physics) -> String {
         length = f.length,
         hw = f.wave_height,
         tw = f.wave_period,
-        consts = constants(p.coefh),
+        consts = constants(p),
         clip = clip_box(f.length, height, None, (layers + 1) as f64 * dp),
         walls = walls(f.length, height, dp, None, layers),
         pw = 2.0 * dp,

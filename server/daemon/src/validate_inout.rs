@@ -599,10 +599,11 @@ const TP: f64 = 1.0;
 
 /// The window of `inout_jonswap` (s): from 6 Tp (the 2 Tp ramp, then 3.5 s for the components
 /// at twice the peak frequency to reach the middle at their group velocity) for 20 Tp (full)
-/// or 8 Tp (reduced).
+/// or 5 Tp (reduced: the Hm0 and correlation are against the same window of the target series, so a
+/// shorter window leaves them as defined and trims the CI run by a fifth).
 fn jonswap_window(mode: Mode) -> (f64, f64) {
     let t0 = 6.0 * TP;
-    (t0, t0 + if mode == Mode::Full { 20.0 } else { 8.0 } * TP)
+    (t0, t0 + if mode == Mode::Full { 20.0 } else { 5.0 } * TP)
 }
 
 pub fn jonswap_scene_xml(mode: Mode) -> String {
@@ -617,7 +618,7 @@ pub fn jonswap_scene_xml(mode: Mode) -> String {
 /// and absorbed at its outlet. At the middle, over the window: Hm0 = 4 std(η) within 7 % of the
 /// target series' (the sea's own linear components at that position, `WaveZone::eta`, the
 /// issue's figure) and the correlation with that series at least 0.9 (full: dp 0.0075 m,
-/// Hs/dp 6.7, 20 Tp). Reduced (CI): dp 0.015 m (Hs/dp 3.3), 8 Tp, Hm0 within 15 % and
+/// Hs/dp 6.7, 20 Tp). Reduced (CI): dp 0.015 m (Hs/dp 3.3), 5 Tp, Hm0 within 15 % and
 /// correlation at least 0.8: at 3 particles per Hs the short components (at 2 fp, 27 dp per
 /// wavelength) lose height and phase over the box, as in `waves_irregular`'s reduced form
 /// (bound 20 % at Hs/dp 3).

@@ -63,7 +63,7 @@ pub fn base_flume(dp: f64, wave_height: f64, wave_period: f64) -> Flume {
 /// The flume of `waves_regular`: the piston, 2 L of water in front of it, three SWL gauges 1.0 L,
 /// 1.1 L and 1.25 L from the paddle (Mansard & Funke's spacings: x12 ≈ L/10, L/6 < x13 < L/3
 /// away from L/5 and 3L/10), and with `absorbing` a damping zone over the last 0.6 L and AWAS at the
-/// piston. Full: dp = 0.01 m (H/dp = 10); reduced: dp = 0.02 m (H/dp = 5).
+/// piston. Full: dp = 0.01 m (H/dp = 10); reduced: dp = 0.02 m (H/dp = 5) and coefsound 10.
 pub fn flume(mode: Mode, absorbing: bool) -> (Flume, (f64, f64)) {
     flume_with(mode, absorbing, Maker::Piston)
 }
@@ -107,19 +107,29 @@ pub fn flume_with(mode: Mode, absorbing: bool, maker: Maker) -> (Flume, (f64, f6
 /// measured with). Fourtakas's diffusion, the engine's default, lost 5–10 % more height on this
 /// flume at H/dp = 5 (0.076 against 0.085 m at 1.1 L, gauge zero-crossing heights; measured
 /// here), a difference worth its own study.
-fn physics() -> Physics {
+fn physics(mode: Mode) -> Physics {
     Physics {
         density_dt: 1,
+        coefsound: coefsound(mode),
         ..Physics::default()
     }
 }
 
+/// The flumes' coefsound: DualSPHysics's 20 for wave cases in full, 10 in the reduced forms
+/// (CI). The time step is acoustic (dt ∝ h/c0), so 10 halves the steps, and the flow stays
+/// weakly compressible: c0 = 15 m/s over the 0.24 m of the reduced flumes' hswl, against orbital
+/// and paddle speeds below 0.6 m/s (Mach < 0.04, density varying by (u/c0)² < 0.2 %; Monaghan's
+/// rule asks Mach < 0.1). The reduced figures were measured with it (2026-12-14, `README.md`).
+fn coefsound(mode: Mode) -> f64 {
+    if mode == Mode::Full { 20.0 } else { 10.0 }
+}
+
 pub fn scene_xml(mode: Mode) -> String {
-    scenes::piston_flume(&flume(mode, true).0, &physics())
+    scenes::piston_flume(&flume(mode, true).0, &physics(mode))
 }
 
 pub fn flap_scene_xml(mode: Mode) -> String {
-    scenes::piston_flume(&flume_with(mode, true, Maker::Flap).0, &physics())
+    scenes::piston_flume(&flume_with(mode, true, Maker::Flap).0, &physics(mode))
 }
 
 /// What a flume run gives: each gauge's surface records (t, z) inside the window, the steps, and
@@ -203,7 +213,8 @@ pub(crate) fn resample(records: &[Vec<(f64, f64)>], window: (f64, f64), n: usize
 
 /// `waves_regular`: in the absorbing flume (AWAS + damping zone) the wave height at the gauges
 /// within 3 % of the target (full, H/dp = 10: the figure) and Kr below 5 %; the
-/// reflecting flume's Kr at least 3 times larger. Reduced (H/dp = 5): the height within 20 %.
+/// reflecting flume's Kr at least 3 times larger. Reduced (H/dp = 5, coefsound 10): the height
+/// within 20 %.
 ///
 /// The height is crest to trough, by zero up-crossing, averaged over the three gauges (with
 /// Kr of a few per cent the reflected wave changes it by about that much). Until 2026-12-13 it
@@ -216,7 +227,12 @@ pub(crate) fn resample(records: &[Vec<(f64, f64)>], window: (f64, f64), n: usize
 /// particles from GenCase 4, its DeltaSPH 0.1, no absorption, its snapshots read with the same
 /// SWL rule) gives zero-crossing heights 0.094, 0.100, 0.092, 0.085 m at 0.35, 1.0, 1.5, 2.0 m
 /// from the paddle where surfzone gives 0.096, 0.104, 0.094, 0.085 m (measured here,
-/// 2026-12-13). The reduced bound guards that agreement; the full run holds the 3 %.
+/// 2026-12-13). The full run holds the 3 %.
+///
+/// The reduced form runs at coefsound 10 (`coefsound`), half the steps. Artificial viscosity
+/// is α h c0, so it also halves the dissipation: H +0.7 %, Kr 3.8 %, Kr 0.866 without
+/// absorption (with coefsound 20, the agreement with DualSPHysics above: −5.1 %, 2.3 %; the
+/// flap's +1.7 %, 2.6 % against −6.0 %, 2.0 %; 2026-12-14, this machine).
 pub fn waves_regular(mode: Mode, threads: usize) -> Result<Report, CliError> {
     regular(mode, threads, Maker::Piston)
 }
@@ -255,7 +271,7 @@ fn regular(mode: Mode, threads: usize, maker: Maker) -> Result<Report, CliError>
     let mut mass_change: f64 = 0.0;
     for absorbing in [true, false] {
         let (f, window) = flume_with(mode, absorbing, maker);
-        let xml = scenes::piston_flume(&f, &physics());
+        let xml = scenes::piston_flume(&f, &physics(mode));
         let scene = parse(&xml, &format!("{name}.xml"))?;
         particles = particles.max(scene.particles.len());
         let FlumeRun {
@@ -341,10 +357,18 @@ fn regular(mode: Mode, threads: usize, maker: Maker) -> Result<Report, CliError>
 const HS: f64 = 0.06;
 const TP: f64 = 1.3;
 
+/// Peak periods in the window of `waves_irregular`: 20 (full) or 10 (reduced, CI). The Hm0 and
+/// the correlation are against the same window of the target series, so a shorter one leaves
+/// them as defined; it halves the CI run. The full form's run (29 s) is the one that holds the
+/// fluid on the bed over a long sea.
+fn irregular_periods(mode: Mode) -> f64 {
+    if mode == Mode::Full { 20.0 } else { 10.0 }
+}
+
 /// The flume of `waves_irregular`: a piston with AWAS making the sea, a gauge 0.5 L_p from the
 /// paddle, 1.5 L_p of water and a damping zone over the last 0.6 L_p (L_p the peak wavelength).
-/// The window: 20 peak periods from when the ramp (2 Tp) has ended and its end has reached the
-/// gauge. Full: dp = 0.01 m (Hs/dp = 6); reduced: dp = 0.02 m (Hs/dp = 3).
+/// The window: `irregular_periods` peak periods from when the ramp (2 Tp) has ended and its end
+/// has reached the gauge. Full: dp = 0.01 m (Hs/dp = 6); reduced: dp = 0.02 m (Hs/dp = 3).
 pub fn irregular_flume(mode: Mode) -> (Flume, (f64, f64)) {
     let dp = if mode == Mode::Full { 0.01 } else { 0.02 };
     let depth = (DEPTH / dp).round() * dp;
@@ -363,7 +387,7 @@ pub fn irregular_flume(mode: Mode) -> (Flume, (f64, f64)) {
     f.damping = Some((face + 0.9 * l, f.length));
     f.gauges_x = vec![face + 0.5 * l];
     let t_a = 2.0 * TP + 0.5 * l / w.group_celerity();
-    let window = (t_a, t_a + 20.0 * TP);
+    let window = (t_a, t_a + irregular_periods(mode) * TP);
     f.time_max = window.1 + 0.01;
     f.time_out = f.time_max;
     (f, window)
@@ -397,7 +421,7 @@ pub(crate) fn sea_match(eta: &[f64], target: &[f64]) -> SeaMatch {
 }
 
 pub fn irregular_scene_xml(mode: Mode) -> String {
-    scenes::piston_flume(&irregular_flume(mode).0, &irregular_physics())
+    scenes::piston_flume(&irregular_flume(mode).0, &irregular_physics(mode))
 }
 
 /// The physics of `waves_irregular`: `waves_decay`'s (mDBC2 walls without viscosity, laminar ν,
@@ -406,24 +430,25 @@ pub fn irregular_scene_xml(mode: Mode) -> String {
 /// (14 % of the fluid lost on the reduced flume, Hm0 −3.1 %); with it none is lost and the
 /// reduced flume's Hm0 is −4.9 %, correlation 0.938 (DBC with α = 0.01, the physics before:
 /// −13 %, 0.951; 2026-12-14, this machine).
-fn irregular_physics() -> Physics {
+fn irregular_physics(mode: Mode) -> Physics {
     Physics {
         no_penetration: true,
-        ..decay_physics(2)
+        ..decay_physics(mode, 2)
     }
 }
 
-/// `waves_irregular`: over 20 peak periods the gauge's η(t) against the linear series the
+/// `waves_irregular`: over 20 peak periods (reduced: 10) the gauge's η(t) against the linear series the
 /// paddle's components make at that position (`PaddleDef::eta`, the same components and
 /// phases): Hm0 = 4 std(η) within 7 % of the target's and correlation at least 0.9 (the issue's
 /// figures, full). Reduced (Hs/dp = 3): Hm0 within 10 % and correlation at least 0.85, the
 /// issue's figures widened for a lattice half as fine, where the sea's short components are a
-/// fraction of dp high and the lattice's dispersion shifts their phases (measured: −4.9 %, 0.938; with DBC and α = 0.01, which take a sixth of a
+/// fraction of dp high and the lattice's dispersion shifts their phases (measured over 10 Tp:
+/// −1.2 %, 0.939; over 20 Tp −4.9 %, 0.938; with DBC and α = 0.01, which take a sixth of a
 /// regular wave's height by one wavelength at H/dp = 5, it was −13 %, 0.951).
 pub fn waves_irregular(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let wall = std::time::Instant::now();
     let (f, window) = irregular_flume(mode);
-    let xml = scenes::piston_flume(&f, &irregular_physics());
+    let xml = scenes::piston_flume(&f, &irregular_physics(mode));
     let scene = parse(&xml, "waves_irregular.xml")?;
     let particles = scene.particles.len();
     let FlumeRun {
@@ -431,7 +456,7 @@ pub fn waves_irregular(mode: Mode, threads: usize) -> Result<Report, CliError> {
         steps,
         mass: (m0, m1),
     } = in_pool(threads, || run_flume(&scene, window))??;
-    let n = 40 * 20;
+    let n = 40 * irregular_periods(mode) as usize;
     let eta_sph = &resample(&records, window, n)[0];
     let paddle = &scene.wave_paddles[0];
     let x_rel = f.gauges_x[0] - f.piston_face();
@@ -464,13 +489,14 @@ pub fn waves_irregular(mode: Mode, threads: usize) -> Result<Report, CliError> {
         "waves_irregular",
         mode,
         format!(
-            "piston with AWAS, JONSWAP Hs = {HS} m, Tp = {TP} s, gamma 3.3, 50 stretched components, seed 7, d = {} m, dp = {} m (Hs/dp = {}), gauge {:.3} m from the paddle, window {:.2}-{:.2} s (20 Tp); mDBC2 walls (SlipMode 3, NoPenetration) without viscosity, coefh 1.2, laminar visco 1e-6 m2/s, Molteni DDT 0.1",
+            "piston with AWAS, JONSWAP Hs = {HS} m, Tp = {TP} s, gamma 3.3, 50 stretched components, seed 7, d = {} m, dp = {} m (Hs/dp = {}), gauge {:.3} m from the paddle, window {:.2}-{:.2} s ({} Tp); mDBC2 walls (SlipMode 3, NoPenetration) without viscosity, coefh 1.2, laminar visco 1e-6 m2/s, Molteni DDT 0.1",
             f.depth,
             f.dp,
             HS / f.dp,
             x_rel,
             window.0,
-            window.1
+            window.1,
+            irregular_periods(mode)
         ),
         metrics,
         wall,
@@ -487,9 +513,9 @@ fn long_periods(mode: Mode) -> f64 {
 /// The flume of `awas_long`: the regular wave of `waves_regular` from a piston with AWAS and the
 /// seed's drift correction (coefstroke 1.8, coefperiod 1, powerfunc 3), 1.5 L of water, a
 /// damping zone over the last 0.6 L, a gauge 0.5 L from the paddle. Full: dp = 0.02 m (H/dp =
-/// 5), 100 periods; reduced: dp = 0.0325 m (d/dp = 8), 50 periods — the coarsest lattice that
-/// still carries the wave, since drift is a slow effect that needs the periods more than
-/// resolution.
+/// 5), 100 periods; reduced: dp = 0.0325 m (d/dp = 8), 50 periods, coefsound 10 — the coarsest
+/// lattice that still carries the wave, since drift is a slow effect that needs the periods
+/// more than resolution.
 pub fn long_flume(mode: Mode) -> Flume {
     let dp = if mode == Mode::Full { 0.02 } else { 0.0325 };
     let depth = (DEPTH / dp).round() * dp;
@@ -508,7 +534,7 @@ pub fn long_flume(mode: Mode) -> Flume {
 }
 
 pub fn long_scene_xml(mode: Mode) -> String {
-    scenes::piston_flume(&long_flume(mode), &physics())
+    scenes::piston_flume(&long_flume(mode), &physics(mode))
 }
 
 /// `awas_long`: over the last 10 of the run's periods the paddle's mean position stays within
@@ -535,7 +561,7 @@ pub fn long_scene_xml(mode: Mode) -> String {
 pub fn awas_long(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let wall = std::time::Instant::now();
     let f = long_flume(mode);
-    let xml = scenes::piston_flume(&f, &physics());
+    let xml = scenes::piston_flume(&f, &physics(mode));
     let scene = parse(&xml, "awas_long.xml")?;
     let particles = scene.particles.len();
     let stroke = RegularWave::new(f.depth, PERIOD, HEIGHT, G).stroke(Paddle::Piston);
@@ -733,7 +759,7 @@ pub fn decay_flume(mode: Mode) -> (Flume, (f64, f64)) {
 /// lost to t = 9 s, and the fundamental at 2 L came to 0.0914 m against 0.0900 m at coefh 1.0
 /// with `SlipMode` 1 (stream function 0.091 m; 2026-12-13, this machine). Without wall
 /// viscosity free slip and no-slip are the same scheme; 3 names what is meant.
-fn decay_physics(boundary: u8) -> Physics {
+fn decay_physics(mode: Mode, boundary: u8) -> Physics {
     Physics {
         boundary,
         slip_mode: 3,
@@ -741,12 +767,15 @@ fn decay_physics(boundary: u8) -> Physics {
         visco_treatment: 3,
         visco: 1e-6,
         visco_bound_factor: 0.0,
-        ..physics()
+        // DualSPHysics's 20 in both forms: at 10 (`coefsound`) the reduced flume's mDBC walls
+        // let 3.4 % of the fluid through by 9 s (2026-12-14, this machine).
+        coefsound: 20.0,
+        ..physics(mode)
     }
 }
 
 pub fn decay_scene_xml(mode: Mode) -> String {
-    scenes::piston_flume(&decay_flume(mode).0, &decay_physics(2))
+    scenes::piston_flume(&decay_flume(mode).0, &decay_physics(mode, 2))
 }
 
 /// The height of the fundamental in `eta` (uniform samples over whole periods of `PERIOD`):
@@ -775,7 +804,7 @@ pub fn waves_decay(mode: Mode, threads: usize) -> Result<Report, CliError> {
     // The full form runs mDBC only: its 5 L flume at H/dp = 10 takes about an hour per run here.
     let boundaries: &[u8] = if mode == Mode::Full { &[2] } else { &[2, 1] };
     for &boundary in boundaries {
-        let xml = scenes::piston_flume(&f, &decay_physics(boundary));
+        let xml = scenes::piston_flume(&f, &decay_physics(mode, boundary));
         let scene = parse(&xml, "waves_decay.xml")?;
         particles = particles.max(scene.particles.len());
         let t0 = std::time::Instant::now();
