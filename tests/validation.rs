@@ -71,7 +71,7 @@ fn waves_flap_height_and_reflection() {
     check("waves_flap");
 }
 
-/// Regular waves along 2 L at H/dp = 5 with mDBC and with DBC walls: the mDBC height at 2 L
+/// Regular waves along 2 L at H/dp = 4 with mDBC and with DBC walls: the mDBC height at 2 L
 /// within 25 %, and less loss than with DBC.
 #[test]
 fn waves_decay_mdbc_keeps_more_height() {
