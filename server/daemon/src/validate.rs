@@ -351,6 +351,11 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     // does not settle by 40 sqrt(d/g) with either wall: mDBC 5.8e-3 sqrt(g d) (10 mm/s; bed
     // pressure +0.9 %, 2026-12-13, 1873 s), DBC 2.8e-3 sqrt(g d) (the same scene with Boundary 1,
     // `surfzone run`, 858 s). In 2D DBC settles below the criterion (4.3e-4 sqrt(g d)).
+    // Snapshots every 2.5 sqrt(d/g) of the 20-layer mDBC tank (2026-12-14): the largest speed
+    // stays at 4–7e-3 sqrt(g d) from 5 to 25 sqrt(d/g), carried by particles in the bulk and
+    // next to the bed (still rearranging); from 35 sqrt(d/g) the fastest is a surface particle
+    // next to a side wall, speeding up (2.7, 3.4, 4.0, 5.8e-3 at 32.5–40 sqrt(d/g)). The
+    // 10-layer tank falls from 2.6e-2 to 5.9e-4 over the same times.
     let physics = Physics {
         coefh: if three_d { 0.866025 } else { 1.0 },
         boundary: if three_d { 2 } else { 1 },
