@@ -421,7 +421,7 @@ pub(crate) fn sea_match(eta: &[f64], target: &[f64]) -> SeaMatch {
 }
 
 pub fn irregular_scene_xml(mode: Mode) -> String {
-    scenes::piston_flume(&irregular_flume(mode).0, &irregular_physics(mode))
+    scenes::piston_flume(&irregular_flume(mode).0, &irregular_physics())
 }
 
 /// The physics of `waves_irregular`: `waves_decay`'s (mDBC2 walls without viscosity, laminar ν,
@@ -430,10 +430,10 @@ pub fn irregular_scene_xml(mode: Mode) -> String {
 /// (14 % of the fluid lost on the reduced flume, Hm0 −3.1 %); with it none is lost and the
 /// reduced flume's Hm0 is −4.9 %, correlation 0.938 (DBC with α = 0.01, the physics before:
 /// −13 %, 0.951; 2026-12-14, this machine).
-fn irregular_physics(mode: Mode) -> Physics {
+fn irregular_physics() -> Physics {
     Physics {
         no_penetration: true,
-        ..decay_physics(mode, 2)
+        ..decay_physics(2)
     }
 }
 
@@ -448,7 +448,7 @@ fn irregular_physics(mode: Mode) -> Physics {
 pub fn waves_irregular(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let wall = std::time::Instant::now();
     let (f, window) = irregular_flume(mode);
-    let xml = scenes::piston_flume(&f, &irregular_physics(mode));
+    let xml = scenes::piston_flume(&f, &irregular_physics());
     let scene = parse(&xml, "waves_irregular.xml")?;
     let particles = scene.particles.len();
     let FlumeRun {
@@ -762,7 +762,7 @@ pub fn decay_flume(mode: Mode) -> (Flume, (f64, f64)) {
 /// lost to t = 9 s, and the fundamental at 2 L came to 0.0914 m against 0.0900 m at coefh 1.0
 /// with `SlipMode` 1 (stream function 0.091 m; 2026-12-13, this machine). Without wall
 /// viscosity free slip and no-slip are the same scheme; 3 names what is meant.
-fn decay_physics(mode: Mode, boundary: u8) -> Physics {
+fn decay_physics(boundary: u8) -> Physics {
     Physics {
         boundary,
         slip_mode: 3,
@@ -770,15 +770,14 @@ fn decay_physics(mode: Mode, boundary: u8) -> Physics {
         visco_treatment: 3,
         visco: 1e-6,
         visco_bound_factor: 0.0,
-        // DualSPHysics's 20 in both forms: at 10 (`coefsound`) the reduced flume's mDBC walls
-        // let 3.4 % of the fluid through by 9 s (2026-12-14, this machine).
-        coefsound: 20.0,
-        ..physics(mode)
+        // The full form's coefsound (20) in both forms: at 10 (`coefsound`) the reduced
+        // flume's mDBC walls let 3.4 % of the fluid through by 9 s (2026-12-14, this machine).
+        ..physics(Mode::Full)
     }
 }
 
 pub fn decay_scene_xml(mode: Mode) -> String {
-    scenes::piston_flume(&decay_flume(mode).0, &decay_physics(mode, 2))
+    scenes::piston_flume(&decay_flume(mode).0, &decay_physics(2))
 }
 
 /// The height of the fundamental in `eta` (uniform samples over whole periods of `PERIOD`):
@@ -807,7 +806,7 @@ pub fn waves_decay(mode: Mode, threads: usize) -> Result<Report, CliError> {
     // The full form runs mDBC only: its 5 L flume at H/dp = 10 takes about an hour per run here.
     let boundaries: &[u8] = if mode == Mode::Full { &[2] } else { &[2, 1] };
     for &boundary in boundaries {
-        let xml = scenes::piston_flume(&f, &decay_physics(mode, boundary));
+        let xml = scenes::piston_flume(&f, &decay_physics(boundary));
         let scene = parse(&xml, "waves_decay.xml")?;
         particles = particles.max(scene.particles.len());
         let t0 = std::time::Instant::now();
