@@ -102,7 +102,13 @@ fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
 }
 
 impl Kernels {
-    pub fn new(device: &wgpu::Device, c: &SphConstants, params: &Parameters) -> Result<Kernels, GpuError> {
+    /// `reduce_groups`: the first reduction pass's workgroups (see `reduce.wgsl`).
+    pub fn new(
+        device: &wgpu::Device,
+        c: &SphConstants,
+        params: &Parameters,
+        reduce_groups: u32,
+    ) -> Result<Kernels, GpuError> {
         let layout = layout(device);
         let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("surfzone"),
@@ -147,6 +153,7 @@ impl Kernels {
         };
         let pipe = |m: &wgpu::ShaderModule, entry: &str, constants: &[(&str, f64)]| pipe_in(&pl, m, entry, constants);
         let b = |v: bool| if v { 1.0 } else { 0.0 };
+        let groups = f64::from(reduce_groups);
         let ddt = f64::from(surfzone_engine::sph::interaction::ddt_code(c));
         let kernel = match c.kernel {
             KernelKind::Wendland => 0.0,
@@ -191,8 +198,8 @@ impl Kernels {
             mdbc: pipe(&forces, "mdbc", &force_consts),
             no_penetration: pipe(&forces, "no_penetration", &force_consts),
             shifting: pipe(&forces, "shifting", &shift_consts),
-            reduce_partial: pipe(&reduce, "reduce_partial", &[]),
-            reduce_dt: [0.0, 1.0, 2.0].map(|m| pipe(&reduce, "reduce_dt", &[("MODE", m)])),
+            reduce_partial: pipe(&reduce, "reduce_partial", &[("GROUPS", groups)]),
+            reduce_dt: [0.0, 1.0, 2.0].map(|m| pipe(&reduce, "reduce_dt", &[("MODE", m), ("GROUPS", groups)])),
             save: pipe(&integrate, "save", &[]),
             predictor: pipe(&integrate, "predictor", &[]),
             corrector: pipe(&integrate, "corrector", &step_consts),

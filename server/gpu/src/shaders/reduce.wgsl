@@ -1,13 +1,15 @@
 // The time step from the maxima of the force evaluation (Monaghan & Kos 1999, DualSPHysics's
 // form): dt = CFL · min(sqrt(h/|a|max), h / (max(c0, 10|v|max) + h·ViscDt_max)).
-// Two passes: REDUCE_GROUPS workgroups reduce strided slices to partial maxima, then one
-// workgroup reduces those and applies the rule.
+// Two passes: GROUPS workgroups reduce strided slices to partial maxima, then one workgroup
+// reduces those and applies the rule. GROUPS covers the particles once, up to 256 (the
+// partials' length): a small scene dispatches a few groups instead of 256 mostly idle ones,
+// each paying its barriers (the maximum does not depend on how the slices are cut).
 
 // 0: Symplectic predictor (sets dt_p), 1: Symplectic corrector (dt_next = min(dt_p, dt_c),
 // records the step), 2: Verlet (the step's own dt, recorded).
 override MODE: u32 = 0u;
 
-const REDUCE_GROUPS: u32 = 256u;
+override GROUPS: u32 = 256u;
 var<workgroup> wmax: array<vec4<f32>, 256>;
 
 fn tree_max(l: u32, v: vec4<f32>) -> vec4<f32> {
@@ -27,7 +29,7 @@ fn reduce_partial(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgro
     let l = lid.x;
     var m = vec4<f32>(0.0);
     let n = S.n;
-    for (var i = wid.x * 256u + l; i < n; i += REDUCE_GROUPS * 256u) {
+    for (var i = wid.x * 256u + l; i < n; i += GROUPS * 256u) {
         m = max(m, red[i]);
     }
     let r = tree_max(l, m);
@@ -58,7 +60,7 @@ fn dt_rule(m: vec4<f32>) -> f32 {
 @compute @workgroup_size(256)
 fn reduce_dt(@builtin(local_invocation_id) lid: vec3<u32>) {
     let l = lid.x;
-    let r = tree_max(l, partials[l]);
+    let r = tree_max(l, select(vec4<f32>(0.0), partials[l], l < GROUPS));
     if (l != 0u) {
         return;
     }
