@@ -3,20 +3,22 @@
 //! coupled_absorbing` (windows over gRPC) and the same names with `_zenoh` (windows over zenoh).
 //!
 //! Full: dp 0.01 m (H/dp 5), 6 periods analysed, the bounds (height 5 %, phase
-//! 0.05 T, Kr ≥ 0.8, Kr < 5 %). Reduced (CI): dp 0.015 m (H/dp 3.3), 3 periods, the issue's
-//! phase and reflecting bounds (0.05 T, Kr ≥ 0.8: 0.926 measured), and two widened where this
-//! resolution costs height: SPH's incident wave is 4.4 % below the stub's over the gauges and its
-//! outlet reflects 4.9 % (Mansard–Funke on SPH's gauges), whose standing pattern puts the 0.25 and
-//! 0.75 L gauges lower still, so the one-way height bound is 15 % (−7.0, −0.3, −10.0 % measured);
-//! the absorbing case's stub sees the two waves' mismatch over its footprint as reflection (4.8 %
-//! with the 1 L blend, 7.9 % with the 0.5 L one before 2026-12-14), so its bound is Kr < 10 %.
+//! 0.05 T, Kr ≥ 0.8, Kr < 5 %). Reduced (CI): dp 0.02 m (H/dp 2.5), 3 periods, the issue's
+//! phase and reflecting bounds (0.05 T, Kr ≥ 0.8), and two widened where this resolution costs
+//! height. SPH's incident wave comes in a few % below the stub's, and its outlet reflects a
+//! few % (at dp 0.015: 4.4 % below over the gauges, 4.9 % reflected by Mansard–Funke on SPH's
+//! gauges), whose standing pattern puts the 0.25 and 0.75 L gauges lower still, so the one-way
+//! height bound is 15 %. The absorbing case's stub sees the two waves' mismatch over its
+//! footprint as reflection, so its bound is Kr < 10 %. Measured at dp 0.02 (2026-12-15, about
+//! 100 s each here against 235 s at dp 0.015): one-way −4.0, −2.6, −11.3 % (dp 0.015: −4.0,
+//! −1.2, −6.6 %), phases within 0.028 T; reflecting Kr 0.906 (0.926); absorbing Kr 7.7 % (4.8 %).
 
 use crate::demo::{Case, DemoOptions, Limits, Transport, demo_coupled};
 use crate::error::CliError;
 use crate::validate::{Mode, Report, finish};
 
 fn dp_of(mode: Mode) -> f64 {
-    if mode == Mode::Full { 0.01 } else { 0.015 }
+    if mode == Mode::Full { 0.01 } else { 0.02 }
 }
 
 fn limits(mode: Mode) -> Limits {
@@ -64,5 +66,23 @@ pub fn coupled(case: Case, transport: Transport, mode: Mode, threads: usize) -> 
         1e3 * l.p99_exchange_s,
         100.0 * l.overhead_ratio
     );
-    Ok(finish(&name, mode, setup, r.metrics, wall, 0, l.sph_steps))
+    // The SPH box's particles, from the session's summary (the demo copies it under sph/).
+    let particles = std::fs::read_to_string(out.join("sph").join("summary.json"))
+        .ok()
+        .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok())
+        .map_or(0, |v| {
+            ["n_fluid", "n_boundary"]
+                .iter()
+                .map(|k| v[k].as_u64().unwrap_or(0))
+                .sum::<u64>()
+        });
+    Ok(finish(
+        &name,
+        mode,
+        setup,
+        r.metrics,
+        wall,
+        particles as usize,
+        l.sph_steps,
+    ))
 }
