@@ -41,7 +41,7 @@ fn waves_regular_height_and_reflection() {
     check("waves_regular");
 }
 
-/// A JONSWAP sea from a piston with AWAS at Hs/dp = 3, 10 Tp: the gauge's Hm0 and correlation
+/// A JONSWAP sea from a piston with AWAS at Hs/dp = 3, coefsound 10, 10 Tp: the gauge's Hm0 and correlation
 /// with the components' linear series.
 #[test]
 fn waves_irregular_follow_their_components() {

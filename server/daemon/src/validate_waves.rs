@@ -421,7 +421,7 @@ pub(crate) fn sea_match(eta: &[f64], target: &[f64]) -> SeaMatch {
 }
 
 pub fn irregular_scene_xml(mode: Mode) -> String {
-    scenes::piston_flume(&irregular_flume(mode).0, &irregular_physics())
+    scenes::piston_flume(&irregular_flume(mode).0, &irregular_physics(mode))
 }
 
 /// The physics of `waves_irregular`: `waves_decay`'s (mDBC2 walls without viscosity, laminar ν,
@@ -429,10 +429,14 @@ pub fn irregular_scene_xml(mode: Mode) -> String {
 /// physics let the bed's fluid sink through the bed and the end wall's corner over the 29 s run
 /// (14 % of the fluid lost on the reduced flume, Hm0 −3.1 %); with it none is lost and the
 /// reduced flume's Hm0 is −4.9 %, correlation 0.938 (DBC with α = 0.01, the physics before:
-/// −13 %, 0.951; 2026-12-14, this machine).
-fn irregular_physics() -> Physics {
+/// −13 %, 0.951; 2026-12-14, this machine). The reduced form runs at the reduced flumes'
+/// coefsound 10 (`coefsound`): with `NoPenetration` its walls keep every particle there (the
+/// mDBC2 walls of `waves_decay` without it do not), Hm0 −3.5 %, correlation 0.938, in 159 s
+/// against 307 s at 20 (2026-12-15).
+fn irregular_physics(mode: Mode) -> Physics {
     Physics {
         no_penetration: true,
+        coefsound: coefsound(mode),
         ..decay_physics(2)
     }
 }
@@ -442,13 +446,14 @@ fn irregular_physics() -> Physics {
 /// phases): Hm0 = 4 std(η) within 7 % of the target's and correlation at least 0.9 (the issue's
 /// figures, full). Reduced (Hs/dp = 3): Hm0 within 10 % and correlation at least 0.85, the
 /// issue's figures widened for a lattice half as fine, where the sea's short components are a
-/// fraction of dp high and the lattice's dispersion shifts their phases (measured over 10 Tp:
-/// −1.2 %, 0.939; over 20 Tp −4.9 %, 0.938; with DBC and α = 0.01, which take a sixth of a
-/// regular wave's height by one wavelength at H/dp = 5, it was −13 %, 0.951).
+/// fraction of dp high and the lattice's dispersion shifts their phases (measured over 10 Tp
+/// at coefsound 10: −3.5 %, 0.938; at 20: −1.2 %, 0.939, and over 20 Tp −4.9 %, 0.938; with DBC
+/// and α = 0.01, which take a sixth of a regular wave's height by one wavelength at H/dp = 5, it
+/// was −13 %, 0.951).
 pub fn waves_irregular(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let wall = std::time::Instant::now();
     let (f, window) = irregular_flume(mode);
-    let xml = scenes::piston_flume(&f, &irregular_physics());
+    let xml = scenes::piston_flume(&f, &irregular_physics(mode));
     let scene = parse(&xml, "waves_irregular.xml")?;
     let particles = scene.particles.len();
     let FlumeRun {
@@ -772,6 +777,8 @@ fn decay_physics(boundary: u8) -> Physics {
         visco_bound_factor: 0.0,
         // The full form's coefsound (20) in both forms: at 10 (`coefsound`) the reduced
         // flume's mDBC walls let 3.4 % of the fluid through by 9 s (2026-12-14, this machine).
+        // With `NoPenetration` too they keep it, but the comparison goes: mDBC's fundamental
+        // at 2 L comes out 3 % above the stream function's and DBC's 1.4 % below (2026-12-15).
         ..physics(Mode::Full)
     }
 }
