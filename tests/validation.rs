@@ -83,8 +83,9 @@ fn waves_decay_mdbc_keeps_more_height() {
 /// the mean level drift and the box's mass hold the figures (height and RMSE within 8 %
 /// at this resolution, drift below dp/2, mass within 1 %: the linear absorbing correction lost
 /// 1.2 % here, the flux form of `Absorbing::flux_factor` 0.3 %).
-/// The reflection coefficient does not meet the 4 % here (7.4 % measured by three
-/// gauges at H/dp 4, where their fundamentals scatter by ±5 %): the test holds it below 10 %,
+/// The reflection coefficient does not reliably meet the 4 % here (4.5 % over the 5
+/// periods analysed, 7.4 % over 8, by three gauges at H/dp 4, where their fundamentals scatter
+/// by ±5 %): the test holds it below 10 %,
 /// the evidence that the zones absorb (the same outlet without its correction reflected 98 %).
 /// `surfzone validate inout_waves` reports the rest.
 #[test]

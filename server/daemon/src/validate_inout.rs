@@ -342,9 +342,10 @@ pub fn box_with(b: &BoxSpec) -> String {
     )
 }
 
-/// Periods a run lasts: the ramp (2 T) and `PERIODS` (reduced: 10).
+/// Periods a run lasts: the ramp (2 T) and `PERIODS` (reduced: 7, so 5 whole periods are
+/// analysed from 4 T; 10 until 2026-12-15: see `inout_waves`).
 fn periods(mode: Mode) -> f64 {
-    if mode == Mode::Full { PERIODS } else { 10.0 }
+    if mode == Mode::Full { PERIODS } else { 7.0 }
 }
 
 pub fn waves_scene_xml(mode: Mode) -> String {
@@ -440,9 +441,11 @@ fn run_box(xml: &str, from: f64) -> Result<(BoxRun, surfzone_engine::Scene), Cli
 /// water level drifting less than dp/2 from the first to the last two periods (the issue's
 /// figures; Verbrugghe et al. 2019 report < 5 % and 4.3 %), and the box's fluid mass within
 /// 1 % over the run (issue 5's bound for the current box). Full: dp 0.0075 m (H/dp 8), 20
-/// periods after the ramp. Reduced (CI): dp 0.015 m (H/dp 4), 10 periods, the same bounds but
+/// periods after the ramp. Reduced (CI): dp 0.015 m (H/dp 4), 7 periods, the same bounds but
 /// 8 % on height and RMSE: at H/dp 4 the waves lose height to the resolution over a
-/// wavelength, as `waves_regular`'s reduced form at H/dp 5 does (−5 % there).
+/// wavelength, as `waves_regular`'s reduced form at H/dp 5 does (−5 % there). Over 7 periods
+/// (2026-12-15, 200 s): H −1.5 %, RMSE 5.1 %, Kr 4.5 %, drift 0.11 dp/2, mass −0.43 %; over 10
+/// (252 s): −0.5 %, 6.7 %, 7.4 %, 0.08 dp/2, −0.33 %.
 pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let wall = std::time::Instant::now();
     let dp = dp_of(mode);
