@@ -21,6 +21,10 @@ pub struct Case {
     pub coefh: f64,
     /// Simulated time per run (about the same number of steps for both programs).
     pub time_max: f64,
+    /// Not a dam break: `inout_waves`' box (dp 0.015 m) with its inlet and outlet zones
+    /// (true) or closed by walls (false), surfzone's CPU backend only
+    /// (`validate_inout::bench_box_xml`); the other fields are unused.
+    pub zones_box: Option<bool>,
 }
 
 pub const CASES: &[Case] = &[
@@ -30,6 +34,7 @@ pub const CASES: &[Case] = &[
         width: None,
         coefh: 1.0,
         time_max: 0.02,
+        zones_box: None,
     },
     Case {
         name: "dambreak2d_80k",
@@ -37,6 +42,7 @@ pub const CASES: &[Case] = &[
         width: None,
         coefh: 1.0,
         time_max: 0.004,
+        zones_box: None,
     },
     Case {
         name: "dambreak2d_320k",
@@ -44,6 +50,7 @@ pub const CASES: &[Case] = &[
         width: None,
         coefh: 1.0,
         time_max: 0.0008,
+        zones_box: None,
     },
     Case {
         name: "dambreak3d_190k",
@@ -51,6 +58,25 @@ pub const CASES: &[Case] = &[
         width: Some(0.5),
         coefh: 0.866025,
         time_max: 0.0025,
+        zones_box: None,
+    },
+    // The zones' cost: the same box with and without them (issue 5). 3 s is the ramp and a
+    // period, so the inlet makes waves and the outlet takes them.
+    Case {
+        name: "inout_box",
+        dp: 0.015,
+        width: None,
+        coefh: crate::validate_inout::BOX_COEFH,
+        time_max: 3.0,
+        zones_box: Some(true),
+    },
+    Case {
+        name: "closed_box",
+        dp: 0.015,
+        width: None,
+        coefh: crate::validate_inout::BOX_COEFH,
+        time_max: 3.0,
+        zones_box: Some(false),
     },
 ];
 
@@ -109,7 +135,10 @@ pub fn run_surfzone(
     backend: BackendChoice,
     adapter: Option<&str>,
 ) -> Result<Row, CliError> {
-    let xml = scenes::dam_break(1.0, 4.0, c.dp, c.width, &physics(c), c.time_max * scale, 100.0, "");
+    let xml = match c.zones_box {
+        None => scenes::dam_break(1.0, 4.0, c.dp, c.width, &physics(c), c.time_max * scale, 100.0, ""),
+        Some(zones) => crate::validate_inout::bench_box_xml(zones, c.time_max * scale),
+    };
     let scene = Scene::from_xml(&xml, c.name)?;
     let pool = crate::run::thread_pool(Some(threads))?;
     pool.install(|| -> Result<Row, CliError> {
@@ -347,6 +376,22 @@ pub fn print_ratios_and_scaling(rows: &[Row]) {
                 );
             }
         }
+    }
+    // The zones' cost: per step and per particle-step against the closed twin.
+    if let (Some(z), Some(c)) = (find("inout_box", "surfzone cpu"), find("closed_box", "surfzone cpu")) {
+        let per_step = |r: &Row| r.loop_s / r.steps as f64;
+        let zones = z
+            .phase_share
+            .iter()
+            .find(|(k, _)| k == "zones")
+            .map_or(0.0, |(_, v)| *v);
+        println!(
+            "inout_box / closed_box: {:.3} ms / {:.3} ms per step = {:.2}x; the zones' own work {:.1} % of the loop (the rest is their buffers' forces)",
+            1e3 * per_step(z),
+            1e3 * per_step(c),
+            per_step(z) / per_step(c),
+            100.0 * zones
+        );
     }
     let mut programs: Vec<&str> = rows.iter().map(|r| r.program.as_str()).collect();
     programs.sort();

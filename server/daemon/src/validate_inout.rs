@@ -91,6 +91,10 @@ pub enum BoxInlet {
     Sea(BoxSea),
     /// A coupling peer's data (`mode="coupled"`).
     Coupled,
+    /// No inlet: two wall columns just before the fluid's first one, as [`BoxEnd::Wall`] at the
+    /// far end. With that end, the closed twin of a box, which the zones' cost is measured
+    /// against (`surfzone bench --cases inout_box,closed_box`).
+    Wall,
 }
 
 /// How a box ends.
@@ -180,6 +184,7 @@ pub fn box_with(b: &BoxSpec) -> String {
             ),
             String::new(),
         ),
+        BoxInlet::Wall => (String::new(), String::new()),
         BoxInlet::Coupled => (
             format!(
                 r#"<imposevelocity mode="coupled">
@@ -239,6 +244,53 @@ pub fn box_with(b: &BoxSpec) -> String {
             ),
         ),
     };
+    let wall = if b.inlet == BoxInlet::Wall {
+        format!(
+            r#"
+                    <drawbox>
+                        <boxfill>solid</boxfill>
+                        <point x="{wx0}" y="-1" z="{wz0}" />
+                        <size x="{wsx}" y="2" z="{wsz}" />
+                    </drawbox>{wall}"#,
+            wx0 = -3.0 * dp - e,
+            wz0 = -3.0 * dp - e,
+            wsx = 2.0 * dp + 2.0 * e,
+            wsz = zs + 4.0 * height + 3.0 * dp,
+        )
+    } else {
+        wall
+    };
+    let inlet = if b.inlet == BoxInlet::Wall {
+        String::new()
+    } else {
+        format!(
+            r#"
+                <inoutzone comment="Inlet: the waves, with the absorbing correction">
+                    <refilling value="1" />
+                    <inputtreatment value="1" />
+                    <layers value="{layers}" />
+                    <zone2d>
+                        <line>
+                            <point x="{xin}" z="{dp}" />
+                            <point2 x="{xin}" z="{ztop}" />
+                            <direction x="1" z="0" />
+                        </line>
+                    </zone2d>
+                    {source}
+                    <absorbing swl="{zs}" depth="{depth}"{inlet_period} />
+                </inoutzone>"#,
+            xin = -0.5 * dp,
+        )
+    };
+    let inout = if inlet.is_empty() && outlet.is_empty() {
+        String::new()
+    } else {
+        format!(
+            r#"
+            <inout>{inlet}{outlet}
+            </inout>"#
+        )
+    };
     format!(
         r#"<?xml version="1.0" encoding="UTF-8" ?>
 <!-- surfzone: waves entering a 2D box through an inlet, leaving through an outlet or reflected
@@ -283,23 +335,7 @@ pub fn box_with(b: &BoxSpec) -> String {
         </geometry>
     </casedef>
     <execution>
-        <special>
-            <inout>
-                <inoutzone comment="Inlet: the waves, with the absorbing correction">
-                    <refilling value="1" />
-                    <inputtreatment value="1" />
-                    <layers value="{layers}" />
-                    <zone2d>
-                        <line>
-                            <point x="{xin}" z="{dp}" />
-                            <point2 x="{xin}" z="{ztop}" />
-                            <direction x="1" z="0" />
-                        </line>
-                    </zone2d>
-                    {source}
-                    <absorbing swl="{zs}" depth="{depth}"{inlet_period} />
-                </inoutzone>{outlet}
-            </inout>
+        <special>{inout}
             <gauges>
 {gauges}            </gauges>
         </special>
@@ -338,8 +374,29 @@ pub fn box_with(b: &BoxSpec) -> String {
         fz0 = dp - e,
         fsx = lb + 2.0 * e,
         fsz = top - dp + 2.0 * e,
-        xin = -0.5 * dp,
     )
+}
+
+/// The box of `inout_waves` (reduced, dp 0.015 m) run for `time_max`, with its inlet and outlet
+/// zones or, `zones` false, closed by wall columns at both ends (the same fluid: the twin the
+/// zones' cost per step is measured against, `surfzone bench --cases inout_box,closed_box`).
+pub fn bench_box_xml(zones: bool, time_max: f64) -> String {
+    let l = RegularWave::new(DEPTH, PERIOD, HEIGHT, G).wavelength();
+    let sea = BoxSea::Regular {
+        height: HEIGHT,
+        period: PERIOD,
+    };
+    box_with(&BoxSpec {
+        dp: dp_of(Mode::Reduced),
+        depth: DEPTH,
+        period: PERIOD,
+        height: HEIGHT,
+        length: 2.0 * l,
+        inlet: if zones { BoxInlet::Sea(sea) } else { BoxInlet::Wall },
+        end: if zones { BoxEnd::Outlet } else { BoxEnd::Wall },
+        gauges: vec![l - 0.25 * l, l - 0.1 * l, l],
+        time_max,
+    })
 }
 
 /// Periods a run lasts: the ramp (2 T) and `PERIODS` (reduced: 7, so 5 whole periods are

@@ -57,6 +57,10 @@ pub struct PhaseTimes {
     pub sort: Duration,
     pub forces: Duration,
     pub integrate: Duration,
+    /// The open boundary zones' own work: imposing their data on the buffers before a step,
+    /// moving, converting, creating and removing particles after it (their particles' forces
+    /// are in `forces`).
+    pub zones: Duration,
 }
 
 /// The outcome of one time step.
@@ -552,7 +556,9 @@ impl Simulation {
             self.set_moving(self.time);
         }
         if let Some(z) = &mut self.zones {
+            let t0 = Instant::now();
             z.impose(self.time, &mut self.particles, &self.grid, &self.sort);
+            self.timings.zones += t0.elapsed();
         }
         if self.motions.iter().any(|b| b.awas.is_some()) {
             self.update_awas();
@@ -609,12 +615,14 @@ impl Simulation {
         self.time += dt;
         self.set_moving(self.time);
         if let Some(z) = &mut self.zones {
+            let t0 = Instant::now();
             let n = self.particles.len();
             let changes = z.after_step(dt, &mut self.particles);
             self.pending_remove.extend(changes.remove);
             if self.params.step_algorithm == StepAlgorithm::Verlet && changes.appended > 0 {
                 self.saved.extend_from(&self.particles, n);
             }
+            self.timings.zones += t0.elapsed();
         }
         self.steps += 1;
         self.sorted = false;
@@ -807,10 +815,14 @@ impl crate::backend::Backend for Simulation {
     }
 
     fn phase_times(&self) -> Vec<(String, Duration)> {
-        vec![
+        let mut phases = vec![
             ("sort".into(), self.timings.sort),
             ("forces".into(), self.timings.forces),
             ("integrate".into(), self.timings.integrate),
-        ]
+        ];
+        if self.zones.is_some() {
+            phases.push(("zones".into(), self.timings.zones));
+        }
+        phases
     }
 }
