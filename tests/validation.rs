@@ -71,7 +71,7 @@ fn waves_flap_height_and_reflection() {
     check("waves_flap");
 }
 
-/// Regular waves along 2 L at H/dp = 4 with mDBC and with DBC walls: the mDBC height at 2 L
+/// Regular waves along 2 L at H/dp = 3.3 with mDBC and with DBC walls: the mDBC height at 2 L
 /// within 25 %, and less loss than with DBC.
 #[test]
 fn waves_decay_mdbc_keeps_more_height() {
@@ -106,7 +106,7 @@ fn inout_waves_rmse_drift_and_absorption() {
     assert!(kr.value < 0.10, "Kr {}", kr.value);
 }
 
-/// A JONSWAP sea (Hs 0.05 m, Tp 1 s, 50 components) through the same box at Hs/dp = 3.3, 5 Tp:
+/// A JONSWAP sea (Hs 0.05 m, Tp 1 s, 50 components) through the same box at Hs/dp = 2.5, 5 Tp:
 /// Hm0 at the middle within 15 % of the sea's own linear series there and correlation at least
 /// 0.8 (the reduced bounds; `validate_inout::inout_jonswap` says why they are wider than the
 /// issue's 7 %, which the full form checks).

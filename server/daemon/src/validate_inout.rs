@@ -666,9 +666,16 @@ fn jonswap_window(mode: Mode) -> (f64, f64) {
     (t0, t0 + if mode == Mode::Full { 20.0 } else { 5.0 } * TP)
 }
 
+/// `inout_jonswap`'s resolution: the box's full dp (Hs/dp 6.7); reduced 0.02 m (Hs/dp 2.5),
+/// coarser than `inout_waves`' 0.015 m to keep CI short (2026-12-15: Hm0 −1.9 %, correlation
+/// 0.916 in 121 s; at 0.015 m −5.3 %, 0.963 in 290 s).
+fn jonswap_dp(mode: Mode) -> f64 {
+    if mode == Mode::Full { dp_of(mode) } else { 0.02 }
+}
+
 pub fn jonswap_scene_xml(mode: Mode) -> String {
     box_xml(
-        dp_of(mode),
+        jonswap_dp(mode),
         BoxSea::Jonswap { hs: HS, tp: TP },
         jonswap_window(mode).1 + 0.01,
     )
@@ -678,13 +685,14 @@ pub fn jonswap_scene_xml(mode: Mode) -> String {
 /// and absorbed at its outlet. At the middle, over the window: Hm0 = 4 std(η) within 7 % of the
 /// target series' (the sea's own linear components at that position, `WaveZone::eta`, the
 /// issue's figure) and the correlation with that series at least 0.9 (full: dp 0.0075 m,
-/// Hs/dp 6.7, 20 Tp). Reduced (CI): dp 0.015 m (Hs/dp 3.3), 5 Tp, Hm0 within 15 % and
-/// correlation at least 0.8: at 3 particles per Hs the short components (at 2 fp, 27 dp per
+/// Hs/dp 6.7, 20 Tp). Reduced (CI): dp 0.02 m (Hs/dp 2.5), 5 Tp, Hm0 within 15 % and
+/// correlation at least 0.8: at 2.5 particles per Hs the short components (at 2 fp, 20 dp per
 /// wavelength) lose height and phase over the box, as in `waves_irregular`'s reduced form
-/// (bound 20 % at Hs/dp 3).
+/// (bound 10 % at Hs/dp 3). The box loses 1.45 % of its fluid over that run (reported beside the
+/// level; `inout_waves` bounds the box's mass).
 pub fn inout_jonswap(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let wall = std::time::Instant::now();
-    let dp = dp_of(mode);
+    let dp = jonswap_dp(mode);
     let xml = jonswap_scene_xml(mode);
     let (t0, t1) = jonswap_window(mode);
     let (run, scene) = in_pool(threads, || run_box(&xml, t0 - 0.05))??;

@@ -718,12 +718,14 @@ fn decay_wavelengths(mode: Mode) -> usize {
 /// and a damping zone over the last 0.6 L past that. The window: two periods from when the end
 /// of the 2-period ramp has reached the last gauge at the group celerity, plus half a period
 /// (what the damping zone and AWAS leave of reflection is then at the gauges too, as in any
-/// flume). Full: dp = 0.01 m (H/dp = 10), 5 L; reduced: dp = 0.025 m (H/dp = 4, d = 0.275 m),
+/// flume). Full: dp = 0.01 m (H/dp = 10), 5 L; reduced: dp = 0.03 m (H/dp = 3.3, d = 0.27 m),
 /// 2 L. The reduced form ran at dp 0.02 (H/dp 5) until 2026-12-14: mDBC +0.9 % at 2 L,
-/// fundamentals mDBC 0.0915 and DBC 0.0890 m, 522 s in the suite. At dp 0.025 it is +3.5 %,
-/// fundamentals 0.0907 and 0.0868 m (stream function 0.0923 m in its 0.275 m), 309 s.
+/// fundamentals mDBC 0.0915 and DBC 0.0890 m, 522 s in the suite; at dp 0.025 (until
+/// 2026-12-15) +3.5 %, 0.0907 and 0.0868 m (stream function 0.0923 m in its 0.275 m), 309 s. At
+/// dp 0.03: −13.6 %, 0.0878 and 0.0831 m (stream function 0.0919 m in 0.27 m; mDBC loses 0.46
+/// of what DBC loses), no fluid lost, 184 s.
 pub fn decay_flume(mode: Mode) -> (Flume, (f64, f64)) {
-    let dp = if mode == Mode::Full { 0.01 } else { 0.025 };
+    let dp = if mode == Mode::Full { 0.01 } else { 0.03 };
     let n = decay_wavelengths(mode);
     let w = RegularWave::new((DEPTH / dp).round() * dp, PERIOD, HEIGHT, G);
     let l = w.wavelength();
@@ -797,7 +799,7 @@ fn fundamental_height(eta: &[f64], dt: f64) -> f64 {
 /// DBC walls. The figure: with mDBC the height at 5 L from the paddle within 5 % of the
 /// target (full, H/dp = 10, mDBC only: an hour per run here). The reduced form also runs DBC
 /// and holds that mDBC loses less of the fundamental at the last gauge (their ratio of losses below 1). Reduced
-/// (H/dp = 4, 2 L): the mDBC height within 25 % at 2 L — at H/dp = 5 the DBC flume of
+/// (H/dp = 3.3, 2 L): the mDBC height within 25 % at 2 L — at H/dp = 5 the DBC flume of
 /// `waves_regular` loses a sixth of the height by 1 L, in DualSPHysics as here. The height is the mean
 /// crest-to-trough height of the window's waves by zero up-crossing (what a gauge reading gives
 /// an engineer); the fundamental's (twice its Fourier amplitude) is reported beside it.
