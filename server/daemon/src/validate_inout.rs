@@ -196,21 +196,43 @@ pub fn box_with(b: &BoxSpec) -> String {
             format!(r#" period="{period}""#),
         ),
     };
-    let (outlet, wall) = match b.end {
-        BoxEnd::Outlet => (
-            format!(
-                r#"
-                <inoutzone comment="Outlet: still water plus the absorbing correction">
+    // A zone's opening: refilled, 8 layers, its plane at x from the bed to the domain's top,
+    // facing `dir` (+1: +x).
+    let zone_head = |comment: &str, x: f64, dir: f64| {
+        format!(
+            r#"
+                <inoutzone comment="{comment}">
                     <refilling value="1" />
                     <inputtreatment value="1" />
                     <layers value="{layers}" />
                     <zone2d>
                         <line>
-                            <point x="{xout}" z="{dp}" />
-                            <point2 x="{xout}" z="{ztop}" />
-                            <direction x="-1" z="0" />
+                            <point x="{x}" z="{dp}" />
+                            <point2 x="{x}" z="{ztop}" />
+                            <direction x="{dir}" z="0" />
                         </line>
-                    </zone2d>
+                    </zone2d>"#
+        )
+    };
+    // Wall columns from x0 (three nodes, dp apart), from the bed's bottom to the domain's top.
+    let wall_columns = |x0: f64| {
+        format!(
+            r#"
+                    <drawbox>
+                        <boxfill>solid</boxfill>
+                        <point x="{wx0}" y="-1" z="{wz0}" />
+                        <size x="{wsx}" y="2" z="{wsz}" />
+                    </drawbox>"#,
+            wx0 = x0 - e,
+            wz0 = -3.0 * dp - e,
+            wsx = 2.0 * dp + 2.0 * e,
+            wsz = zs + 4.0 * height + 3.0 * dp,
+        )
+    };
+    let (outlet, wall) = match b.end {
+        BoxEnd::Outlet => (
+            format!(
+                r#"{head}
                     <imposevelocity mode="0">
                         <velocity v="0" />
                     </imposevelocity>
@@ -223,40 +245,15 @@ pub fn box_with(b: &BoxSpec) -> String {
                         <gaugedist valuedp="8" />
                     </absorbing>
                 </inoutzone>"#,
-                xout = lb + 0.5 * dp
+                head = zone_head("Outlet: still water plus the absorbing correction", lb + 0.5 * dp, -1.0)
             ),
             String::new(),
         ),
-        // Two boundary columns just past the fluid's last one, up to the domain's top.
-        BoxEnd::Wall => (
-            String::new(),
-            format!(
-                r#"
-                    <drawbox>
-                        <boxfill>solid</boxfill>
-                        <point x="{wx0}" y="-1" z="{wz0}" />
-                        <size x="{wsx}" y="2" z="{wsz}" />
-                    </drawbox>"#,
-                wx0 = lb + dp - e,
-                wz0 = -3.0 * dp - e,
-                wsx = 2.0 * dp + 2.0 * e,
-                wsz = zs + 4.0 * height + 3.0 * dp,
-            ),
-        ),
+        // Three boundary columns dp past the fluid's last one, up to the domain's top.
+        BoxEnd::Wall => (String::new(), wall_columns(lb + dp)),
     };
     let wall = if b.inlet == BoxInlet::Wall {
-        format!(
-            r#"
-                    <drawbox>
-                        <boxfill>solid</boxfill>
-                        <point x="{wx0}" y="-1" z="{wz0}" />
-                        <size x="{wsx}" y="2" z="{wsz}" />
-                    </drawbox>{wall}"#,
-            wx0 = -3.0 * dp - e,
-            wz0 = -3.0 * dp - e,
-            wsx = 2.0 * dp + 2.0 * e,
-            wsz = zs + 4.0 * height + 3.0 * dp,
-        )
+        wall_columns(-3.0 * dp) + &wall
     } else {
         wall
     };
@@ -264,22 +261,11 @@ pub fn box_with(b: &BoxSpec) -> String {
         String::new()
     } else {
         format!(
-            r#"
-                <inoutzone comment="Inlet: the waves, with the absorbing correction">
-                    <refilling value="1" />
-                    <inputtreatment value="1" />
-                    <layers value="{layers}" />
-                    <zone2d>
-                        <line>
-                            <point x="{xin}" z="{dp}" />
-                            <point2 x="{xin}" z="{ztop}" />
-                            <direction x="1" z="0" />
-                        </line>
-                    </zone2d>
+            r#"{head}
                     {source}
                     <absorbing swl="{zs}" depth="{depth}"{inlet_period} />
                 </inoutzone>"#,
-            xin = -0.5 * dp,
+            head = zone_head("Inlet: the waves, with the absorbing correction", -0.5 * dp, 1.0),
         )
     };
     let inout = if inlet.is_empty() && outlet.is_empty() {
