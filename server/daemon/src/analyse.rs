@@ -234,20 +234,28 @@ pub fn reflection(o: &ReflectionOptions) -> Result<ReflectionReport, CliError> {
 }
 
 pub fn print_reflection(r: &ReflectionReport) {
-    println!(
+    outln!(
         "reflection analysis ({}), gauges at x = {:?} m, depth {} m, {:.3} .. {:.3} s (dt {:.4} s, df {:.4} Hz)",
-        r.method, r.gauges_x_m, r.depth_m, r.tmin_s, r.tmax_s, r.dt_s, r.df_hz
+        r.method,
+        r.gauges_x_m,
+        r.depth_m,
+        r.tmin_s,
+        r.tmax_s,
+        r.dt_s,
+        r.df_hz
     );
-    println!(
+    outln!(
         "  incident  Hm0 {:.5} m (regular-equivalent H {:.5} m)",
-        r.hm0_incident_m, r.h_incident_m
+        r.hm0_incident_m,
+        r.h_incident_m
     );
-    println!(
+    outln!(
         "  reflected Hm0 {:.5} m (regular-equivalent H {:.5} m)",
-        r.hm0_reflected_m, r.h_reflected_m
+        r.hm0_reflected_m,
+        r.h_reflected_m
     );
-    println!("  Kr = {:.4} over {} frequencies", r.kr, r.f_hz.len());
+    outln!("  Kr = {:.4} over {} frequencies", r.kr, r.f_hz.len());
     for w in &r.warnings {
-        println!("  warning: {w}");
+        outln!("  warning: {w}");
     }
 }

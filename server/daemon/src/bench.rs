@@ -314,14 +314,26 @@ pub fn run_dualsphysics(c: &Case, bin: &Path, work: &Path, threads: usize, scale
 }
 
 pub fn print_table(rows: &[Row]) {
-    println!(
+    outln!(
         "{:<18} {:<22} {:>9} {:>7} {:>9} {:>14} {:>10}",
-        "case", "program", "particles", "steps", "loop s", "particle-st/s", "ns/p-step"
+        "case",
+        "program",
+        "particles",
+        "steps",
+        "loop s",
+        "particle-st/s",
+        "ns/p-step"
     );
     for r in rows {
-        println!(
+        outln!(
             "{:<18} {:<22} {:>9} {:>7} {:>9.3} {:>14.4e} {:>10.1}",
-            r.case, r.program, r.particles, r.steps, r.loop_s, r.particle_steps_per_s, r.ns_per_particle_step
+            r.case,
+            r.program,
+            r.particles,
+            r.steps,
+            r.loop_s,
+            r.particle_steps_per_s,
+            r.ns_per_particle_step
         );
     }
     for r in rows.iter().filter(|r| !r.phase_share.is_empty()) {
@@ -331,7 +343,7 @@ pub fn print_table(rows: &[Row]) {
             .map(|(k, v)| format!("{k} {:.1} %", 100.0 * v))
             .collect();
         let rest = 1.0 - r.phase_share.iter().map(|(_, v)| v).sum::<f64>();
-        println!(
+        outln!(
             "{:<18} {} loop time: {}, other {:.1} % ({})",
             r.case,
             r.program,
@@ -346,7 +358,7 @@ pub fn print_table(rows: &[Row]) {
             .iter()
             .map(|(k, v)| format!("{k} {:.1} %", 100.0 * v))
             .collect();
-        println!(
+        outln!(
             "{:<18} {} device time per stage (timestamp queries, {KERNEL_TIMING_STEPS} steps): {}",
             r.case,
             r.program,
@@ -367,7 +379,7 @@ pub fn print_ratios_and_scaling(rows: &[Row]) {
         }
         for peer in peers {
             if let Some(d) = find(&r.case, peer) {
-                println!(
+                outln!(
                     "{:<18} {} / {} = {:.2}x",
                     r.case,
                     r.program,
@@ -385,7 +397,7 @@ pub fn print_ratios_and_scaling(rows: &[Row]) {
             .iter()
             .find(|(k, _)| k == "zones")
             .map_or(0.0, |(_, v)| *v);
-        println!(
+        outln!(
             "inout_box / closed_box: {:.3} ms / {:.3} ms per step = {:.2}x; the zones' own work {:.1} % of the loop (the rest is their buffers' forces)",
             1e3 * per_step(z),
             1e3 * per_step(c),
@@ -406,9 +418,10 @@ pub fn print_ratios_and_scaling(rows: &[Row]) {
         {
             let cost = |r: &Row| r.loop_s / r.steps as f64;
             let k = (cost(b) / cost(a)).ln() / (b.particles as f64 / a.particles as f64).ln();
-            println!(
+            outln!(
                 "{prog}: cost per step grows as N^{k:.3} from {} to {} particles",
-                a.particles, b.particles
+                a.particles,
+                b.particles
             );
         }
     }

@@ -161,33 +161,45 @@ pub fn check(scene: &Scene) -> CheckReport {
 }
 
 pub fn print(r: &CheckReport) -> Result<(), CliError> {
-    println!("scene {}: OK", r.scene);
-    println!(
+    outln!("scene {}: OK", r.scene);
+    outln!(
         "  {}D, dp = {} m, h = {:.6} m, c0 = {:.4} m/s (hswl {:.4} m)",
-        r.dim, r.dp, r.h, r.c0, r.hswl
+        r.dim,
+        r.dp,
+        r.h,
+        r.c0,
+        r.hswl
     );
-    println!(
+    outln!(
         "  particles: {} fluid, {} boundary ({} moving), {} in all",
         r.n_fluid,
         r.n_boundary,
         r.n_moving,
         r.n_fluid + r.n_boundary
     );
-    println!(
+    outln!(
         "  first dt {:.6e} s, TimeMax {} s, TimeOut {} s",
-        r.dt_first_s, r.time_max_s, r.time_out_s
+        r.dt_first_s,
+        r.time_max_s,
+        r.time_out_s
     );
-    println!(
+    outln!(
         "  domain [{:.4}, {:.4}, {:.4}] .. [{:.4}, {:.4}, {:.4}], {} cells of 2h",
-        r.domain_min[0], r.domain_min[1], r.domain_min[2], r.domain_max[0], r.domain_max[1], r.domain_max[2], r.cells
+        r.domain_min[0],
+        r.domain_min[1],
+        r.domain_min[2],
+        r.domain_max[0],
+        r.domain_max[1],
+        r.domain_max[2],
+        r.cells
     );
-    println!("  memory estimate: {:.1} MB", r.memory_estimate_mb);
-    println!("  modules: {}", r.modules.join("; "));
+    outln!("  memory estimate: {:.1} MB", r.memory_estimate_mb);
+    outln!("  modules: {}", r.modules.join("; "));
     if !r.gauges.is_empty() {
-        println!("  gauges: {}", r.gauges.join(", "));
+        outln!("  gauges: {}", r.gauges.join(", "));
     }
     for w in &r.warnings {
-        println!("  warning: {w}");
+        outln!("  warning: {w}");
     }
     Ok(())
 }

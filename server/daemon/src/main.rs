@@ -3,7 +3,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use surfzone_server::backends::BackendChoice;
-use surfzone_server::{CliError, analyse, bench, check, demo, remote, run, serve, validate, waves};
+use surfzone_server::{CliError, analyse, bench, check, demo, out, outln, remote, run, serve, validate, waves};
 
 #[derive(Parser)]
 #[command(
@@ -337,7 +337,7 @@ fn main() {
 
 /// Prints a report as pretty JSON (the commands' `--json`).
 fn print_json(r: &impl serde::Serialize) -> Result<(), CliError> {
-    println!(
+    outln!(
         "{}",
         serde_json::to_string_pretty(r).map_err(|e| CliError::Other(e.to_string()))?
     );
@@ -406,9 +406,9 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 threads: threads_or_all(threads),
                 limits: demo::Limits::ISSUE,
             })?;
-            println!("demo coupled {:?} over {:?}: {}", case, transport, r.setup);
+            outln!("demo coupled {:?} over {:?}: {}", case, transport, r.setup);
             for m in &r.metrics {
-                println!(
+                outln!(
                     "  {:<34} {:>+9.4}  (limit {})  {}  {}",
                     m.name,
                     m.value,
@@ -418,7 +418,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 );
             }
             let l = &r.latency;
-            println!(
+            outln!(
                 "  windows {}: round trip p50 {:.2} ms, p99 {:.2} ms; exchange (round trip − SPH) p50 {:.3} ms, p99 {:.3} ms; overhead {:.2} % of SPH time; {:.0} s wall",
                 l.windows,
                 1e3 * l.p50_round_trip_s,
@@ -428,7 +428,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 100.0 * l.overhead_ratio,
                 r.wall_s
             );
-            println!("  outputs in {}", out.display());
+            outln!("  outputs in {}", out.display());
             if r.passed {
                 Ok(())
             } else {
@@ -459,7 +459,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 adapter,
                 control: None,
             })?;
-            println!(
+            outln!(
                 "completed {} steps to t = {:.4} s: {} particles, {:.3e} particle-steps/s on {}, {:.1} s",
                 s.steps,
                 s.time_simulated_s,
@@ -506,7 +506,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             }
             WavesCmd::Series { scene, out } => {
                 for f in waves::series(&scene, out.as_deref())? {
-                    println!("wrote {}", f.display());
+                    outln!("wrote {}", f.display());
                 }
                 Ok(())
             }
@@ -525,7 +525,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 if json {
                     print_json(&r)?;
                 } else if csv {
-                    print!("{}", waves::spectrum_csv(&r));
+                    out!("{}", waves::spectrum_csv(&r));
                 } else {
                     waves::print_spectrum(&r);
                 }
@@ -564,10 +564,10 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
         Cmd::Adapters => {
             let list = surfzone_gpu::list_adapters();
             if list.is_empty() {
-                println!("no GPU adapters (install Mesa's lavapipe, Debian mesa-vulkan-drivers, for a CPU one)");
+                outln!("no GPU adapters (install Mesa's lavapipe, Debian mesa-vulkan-drivers, for a CPU one)");
             }
             for a in list {
-                println!("{a}");
+                outln!("{a}");
             }
             Ok(())
         }
@@ -591,7 +591,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
         } => {
             if list || name.is_none() {
                 for v in validate::ALL {
-                    println!("{:<16} {}", v.name, v.about);
+                    outln!("{:<16} {}", v.name, v.about);
                 }
                 return if list {
                     Ok(())
@@ -647,15 +647,15 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             };
             let dsph = bench::find_dualsphysics(dualsphysics.as_deref());
             match &dsph {
-                Some(d) => println!(
+                Some(d) => outln!(
                     "DualSPHysics 4.2 CPU found in {}: running it on the same cases, alternating with surfzone",
                     d.display()
                 ),
                 None => {
-                    println!("DualSPHysics 4.2 CPU not found (--dualsphysics DIR or SURFZONE_DSPH_DIR): surfzone only")
+                    outln!("DualSPHysics 4.2 CPU not found (--dualsphysics DIR or SURFZONE_DSPH_DIR): surfzone only")
                 }
             }
-            println!("{threads} threads, best of {repeat}");
+            outln!("{threads} threads, best of {repeat}");
             let work = std::env::temp_dir().join(format!("surfzone-bench-{}", std::process::id()));
             let mut rows = Vec::new();
             for c in wanted {

@@ -106,9 +106,9 @@ pub fn submit(server: &str, scene: &Path, tmax: Option<f64>, tout: Option<f64>, 
         })
         .map_err(remote)?;
     if json {
-        println!("{}", serde_json::json!({ "id": id }));
+        outln!("{}", serde_json::json!({ "id": id }));
     } else {
-        println!("{id}");
+        outln!("{id}");
     }
     Ok(())
 }
@@ -119,18 +119,18 @@ pub fn status(server: &str, job: Option<&str>, json: bool) -> Result<(), CliErro
         Some(id) => {
             let j = c.status(id).map_err(remote)?;
             if json {
-                println!("{}", job_json(&j));
+                outln!("{}", job_json(&j));
             } else {
-                println!("{}", line(&j));
+                outln!("{}", line(&j));
             }
         }
         None => {
             let jobs = c.list().map_err(remote)?;
             if json {
-                println!("{}", serde_json::Value::Array(jobs.iter().map(job_json).collect()));
+                outln!("{}", serde_json::Value::Array(jobs.iter().map(job_json).collect()));
             } else {
                 for j in &jobs {
-                    println!("{}", line(j));
+                    outln!("{}", line(j));
                 }
             }
         }
@@ -144,9 +144,9 @@ pub fn watch(server: &str, job: &str, json: bool) -> Result<(), CliError> {
     let last = c
         .watch(job, |j| {
             if json {
-                println!("{}", job_json(j));
+                outln!("{}", job_json(j));
             } else {
-                println!("{}", line(j));
+                outln!("{}", line(j));
             }
         })
         .map_err(remote)?;
@@ -159,16 +159,16 @@ pub fn watch(server: &str, job: &str, json: bool) -> Result<(), CliError> {
 pub fn fetch(server: &str, job: &str, out: &Path) -> Result<(), CliError> {
     std::fs::create_dir_all(out).map_err(|e| io_err(out, e))?;
     let (files, bytes) = client(server)?.fetch(job, out).map_err(remote)?;
-    println!("{files} files, {bytes} bytes written to {}", out.display());
+    outln!("{files} files, {bytes} bytes written to {}", out.display());
     Ok(())
 }
 
 pub fn cancel(server: &str, job: &str, json: bool) -> Result<(), CliError> {
     let j = client(server)?.cancel(job).map_err(remote)?;
     if json {
-        println!("{}", job_json(&j));
+        outln!("{}", job_json(&j));
     } else {
-        println!("{}", line(&j));
+        outln!("{}", line(&j));
     }
     Ok(())
 }

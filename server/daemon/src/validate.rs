@@ -505,16 +505,16 @@ pub(crate) fn finish(
 
 /// Prints a report as a table.
 pub fn print(r: &Report) {
-    println!(
+    outln!(
         "validation {} ({}): {}",
         r.name,
         r.mode,
         if r.passed { "PASSED" } else { "FAILED" }
     );
-    println!("  {}", r.setup);
-    println!("  {} particles, {} steps, {:.1} s wall", r.particles, r.steps, r.wall_s);
+    outln!("  {}", r.setup);
+    outln!("  {} particles, {} steps, {:.1} s wall", r.particles, r.steps, r.wall_s);
     for m in &r.metrics {
-        println!(
+        outln!(
             "  [{}] {:<34} {:>+12.4e}  (limit {:.1e})  {}",
             if m.passed { "ok" } else { "FAIL" },
             m.name,

@@ -114,31 +114,39 @@ pub fn regular(
 }
 
 pub fn print_regular(r: &RegularReport) {
-    println!(
+    outln!(
         "regular wave: d = {} m, T = {} s, H = {} m (order {})",
-        r.depth_m, r.period_s, r.height_m, r.order
+        r.depth_m,
+        r.period_s,
+        r.height_m,
+        r.order
     );
-    println!(
+    outln!(
         "  wavelength {:.6} m, k {:.6} rad/m, kd {:.4}",
-        r.wavelength_m, r.k_rad_per_m, r.kd
+        r.wavelength_m,
+        r.k_rad_per_m,
+        r.kd
     );
-    println!(
+    outln!(
         "  celerity {:.6} m/s, group celerity {:.6} m/s",
-        r.celerity_m_s, r.group_celerity_m_s
+        r.celerity_m_s,
+        r.group_celerity_m_s
     );
     let hinge = r
         .hinge_m
         .map(|h| format!(" hinged {h} m above the bed"))
         .unwrap_or_default();
-    println!(
+    outln!(
         "  {}{hinge}: stroke {:.6} m (H/S = {:.5})",
-        r.paddle, r.stroke_m, r.height_to_stroke
+        r.paddle,
+        r.stroke_m,
+        r.height_to_stroke
     );
     if let Some(a) = r.second_order_amplitude_m {
-        println!("  2nd-order paddle correction (Madsen): amplitude {a:.6} m at 2ω");
+        outln!("  2nd-order paddle correction (Madsen): amplitude {a:.6} m at 2ω");
     }
     for w in &r.warnings {
-        println!("  warning: {w}");
+        outln!("  warning: {w}");
     }
 }
 
@@ -219,14 +227,14 @@ pub fn spectrum_csv(r: &SpectrumReport) -> String {
 }
 
 pub fn print_spectrum(r: &SpectrumReport) {
-    println!(
+    outln!(
         "{} spectrum: Hs = {} m, Tp = {} s{}",
         r.spectrum,
         r.hs_m,
         r.tp_s,
         r.gamma.map(|g| format!(", gamma {g}")).unwrap_or_default()
     );
-    println!(
+    outln!(
         "  {} bins over {:.4} .. {:.4} Hz; Hm0 = 4 sqrt(m0) = {:.6} m after scaling the formula by {:.5}",
         r.f_hz.len(),
         r.f_hz.first().copied().unwrap_or(0.0),
@@ -234,7 +242,7 @@ pub fn print_spectrum(r: &SpectrumReport) {
         r.hm0_m,
         r.normalisation_factor
     );
-    println!("  (--json or --csv for the values)");
+    outln!("  (--json or --csv for the values)");
 }
 
 /// `surfzone waves series SCENE.xml [--out DIR]`: for each wavemaker of the scene, without
@@ -369,24 +377,31 @@ pub fn stream(
 }
 
 pub fn print_stream(r: &StreamReport) {
-    println!(
+    outln!(
         "stream-function wave ({} terms): H = {} m in d = {} m, T = {:.5} s",
-        r.terms, r.height_m, r.depth_m, r.period_s
+        r.terms,
+        r.height_m,
+        r.depth_m,
+        r.period_s
     );
-    println!(
+    outln!(
         "  wavelength {:.5} m, k {:.5} rad/m, celerity {:.5} m/s",
-        r.wavelength_m, r.k_rad_per_m, r.celerity_m_s
+        r.wavelength_m,
+        r.k_rad_per_m,
+        r.celerity_m_s
     );
-    println!(
+    outln!(
         "  crest {:+.5} m, trough {:+.5} m above the still water level",
-        r.crest_m, r.trough_m
+        r.crest_m,
+        r.trough_m
     );
-    println!(
+    outln!(
         "  u under the crest: {:.5} m/s at the surface, {:.5} m/s at the bed",
-        r.u_crest_surface_m_s, r.u_crest_bed_m_s
+        r.u_crest_surface_m_s,
+        r.u_crest_bed_m_s
     );
     for w in &r.warnings {
-        println!("  warning: {w}");
+        outln!("  warning: {w}");
     }
 }
 

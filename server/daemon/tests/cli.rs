@@ -181,3 +181,25 @@ fn analyse_reflection_refuses_bad_input() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("same x"));
 }
+
+/// A reader that goes away (`surfzone check x.xml | head -1`) is not a crash: the command's
+/// lines are dropped and it exits as it would have, here 0 (`println!` would panic, status 101).
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    let d = scratch("closed-stdout");
+    let p = d.join("dam.xml");
+    std::fs::write(&p, scene(0.01)).expect("write");
+    let mut child = surfzone()
+        .arg("check")
+        .arg(&p)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    // Close the read end before the child has parsed the scene, so its writes fail (EPIPE).
+    drop(child.stdout.take());
+    let o = child.wait_with_output().expect("wait");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
