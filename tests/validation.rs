@@ -26,8 +26,8 @@ fn hydrostatic2d_settles() {
     check("hydrostatic2d");
 }
 
-/// The 3D tank (10 layers, mDBC walls; see `hydrostatic_case` for why not DBC): bed pressure,
-/// residual speed and mass.
+/// The 3D tank (10 layers, mDBC walls; see `hydrostatic_case` for why not DBC), 35 sqrt(d/g):
+/// bed pressure, residual speed and mass.
 #[test]
 fn hydrostatic3d_settles() {
     check("hydrostatic3d");

@@ -324,8 +324,9 @@ fn interpolate(s: &[(f64, f64)], t: f64) -> f64 {
 /// the hydrostatic pressure at those particles' mean height z̄ above the bed (the particles sit
 /// 1–3 dp above the bed, so ρ0 g d itself would be 4–12 % off by geometry alone); the free
 /// surface is dp/2 above the top layer and the wall surface dp/2 above the bed particles, so
-/// d = 0.5 m is the water between them. Run for 20·sqrt(d/g) (full) or 20·sqrt(d/g) at coarser
-/// dp (reduced): 2D d = 0.5 m, dp d/50 (full) or d/25 (reduced); 3D d = 0.3 m, dp d/20 or d/10.
+/// d = 0.5 m is the water between them. Run for 40·sqrt(d/g) (the reduced 3D tank 35; the
+/// issue asks for at least 20): 2D d = 0.5 m, dp d/50 (full) or d/25 (reduced); 3D d = 0.3 m,
+/// dp d/20 or d/10.
 pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     let (d, layers) = match (three_d, mode) {
         (false, Mode::Full) => (0.5, 50.0),
@@ -336,8 +337,11 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     let dp = d / layers;
     let g: f64 = 9.81;
     // A lattice start rearranges into a disordered packing between about 10 and 25 sqrt(d/g)
-    // and then settles; 40 sqrt(d/g) (the issue asks for at least 20) sees it settled.
-    let t_end = 40.0 * (d / g).sqrt();
+    // and then settles; 40 sqrt(d/g) (the issue asks for at least 20) sees it settled. The
+    // reduced 3D tank stops at 35: its largest speed there is 0.61e-3 sqrt(g d), on its plateau
+    // (1.04, 0.74, 0.61, 0.58, 0.59e-3 at 30, 32.5, 35, 37.5, 40 sqrt(d/g); 2026-12-14), and it
+    // is the longest test in CI.
+    let t_end = if three_d && mode == Mode::Reduced { 35.0 } else { 40.0 } * (d / g).sqrt();
     let length = if three_d { d } else { 2.0 * d };
     // 3D uses DualSPHysics's 3D smoothing length h = 1.5 dp (coefh 0.866025), as its 3D dam
     // break does; 2D uses coefh 1.0 as Val2D.
@@ -463,8 +467,9 @@ pub fn hydrostatic(mode: Mode, threads: usize, three_d: bool) -> Result<Report, 
         name,
         mode,
         format!(
-            "d = {surface:.3} m, dp = {dp} m ({layers} layers), {:.2} s = 40 sqrt(d/g), Symplectic, Wendland, artificial visco 0.01, Fourtakas DDT 0.1, {} walls",
+            "d = {surface:.3} m, dp = {dp} m ({layers} layers), {:.2} s = {:.0} sqrt(d/g), Symplectic, Wendland, artificial visco 0.01, Fourtakas DDT 0.1, {} walls",
             t_end,
+            t_end / (hydrostatic_depth(three_d) / g).sqrt(),
             if three_d { "mDBC" } else { "DBC" }
         ),
         metrics,
