@@ -11,72 +11,91 @@ use std::process::Command;
 use std::time::Instant;
 use surfzone_engine::Scene;
 
-/// A benchmark case: DualSPHysics's Val2D geometry (a = 1 m) at a given dp, or its 3D twin.
+/// A benchmark case: what it runs, and for how long.
 #[derive(Debug, Clone, Copy)]
 pub struct Case {
     pub name: &'static str,
-    pub dp: f64,
-    /// Tank width in 3D.
-    pub width: Option<f64>,
-    pub coefh: f64,
+    pub geometry: Geometry,
     /// Simulated time per run (about the same number of steps for both programs).
     pub time_max: f64,
-    /// Not a dam break: `inout_waves`' box (dp 0.015 m) with its inlet and outlet zones
-    /// (true) or closed by walls (false), surfzone's CPU backend only
-    /// (`validate_inout::bench_box_xml`); the other fields are unused.
-    pub zones_box: Option<bool>,
+}
+
+#[derive(Debug, Clone, Copy)]
+pub enum Geometry {
+    /// DualSPHysics's Val2D geometry (a = 1 m) at `dp`, or its 3D twin `width` wide.
+    DamBreak { dp: f64, width: Option<f64>, coefh: f64 },
+    /// `inout_waves`' box (dp 0.015 m) with its inlet and outlet zones, or (`zones` false)
+    /// closed by walls (`validate_inout::bench_box_xml`).
+    Box { zones: bool },
+}
+
+impl Case {
+    /// Only surfzone's CPU backend runs it: DualSPHysics 4.2 and the GPU backend have no open
+    /// boundary zones.
+    pub fn cpu_only(&self) -> bool {
+        matches!(self.geometry, Geometry::Box { .. })
+    }
+
+    /// The case's scene (surfzone's names), its time scaled by `scale`.
+    fn scene_xml(&self, scale: f64) -> String {
+        let t = self.time_max * scale;
+        match self.geometry {
+            Geometry::DamBreak { dp, width, coefh } => {
+                scenes::dam_break(1.0, 4.0, dp, width, &physics(coefh), t, 100.0, "")
+            }
+            Geometry::Box { zones } => crate::validate_inout::bench_box_xml(zones, t),
+        }
+    }
 }
 
 pub const CASES: &[Case] = &[
     Case {
         name: "dambreak2d_20k",
-        dp: 0.01,
-        width: None,
-        coefh: 1.0,
+        geometry: Geometry::DamBreak {
+            dp: 0.01,
+            width: None,
+            coefh: 1.0,
+        },
         time_max: 0.02,
-        zones_box: None,
     },
     Case {
         name: "dambreak2d_80k",
-        dp: 0.005,
-        width: None,
-        coefh: 1.0,
+        geometry: Geometry::DamBreak {
+            dp: 0.005,
+            width: None,
+            coefh: 1.0,
+        },
         time_max: 0.004,
-        zones_box: None,
     },
     Case {
         name: "dambreak2d_320k",
-        dp: 0.0025,
-        width: None,
-        coefh: 1.0,
+        geometry: Geometry::DamBreak {
+            dp: 0.0025,
+            width: None,
+            coefh: 1.0,
+        },
         time_max: 0.0008,
-        zones_box: None,
     },
     Case {
         name: "dambreak3d_190k",
-        dp: 0.02,
-        width: Some(0.5),
-        coefh: 0.866025,
+        geometry: Geometry::DamBreak {
+            dp: 0.02,
+            width: Some(0.5),
+            coefh: 0.866025,
+        },
         time_max: 0.0025,
-        zones_box: None,
     },
     // The zones' cost: the same box with and without them (issue 5). 3 s is the ramp and a
     // period, so the inlet makes waves and the outlet takes them.
     Case {
         name: "inout_box",
-        dp: 0.015,
-        width: None,
-        coefh: crate::validate_inout::BOX_COEFH,
+        geometry: Geometry::Box { zones: true },
         time_max: 3.0,
-        zones_box: Some(true),
     },
     Case {
         name: "closed_box",
-        dp: 0.015,
-        width: None,
-        coefh: crate::validate_inout::BOX_COEFH,
+        geometry: Geometry::Box { zones: false },
         time_max: 3.0,
-        zones_box: Some(false),
     },
 ];
 
@@ -85,13 +104,13 @@ const DSPH: &str = "DualSPHysics 4.2 CPU";
 
 /// The physics both programs run: Symplectic, Wendland, artificial viscosity 0.01, Molteni
 /// density diffusion 0.1 (DualSPHysics 4.2's DeltaSPH), CFL 0.2, coefsound 20.
-fn physics(c: &Case) -> Physics {
+fn physics(coefh: f64) -> Physics {
     Physics {
         step_algorithm: 2,
         visco_treatment: 1,
         visco: 0.01,
         density_dt: 1,
-        coefh: c.coefh,
+        coefh,
         coefsound: 20.0,
         // One layer of wall particles, as DualSPHysics's Val2D and GenCase's boxfill faces.
         wall_layers: Some(1),
@@ -135,10 +154,7 @@ pub fn run_surfzone(
     backend: BackendChoice,
     adapter: Option<&str>,
 ) -> Result<Row, CliError> {
-    let xml = match c.zones_box {
-        None => scenes::dam_break(1.0, 4.0, c.dp, c.width, &physics(c), c.time_max * scale, 100.0, ""),
-        Some(zones) => crate::validate_inout::bench_box_xml(zones, c.time_max * scale),
-    };
+    let xml = c.scene_xml(scale);
     let scene = Scene::from_xml(&xml, c.name)?;
     let pool = crate::run::thread_pool(Some(threads))?;
     pool.install(|| -> Result<Row, CliError> {
@@ -190,16 +206,7 @@ pub fn find_dualsphysics(dir: Option<&Path>) -> Option<PathBuf> {
 /// The same case as a DualSPHysics 4.2 (GenCase 4) case file: v4 names (`lattice` in
 /// `constantsdef`, `DeltaSPH`), single-precision positions (its fastest mode).
 fn v4_case(c: &Case, scale: f64) -> String {
-    v4_scene(&scenes::dam_break(
-        1.0,
-        4.0,
-        c.dp,
-        c.width,
-        &physics(c),
-        c.time_max * scale,
-        100.0,
-        "",
-    ))
+    v4_scene(&c.scene_xml(scale))
 }
 
 /// A `scenes::dam_break` scene in DualSPHysics 4.2's names: `lattice` in `constantsdef`,

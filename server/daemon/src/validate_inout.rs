@@ -66,12 +66,17 @@ fn dp_of(mode: Mode) -> f64 {
 /// (not extrapolated, 5 dp): in the same box, Kr was 6.5 % extrapolated with the gauge at
 /// 5 dp and 5.4 % at 8 dp; hydrostatic, 3.2 % at 5 dp and 2.4 % at 8 dp.
 pub fn box_xml(dp: f64, sea: BoxSea, time_max: f64) -> String {
+    box_with(&box_spec(dp, sea, time_max))
+}
+
+/// The layout of [`box_xml`]'s box.
+fn box_spec(dp: f64, sea: BoxSea, time_max: f64) -> BoxSpec {
     let (period, height) = match sea {
         BoxSea::Regular { height, period } => (period, height),
         BoxSea::Jonswap { hs, tp } => (tp, hs),
     };
     let l = RegularWave::new(DEPTH, period, height, G).wavelength();
-    box_with(&BoxSpec {
+    BoxSpec {
         dp,
         depth: DEPTH,
         period,
@@ -81,7 +86,7 @@ pub fn box_xml(dp: f64, sea: BoxSea, time_max: f64) -> String {
         end: BoxEnd::Outlet,
         gauges: vec![l - 0.25 * l, l - 0.1 * l, l],
         time_max,
-    })
+    }
 }
 
 /// What makes a box's waves.
@@ -367,22 +372,20 @@ pub fn box_with(b: &BoxSpec) -> String {
 /// zones or, `zones` false, closed by wall columns at both ends (the same fluid: the twin the
 /// zones' cost per step is measured against, `surfzone bench --cases inout_box,closed_box`).
 pub fn bench_box_xml(zones: bool, time_max: f64) -> String {
-    let l = RegularWave::new(DEPTH, PERIOD, HEIGHT, G).wavelength();
     let sea = BoxSea::Regular {
         height: HEIGHT,
         period: PERIOD,
     };
-    box_with(&BoxSpec {
-        dp: dp_of(Mode::Reduced),
-        depth: DEPTH,
-        period: PERIOD,
-        height: HEIGHT,
-        length: 2.0 * l,
-        inlet: if zones { BoxInlet::Sea(sea) } else { BoxInlet::Wall },
-        end: if zones { BoxEnd::Outlet } else { BoxEnd::Wall },
-        gauges: vec![l - 0.25 * l, l - 0.1 * l, l],
-        time_max,
-    })
+    let spec = box_spec(dp_of(Mode::Reduced), sea, time_max);
+    if zones {
+        box_with(&spec)
+    } else {
+        box_with(&BoxSpec {
+            inlet: BoxInlet::Wall,
+            end: BoxEnd::Wall,
+            ..spec
+        })
+    }
 }
 
 /// Periods a run lasts: the ramp (2 T) and `PERIODS` (reduced: 7, so 5 whole periods are

@@ -52,6 +52,9 @@ pub struct Kernels {
     pub reduce_partial: wgpu::ComputePipeline,
     /// reduce_dt with MODE 0 (predictor), 1 (corrector), 2 (Verlet).
     pub reduce_dt: [wgpu::ComputePipeline; 3],
+    /// The workgroups `reduce_partial` is dispatched with: enough to cover the particles once,
+    /// at most 256 (its `GROUPS`; see `reduce.wgsl`).
+    pub reduce_groups: u32,
     pub save: wgpu::ComputePipeline,
     pub predictor: wgpu::ComputePipeline,
     pub corrector: wgpu::ComputePipeline,
@@ -102,13 +105,8 @@ fn layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
 }
 
 impl Kernels {
-    /// `reduce_groups`: the first reduction pass's workgroups (see `reduce.wgsl`).
-    pub fn new(
-        device: &wgpu::Device,
-        c: &SphConstants,
-        params: &Parameters,
-        reduce_groups: u32,
-    ) -> Result<Kernels, GpuError> {
+    /// `n_cap`: the particles the buffers hold (it sizes the time step's reduction).
+    pub fn new(device: &wgpu::Device, c: &SphConstants, params: &Parameters, n_cap: u32) -> Result<Kernels, GpuError> {
         let layout = layout(device);
         let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("surfzone"),
@@ -153,6 +151,7 @@ impl Kernels {
         };
         let pipe = |m: &wgpu::ShaderModule, entry: &str, constants: &[(&str, f64)]| pipe_in(&pl, m, entry, constants);
         let b = |v: bool| if v { 1.0 } else { 0.0 };
+        let reduce_groups = n_cap.div_ceil(256).min(256);
         let groups = f64::from(reduce_groups);
         let ddt = f64::from(surfzone_engine::sph::interaction::ddt_code(c));
         let kernel = match c.kernel {
@@ -200,6 +199,7 @@ impl Kernels {
             shifting: pipe(&forces, "shifting", &shift_consts),
             reduce_partial: pipe(&reduce, "reduce_partial", &[("GROUPS", groups)]),
             reduce_dt: [0.0, 1.0, 2.0].map(|m| pipe(&reduce, "reduce_dt", &[("MODE", m), ("GROUPS", groups)])),
+            reduce_groups,
             save: pipe(&integrate, "save", &[]),
             predictor: pipe(&integrate, "predictor", &[]),
             corrector: pipe(&integrate, "corrector", &step_consts),

@@ -154,8 +154,6 @@ pub struct GpuSimulation {
     params: Parameters,
     grid: CellGrid,
     n_cap: u32,
-    /// Workgroups of the time step's first reduction pass.
-    reduce_groups: u32,
     n_bins: u32,
     n_chunks: u32,
     motions: Vec<BodyTrack>,
@@ -234,8 +232,7 @@ impl GpuSimulation {
         let n_chunks = n_bins.div_ceil(1024);
         let largest = (n_cap as u64 * 16).max(n_bins as u64 * 4);
         let gpu = context::open(adapter, largest, STORAGE_BUFFERS)?;
-        let reduce_groups = n_cap.div_ceil(256).min(256);
-        let k = Kernels::new(&gpu.device, &consts, p, reduce_groups)?;
+        let k = Kernels::new(&gpu.device, &consts, p, n_cap)?;
         let motions = BodyTrack::of_scene(scene).map_err(GpuError::Device)?;
 
         // Initial state, unsorted: the first sort puts it in order.
@@ -402,7 +399,6 @@ impl GpuSimulation {
             params: p.clone(),
             grid,
             n_cap,
-            reduce_groups,
             n_bins,
             n_chunks,
             motions,
@@ -478,7 +474,7 @@ impl GpuSimulation {
         }
         self.dispatch(pass, &k.forces, self.n_cap, WG);
         pass.set_pipeline(&k.reduce_partial);
-        pass.dispatch_workgroups(self.reduce_groups, 1, 1);
+        pass.dispatch_workgroups(k.reduce_groups, 1, 1);
         pass.set_pipeline(&k.reduce_dt[mode]);
         pass.dispatch_workgroups(1, 1, 1);
     }
