@@ -136,20 +136,20 @@ fn two_gpu_runs_are_bit_identical() {
 }
 
 /// Particle shifting on the device (Shifting 3, ShiftTFS 1.5, then Shifting 1) against the
-/// CPU's, over 0.1 s of the dam break (a few hundred steps, speeds up to about 1.4 m/s): the
-/// backends' positions agree to 1e-4 of the largest (one step's tolerance, as the rounding
-/// of the two summation orders grows little over so short a run), while shifting itself moves
-/// the CPU's particles by far more than that (at least 10 times the backends' difference; the
-/// unshifted run stops at the first step past 0.1 s, and one step's motion is about 1e-4 of
-/// the largest position, against the 5e-3 shifting makes), so a device shift that was
-/// missing, reversed or misweighted would fail.
+/// CPU's, over 0.05 s of the dam break (about 170 steps): the backends' positions agree to
+/// 1e-4 of the largest (one step's tolerance, as the rounding of the two summation orders grows
+/// little over so short a run), while shifting itself moves the CPU's particles by far more
+/// than that (at least 10 times the backends' difference; the unshifted run stops at the first
+/// step past 0.05 s, and one step's motion is about 1e-4 of the largest position, against the
+/// 2e-3 shifting makes; the backends differ by 2e-7), so a device shift that was missing,
+/// reversed or misweighted would fail.
 #[test]
 fn shifting_matches_cpu() {
     let at = "<parameter key=\"CoefDtMin\" value=\"0.05\" />";
     let plain = scene(2, 1, false, &[]);
     let Some(_) = gpu(&plain) else { return };
     let mut c0 = Simulation::new(&plain).expect("cpu");
-    while Backend::time(&c0) < 0.1 {
+    while Backend::time(&c0) < 0.05 {
         c0.step().expect("cpu step");
     }
     let p0 = c0.particles().clone();
@@ -159,8 +159,8 @@ fn shifting_matches_cpu() {
         );
         let s = scene(2, 1, false, &[(at, &with)]);
         let mut g = gpu(&s).expect("gpu");
-        g.advance(0.1).expect("gpu run");
-        // The same number of steps on the CPU (the two clocks may round either side of 0.1 s).
+        g.advance(0.05).expect("gpu run");
+        // The same number of steps on the CPU (the two clocks may round either side of 0.05 s).
         let mut c = Simulation::new(&s).expect("cpu");
         while c.steps() < g.steps() {
             c.step().expect("cpu step");
@@ -417,11 +417,11 @@ fn paddle_scene(step_algorithm: u8) -> Scene {
 }
 
 /// Moving boundaries on the device, many steps per submission: after three steps every field
-/// as in the other parity tests, and over 0.2 s (about 700 steps, in batches) the paddle's
+/// as in the other parity tests, and over 0.1 s (about 350 steps, in batches) the paddle's
 /// particles where the CPU puts them, with the CPU's velocity to 1e-4 of its largest value.
 /// Position bound: the CPU adds each step's increments in f64, the device adds two per step to
 /// f32 offsets of up to 2h, each rounded by up to ε·2h/2 (ε = f32::EPSILON), so at most
-/// 2·steps·ε·2h/2 apart (9.5e-6 m by 0.2 s; measured 7e-8 m); a motion off by half a step
+/// 2·steps·ε·2h/2 apart (4.8e-6 m by 0.1 s; measured 2.6e-8 m); a motion off by half a step
 /// (|v|·dt/2, about 1.4e-5 m here) would show.
 #[test]
 fn moving_paddle_matches_cpu_symplectic_and_verlet() {
@@ -432,7 +432,7 @@ fn moving_paddle_matches_cpu_symplectic_and_verlet() {
         let Some(mut g) = gpu(&scene) else { return };
         let mut c = Simulation::new(&scene).expect("cpu");
         let mk = scene.mk_of_mkbound(1).expect("paddle mk");
-        for t in [0.05, 0.1, 0.2] {
+        for t in [0.05, 0.1] {
             c.advance(t).expect("cpu");
             g.advance(t).expect("gpu");
             assert_eq!(c.steps(), g.steps(), "{label}: steps by t = {t}");
@@ -463,7 +463,8 @@ fn moving_paddle_matches_cpu_symplectic_and_verlet() {
 }
 
 /// The gauge kernels (`gauges.wgsl`) against their CPU twin, the engine's `Probe`, on the same
-/// device state (downloaded): SWL, point velocity, MaxZ and force gauges, mid-surge. Bounds:
+/// device state (downloaded): SWL, point velocity, MaxZ and force gauges, mid-surge, at dp 2 cm
+/// (what is compared is the sums' arithmetic, which the resolution does not change). Bounds:
 /// the kernels sum in f32 what the twin sums in f64, a relative 1e-6 per sum; 1e-4 of each
 /// gauge's scale (dp for positions, the largest value for velocity and force) leaves room for
 /// the SWL crossing's interpolation and for the sum orders.
@@ -478,7 +479,7 @@ fn gauge_kernels_match_their_cpu_twin() {
                     <point2 x="0.8" y="0" z="0.01" />
                 </swl>"#
     );
-    let dp = 0.01;
+    let dp = 0.02;
     let xml = dam_break(0.2, 0.8, dp, None, &Physics::default(), 1.0, 1.0, &gauges);
     let scene = Scene::from_xml(&xml, "dam.xml").expect("scene");
     let Some(mut g) = gpu(&scene) else { return };

@@ -509,21 +509,22 @@ fn gpu_follows_the_timeline(xml: &str) {
     );
 }
 
-/// AWAS on the GPU (one step per submission, the gauge reduced on the device): over 0.7 s the
-/// correction follows the CPU's. Both measure the same flow in f32 with different summation
+/// AWAS on the GPU (one step per submission, the gauge reduced on the device): from startawas
+/// (here 0.2 s) to 0.4 s the correction follows the CPU's. Both measure the same flow in f32 with different summation
 /// orders, a relative 1e-6 per sum that the flow amplifies a little; the bound, 2 % of the
 /// largest correction velocity plus 1e-5 m/s, is far below the correction itself (a device
 /// without the update would differ by all of it).
 #[test]
 fn awas_on_the_gpu_follows_the_cpu() {
     use surfzone_engine::Backend;
-    let scene = Scene::from_xml(&flume(&awas_piston(2.0, "")), "flume.xml").expect("scene");
+    let xml = flume(&awas_piston(2.0, "")).replace("<startawas value=\"0.5\" />", "<startawas value=\"0.2\" />");
+    let scene = Scene::from_xml(&xml, "flume.xml").expect("scene");
     let Some(mut g) = surfzone_tests::gpu_or_skip(&scene) else {
         return;
     };
     let mut c = surfzone_engine::Simulation::new(&scene).expect("sim");
-    c.advance(0.7).expect("cpu");
-    g.advance(0.7).expect("gpu");
+    c.advance(0.4).expect("cpu");
+    g.advance(0.4).expect("gpu");
     assert_eq!(c.steps(), g.steps());
     let (lc, lg) = (c.awas_logs()[0].1.to_vec(), g.awas_logs()[0].1.to_vec());
     assert_eq!(lc.len(), lg.len());

@@ -96,7 +96,7 @@ fn jobs_survive_a_killed_server_and_match_a_local_run() {
     let port = free_port();
     let long = d.join("long.xml");
     let short = d.join("short.xml");
-    std::fs::write(&long, scene(0.6)).expect("write");
+    std::fs::write(&long, scene(0.3)).expect("write");
     std::fs::write(&short, scene(0.05)).expect("write");
     let mut server = serve(port, &data);
     let u = url(port);

@@ -1,0 +1,20 @@
+//! The workspace's integration tests, one module a subject, built as one test binary: one link
+//! instead of fourteen, and one pool of test threads, so a long test of one subject overlaps the
+//! tests of the others instead of leaving a core idle at the end of its own binary (cargo runs
+//! test binaries one after another). Run one subject with its module path as the filter:
+//! `cargo test --release -p surfzone-tests --test suite mdbc::`.
+
+mod coupling;
+mod damping;
+mod docker;
+mod gpu_parity;
+mod inout;
+mod mdbc;
+mod neighbour_search;
+mod outputs;
+mod particle_accounting;
+mod scene_reader;
+mod thread_count_determinism;
+mod validation;
+mod wavemakers;
+mod waves_toolbox;
