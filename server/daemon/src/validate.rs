@@ -324,8 +324,8 @@ fn interpolate(s: &[(f64, f64)], t: f64) -> f64 {
 /// the hydrostatic pressure at those particles' mean height z̄ above the bed (the particles sit
 /// 1–3 dp above the bed, so ρ0 g d itself would be 4–12 % off by geometry alone); the free
 /// surface is dp/2 above the top layer and the wall surface dp/2 above the bed particles, so
-/// d = 0.5 m is the water between them. Run for 40·sqrt(d/g) (the reduced 3D tank 35; the
-/// issue asks for at least 20): 2D d = 0.5 m, dp d/50 (full) or d/25 (reduced); 3D d = 0.3 m,
+/// d = 0.5 m is the water between them. Run for 40·sqrt(d/g) (the reduced 3D tank 35, the
+/// reduced 2D tank 30; the issue asks for at least 20): 2D d = 0.5 m, dp d/50 (full) or d/25 (reduced); 3D d = 0.3 m,
 /// dp d/20 or d/10.
 pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     let (d, layers) = match (three_d, mode) {
@@ -341,7 +341,16 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     // reduced 3D tank stops at 35: its largest speed there is 0.61e-3 sqrt(g d), on its plateau
     // (1.04, 0.74, 0.61, 0.58, 0.59e-3 at 30, 32.5, 35, 37.5, 40 sqrt(d/g); 2026-12-14), and it
     // is the longest test in CI.
-    let t_end = if three_d && mode == Mode::Reduced { 35.0 } else { 40.0 } * (d / g).sqrt();
+    //
+    // The reduced 2D tank stops at 30: its largest speed falls below the criterion from 25 on
+    // and is on its plateau from 30 (at 20, 22.5, 25, 27.5, 30, 32.5, 35, 37.5, 40 sqrt(d/g):
+    // 2.1, 1.1, 0.86, 0.58, 0.42, 0.45, 0.38, 0.31, 0.36e-3 sqrt(g d); snapshots of
+    // `--write-scene`'s scene, 2026-12-15).
+    let t_end = match (three_d, mode) {
+        (_, Mode::Full) => 40.0,
+        (true, Mode::Reduced) => 35.0,
+        (false, Mode::Reduced) => 30.0,
+    } * (d / g).sqrt();
     let length = if three_d { d } else { 2.0 * d };
     // 3D uses DualSPHysics's 3D smoothing length h = 1.5 dp (coefh 0.866025), as its 3D dam
     // break does; 2D uses coefh 1.0 as Val2D.
