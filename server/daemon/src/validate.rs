@@ -519,12 +519,7 @@ pub(crate) fn finish(
 
 /// Prints a report as a table.
 pub fn print(r: &Report) {
-    outln!(
-        "validation {} ({}): {}",
-        r.name,
-        r.mode,
-        if r.passed { "PASSED" } else { "FAILED" }
-    );
+    outln!("validation {} ({}): {}", r.name, r.mode, verdict(r));
     outln!("  {}", r.setup);
     outln!("  {} particles, {} steps, {:.1} s wall", r.particles, r.steps, r.wall_s);
     for m in &r.metrics {
@@ -539,10 +534,57 @@ pub fn print(r: &Report) {
     }
 }
 
+/// PASSED, or FAILED with the criteria over their limits, so that a log shows which at once
+/// (a test may assert only some of a report's criteria; `tests/validation.rs` says which).
+fn verdict(r: &Report) -> String {
+    if r.passed {
+        return "PASSED".into();
+    }
+    let failed: Vec<&str> = r
+        .metrics
+        .iter()
+        .filter(|m| !m.passed)
+        .map(|m| m.name.as_str())
+        .collect();
+    format!(
+        "FAILED ({} of {}: {})",
+        failed.len(),
+        r.metrics.len(),
+        failed.join("; ")
+    )
+}
+
 /// Writes the report as JSON beside other outputs.
 pub fn save(r: &Report, dir: &Path) -> Result<(), CliError> {
     std::fs::create_dir_all(dir).map_err(|e| crate::error::io_err(dir, e))?;
     let path = dir.join(format!("validate_{}_{}.json", r.name, r.mode));
     let json = serde_json::to_string_pretty(r).map_err(|e| CliError::Other(e.to_string()))?;
     std::fs::write(&path, json).map_err(|e| crate::error::io_err(&path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_report_names_its_failed_criteria() {
+        let report = |values: &[f64]| {
+            let metrics = values
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| metric(&format!("m{i}"), v, 1.0, ""))
+                .collect();
+            finish(
+                "x",
+                Mode::Reduced,
+                String::new(),
+                metrics,
+                std::time::Instant::now(),
+                0,
+                0,
+            )
+        };
+        assert_eq!(verdict(&report(&[0.5, 0.9])), "PASSED");
+        assert_eq!(verdict(&report(&[0.5, 2.0, -3.0])), "FAILED (2 of 3: m1; m2)");
+    }
 }
