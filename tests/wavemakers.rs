@@ -650,9 +650,10 @@ fn mdbc_ghost_vectors_turn_with_the_flap() {
     let body = BodyTrack::of_scene(&scene).expect("bodies")[0].clone();
     let mk = scene.mk_of_mkbound(1).expect("flap mk");
     let mut c = surfzone_engine::Simulation::new(&scene).expect("sim");
-    c.advance(0.3).expect("cpu");
+    c.advance(0.15).expect("cpu");
     let bound = 2.0 * c.steps() as f64 * f32::EPSILON as f64;
     let (theta, _) = body.angle_at(c.time()).expect("a flap");
+    eprintln!("flap angle {theta:.3e} rad at {} s", c.time());
     assert!(theta.abs() > 1e-3, "the flap has turned: {theta}");
     let q = glam::DQuat::from_axis_angle(glam::DVec3::Y, theta);
     let flap_ids: Vec<u32> = (0..scene.particles.len())
@@ -674,7 +675,7 @@ fn mdbc_ghost_vectors_turn_with_the_flap() {
     let Some(mut g) = surfzone_tests::gpu_or_skip(&scene) else {
         return;
     };
-    g.advance(0.3).expect("gpu");
+    g.advance(0.15).expect("gpu");
     let gg = g.ghost_vectors().expect("ghost download");
     let mut gap = 0f64;
     for &id in &flap_ids {
