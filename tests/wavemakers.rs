@@ -349,10 +349,16 @@ fn bad_spectrum_wavemakers_are_errors() {
     assert!(e.contains("<calcserielength> timemax must be > 0"), "{e}");
 }
 
-/// `PISTON` with `<awas_zsurf>` (swl 0.27 m, gauge 5 dp in front, acceleration limit `limit`).
+/// `PISTON` with `<awas_zsurf>` from 0.5 s (swl 0.27 m, gauge 5 dp in front, acceleration limit
+/// `limit`).
 fn awas_piston(limit: f64, extra: &str) -> String {
+    awas_piston_from(0.5, limit, extra)
+}
+
+/// [`awas_piston`] with AWAS from `start` seconds.
+fn awas_piston_from(start: f64, limit: f64, extra: &str) -> String {
     format!(
-        "{PISTON}\n<awas_zsurf>\n<startawas value=\"0.5\" />\n<swl value=\"0.27\" />\n<elevation value=\"1\" />\n<gaugex valuedp=\"5\" />\n<limitace value=\"{limit}\" />\n<savedata value=\"1\" />\n{extra}</awas_zsurf>"
+        "{PISTON}\n<awas_zsurf>\n<startawas value=\"{start}\" />\n<swl value=\"0.27\" />\n<elevation value=\"1\" />\n<gaugex valuedp=\"5\" />\n<limitace value=\"{limit}\" />\n<savedata value=\"1\" />\n{extra}</awas_zsurf>"
     )
 }
 
@@ -510,15 +516,14 @@ fn gpu_follows_the_timeline(xml: &str) {
 }
 
 /// AWAS on the GPU (one step per submission, the gauge reduced on the device): from startawas
-/// (here 0.2 s) to 0.4 s the correction follows the CPU's. Both measure the same flow in f32 with different summation
-/// orders, a relative 1e-6 per sum that the flow amplifies a little; the bound, 2 % of the
-/// largest correction velocity plus 1e-5 m/s, is far below the correction itself (a device
-/// without the update would differ by all of it).
+/// (here 0.2 s) to 0.4 s the correction follows the CPU's. Both measure the same flow in f32
+/// with different summation orders, a relative 1e-6 per sum that the flow amplifies a little;
+/// the bound, 2 % of the largest correction velocity plus 1e-5 m/s, is far below the correction
+/// itself (a device without the update would differ by all of it).
 #[test]
 fn awas_on_the_gpu_follows_the_cpu() {
     use surfzone_engine::Backend;
-    let xml = flume(&awas_piston(2.0, "")).replace("<startawas value=\"0.5\" />", "<startawas value=\"0.2\" />");
-    let scene = Scene::from_xml(&xml, "flume.xml").expect("scene");
+    let scene = Scene::from_xml(&flume(&awas_piston_from(0.2, 2.0, "")), "flume.xml").expect("scene");
     let Some(mut g) = surfzone_tests::gpu_or_skip(&scene) else {
         return;
     };

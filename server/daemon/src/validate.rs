@@ -325,8 +325,8 @@ fn interpolate(s: &[(f64, f64)], t: f64) -> f64 {
 /// 1–3 dp above the bed, so ρ0 g d itself would be 4–12 % off by geometry alone); the free
 /// surface is dp/2 above the top layer and the wall surface dp/2 above the bed particles, so
 /// d = 0.5 m is the water between them. Run for 40·sqrt(d/g) (the reduced 3D tank 35, the
-/// reduced 2D tank 30; the issue asks for at least 20): 2D d = 0.5 m, dp d/50 (full) or d/25 (reduced); 3D d = 0.3 m,
-/// dp d/20 or d/10.
+/// reduced 2D tank 30; the issue asks for at least 20): 2D d = 0.5 m, dp d/50 (full) or d/25
+/// (reduced); 3D d = 0.3 m, dp d/20 or d/10.
 pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     let (d, layers) = match (three_d, mode) {
         (false, Mode::Full) => (0.5, 50.0),
