@@ -503,3 +503,108 @@ fn gauge_kernels_match_their_cpu_twin() {
         }
     }
 }
+
+fn example(name: &str) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples/scenes")
+        .join(name);
+    std::fs::read_to_string(path).expect("example scene")
+}
+
+/// Each zone's counts: created, removed, into the fluid, out of it.
+fn zone_counts(b: &dyn Backend) -> Vec<[u64; 4]> {
+    b.zone_stats()
+        .iter()
+        .map(|z| [z.created, z.removed, z.to_fluid, z.from_fluid])
+        .collect()
+}
+
+/// Open boundary zones on the device against the CPU, step by step over `steps` steps of
+/// `scene`: the same zone events, the same particles (ids, kinds), the same fluid mass, and
+/// positions (from the domain's corner), velocities and densities (ρ − ρ0) by id within
+/// `tol` of the largest. Returns the zones' counts.
+fn zones_follow_the_cpu(scene: &Scene, steps: usize, tol: [f64; 3], label: &str) -> Vec<[u64; 4]> {
+    let Some(mut g) = gpu(scene) else { return Vec::new() };
+    let mut c = Simulation::new(scene).expect("cpu");
+    for _ in 0..steps {
+        c.step().expect("cpu step");
+        g.advance(0.0).expect("gpu step");
+    }
+    assert_eq!(c.steps(), g.steps());
+    let counts = zone_counts(&c);
+    println!("{label}: zone counts (created, removed, to fluid, from fluid) {counts:?}");
+    assert_eq!(
+        counts,
+        zone_counts(&g),
+        "{label}: zone counts (created, removed, to fluid, from fluid)"
+    );
+    assert_eq!(c.fluid_mass(), g.fluid_mass(), "{label}: fluid mass");
+    let cp = c.particles().clone();
+    let gp = g.particles().expect("download").clone();
+    let sorted_ids = |p: &Particles| {
+        let mut v = p.idp.clone();
+        v.sort_unstable();
+        v
+    };
+    let ids = sorted_ids(&cp);
+    assert_eq!(ids, sorted_ids(&gp), "{label}: particle ids");
+    let (mc, mg) = (by_id(&cp), by_id(&gp));
+    let kinds = ids.iter().filter(|id| cp.kind[mc[id]] != gp.kind[mg[id]]).count();
+    assert_eq!(kinds, 0, "{label}: particles of another kind");
+    let rho0 = c.constants().rho0();
+    let a = fields(&cp, scene.domain_min, &ids, rho0);
+    let b = fields(&gp, scene.domain_min, &ids, rho0);
+    for (k, name) in ["position", "velocity", "density"].iter().enumerate() {
+        let r = rel(&a[k], &b[k]);
+        println!(
+            "{label}: {name} differs by {r:.2e} of the largest (bound {:.0e})",
+            tol[k]
+        );
+        assert!(r <= tol[k], "{label}: {name} {r:.3e} > {:.0e}", tol[k]);
+    }
+    counts
+}
+
+/// The zones on the device (`zones.wgsl`: the device selects the particles the zones act on,
+/// the host runs the CPU's zone rules on them and writes back what changed, new particles at
+/// the end of the arrays, removed ones compacted away by the next sort) against the CPU, over
+/// 1000 steps (0.17 s) of two boxes: the bundled current (imposed velocity, hydrostatic
+/// density, fixed zsurf), and a box whose inlet makes an Airy wave with the absorbing
+/// correction (the wave's surface per buffer particle, the gauge's delayed record) and whose
+/// outlet extrapolates velocity and density from the fluid at ghost nodes. Every zone event
+/// must match, count for count, and every particle: one crossing decided otherwise would
+/// change the counts and the ids. Tolerances: 1e-5 of the largest position and 1e-3 of the
+/// largest velocity: the backends round f32 sums in different orders (about 1e-7 relative per
+/// step; the one-step bound is 1e-4), and the differences grow over a thousand steps. Density:
+/// 1e-2 of the largest excursion ρ − ρ0 (9 kg/m³ here): ρ is stored in f32, whose spacing at
+/// 1000 kg/m³ is 6.1e-5, and a last-bit difference in dρ/dt rounds a step's update to the
+/// neighbouring value, so a thousand steps can part the backends by 0.061 kg/m³. On lavapipe
+/// they parted by 3e-7, 5e-5 and 6e-6 (current) and 1.2e-6, 4.4e-4 and 1.3e-3 (waves; the
+/// density at the bed under the extrapolated outlet).
+#[test]
+fn open_boundary_zones_match_the_cpu() {
+    let current = example("inout_current.xml");
+    let s = Scene::from_xml(&current, "inout_current.xml").expect("scene");
+    let tol = [1e-5, 1e-3, 1e-2];
+    let counts = zones_follow_the_cpu(&s, 1000, tol, "current");
+    if counts.is_empty() {
+        return;
+    }
+    // Particles crossed both zones both ways: every kind of event happened.
+    assert!(
+        counts[0][0] > 0 && counts[0][2] > 0 && counts[1][1] > 0 && counts[1][3] > 0,
+        "{counts:?}"
+    );
+    let inlet = "<imposevelocity mode=\"0\">\n                        <velocity v=\"0.2\" />\n                    </imposevelocity>\n                    <imposerhop mode=\"1\" />\n                    <imposezsurf mode=\"0\">\n                        <zsurf value=\"0.31\" />\n                    </imposezsurf>";
+    let outlet = "<imposevelocity mode=\"0\">\n                        <velocity v=\"-0.2\" comment=\"Along the inward direction (-x): outflow\" />\n                    </imposevelocity>\n                    <imposerhop mode=\"1\" />";
+    assert!(current.contains(inlet) && current.contains(outlet));
+    let waves = current
+        .replace(
+            inlet,
+            "<imposevelocity mode=\"wave\">\n<wave theory=\"airy\" height=\"0.04\" period=\"1.2\" depth=\"0.3\" swl=\"0.31\" ramp=\"0\" />\n</imposevelocity>\n<imposerhop mode=\"1\" />\n<imposezsurf mode=\"wave\" />\n<absorbing swl=\"0.31\" depth=\"0.3\" />",
+        )
+        .replace(outlet, "<imposevelocity mode=\"2\" />\n<imposerhop mode=\"2\" />");
+    let s = Scene::from_xml(&waves, "inout_waves.xml").expect("scene");
+    let counts = zones_follow_the_cpu(&s, 1000, tol, "wave inlet, extrapolated outlet");
+    assert!(counts[0][0] > 0 && counts[0][2] > 0, "{counts:?}");
+}

@@ -30,9 +30,8 @@ pub enum Geometry {
 }
 
 impl Case {
-    /// Only surfzone's CPU backend runs it: DualSPHysics 4.2 and the GPU backend have no open
-    /// boundary zones.
-    pub fn cpu_only(&self) -> bool {
+    /// Only surfzone runs it (both backends): DualSPHysics 4.2 has no open boundary zones.
+    pub fn surfzone_only(&self) -> bool {
         matches!(self.geometry, Geometry::Box { .. })
     }
 
@@ -396,8 +395,11 @@ pub fn print_ratios_and_scaling(rows: &[Row]) {
             }
         }
     }
-    // The zones' cost: per step and per particle-step against the closed twin.
-    if let (Some(z), Some(c)) = (find("inout_box", "surfzone cpu"), find("closed_box", "surfzone cpu")) {
+    // The zones' cost: per step against the closed twin, on each backend.
+    for prog in ["surfzone cpu", "surfzone gpu"] {
+        let (Some(z), Some(c)) = (find("inout_box", prog), find("closed_box", prog)) else {
+            continue;
+        };
         let per_step = |r: &Row| r.loop_s / r.steps as f64;
         let zones = z
             .phase_share
@@ -405,11 +407,16 @@ pub fn print_ratios_and_scaling(rows: &[Row]) {
             .find(|(k, _)| k == "zones")
             .map_or(0.0, |(_, v)| *v);
         outln!(
-            "inout_box / closed_box: {:.3} ms / {:.3} ms per step = {:.2}x; the zones' own work {:.1} % of the loop (the rest is their buffers' forces)",
+            "{prog}: inout_box / closed_box: {:.3} ms / {:.3} ms per step = {:.2}x; the zones' own work {:.1} % of the loop (the rest is their buffers' forces{})",
             1e3 * per_step(z),
             1e3 * per_step(c),
             per_step(z) / per_step(c),
-            100.0 * zones
+            100.0 * zones,
+            if prog == "surfzone gpu" {
+                ", and one step per batch instead of up to 256"
+            } else {
+                ""
+            }
         );
     }
     let mut programs: Vec<&str> = rows.iter().map(|r| r.program.as_str()).collect();

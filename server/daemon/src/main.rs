@@ -663,9 +663,6 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 let mut best_d: Option<bench::Row> = None;
                 for _ in 0..repeat.max(1) {
                     for (k, &b) in backend.iter().enumerate() {
-                        if c.cpu_only() && b != BackendChoice::Cpu {
-                            continue;
-                        }
                         let r = bench::run_surfzone(c, threads, scale, b, adapter.as_deref())?;
                         if best_s[k]
                             .as_ref()
@@ -674,7 +671,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                             best_s[k] = Some(r);
                         }
                     }
-                    if let Some(bin) = dsph.as_ref().filter(|_| !c.cpu_only()) {
+                    if let Some(bin) = dsph.as_ref().filter(|_| !c.surfzone_only()) {
                         let r = bench::run_dualsphysics(c, bin, &work, threads, scale)?;
                         if best_d
                             .as_ref()

@@ -809,6 +809,38 @@ impl ZoneSet {
         self.defs.is_empty()
     }
 
+    /// The zones of `scene` as a run starts them (None without `<inout>`): both backends run
+    /// these same rules.
+    pub fn of_scene(scene: &crate::scene::Scene, consts: &crate::sph::SphConstants) -> Option<ZoneSet> {
+        let def = scene.inout.as_ref()?;
+        let next_id = scene.particles.idp.iter().max().map_or(0, |m| m + 1);
+        Some(ZoneSet::new(
+            def.zones.clone(),
+            &scene.buffer_zone,
+            next_id,
+            ZoneContext {
+                dp: scene.dp,
+                h: scene.h,
+                three_d: scene.three_d,
+                g: scene.gravity.length(),
+                mass_fluid: consts.mass_fluid,
+                eos: consts.eos,
+                zmax: scene.domain_max.z,
+                zmin: scene.domain_min.z,
+                determ_limit: def.determ_limit,
+            },
+        ))
+    }
+
+    /// How far into the fluid from zone `k`'s plane the zone reads particles: its buffer's
+    /// depth mirrored (the ghost nodes), its gauges (2 dp for a measured surface, `gauge_dist`
+    /// for the absorbing correction), and a kernel support (2h) around each.
+    pub fn reach(&self, k: usize) -> f64 {
+        let (d, c) = (&self.defs[k], &self.ctx);
+        let gauge = d.absorbing.map_or(0.0, |a| a.gauge_dist);
+        (d.layers as f64 * c.dp).max(gauge).max(2.0 * c.dp) + 2.0 * c.h
+    }
+
     /// Updates each zone's surface for time t (imposed series, or measured by its gauge) and its
     /// absorbing gauge's η.
     fn update_surfaces(&mut self, t: f64, probe: &Probe) {

@@ -191,25 +191,7 @@ impl Simulation {
         }
         let n_fluid_initial = particles.n_fluid();
         let saved = SavedState::of(&particles);
-        let zones = scene.inout.as_ref().map(|def| {
-            let next_id = particles.idp.iter().max().map_or(0, |m| m + 1);
-            crate::inout::ZoneSet::new(
-                def.zones.clone(),
-                &scene.buffer_zone,
-                next_id,
-                crate::inout::ZoneContext {
-                    dp: scene.dp,
-                    h: scene.h,
-                    three_d: scene.three_d,
-                    g: scene.gravity.length(),
-                    mass_fluid: consts.mass_fluid,
-                    eos: consts.eos,
-                    zmax: scene.domain_max.z,
-                    zmin: scene.domain_min.z,
-                    determ_limit: def.determ_limit,
-                },
-            )
-        });
+        let zones = crate::inout::ZoneSet::of_scene(scene, &consts);
         Ok(Simulation {
             dt_next: scene.first_dt(),
             consts,

@@ -9,7 +9,8 @@
 //!   `sph::mdbc` (`tests/mdbc.rs`),
 //!   `sph::timestep` and `sph::integrator` (one-step parity of every field, the dam break, the
 //!   moving paddle), and `damping` (`damping_matches_the_cpu`);
-//! - `gauges.wgsl`: the engine's `gauges::measure::Probe` (`gauge_kernels_match_their_cpu_twin`).
+//! - `gauges.wgsl`: the engine's `gauges::measure::Probe` (`gauge_kernels_match_their_cpu_twin`);
+//! - `zones.wgsl`: the engine's `inout` runs on what it reads back (`open_boundary_zones_match_the_cpu`).
 
 use crate::context::GpuError;
 use surfzone_engine::scene::params::{KernelKind, Parameters, Shifting, ViscoKind};
@@ -22,6 +23,7 @@ const FORCES: &str = include_str!("shaders/forces.wgsl");
 const REDUCE: &str = include_str!("shaders/reduce.wgsl");
 const INTEGRATE: &str = include_str!("shaders/integrate.wgsl");
 const GAUGES: &str = include_str!("shaders/gauges.wgsl");
+const ZONES: &str = include_str!("shaders/zones.wgsl");
 
 /// Storage buffers bound in `common.wgsl` (bindings 1–29).
 pub const STORAGE_BUFFERS: u32 = 29;
@@ -70,6 +72,10 @@ pub struct Kernels {
     pub probe_points: wgpu::ComputePipeline,
     pub probe_maxz: wgpu::ComputePipeline,
     pub probe_force: wgpu::ComputePipeline,
+    /// Open boundary zones (`zones.wgsl`), with the zones' buffers in bind group 1.
+    pub zone_layout: wgpu::BindGroupLayout,
+    pub zone_select: wgpu::ComputePipeline,
+    pub zone_apply: wgpu::ComputePipeline,
 }
 
 /// A read-write storage buffer at `binding`, for compute.
@@ -122,6 +128,15 @@ impl Kernels {
             bind_group_layouts: &[Some(&layout), Some(&gauge_layout)],
             immediate_size: 0,
         });
+        let zone_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("zones"),
+            entries: &[storage_entry(0), storage_entry(1), storage_entry(2)],
+        });
+        let zone_pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("zones"),
+            bind_group_layouts: &[Some(&layout), Some(&zone_layout)],
+            immediate_size: 0,
+        });
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = |name: &str, src: &str| {
             device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -136,6 +151,7 @@ impl Kernels {
         let integrate = module("integrate", INTEGRATE);
         // The gauges reuse the pair separation, kernel gradient and EOS of the forces.
         let gauges = module("gauges", &format!("{FORCES}\n{GAUGES}"));
+        let zones = module("zones", ZONES);
         let pipe_in = |pl: &wgpu::PipelineLayout, m: &wgpu::ShaderModule, entry: &str, constants: &[(&str, f64)]| {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(entry),
@@ -166,6 +182,7 @@ impl Kernels {
             ("MDBC", b(c.mdbc)),
             ("MDBC2", b(c.mdbc2)),
             ("DP", c.dp),
+            ("DT_ALL", b(params.dt_all_particles)),
         ];
         let shift_mode = match params.shifting {
             Shifting::Off => 0.0,
@@ -211,7 +228,10 @@ impl Kernels {
             probe_points: pipe_in(&gauge_pl, &gauges, "probe_points", &force_consts),
             probe_maxz: pipe_in(&gauge_pl, &gauges, "probe_maxz", &force_consts),
             probe_force: pipe_in(&gauge_pl, &gauges, "probe_force", &force_consts),
+            zone_select: pipe_in(&zone_pl, &zones, "zone_select", &[]),
+            zone_apply: pipe_in(&zone_pl, &zones, "zone_apply", &[]),
             gauge_layout,
+            zone_layout,
             layout,
         };
         if let Some(e) = pollster::block_on(scope.pop()) {
@@ -238,7 +258,9 @@ pub mod twins {
         if kind == KIND_OUT {
             return 2 * nc;
         }
-        let fluid = kind == 2;
+        // Fluid and buffer particles (kinds 2 and 3) sort with the fluid and leave the run
+        // outside the grid.
+        let fluid = kind == 2 || kind == 3;
         let c = grid.coords(cell);
         let side = grid.cell as f32;
         let mut moved = [0u32; 3];

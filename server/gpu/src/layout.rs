@@ -104,3 +104,21 @@ pub struct Damping {
 
 /// Kind codes in the low byte of a particle's code (the mk sits above).
 pub const KIND_OUT: u32 = 255;
+/// Kind code of an open boundary zone's buffer particle (`Kind::Buffer`).
+pub const KIND_BUFFER: u32 = 3;
+/// Set in a [`ZoneRec`]'s code by the host for a particle it appends (`zone_apply` then starts
+/// its Verlet history too); never stored in the particle arrays.
+pub const ZONE_NEW: u32 = 1 << 31;
+
+/// A particle as the open boundary zones read it back (`zone_select`) and write it again
+/// (`zone_apply`): its state, its index in the arrays, id and code.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, Default, PartialEq)]
+pub struct ZoneRec {
+    pub posc: [f32; 4],
+    pub velrho: [f32; 4],
+    pub cell: u32,
+    pub idx: u32,
+    pub id: u32,
+    pub code: u32,
+}

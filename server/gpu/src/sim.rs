@@ -4,7 +4,7 @@
 
 use crate::context::{self, Gpu, GpuError};
 use crate::kernels::{Kernels, STORAGE_BUFFERS};
-use crate::layout::{Damping, Excluded, KIND_OUT, Motion, Params, State};
+use crate::layout::{Damping, Excluded, KIND_BUFFER, KIND_OUT, Motion, Params, State};
 use glam::{DVec3, Vec3};
 use std::time::{Duration, Instant};
 use surfzone_engine::backend::Backend;
@@ -22,6 +22,8 @@ use surfzone_engine::sph::interaction::{Coefs, KernelInputs};
 use surfzone_engine::sph::kernel::{CubicSpline, Wendland};
 use surfzone_engine::sph::timestep::TimeStepRule;
 use wgpu::util::DeviceExt;
+
+mod zones;
 
 /// Most steps recorded in one submission.
 const MAX_BATCH: u32 = 256;
@@ -173,6 +175,25 @@ pub struct GpuSimulation {
     /// The gauges' input/output buffer and its bind group, kept between measurements (grown
     /// when a measurement needs more).
     gauge_io: Option<(wgpu::Buffer, wgpu::BindGroup)>,
+    /// The open boundary zones (`<inout>`), if the scene has any.
+    zones: Option<zones::DeviceZones>,
+    /// The dt of the last step.
+    last_dt: f64,
+}
+
+/// A position as the device holds it: the offset from the corner of its cell (w: the cell's x
+/// index) and the cell's linear index; a point outside the grid goes to the nearest cell.
+fn place(grid: &CellGrid, x: DVec3) -> ([f32; 4], u32) {
+    let r = (x - grid.origin) / grid.cell;
+    let c = [0, 1, 2].map(|a| {
+        if a == 1 && grid.dims[1] == 1 {
+            0
+        } else {
+            (r[a].floor().max(0.0) as u32).min(grid.dims[a] - 1)
+        }
+    });
+    let o = grid.offset_in(c, x);
+    ([o.x, o.y, o.z, c[0] as f32], grid.linear(c))
 }
 
 fn storage(device: &wgpu::Device, label: &str, bytes: u64) -> wgpu::Buffer {
@@ -209,18 +230,16 @@ fn groups(n: u32, per: u32) -> (u32, u32) {
 impl GpuSimulation {
     /// Uploads a scene to the adapter `adapter` (see [`context::open`]).
     pub fn new(scene: &Scene, adapter: Option<&str>) -> Result<GpuSimulation, GpuError> {
-        if scene.inout.is_some() {
-            return Err(GpuError::Limit(
-                "open boundary zones (<special><inout>) run on the CPU backend only so far: use --backend cpu".into(),
-            ));
-        }
         let p = &scene.params;
         let consts = SphConstants::of_scene(scene);
         let grid = scene.grid();
         let rule = TimeStepRule::of_scene(scene);
         let parts = &scene.particles;
         let n = parts.len();
-        let n_cap = n.max(1) as u32;
+        let zone_set = surfzone_engine::inout::ZoneSet::of_scene(scene, &SphConstants::of_scene(scene));
+        // Open boundary zones append particles at the end of the arrays and leave the ones they
+        // remove for the next sort: room for the box to hold twice its particles.
+        let n_cap = if zone_set.is_some() { 2 * n + 1024 } else { n.max(1) } as u32;
         let n_cells = grid.n_cells();
         let n_bins = 2 * n_cells as u64 + 1;
         if n_bins > u32::MAX as u64 / 2 {
@@ -239,17 +258,9 @@ impl GpuSimulation {
         let mut posc = Vec::with_capacity(n);
         let mut cell = Vec::with_capacity(n);
         for &x in &parts.pos {
-            let r = (x - grid.origin) / grid.cell;
-            let c = [0, 1, 2].map(|a| {
-                if a == 1 && grid.dims[1] == 1 {
-                    0
-                } else {
-                    (r[a].floor().max(0.0) as u32).min(grid.dims[a] - 1)
-                }
-            });
-            let o = grid.offset_in(c, x);
-            posc.push([o.x, o.y, o.z, c[0] as f32]);
-            cell.push(grid.linear(c));
+            let (o, c) = place(&grid, x);
+            posc.push(o);
+            cell.push(c);
         }
         let velrho: Vec<[f32; 4]> = (0..n)
             .map(|i| {
@@ -285,11 +296,17 @@ impl GpuSimulation {
             usage: wgpu::BufferUsages::UNIFORM,
         });
         let state = init(d, "state", bytemuck::bytes_of(&state0));
-        let posc_buf = init(d, "posc", bytemuck::cast_slice(&posc));
-        let cell_buf = init(d, "cell", bytemuck::cast_slice(&cell));
-        let velrho_buf = init(d, "velrho", bytemuck::cast_slice(&velrho));
-        let ident_buf = init(d, "ident", bytemuck::cast_slice(&ident));
-        let prev = init(d, "prev", bytemuck::cast_slice(&velrho));
+        // Sized for n_cap particles, the first n filled.
+        let with_room = |label, data: &[u8], per: u64| {
+            let buf = storage(d, label, n64 * per);
+            gpu.queue.write_buffer(&buf, 0, data);
+            buf
+        };
+        let posc_buf = with_room("posc", bytemuck::cast_slice(&posc), 16);
+        let cell_buf = with_room("cell", bytemuck::cast_slice(&cell), 4);
+        let velrho_buf = with_room("velrho", bytemuck::cast_slice(&velrho), 16);
+        let ident_buf = with_room("ident", bytemuck::cast_slice(&ident), 8);
+        let prev = with_room("prev", bytemuck::cast_slice(&velrho), 16);
         let posc_b = b16("posc_b");
         let cell_b = storage(d, "cell_b", n64 * 4);
         let velrho_b = b16("velrho_b");
@@ -307,7 +324,12 @@ impl GpuSimulation {
         let sums = storage(d, "sums", n_chunks as u64 * 4);
         let partials = storage(d, "partials", 256 * 16);
         let records = storage(d, "records", MAX_BATCH as u64 * 8);
-        let n_fluid = parts.n_fluid().max(1) as u64;
+        // Every fluid particle can leave once; with zones, every particle the arrays can hold.
+        let n_fluid = if zone_set.is_some() {
+            n64
+        } else {
+            parts.n_fluid().max(1) as u64
+        };
         let excluded = storage(d, "excluded", n_fluid * std::mem::size_of::<Excluded>() as u64);
         let motion_entries = 1 + motions.len().max(1) as u64 * (motion_samples(MAX_BATCH) as u64 + 2);
         let motion = storage(d, "motion", motion_entries * std::mem::size_of::<Motion>() as u64);
@@ -414,7 +436,18 @@ impl GpuSimulation {
             loop_time: Duration::ZERO,
             readback_time: Duration::ZERO,
             gauge_io: None,
+            zones: None,
+            last_dt: 0.0,
         };
+        if let Some(set) = zone_set {
+            sim.zones = Some(zones::DeviceZones::new(
+                set,
+                scene,
+                &sim.gpu.device,
+                &sim.k.zone_layout,
+                n_cap,
+            ));
+        }
         // Sorted from the start, as the CPU backend is before its first step.
         let mut enc = sim.encoder();
         {
@@ -438,6 +471,14 @@ impl GpuSimulation {
         })
     }
 
+    /// The particles in the arrays now (the device's count as last read or set): what a
+    /// per-particle kernel is dispatched over, rather than the arrays' capacity (idle
+    /// invocations cost time on some devices: lavapipe's steps took 1.7 times as long with
+    /// twice the capacity). A batch's sorts only ever shrink the count.
+    fn live(&self) -> u32 {
+        self.state.n.max(1)
+    }
+
     fn dispatch(&self, pass: &mut wgpu::ComputePass, pipe: &wgpu::ComputePipeline, n: u32, per: u32) {
         pass.set_pipeline(pipe);
         let (x, y) = groups(n, per);
@@ -446,7 +487,7 @@ impl GpuSimulation {
 
     fn encode_sort(&self, pass: &mut wgpu::ComputePass) {
         let k = &self.k;
-        let n = self.n_cap;
+        let n = self.live();
         self.dispatch(pass, &k.bin_keys, n, WG);
         self.dispatch(pass, &k.clear_counts, self.n_bins, WG);
         self.dispatch(pass, &k.count_bins, n, WG);
@@ -463,16 +504,16 @@ impl GpuSimulation {
     fn encode_forces(&self, pass: &mut wgpu::ComputePass, mode: usize) {
         let k = &self.k;
         if self.consts.mdbc {
-            self.dispatch(pass, &k.mdbc, self.n_cap, WG);
+            self.dispatch(pass, &k.mdbc, self.live(), WG);
         }
         // Modes 1 and 2 finish a step (corrector, Verlet): the no-penetration changes are theirs.
         if self.consts.no_penetration && mode != 0 {
-            self.dispatch(pass, &k.no_penetration, self.n_cap, WG);
+            self.dispatch(pass, &k.no_penetration, self.live(), WG);
         }
         if self.params.shifting != Shifting::Off && mode != 0 {
-            self.dispatch(pass, &k.shifting, self.n_cap, WG);
+            self.dispatch(pass, &k.shifting, self.live(), WG);
         }
-        self.dispatch(pass, &k.forces, self.n_cap, WG);
+        self.dispatch(pass, &k.forces, self.live(), WG);
         pass.set_pipeline(&k.reduce_partial);
         pass.dispatch_workgroups(k.reduce_groups, 1, 1);
         pass.set_pipeline(&k.reduce_dt[mode]);
@@ -484,7 +525,7 @@ impl GpuSimulation {
     fn encode_step(&self, rec: &mut impl Recorder, motion: bool) {
         let k = &self.k;
         let damping = self.n_damping > 0;
-        let n = self.n_cap;
+        let n = self.live();
         rec.stage(Stage::Sort, &|p| self.encode_sort(p));
         match self.params.step_algorithm {
             StepAlgorithm::Symplectic => {
@@ -703,7 +744,7 @@ impl GpuSimulation {
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
             pass.set_bind_group(0, &self.b.bind, &[]);
-            self.dispatch(&mut pass, &self.k.motion[2], self.n_cap, WG);
+            self.dispatch(&mut pass, &self.k.motion[2], self.live(), WG);
         }
         self.gpu.queue.submit([enc.finish()]);
         let t = self.time;
@@ -829,7 +870,8 @@ impl GpuSimulation {
         let st = self.state;
         let mut times = Vec::with_capacity(rec.len());
         for r in &rec {
-            self.time += f32::from_bits(r[0]) as f64;
+            self.last_dt = f32::from_bits(r[0]) as f64;
+            self.time += self.last_dt;
             times.push(self.time);
         }
         self.steps += st.k as u64;
@@ -931,6 +973,7 @@ impl GpuSimulation {
             let kind = match code & 0xff {
                 0 => Kind::Fixed,
                 1 => Kind::Moving,
+                KIND_BUFFER => Kind::Buffer,
                 KIND_OUT if !keep_out => continue,
                 _ => Kind::Fluid,
             };
@@ -1304,12 +1347,17 @@ impl Backend for GpuSimulation {
             let n = if awas {
                 self.update_awas()?;
                 1
+            } else if self.zones.is_some() {
+                // The zones update their particles between steps.
+                1
             } else if room.is_finite() && room > 1.0 {
                 (room as u32).min(MAX_BATCH)
             } else {
                 1
             };
+            self.zones_before_step()?;
             self.batch(n)?;
+            self.zones_after_step()?;
             if self.time >= until {
                 return Ok(self.steps - start);
             }
@@ -1341,14 +1389,25 @@ impl Backend for GpuSimulation {
     }
 
     fn fluid_mass(&self) -> f64 {
-        (self.n_fluid_initial - self.excluded.len()) as f64 * self.consts.mass_fluid
+        // The zones' counts: buffer particles that became fluid, and fluid that became buffer
+        // or was removed.
+        let (into, out) = self
+            .zone_stats()
+            .iter()
+            .fold((0, 0), |a, z| (a.0 + z.to_fluid, a.1 + z.from_fluid));
+        let n = self.n_fluid_initial as i64 - self.excluded.len() as i64 + into as i64 - out as i64;
+        n as f64 * self.consts.mass_fluid
+    }
+
+    fn zone_stats(&self) -> Vec<surfzone_engine::inout::ZoneStats> {
+        self.zones.as_ref().map_or_else(Vec::new, |z| z.set.stats.clone())
     }
 
     fn kernel_times(&mut self, steps: u32) -> Result<Vec<(String, Duration)>, NumericalError> {
         if !self.gpu.timestamps {
             return Ok(Vec::new());
         }
-        let steps = if self.motions.is_empty() {
+        let steps = if self.motions.is_empty() && self.zones.is_none() {
             steps.clamp(1, MAX_BATCH)
         } else {
             1
@@ -1369,7 +1428,9 @@ impl Backend for GpuSimulation {
             period_ns: self.gpu.queue.get_timestamp_period() as f64,
             times: [Duration::ZERO; 4],
         };
+        self.zones_before_step()?;
         self.batch_timed(steps, Some(&mut prof))?;
+        self.zones_after_step()?;
         Ok(STAGES
             .iter()
             .map(|(stage, name)| (name.to_string(), prof.times[*stage as usize]))
@@ -1383,6 +1444,7 @@ impl Backend for GpuSimulation {
                 self.loop_time.saturating_sub(self.readback_time),
             ),
             ("wait_and_readback".into(), self.readback_time),
+            ("zones".into(), self.zones.as_ref().map_or(Duration::ZERO, |z| z.time)),
         ]
     }
 }

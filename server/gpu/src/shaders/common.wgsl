@@ -141,6 +141,9 @@ struct Damping {
 const KIND_FIXED: u32 = 0u;
 const KIND_MOVING: u32 = 1u;
 const KIND_FLUID: u32 = 2u;
+// An open boundary zone's buffer particle: sorted with the fluid, moved and given its velocity
+// and density by its zone (on the host: zones.wgsl).
+const KIND_BUFFER: u32 = 3u;
 // Marked for removal at the next sort.
 const KIND_OUT: u32 = 255u;
 
@@ -154,6 +157,15 @@ fn kind_of(code: u32) -> u32 {
 
 fn is_fluid(code: u32) -> bool {
     return kind_of(code) == KIND_FLUID;
+}
+
+fn is_buffer(code: u32) -> bool {
+    return kind_of(code) == KIND_BUFFER;
+}
+
+// Fluid and buffer particles: what the fluid sees as fluid neighbours.
+fn in_fluid_section(code: u32) -> bool {
+    return is_fluid(code) || is_buffer(code);
 }
 
 fn index(gid: vec3<u32>) -> u32 {

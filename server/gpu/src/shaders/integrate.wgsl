@@ -59,7 +59,8 @@ fn save(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(128)
 fn predictor(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = index(gid);
-    if (i >= S.n) {
+    // Buffer particles: their zone moves them and sets their velocity and density.
+    if (i >= S.n || is_buffer(ident[i].y)) {
         return;
     }
     let half = 0.5 * S.dt;
@@ -78,7 +79,8 @@ fn predictor(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(128)
 fn corrector(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = index(gid);
-    if (i >= S.n) {
+    // Buffer particles: their zone moves them and sets their velocity and density.
+    if (i >= S.n || is_buffer(ident[i].y)) {
         return;
     }
     let dt = S.dt;
@@ -105,7 +107,8 @@ fn corrector(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(128)
 fn verlet(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = index(gid);
-    if (i >= S.n) {
+    // Buffer particles: their zone moves them and sets their velocity and density.
+    if (i >= S.n || is_buffer(ident[i].y)) {
         return;
     }
     let dt = S.dt;

@@ -21,6 +21,12 @@ fn bin_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
     let dims = vec3<i32>(i32(P.dims_x), i32(P.dims_y), i32(P.dims_z));
     let outside = any(nc3 < vec3<i32>(0)) || any(nc3 >= dims);
     if (outside) {
+        if (is_buffer(code)) {
+            // A buffer particle outside the grid has left its zone: removed, not excluded.
+            ident[i].y = (code & 0xffffff00u) | KIND_OUT;
+            keys[i] = 2u * nc;
+            return;
+        }
         if (is_fluid(code)) {
             // Left the grid: removed, as a position exclusion.
             let slot = atomicAdd(&S.n_excluded, 1u);
@@ -37,7 +43,7 @@ fn bin_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
     posc[i] = o;
     let lin = u32(nc3.x) + P.dims_x * (u32(nc3.y) + P.dims_y * u32(nc3.z));
     cell[i] = lin;
-    if (is_fluid(code)) {
+    if (in_fluid_section(code)) {
         keys[i] = nc + lin;
     } else {
         keys[i] = lin;

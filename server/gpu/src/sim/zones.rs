@@ -1,0 +1,312 @@
+//! Open boundary zones (`<inout>`) on the GPU backend.
+//!
+//! The zones' rules are the CPU backend's own (`surfzone_engine::inout::ZoneSet`), run on the
+//! host over the particles they read: every fluid and buffer particle behind a zone's plane or
+//! within its reach in front of it (`ZoneSet::reach`: the mirrored buffer, the zone's gauges,
+//! a kernel support around each). After each step the device selects those (`zone_select`) and
+//! the host reads them back and runs the step's zone update on them (buffer particles move,
+//! cross into the fluid, are refilled behind, leave; fluid enters the buffer), then writes back
+//! what changed (`zone_apply`): new particles at the end of the arrays, removed ones marked for
+//! the next sort, whose compaction on the device drops them. Before the next step the host
+//! imposes the zones' velocity and density on the same copy and writes the buffer particles
+//! again. Both updates run where the CPU backend runs them, on the state it would have, so the
+//! two backends agree to the f32 rounding of the device's positions.
+//!
+//! Cost: one step per batch and two read-backs per step (the count, then the particles), plus
+//! the host's work on a few layers of particles per zone.
+
+use super::{GpuSimulation, WG, place};
+use crate::context::GpuError;
+use crate::layout::{KIND_OUT, ZONE_NEW, ZoneRec};
+use glam::Vec3;
+use std::time::{Duration, Instant};
+use surfzone_engine::error::NumericalError;
+use surfzone_engine::inout::ZoneSet;
+use surfzone_engine::nsearch::{CellGrid, CellSort, SortClass};
+use surfzone_engine::particles::{Kind, Particles};
+use surfzone_engine::scene::Scene;
+use wgpu::util::DeviceExt;
+
+/// A GPU run's zones: their rules and state, their buffers on the device, and the particles of
+/// the last selection.
+pub(super) struct DeviceZones {
+    pub set: ZoneSet,
+    rec: wgpu::Buffer,
+    ctl: wgpu::Buffer,
+    bind: wgpu::BindGroup,
+    /// From a step's zone update to the next step's impose: the particles read back, sorted
+    /// by cell on the host, and each one's index in the device's arrays.
+    local: Option<Local>,
+    /// Host and read-back time spent on the zones.
+    pub time: Duration,
+}
+
+struct Local {
+    p: Particles,
+    index: Vec<u32>,
+    sort: CellSort,
+}
+
+impl DeviceZones {
+    pub fn new(
+        set: ZoneSet,
+        scene: &Scene,
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        n_cap: u32,
+    ) -> DeviceZones {
+        let origin = scene.grid().origin;
+        let mut slabs = Vec::new();
+        for (k, d) in set.defs.iter().enumerate() {
+            let o = (d.origin - origin).as_vec3();
+            let n = d.normal.as_vec3();
+            // Everything behind the plane (buffer, and fluid past it, which the zone removes);
+            // in front, the zone's reach and a particle spacing more for a step's motion.
+            slabs.push([o.x, o.y, o.z, -f32::MAX]);
+            slabs.push([n.x, n.y, n.z, (set.reach(k) + scene.dp) as f32]);
+        }
+        let usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+        let table = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("zone slabs"),
+            contents: bytemuck::cast_slice(&slabs),
+            usage,
+        });
+        // A selection holds at most every particle, and a write set at most every particle
+        // the arrays can hold.
+        let rec = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("zone records"),
+            size: n_cap.max(1) as u64 * std::mem::size_of::<ZoneRec>() as u64,
+            usage,
+            mapped_at_creation: false,
+        });
+        let ctl = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("zone counts"),
+            size: 16,
+            usage,
+            mapped_at_creation: false,
+        });
+        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("zones"),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: table.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: rec.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: ctl.as_entire_binding(),
+                },
+            ],
+        });
+        DeviceZones {
+            set,
+            rec,
+            ctl,
+            bind,
+            local: None,
+            time: Duration::ZERO,
+        }
+    }
+}
+
+/// `p` sorted by cell (particles outside the grid dropped, as the CPU backend's sort drops
+/// buffer particles that left it), with `index` following.
+fn sorted(grid: &CellGrid, mut p: Particles, index: Vec<u32>) -> Local {
+    let n = p.len();
+    let mut class = vec![SortClass::Fluid; n];
+    let cell: Vec<u32> = (0..n)
+        .map(|i| match grid.cell_of(p.pos[i]) {
+            Some(c) => grid.linear(c),
+            None => {
+                class[i] = SortClass::Out;
+                0
+            }
+        })
+        .collect();
+    let sort = CellSort::build_with_slabs(grid, &class, &cell, &vec![0; n], 1);
+    p.permute(&sort.order);
+    let index = sort.order.iter().map(|&o| index[o as usize]).collect();
+    Local { p, index, sort }
+}
+
+impl GpuSimulation {
+    /// Reads back the particles the zones act on, sorted by id then (on the host) by cell, so
+    /// that the host's sums run in the same order whatever order the device found them in.
+    fn zone_select(&mut self) -> Result<Local, GpuError> {
+        let z = self.zones.as_ref().expect("called with zones");
+        self.gpu.queue.write_buffer(&z.ctl, 0, bytemuck::bytes_of(&[0u32; 2]));
+        let mut enc = self.encoder();
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            pass.set_bind_group(0, &self.b.bind, &[]);
+            pass.set_bind_group(1, &z.bind, &[]);
+            self.dispatch(&mut pass, &self.k.zone_select, self.live(), WG);
+        }
+        self.gpu.queue.submit([enc.finish()]);
+        let count: u32 = bytemuck::pod_read_unaligned(&self.read(None, &[(&z.ctl, 0, 4)])?[0]);
+        let size = std::mem::size_of::<ZoneRec>() as u64;
+        let mut recs: Vec<ZoneRec> =
+            bytemuck::pod_collect_to_vec(&self.read(None, &[(&z.rec, 0, count as u64 * size)])?[0]);
+        recs.sort_by_key(|r| r.id);
+        let mut p = Particles::default();
+        let mut index = Vec::with_capacity(recs.len());
+        for r in &recs {
+            let c = self.grid.coords(r.cell);
+            let pos = self.grid.cell_origin(c) + Vec3::new(r.posc[0], r.posc[1], r.posc[2]).as_dvec3();
+            let kind = if r.code & 0xff == Kind::Buffer as u32 {
+                Kind::Buffer
+            } else {
+                Kind::Fluid
+            };
+            let v = r.velrho;
+            p.push(r.id, kind, (r.code >> 8) as u16, pos, Vec3::new(v[0], v[1], v[2]), v[3]);
+            index.push(r.idx);
+        }
+        Ok(sorted(&self.grid, p, index))
+    }
+
+    /// Writes `recs` into the device's arrays (no wait).
+    fn zone_write(&self, recs: &[ZoneRec]) {
+        if recs.is_empty() {
+            return;
+        }
+        let z = self.zones.as_ref().expect("called with zones");
+        let q = &self.gpu.queue;
+        q.write_buffer(&z.rec, 0, bytemuck::cast_slice(recs));
+        q.write_buffer(&z.ctl, 4, bytemuck::bytes_of(&(recs.len() as u32)));
+        let mut enc = self.encoder();
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            pass.set_bind_group(0, &self.b.bind, &[]);
+            pass.set_bind_group(1, &z.bind, &[]);
+            self.dispatch(&mut pass, &self.k.zone_apply, recs.len() as u32, WG);
+        }
+        q.submit([enc.finish()]);
+    }
+
+    /// Local particle j as a record for device index `idx`.
+    fn zone_record(&self, l: &Particles, j: usize, idx: u32, kind: u32) -> ZoneRec {
+        let (posc, cell) = place(&self.grid, l.pos[j]);
+        let v = l.vel[j];
+        ZoneRec {
+            posc,
+            velrho: [v.x, v.y, v.z, l.rho[j]],
+            cell,
+            idx,
+            id: l.idp[j],
+            code: kind | ((l.mk[j] as u32) << 8),
+        }
+    }
+
+    /// Before a step: the zones' velocity and density on their buffer particles.
+    pub(super) fn zones_before_step(&mut self) -> Result<(), NumericalError> {
+        if self.zones.is_none() {
+            return Ok(());
+        }
+        let t0 = Instant::now();
+        let local = match self.zones.as_mut().and_then(|z| z.local.take()) {
+            Some(l) => l,
+            // The first step: the state as the scene set it.
+            None => self.zone_select().map_err(|e| self.device_error(e))?,
+        };
+        let Local { mut p, index, sort } = local;
+        let z = self.zones.as_mut().expect("checked above");
+        z.set.impose(self.time, &mut p, &self.grid, &sort);
+        let recs: Vec<ZoneRec> = (0..p.len())
+            .filter(|&j| p.kind[j] == Kind::Buffer)
+            .map(|j| self.zone_record(&p, j, index[j], Kind::Buffer as u32))
+            .collect();
+        self.zone_write(&recs);
+        self.host = None;
+        self.zones.as_mut().expect("checked above").time += t0.elapsed();
+        Ok(())
+    }
+
+    /// After a step: buffer particles move, cross, are refilled and leave; fluid enters.
+    pub(super) fn zones_after_step(&mut self) -> Result<(), NumericalError> {
+        if self.zones.is_none() {
+            return Ok(());
+        }
+        let t0 = Instant::now();
+        let Local { mut p, index, .. } = self.zone_select().map_err(|e| self.device_error(e))?;
+        let before: Vec<Kind> = p.kind.clone();
+        let z = self.zones.as_mut().expect("checked above");
+        let changes = z.set.after_step(self.last_dt, &mut p);
+        let n_dev = self.state.n;
+        let n_new = n_dev as u64 + changes.appended as u64;
+        if n_new > self.n_cap as u64 {
+            return Err(self.device_error(GpuError::Limit(format!(
+                "the open boundary zones have filled the GPU's particle arrays ({} particles: twice the \
+                 scene's, and 1024 more); the box takes in far more fluid than it lets out: run it with \
+                 --backend cpu, whose arrays grow",
+                self.n_cap
+            ))));
+        }
+        let mut removed = vec![false; before.len()];
+        for &j in &changes.remove {
+            removed[j] = true;
+        }
+        let mut recs = Vec::new();
+        let mut kept_index = Vec::with_capacity(p.len());
+        let mut keep = Vec::with_capacity(p.len());
+        for j in 0..p.len() {
+            if j >= before.len() {
+                let idx = n_dev + (j - before.len()) as u32;
+                recs.push(self.zone_record(&p, j, idx, Kind::Buffer as u32 | ZONE_NEW));
+                kept_index.push(idx);
+                keep.push(j);
+            } else if removed[j] {
+                recs.push(self.zone_record(&p, j, index[j], KIND_OUT));
+            } else {
+                if before[j] == Kind::Buffer || p.kind[j] != before[j] {
+                    recs.push(self.zone_record(&p, j, index[j], p.kind[j] as u32));
+                }
+                kept_index.push(index[j]);
+                keep.push(j);
+            }
+        }
+        self.zone_write(&recs);
+        if n_new > n_dev as u64 {
+            self.gpu
+                .queue
+                .write_buffer(&self.b.state, 0, bytemuck::bytes_of(&(n_new as u32)));
+            self.state.n = n_new as u32;
+        }
+        // The copy the next impose works on: without the removed particles, with the new ones.
+        let mut kept = Particles::default();
+        for &j in &keep {
+            kept.push(p.idp[j], p.kind[j], p.mk[j], p.pos[j], p.vel[j], p.rho[j]);
+        }
+        let local = sorted(&self.grid, kept, kept_index);
+        let z = self.zones.as_mut().expect("checked above");
+        z.local = Some(local);
+        z.time += t0.elapsed();
+        self.host = None;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    #[test]
+    fn the_host_copy_is_sorted_by_cell_with_its_indices() {
+        let grid = CellGrid::covering(DVec3::ZERO, DVec3::new(1.0, 0.0, 1.0), 0.25, true);
+        let mut p = Particles::default();
+        for (k, x) in [0.9, 0.1, 0.6, 2.0].iter().enumerate() {
+            p.push(k as u32, Kind::Fluid, 0, DVec3::new(*x, 0.0, 0.1), Vec3::ZERO, 1000.0);
+        }
+        let l = sorted(&grid, p, vec![10, 11, 12, 13]);
+        // The particle at x = 2 is outside the grid and dropped.
+        assert_eq!(l.index, vec![11, 12, 10]);
+        assert_eq!(l.p.idp, vec![1, 2, 0]);
+        assert_eq!(l.sort.len(), 3);
+    }
+}
