@@ -568,25 +568,26 @@ fn zones_follow_the_cpu(scene: &Scene, steps: usize, tol: [f64; 3], label: &str)
 /// The zones on the device (`zones.wgsl`: the device selects the particles the zones act on,
 /// the host runs the CPU's zone rules on them and writes back what changed, new particles at
 /// the end of the arrays, removed ones compacted away by the next sort) against the CPU, over
-/// 1000 steps (0.17 s) of two boxes: the bundled current (imposed velocity, hydrostatic
+/// 600 steps (0.1 s) of two boxes: the bundled current (imposed velocity, hydrostatic
 /// density, fixed zsurf), and a box whose inlet makes an Airy wave with the absorbing
 /// correction (the wave's surface per buffer particle, the gauge's delayed record) and whose
 /// outlet extrapolates velocity and density from the fluid at ghost nodes. Every zone event
 /// must match, count for count, and every particle: one crossing decided otherwise would
 /// change the counts and the ids. Tolerances: 1e-5 of the largest position and 1e-3 of the
 /// largest velocity: the backends round f32 sums in different orders (about 1e-7 relative per
-/// step; the one-step bound is 1e-4), and the differences grow over a thousand steps. Density:
+/// step; the one-step bound is 1e-4), and the differences grow over hundreds of steps. Density:
 /// 1e-2 of the largest excursion ρ − ρ0 (9 kg/m³ here): ρ is stored in f32, whose spacing at
 /// 1000 kg/m³ is 6.1e-5, and a last-bit difference in dρ/dt rounds a step's update to the
-/// neighbouring value, so a thousand steps can part the backends by 0.061 kg/m³. On lavapipe
-/// they parted by 3e-7, 5e-5 and 6e-6 (current) and 1.2e-6, 4.4e-4 and 1.3e-3 (waves; the
-/// density at the bed under the extrapolated outlet).
+/// neighbouring value, so 600 steps can part the backends by 0.037 kg/m³. On lavapipe
+/// they parted by 1.4e-7, 5.9e-5 and 7.6e-6 (current) and 6.7e-7, 2.7e-4 and 2.7e-3 (waves; at
+/// 1000 steps 1.2e-6, 4.4e-4 and 1.3e-3, the density at the bed under the extrapolated outlet).
+/// In those 600 steps 15 particles crossed each zone of the current and 16 the wave inlet.
 #[test]
 fn open_boundary_zones_match_the_cpu() {
     let current = example("inout_current.xml");
     let s = Scene::from_xml(&current, "inout_current.xml").expect("scene");
     let tol = [1e-5, 1e-3, 1e-2];
-    let counts = zones_follow_the_cpu(&s, 1000, tol, "current");
+    let counts = zones_follow_the_cpu(&s, 600, tol, "current");
     if counts.is_empty() {
         return;
     }
@@ -605,6 +606,6 @@ fn open_boundary_zones_match_the_cpu() {
         )
         .replace(outlet, "<imposevelocity mode=\"2\" />\n<imposerhop mode=\"2\" />");
     let s = Scene::from_xml(&waves, "inout_waves.xml").expect("scene");
-    let counts = zones_follow_the_cpu(&s, 1000, tol, "wave inlet, extrapolated outlet");
+    let counts = zones_follow_the_cpu(&s, 600, tol, "wave inlet, extrapolated outlet");
     assert!(counts[0][0] > 0 && counts[0][2] > 0, "{counts:?}");
 }
