@@ -578,7 +578,8 @@ fn zones_follow_the_cpu(scene: &Scene, steps: usize, tol: [f64; 3], label: &str)
 /// step; the one-step bound is 1e-4), and the differences grow over hundreds of steps. Density:
 /// 1e-2 of the largest excursion ρ − ρ0 (9 kg/m³ here): ρ is stored in f32, whose spacing at
 /// 1000 kg/m³ is 6.1e-5, and a last-bit difference in dρ/dt rounds a step's update to the
-/// neighbouring value, so 600 steps can part the backends by 0.037 kg/m³. On lavapipe
+/// neighbouring value: 600 steps of that alone can part the backends by 0.037 kg/m³, and the
+/// velocities' own differences move dρ/dt apart too (the bound is 0.09 kg/m³ here). On lavapipe
 /// they parted by 1.4e-7, 5.9e-5 and 7.6e-6 (current) and 6.7e-7, 2.7e-4 and 2.7e-3 (waves; at
 /// 1000 steps 1.2e-6, 4.4e-4 and 1.3e-3, the density at the bed under the extrapolated outlet).
 /// In those 600 steps 15 particles crossed each zone of the current and 16 the wave inlet.
