@@ -571,7 +571,8 @@ fn zones_follow_the_cpu(scene: &Scene, steps: usize, tol: [f64; 3], label: &str)
 /// 600 steps (0.1 s) of two boxes: the bundled current (imposed velocity, hydrostatic
 /// density, fixed zsurf), and a box whose inlet makes an Airy wave with the absorbing
 /// correction (the wave's surface per buffer particle, the gauge's delayed record) and whose
-/// outlet extrapolates velocity and density from the fluid at ghost nodes. Every zone event
+/// outlet extrapolates velocity and density from the fluid at ghost nodes, run with Verlet
+/// (a buffer particle's history is its imposed state, which its first step as fluid reads). Every zone event
 /// must match, count for count, and every particle: one crossing decided otherwise would
 /// change the counts and the ids. Tolerances: 1e-5 of the largest position and 1e-3 of the
 /// largest velocity: the backends round f32 sums in different orders (about 1e-7 relative per
@@ -605,7 +606,11 @@ fn open_boundary_zones_match_the_cpu() {
             inlet,
             "<imposevelocity mode=\"wave\">\n<wave theory=\"airy\" height=\"0.04\" period=\"1.2\" depth=\"0.3\" swl=\"0.31\" ramp=\"0\" />\n</imposevelocity>\n<imposerhop mode=\"1\" />\n<imposezsurf mode=\"wave\" />\n<absorbing swl=\"0.31\" depth=\"0.3\" />",
         )
-        .replace(outlet, "<imposevelocity mode=\"2\" />\n<imposerhop mode=\"2\" />");
+        .replace(outlet, "<imposevelocity mode=\"2\" />\n<imposerhop mode=\"2\" />")
+        .replace(
+            "<parameter key=\"StepAlgorithm\" value=\"2\" />",
+            "<parameter key=\"StepAlgorithm\" value=\"1\" />",
+        );
     let s = Scene::from_xml(&waves, "inout_waves.xml").expect("scene");
     let counts = zones_follow_the_cpu(&s, 600, tol, "wave inlet, extrapolated outlet");
     assert!(counts[0][0] > 0 && counts[0][2] > 0, "{counts:?}");

@@ -7,10 +7,15 @@ use surfzone_engine::{Backend, NumericalError, Scene, Simulation};
 /// The small dam break with its domain cut at x = 0.5 m: the surge leaves through the cut and
 /// those particles are excluded by position.
 fn clipped_dam(parts_out_max: Option<f64>) -> Scene {
-    let mut xml = surfzone_tests::small_dam_break(0.6, "");
+    clipped_at(0.5, 0.6, parts_out_max)
+}
+
+/// The small dam break run for `time_max` with its domain cut at x = `cut`.
+fn clipped_at(cut: f64, time_max: f64, parts_out_max: Option<f64>) -> Scene {
+    let mut xml = surfzone_tests::small_dam_break(time_max, "");
     xml = xml.replace(
         r#"<posmax x="default" y="default" z="default + 50%" />"#,
-        r#"<posmax x="0.5" y="default" z="default + 50%" />"#,
+        &format!(r#"<posmax x="{cut}" y="default" z="default + 50%" />"#),
     );
     if let Some(p) = parts_out_max {
         xml = xml.replace(
@@ -27,19 +32,39 @@ fn clipped_dam(parts_out_max: Option<f64>) -> Scene {
 #[test]
 fn ids_are_conserved_and_exclusions_accounted() {
     let scene = clipped_dam(None);
-    let initial: BTreeSet<u32> = scene.particles.idp.iter().copied().collect();
-    assert_eq!(initial.len(), scene.particles.len(), "ids are unique at the start");
     let mut sim = Simulation::new(&scene).expect("simulation");
     while sim.time() < scene.params.time_max {
         sim.step().expect("step");
     }
-    let now: Vec<u32> = sim.particles().idp.clone();
+    accounted(&mut sim, &scene, 0.5);
+}
+
+/// The same on the GPU backend, whose device records exclusions and whose host reads them after
+/// each batch of up to 256 steps (and starts the device's record again from its first slot):
+/// the dam cut at x = 0.25 m, over 0.1 s (1396 steps): 17 particles leave between 0.069 and
+/// 0.097 s (steps 960 to 1390), across two batches or more (lavapipe, 2026-12-15).
+#[test]
+fn the_gpu_accounts_for_its_exclusions_too() {
+    let scene = clipped_at(0.25, 0.1, None);
+    let Some(mut g) = surfzone_tests::gpu_or_skip(&scene) else {
+        return;
+    };
+    g.advance(scene.params.time_max).expect("gpu run");
+    accounted(&mut g, &scene, 0.25);
+}
+
+/// Every initial id is in the run or excluded (by position, past x = `cut`), once, and the
+/// fluid mass is the rest's.
+fn accounted(sim: &mut dyn Backend, scene: &Scene, cut: f64) {
+    let initial: BTreeSet<u32> = scene.particles.idp.iter().copied().collect();
+    assert_eq!(initial.len(), scene.particles.len(), "ids are unique at the start");
+    let now: Vec<u32> = sim.particles().expect("particles").idp.clone();
     let excluded: Vec<u32> = sim.excluded().iter().map(|e| e.idp).collect();
     assert!(!excluded.is_empty(), "the cut domain must exclude part of the surge");
     assert!(
         sim.excluded()
             .iter()
-            .all(|e| e.reason.as_str() == "position" && e.pos.x > 0.5)
+            .all(|e| e.reason.as_str() == "position" && e.pos.x > cut)
     );
     let mut all: Vec<u32> = now.iter().chain(&excluded).copied().collect();
     all.sort_unstable();
@@ -53,7 +78,7 @@ fn ids_are_conserved_and_exclusions_accounted() {
     let counts = sim.excluded_counts();
     assert_eq!(counts.get("position").copied(), Some(excluded.len()));
     let mass = sim.fluid_mass();
-    let expected = (scene.n_fluid() - excluded.len()) as f64 * sim.consts.mass_fluid;
+    let expected = (scene.n_fluid() - excluded.len()) as f64 * sim.constants().mass_fluid;
     assert!((mass - expected).abs() < 1e-9 * expected);
 }
 

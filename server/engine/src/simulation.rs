@@ -128,7 +128,8 @@ pub fn check_exclusion_limits(
             step,
         });
     }
-    if p.min_fluid_stop > 0.0 && ((n0 - out) as f64) < p.min_fluid_stop * n0 as f64 {
+    // With open boundary zones more fluid than the run began with can have left.
+    if p.min_fluid_stop > 0.0 && (n0.saturating_sub(out) as f64) < p.min_fluid_stop * n0 as f64 {
         return Err(NumericalError::TooManyExcluded {
             excluded: out,
             initial: n0,

@@ -34,6 +34,8 @@ const MOTION_SAMPLES_PER_STEP: u32 = 4;
 
 /// Byte offset of `State::t_batch`.
 const T_BATCH_OFFSET: u64 = std::mem::offset_of!(State, t_batch) as u64;
+/// Byte offset of `State::n_excluded`.
+const N_EXCLUDED_OFFSET: u64 = std::mem::offset_of!(State, n_excluded) as u64;
 
 /// Samples in a batch's motion table per body.
 fn motion_samples(steps: u32) -> u32 {
@@ -249,7 +251,12 @@ impl GpuSimulation {
         }
         let n_bins = n_bins as u32;
         let n_chunks = n_bins.div_ceil(1024);
-        let largest = (n_cap as u64 * 16).max(n_bins as u64 * 4);
+        // The largest binding: a particle array, the bins, or with zones the exclusion records
+        // and the zones' records, which hold every particle the arrays can.
+        let mut largest = (n_cap as u64 * 16).max(n_bins as u64 * 4);
+        if zone_set.is_some() {
+            largest = largest.max(n_cap as u64 * std::mem::size_of::<Excluded>() as u64);
+        }
         let gpu = context::open(adapter, largest, STORAGE_BUFFERS)?;
         let k = Kernels::new(&gpu.device, &consts, p, n_cap)?;
         let motions = BodyTrack::of_scene(scene).map_err(GpuError::Device)?;
@@ -324,7 +331,8 @@ impl GpuSimulation {
         let sums = storage(d, "sums", n_chunks as u64 * 4);
         let partials = storage(d, "partials", 256 * 16);
         let records = storage(d, "records", MAX_BATCH as u64 * 8);
-        // Every fluid particle can leave once; with zones, every particle the arrays can hold.
+        // The exclusions of one batch (the host reads them and resets the count after each):
+        // every fluid particle at most once; with zones, every particle the arrays can hold.
         let n_fluid = if zone_set.is_some() {
             n64
         } else {
@@ -410,7 +418,8 @@ impl GpuSimulation {
             excluded,
             motion,
             ghost,
-            staging: readback_buffer(d, std::mem::size_of::<State>() as u64 + MAX_BATCH as u64 * 8),
+            // The state, a batch's records and the zones' count.
+            staging: readback_buffer(d, std::mem::size_of::<State>() as u64 + MAX_BATCH as u64 * 8 + 16),
             bind,
         };
         let mut sim = GpuSimulation {
@@ -456,7 +465,7 @@ impl GpuSimulation {
             sim.encode_sort(&mut pass);
         }
         sim.gpu.queue.submit([enc.finish()]);
-        sim.read_state(0)?;
+        sim.read_state(0, false)?;
         Ok(sim)
     }
 
@@ -620,13 +629,16 @@ impl GpuSimulation {
 
     /// Reads the device state and the records of the last `steps` steps (one round trip,
     /// through the run's own staging buffer).
-    fn read_state(&mut self, steps: u32) -> Result<Vec<[u32; 2]>, GpuError> {
+    /// With `zones`, also the zones' selection count the batch ended with.
+    fn read_state(&mut self, steps: u32, zones: bool) -> Result<Vec<[u32; 2]>, GpuError> {
         let state_bytes = std::mem::size_of::<State>() as u64;
-        let r = self.read(
-            Some(&self.b.staging),
-            &[(&self.b.state, 0, state_bytes), (&self.b.records, 0, steps as u64 * 8)],
-        )?;
+        let mut regions = vec![(&self.b.state, 0, state_bytes), (&self.b.records, 0, steps as u64 * 8)];
+        regions.extend(self.zone_count_region().filter(|_| zones));
+        let r = self.read(Some(&self.b.staging), &regions)?;
         self.state = bytemuck::pod_read_unaligned(&r[0]);
+        if let Some(count) = r.get(2) {
+            self.zone_count_read(bytemuck::pod_read_unaligned(count));
+        }
         Ok(bytemuck::pod_collect_to_vec(&r[1]))
     }
 
@@ -794,6 +806,10 @@ impl GpuSimulation {
         // Left for the next batch to read back, as for any exclusion.
         state.n_excluded = self.state.n_excluded;
         self.state = state;
+        // The zones' copy holds indices of the order before this sort.
+        if let Some(z) = &mut self.zones {
+            z.forget_copy();
+        }
         let sorted = self.read(None, &[(&self.b.ident, 0, state.n as u64 * 8)])?;
         self.host = None;
         Ok(SortProbe {
@@ -857,6 +873,10 @@ impl GpuSimulation {
                 enc.resolve_query_set(&prof.set, 0..2 * timed_stages.len() as u32, &prof.resolve, 0);
             }
         }
+        if self.zones.is_some() {
+            // The particles the zones act on after this batch, counted in its read-back.
+            self.encode_zone_select(&mut enc);
+        }
         self.gpu.queue.submit([enc.finish()]);
         let t1 = Instant::now();
         let (time, step) = (self.time, self.steps);
@@ -866,7 +886,7 @@ impl GpuSimulation {
             step,
         };
         let before = self.state;
-        let rec = self.read_state(steps).map_err(numerical)?;
+        let rec = self.read_state(steps, self.zones.is_some()).map_err(numerical)?;
         let st = self.state;
         let mut times = Vec::with_capacity(rec.len());
         for r in &rec {
@@ -907,6 +927,14 @@ impl GpuSimulation {
                     rho: e.velrho[3],
                 });
             }
+        }
+        if st.n_excluded > 0 {
+            // Read: the next batch's records start again at the first slot, so that a run that
+            // takes fluid in through zones never outgrows the buffer.
+            self.gpu
+                .queue
+                .write_buffer(&self.b.state, N_EXCLUDED_OFFSET, bytemuck::bytes_of(&0u32));
+            self.state.n_excluded = 0;
         }
         if let Some(prof) = profiler {
             let raw = self

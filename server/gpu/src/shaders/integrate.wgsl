@@ -107,8 +107,13 @@ fn corrector(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(128)
 fn verlet(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = index(gid);
-    // Buffer particles: their zone moves them and sets their velocity and density.
-    if (i >= S.n || is_buffer(ident[i].y)) {
+    if (i >= S.n) {
+        return;
+    }
+    // Buffer particles: their zone moves them and sets their velocity and density; their
+    // history is that state, as the fluid's first step after crossing expects.
+    if (is_buffer(ident[i].y)) {
+        prev[i] = velrho[i];
         return;
     }
     let dt = S.dt;

@@ -12,8 +12,18 @@
 //! again. Both updates run where the CPU backend runs them, on the state it would have, so the
 //! two backends agree to the f32 rounding of the device's positions.
 //!
-//! Cost: one step per batch and two read-backs per step (the count, then the particles), plus
-//! the host's work on a few layers of particles per zone.
+//! Two differences from the CPU remain, both in rare coincidences. The device checks the fluid
+//! for exclusion (density or position out of range) inside the step, before the zone update;
+//! the CPU checks after it, so a particle that leaves the valid range in the same step as it
+//! enters a buffer is excluded here and converted or removed there. And the zone update visits
+//! the particles in the arrays' order, by the cells of the step's start and by id within a
+//! cell; the CPU's sort keeps a cell's particles in their previous order (and in 3D splits a
+//! cell into x slabs): where two buffer particles of one zone cross in the same step and cell,
+//! their refills may take each other's new ids (the same particles, labelled the other way).
+//!
+//! Cost: one step per batch, whose read-back brings the selection's count with the device's
+//! state, and one more read-back per step for the selected particles, plus the host's work on
+//! a few layers of particles per zone.
 
 use super::{GpuSimulation, WG, place};
 use crate::context::GpuError;
@@ -37,6 +47,8 @@ pub(super) struct DeviceZones {
     /// From a step's zone update to the next step's impose: the particles read back, sorted
     /// by cell on the host, and each one's index in the device's arrays.
     local: Option<Local>,
+    /// The selection's count, where the last batch selected and read it with its state.
+    selected: Option<u32>,
     /// Host and read-back time spent on the zones.
     pub time: Duration,
 }
@@ -109,13 +121,21 @@ impl DeviceZones {
             ctl,
             bind,
             local: None,
+            selected: None,
             time: Duration::ZERO,
         }
     }
+
+    /// Drops the copy of the last selection (after a sort outside the step loop, which
+    /// reorders the arrays): the next impose selects again.
+    pub fn forget_copy(&mut self) {
+        self.local = None;
+        self.selected = None;
+    }
 }
 
-/// `p` sorted by cell (particles outside the grid dropped, as the CPU backend's sort drops
-/// buffer particles that left it), with `index` following.
+/// `p` sorted by cell for the impose's neighbour sums (particles outside the grid dropped, as
+/// the CPU backend's sort drops buffer particles that left it), with `index` following.
 fn sorted(grid: &CellGrid, mut p: Particles, index: Vec<u32>) -> Local {
     let n = p.len();
     let mut class = vec![SortClass::Fluid; n];
@@ -135,24 +155,47 @@ fn sorted(grid: &CellGrid, mut p: Particles, index: Vec<u32>) -> Local {
 }
 
 impl GpuSimulation {
-    /// Reads back the particles the zones act on, sorted by id then (on the host) by cell, so
-    /// that the host's sums run in the same order whatever order the device found them in.
-    fn zone_select(&mut self) -> Result<Local, GpuError> {
+    /// Records the selection of the particles the zones act on (the zones' count reset first).
+    pub(super) fn encode_zone_select(&self, enc: &mut wgpu::CommandEncoder) {
         let z = self.zones.as_ref().expect("called with zones");
         self.gpu.queue.write_buffer(&z.ctl, 0, bytemuck::bytes_of(&[0u32; 2]));
-        let mut enc = self.encoder();
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-            pass.set_bind_group(0, &self.b.bind, &[]);
-            pass.set_bind_group(1, &z.bind, &[]);
-            self.dispatch(&mut pass, &self.k.zone_select, self.live(), WG);
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+        pass.set_bind_group(0, &self.b.bind, &[]);
+        pass.set_bind_group(1, &z.bind, &[]);
+        self.dispatch(&mut pass, &self.k.zone_select, self.live(), WG);
+    }
+
+    /// The zones' count of selected particles, for a read-back beside the batch's state.
+    pub(super) fn zone_count_region(&self) -> Option<(&wgpu::Buffer, u64, u64)> {
+        self.zones.as_ref().map(|z| (&z.ctl, 0, 4))
+    }
+
+    /// Notes the count a batch's read-back brought (its selection is read next).
+    pub(super) fn zone_count_read(&mut self, count: u32) {
+        if let Some(z) = &mut self.zones {
+            z.selected = Some(count);
         }
-        self.gpu.queue.submit([enc.finish()]);
-        let count: u32 = bytemuck::pod_read_unaligned(&self.read(None, &[(&z.ctl, 0, 4)])?[0]);
+    }
+
+    /// The particles the zones act on, in the arrays' order (whatever order the device found
+    /// them in): the order the CPU's zone update visits its particles in, the cells of the
+    /// step's start. Selected by the last batch (its count read with the batch's state), or now.
+    fn zone_select(&mut self) -> Result<(Particles, Vec<u32>), GpuError> {
+        let count = match self.zones.as_mut().and_then(|z| z.selected.take()) {
+            Some(c) => c,
+            None => {
+                let mut enc = self.encoder();
+                self.encode_zone_select(&mut enc);
+                self.gpu.queue.submit([enc.finish()]);
+                let z = self.zones.as_ref().expect("called with zones");
+                bytemuck::pod_read_unaligned(&self.read(None, &[(&z.ctl, 0, 4)])?[0])
+            }
+        };
+        let z = self.zones.as_ref().expect("called with zones");
         let size = std::mem::size_of::<ZoneRec>() as u64;
         let mut recs: Vec<ZoneRec> =
             bytemuck::pod_collect_to_vec(&self.read(None, &[(&z.rec, 0, count as u64 * size)])?[0]);
-        recs.sort_by_key(|r| r.id);
+        recs.sort_by_key(|r| r.idx);
         let mut p = Particles::default();
         let mut index = Vec::with_capacity(recs.len());
         for r in &recs {
@@ -167,7 +210,7 @@ impl GpuSimulation {
             p.push(r.id, kind, (r.code >> 8) as u16, pos, Vec3::new(v[0], v[1], v[2]), v[3]);
             index.push(r.idx);
         }
-        Ok(sorted(&self.grid, p, index))
+        Ok((p, index))
     }
 
     /// Writes `recs` into the device's arrays (no wait).
@@ -212,7 +255,10 @@ impl GpuSimulation {
         let local = match self.zones.as_mut().and_then(|z| z.local.take()) {
             Some(l) => l,
             // The first step: the state as the scene set it.
-            None => self.zone_select().map_err(|e| self.device_error(e))?,
+            None => {
+                let (p, index) = self.zone_select().map_err(|e| self.device_error(e))?;
+                sorted(&self.grid, p, index)
+            }
         };
         let Local { mut p, index, sort } = local;
         let z = self.zones.as_mut().expect("checked above");
@@ -233,7 +279,7 @@ impl GpuSimulation {
             return Ok(());
         }
         let t0 = Instant::now();
-        let Local { mut p, index, .. } = self.zone_select().map_err(|e| self.device_error(e))?;
+        let (mut p, index) = self.zone_select().map_err(|e| self.device_error(e))?;
         let before: Vec<Kind> = p.kind.clone();
         let z = self.zones.as_mut().expect("checked above");
         let changes = z.set.after_step(self.last_dt, &mut p);
