@@ -581,8 +581,9 @@ fn zones_follow_the_cpu(scene: &Scene, steps: usize, tol: [f64; 3], label: &str)
 /// 1000 kg/m³ is 6.1e-5, and a last-bit difference in dρ/dt rounds a step's update to the
 /// neighbouring value: 600 steps of that alone can part the backends by 0.037 kg/m³, and the
 /// velocities' own differences move dρ/dt apart too (the bound is 0.09 kg/m³ here). On lavapipe
-/// they parted by 1.4e-7, 5.9e-5 and 7.6e-6 (current) and 6.7e-7, 2.7e-4 and 2.7e-3 (waves; at
-/// 1000 steps 1.2e-6, 4.4e-4 and 1.3e-3, the density at the bed under the extrapolated outlet).
+/// they parted by 1.4e-7, 5.9e-5 and 7.6e-6 (current) and 3.1e-6, 7.7e-4 and 2.4e-3 (waves,
+/// Verlet; Symplectic gave 6.7e-7, 2.7e-4 and 2.7e-3, the density at the bed under the
+/// extrapolated outlet).
 /// In those 600 steps 15 particles crossed each zone of the current and 16 the wave inlet.
 #[test]
 fn open_boundary_zones_match_the_cpu() {
