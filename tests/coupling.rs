@@ -110,6 +110,15 @@ fn mismatched_constants_are_refused_naming_the_field() {
     let plain = scene().replace(r#"mode="coupled""#, r#"mode="wave""#);
     let m = refused_message(p.open_session(&plain, vec![], "x", Duration::from_secs(5)));
     assert!(m.contains("scene_xml"), "{m}");
+    // So is one that asks for the GPU, where sessions do not run yet (not run on the CPU
+    // silently instead).
+    let gpu = scene().replace(
+        "<execution>",
+        "<execution>\n        <surfzone>\n            <backend value=\"gpu\" />\n        </surfzone>",
+    );
+    assert_ne!(gpu, scene());
+    let m = refused_message(p.open_session(&gpu, vec![], "g", Duration::from_secs(5)));
+    assert!(m.contains("backend") && m.contains("CPU backend"), "{m}");
 }
 
 #[test]

@@ -25,6 +25,13 @@ pub enum Command {
 
 /// The constants a scene's session runs with, and its coupled zones' layouts.
 pub fn describe(scene: &Scene) -> Result<(pb::Constants, Vec<pb::ZoneLayout>), String> {
+    if let Some(b) = scene.backend.as_ref().filter(|b| b.name != "cpu") {
+        return Err(format!(
+            "<execution><surfzone><backend value=\"{}\">: coupling sessions run on the CPU backend \
+             (the GPU backend's zones take no peer's samples yet); remove the element or set value=\"cpu\"",
+            b.name
+        ));
+    }
     let inout = scene.inout.as_ref().ok_or(
         "the scene has no <inout> zones: a coupling session needs a zone with <imposevelocity mode=\"coupled\">",
     )?;
