@@ -110,15 +110,6 @@ fn mismatched_constants_are_refused_naming_the_field() {
     let plain = scene().replace(r#"mode="coupled""#, r#"mode="wave""#);
     let m = refused_message(p.open_session(&plain, vec![], "x", Duration::from_secs(5)));
     assert!(m.contains("scene_xml"), "{m}");
-    // So is one that asks for the GPU, where sessions do not run yet (not run on the CPU
-    // silently instead).
-    let gpu = scene().replace(
-        "<execution>",
-        "<execution>\n        <surfzone>\n            <backend value=\"gpu\" />\n        </surfzone>",
-    );
-    assert_ne!(gpu, scene());
-    let m = refused_message(p.open_session(&gpu, vec![], "g", Duration::from_secs(5)));
-    assert!(m.contains("backend") && m.contains("CPU backend"), "{m}");
 }
 
 #[test]
@@ -321,4 +312,51 @@ fn grpc_and_zenoh_windows_give_identical_runs() {
     assert_eq!(replayed.feedback[0].eta, last.feedback[0].eta);
     assert_eq!(replayed.feedback[0].u_surface, last.feedback[0].u_surface);
     assert_eq!(replayed.sph_steps, last.sph_steps);
+    gpu_session_answers_as_the_cpu(&srv.url(), &rec, &again);
+}
+
+/// A session on the GPU backend (the scene's `<execution><surfzone><backend value="gpu">`)
+/// answers the recording's first 8 windows (0.4 s) as the CPU's session did: the same steps
+/// per window within one (the backends' dt differ in the last bits, f32 on the device), and
+/// feedback within 1e-5 m in η and 1e-4 m/s in velocity: a thousandth of the wave's amplitude
+/// (0.01 m) and about 2e-3 of its orbital velocity (0.06 m/s), far below what SPH resolves, as
+/// the backends' particles part by f32 rounding only. Measured on lavapipe (2026-12-15): the
+/// same steps in every window, η within 5.4e-8 m, u and w within 2.1e-6 m/s.
+fn gpu_session_answers_as_the_cpu(url: &str, rec: &surfzone_client::replay::Recording, cpu: &[proto::WindowOutput]) {
+    let xml = scene().replace(
+        "<execution>",
+        "<execution>\n        <surfzone>\n            <backend value=\"gpu\" />\n        </surfzone>",
+    );
+    assert_ne!(xml, scene());
+    let parsed = surfzone_engine::Scene::from_xml(&xml, "gpu.xml").expect("scene");
+    if surfzone_tests::gpu_or_skip(&parsed).is_none() {
+        return;
+    }
+    let first = surfzone_client::replay::Recording {
+        handshake: rec.handshake.clone(),
+        windows: rec.windows[..8].to_vec(),
+    };
+    let gpu = surfzone_client::replay::replay(url, &xml, &first, Duration::from_secs(120)).expect("GPU replay");
+    assert_eq!(gpu.len(), 8);
+    for (k, (g, c)) in gpu.iter().zip(cpu).enumerate() {
+        assert!(
+            g.sph_steps.abs_diff(c.sph_steps) <= 1,
+            "window {k}: steps {} vs {}",
+            g.sph_steps,
+            c.sph_steps
+        );
+        let (fg, fc) = (&g.feedback[0], &c.feedback[0]);
+        let gap = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        let (de, du, dw) = (
+            gap(&fg.eta, &fc.eta),
+            gap(&fg.u_surface, &fc.u_surface),
+            gap(&fg.w_surface, &fc.w_surface),
+        );
+        let emax = fc.eta.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+        println!(
+            "window {k}: steps {} / {}, feedback gaps eta {de:.2e} m (largest {emax:.2e}), u {du:.2e}, w {dw:.2e} m/s",
+            g.sph_steps, c.sph_steps
+        );
+        assert!(de <= 1e-5 && du <= 1e-4 && dw <= 1e-4, "window {k}: {de} {du} {dw}");
+    }
 }

@@ -72,6 +72,24 @@ pub trait Backend {
         Vec::new()
     }
 
+    /// The open boundary zones, if the scene has any.
+    fn zones(&self) -> Option<&crate::inout::ZoneSet> {
+        None
+    }
+
+    /// Adds a coupling peer's samples to coupled zone `k` (`ZoneSet::push_coupled`).
+    fn push_coupled(&mut self, k: usize, samples: Vec<crate::inout::CoupledSample>) -> Result<(), String> {
+        let _ = (k, samples);
+        Err("the scene has no open boundary zones".into())
+    }
+
+    /// What SPH sees in front of zone `k` at distances `xi` from its plane now: [η, u_n, w] per
+    /// point (`ZoneSet::feedback`), on the cells of the last step's sort.
+    fn zone_feedback(&mut self, k: usize, xi: &[f64]) -> Result<Vec<[f64; 3]>, NumericalError> {
+        let _ = (k, xi);
+        Ok(Vec::new())
+    }
+
     /// Advances about `steps` time steps timing each group of kernels on the device itself
     /// (GPU timestamp queries), and returns the device time per group. Empty where the device
     /// cannot time kernels (the CPU's phases are in [`Backend::phase_times`]).

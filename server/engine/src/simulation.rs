@@ -797,6 +797,18 @@ impl crate::backend::Backend for Simulation {
         Simulation::zone_stats(self)
     }
 
+    fn zones(&self) -> Option<&crate::inout::ZoneSet> {
+        Simulation::zones(self)
+    }
+
+    fn push_coupled(&mut self, k: usize, samples: Vec<crate::inout::CoupledSample>) -> Result<(), String> {
+        Simulation::push_coupled(self, k, samples)
+    }
+
+    fn zone_feedback(&mut self, k: usize, xi: &[f64]) -> Result<Vec<[f64; 3]>, NumericalError> {
+        Ok(Simulation::zone_feedback(self, k, xi))
+    }
+
     fn phase_times(&self) -> Vec<(String, Duration)> {
         let mut phases = vec![
             ("sort".into(), self.timings.sort),

@@ -1431,6 +1431,45 @@ impl Backend for GpuSimulation {
         self.zones.as_ref().map_or_else(Vec::new, |z| z.set.stats.clone())
     }
 
+    fn zones(&self) -> Option<&surfzone_engine::inout::ZoneSet> {
+        self.zones.as_ref().map(|z| &z.set)
+    }
+
+    fn push_coupled(&mut self, k: usize, samples: Vec<surfzone_engine::inout::CoupledSample>) -> Result<(), String> {
+        match &mut self.zones {
+            Some(z) => z.set.push_coupled(k, samples),
+            None => Err("the scene has no open boundary zones".into()),
+        }
+    }
+
+    fn zone_feedback(&mut self, k: usize, xi: &[f64]) -> Result<Vec<[f64; 3]>, NumericalError> {
+        if self.zones.is_none() {
+            return Ok(Vec::new());
+        }
+        // The probe on a download of the device state, as the CPU's on its own (the cells of
+        // the last sort, the particles where the step left them).
+        let (p, cells, begin) = self.download(true).map_err(|e| self.device_error(e))?;
+        let sort = CellSort {
+            order: (0..p.len() as u32).collect(),
+            begin,
+            cell: cells,
+            slab: vec![0; p.len()],
+            n_cells: self.grid.n_cells(),
+            slabs: 1,
+        };
+        let probe = surfzone_engine::gauges::measure::Probe {
+            particles: &p,
+            grid: &self.grid,
+            sort: &sort,
+            h: self.consts.h,
+            mass_fluid: self.consts.mass_fluid,
+            three_d: self.consts.three_d,
+            domain_min_z: self.domain_min_z,
+        };
+        let z = self.zones.as_ref().expect("checked above");
+        Ok(z.set.feedback(k, xi, &probe))
+    }
+
     fn kernel_times(&mut self, steps: u32) -> Result<Vec<(String, Duration)>, NumericalError> {
         if !self.gpu.timestamps {
             return Ok(Vec::new());

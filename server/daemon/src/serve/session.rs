@@ -9,7 +9,7 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use surfzone_engine::gauges::{GaugeClock, GaugeValue};
 use surfzone_engine::inout::{CoupledSample, VelocityMode, ZsurfMode};
-use surfzone_engine::{Backend, Scene, Simulation};
+use surfzone_engine::{Backend, Scene};
 use surfzone_proto::v1 as pb;
 use tokio::sync::oneshot;
 use tonic::Status;
@@ -25,13 +25,6 @@ pub enum Command {
 
 /// The constants a scene's session runs with, and its coupled zones' layouts.
 pub fn describe(scene: &Scene) -> Result<(pb::Constants, Vec<pb::ZoneLayout>), String> {
-    if let Some(b) = scene.backend.as_ref().filter(|b| b.name != "cpu") {
-        return Err(format!(
-            "<execution><surfzone><backend value=\"{}\">: coupling sessions run on the CPU backend \
-             (the GPU backend's zones take no peer's samples yet); remove the element or set value=\"cpu\"",
-            b.name
-        ));
-    }
     let inout = scene.inout.as_ref().ok_or(
         "the scene has no <inout> zones: a coupling session needs a zone with <imposevelocity mode=\"coupled\">",
     )?;
@@ -157,21 +150,21 @@ struct Recorder {
 }
 
 impl Recorder {
-    fn sample(&mut self, scene: &Scene, sim: &mut Simulation) -> Vec<GaugeValue> {
+    fn sample(&mut self, scene: &Scene, sim: &mut dyn Backend) -> Result<Vec<GaugeValue>, String> {
         let t = sim.time();
         let due: Vec<usize> = (0..scene.gauges.len())
             .filter(|&i| self.clocks[i].compute_due(&scene.gauges[i].timing, t))
             .collect();
         if due.is_empty() {
-            return Vec::new();
+            return Ok(Vec::new());
         }
         let defs: Vec<_> = due.iter().map(|&i| scene.gauges[i].clone()).collect();
-        let values = Simulation::measure(sim, &defs);
+        let values = sim.measure(&defs).map_err(|e| e.to_string())?;
         // A session records every value it computes (the peer sees them per window too).
         for (k, &i) in due.iter().enumerate() {
             self.files[i].push(row(&scene.gauges[i], t, &values[k]));
         }
-        values
+        Ok(values)
     }
 
     fn next_due(&self, scene: &Scene) -> f64 {
@@ -262,12 +255,17 @@ pub fn describe_state(s: &pb::SessionState) -> String {
 fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::SessionState>) -> Result<(), String> {
     let scene = &cfg.scene;
     std::fs::create_dir_all(&cfg.out).map_err(|e| format!("{}: {e}", cfg.out.display()))?;
-    let mut sim = Simulation::new(scene)?;
+    // The scene's backend (`<execution><surfzone><backend>`), else the CPU.
+    let (choice, adapter) = match scene.backend.as_ref() {
+        Some(b) if b.name == "gpu" => (crate::backends::BackendChoice::Gpu, b.adapter.as_deref()),
+        _ => (crate::backends::BackendChoice::Cpu, None),
+    };
+    let mut sim = crate::backends::open_backend(scene, choice, adapter).map_err(|e| e.to_string())?;
     let mut rec = Recorder {
         files: scene.gauges.iter().map(|g| GaugeFile::new(&cfg.out, g)).collect(),
         clocks: vec![GaugeClock::new(); scene.gauges.len()],
     };
-    rec.sample(scene, &mut sim);
+    rec.sample(scene, sim.as_mut())?;
     let mut clock: Option<Clock> = None;
     let mut last: Option<Last> = None;
     let mut sph_seconds = 0.0;
@@ -319,7 +317,7 @@ fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::Se
                     continue;
                 }
                 update(state, |s| s.status = pb::SessionStatus::Running as i32);
-                match run_window(cfg, ck, &w, &mut sim, &mut rec) {
+                match run_window(cfg, ck, &w, sim.as_mut(), &mut rec) {
                     Ok(out) => {
                         sph_seconds += out.sph_seconds;
                         exchange_windows += 1;
@@ -352,20 +350,20 @@ fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::Se
                     }
                 });
                 rec.flush(scene)?;
-                write_summary(cfg, &sim, exchange_windows, sph_seconds, None)?;
+                write_summary(cfg, sim.as_ref(), exchange_windows, sph_seconds, None)?;
                 let _ = reply.send(state.lock().map(|s| s.clone()).unwrap_or_default());
                 return Ok(());
             }
         }
     };
     rec.flush(scene)?;
-    write_summary(cfg, &sim, exchange_windows, sph_seconds, outcome.as_ref().err())?;
+    write_summary(cfg, sim.as_ref(), exchange_windows, sph_seconds, outcome.as_ref().err())?;
     outcome
 }
 
 fn write_summary(
     cfg: &SessionConfig,
-    sim: &Simulation,
+    sim: &dyn Backend,
     windows: u64,
     sph_seconds: f64,
     error: Option<&String>,
@@ -564,7 +562,7 @@ fn run_window(
     cfg: &SessionConfig,
     ck: &Clock,
     w: &pb::WindowInput,
-    sim: &mut Simulation,
+    sim: &mut dyn Backend,
     rec: &mut Recorder,
 ) -> Result<pb::WindowOutput, String> {
     let scene = &cfg.scene;
@@ -590,7 +588,7 @@ fn run_window(
     while sim.time() < t_end {
         let until = rec.next_due(scene).min(t_end);
         Backend::advance(sim, until).map_err(|e| e.to_string())?;
-        let v = rec.sample(scene, sim);
+        let v = rec.sample(scene, sim)?;
         if !v.is_empty() {
             values = v;
         }
@@ -622,21 +620,18 @@ fn run_window(
             }
         })
         .collect();
-    let feedback = ck
-        .feedback
-        .iter()
-        .map(|f| {
-            let v = sim.zone_feedback(f.zone as usize, &f.xi);
-            pb::ZoneFeedback {
-                zone: f.zone,
-                tick: w.end_tick,
-                xi: f.xi.clone(),
-                eta: v.iter().map(|p| p[0]).collect(),
-                u_surface: v.iter().map(|p| p[1]).collect(),
-                w_surface: v.iter().map(|p| p[2]).collect(),
-            }
-        })
-        .collect();
+    let mut feedback = Vec::with_capacity(ck.feedback.len());
+    for f in &ck.feedback {
+        let v = sim.zone_feedback(f.zone as usize, &f.xi).map_err(|e| e.to_string())?;
+        feedback.push(pb::ZoneFeedback {
+            zone: f.zone,
+            tick: w.end_tick,
+            xi: f.xi.clone(),
+            eta: v.iter().map(|p| p[0]).collect(),
+            u_surface: v.iter().map(|p| p[1]).collect(),
+            w_surface: v.iter().map(|p| p[2]).collect(),
+        });
+    }
     let gauges = scene
         .gauges
         .iter()
