@@ -1038,9 +1038,9 @@ impl GpuSimulation {
         Ok(g.iter().map(|v| Vec3::new(v[0], v[1], v[2])).collect())
     }
 
-    /// The gauges measured on the host from a download of the device state, by the CPU's
-    /// `Probe`: the twin the device's gauge kernels are tested against.
-    pub fn measure_on_host(&self, gauges: &[GaugeDef]) -> Result<Vec<GaugeValue>, GpuError> {
+    /// The device state as host particles, with the particles marked for removal kept (as the
+    /// CPU's gauges see them), and the cells of the last sort as a host `CellSort` over them.
+    fn download_with_cells(&self) -> Result<(Particles, CellSort), GpuError> {
         let (p, cells, begin) = self.download(true)?;
         let sort = CellSort {
             order: (0..p.len() as u32).collect(),
@@ -1050,6 +1050,13 @@ impl GpuSimulation {
             n_cells: self.grid.n_cells(),
             slabs: 1,
         };
+        Ok((p, sort))
+    }
+
+    /// The gauges measured on the host from a download of the device state, by the CPU's
+    /// `Probe`: the twin the device's gauge kernels are tested against.
+    pub fn measure_on_host(&self, gauges: &[GaugeDef]) -> Result<Vec<GaugeValue>, GpuError> {
+        let (p, sort) = self.download_with_cells()?;
         let mut inputs = KernelInputs::default();
         if gauges.iter().any(|g| matches!(g.kind, GaugeKind::Force { .. })) {
             inputs.fill(&self.grid, &sort, &p, &self.consts.eos);
@@ -1448,15 +1455,7 @@ impl Backend for GpuSimulation {
         }
         // The probe on a download of the device state, as the CPU's on its own (the cells of
         // the last sort, the particles where the step left them).
-        let (p, cells, begin) = self.download(true).map_err(|e| self.device_error(e))?;
-        let sort = CellSort {
-            order: (0..p.len() as u32).collect(),
-            begin,
-            cell: cells,
-            slab: vec![0; p.len()],
-            n_cells: self.grid.n_cells(),
-            slabs: 1,
-        };
+        let (p, sort) = self.download_with_cells().map_err(|e| self.device_error(e))?;
         let probe = surfzone_engine::gauges::measure::Probe {
             particles: &p,
             grid: &self.grid,
