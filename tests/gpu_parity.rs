@@ -388,6 +388,10 @@ fn sort_kernels_match_their_cpu_twins() {
 /// The dam break with a paddle (mk 1) standing against the water column and oscillating
 /// (mvrectsinu, 2 Hz, 1 cm) into it.
 fn paddle_scene(step_algorithm: u8) -> Scene {
+    Scene::from_xml(&paddle_xml(step_algorithm), "paddle.xml").expect("scene")
+}
+
+fn paddle_xml(step_algorithm: u8) -> String {
     let paddle = r#"                    <setmkbound mk="1" />
                     <drawbox>
                         <boxfill>solid</boxfill>
@@ -410,10 +414,42 @@ fn paddle_scene(step_algorithm: u8) -> Scene {
         step_algorithm,
         ..Default::default()
     };
-    let xml = dam_break(0.2, 0.8, 0.01, None, &physics, 1.0, 1.0, "")
+    dam_break(0.2, 0.8, 0.01, None, &physics, 1.0, 1.0, "")
         .replace("                </mainlist>", paddle)
-        .replace("    </casedef>", motion);
-    Scene::from_xml(&xml, "paddle.xml").expect("scene")
+        .replace("    </casedef>", motion)
+}
+
+/// `DtAllParticles 1` on the device: the time step's |v|max is over every particle, the moving
+/// paddle's included. The rule takes max(c0, 10 |v|max) (`TimeStepRule::dt`), so the paddle is
+/// shaken at 120 Hz here, 7.5 m/s from t = 0, above c0/10 (5.6 m/s) while the fluid starts at
+/// rest: the CPU's three steps with the flag end at another time than without it (checked
+/// here to differ by more than 1e-5 relative), and the device's must end at the CPU's (1e-6,
+/// `one_step`), so a device that ignored the flag would fail.
+#[test]
+fn dt_all_particles_matches_cpu() {
+    let key = r#"<parameter key="RhopOutMin""#;
+    let fast = paddle_xml(2).replace(r#"<freq x="2" y="0" z="0" />"#, r#"<freq x="120" y="0" z="0" />"#);
+    assert!(fast.contains(key) && fast.contains(r#"<freq x="120""#));
+    let xml = fast.replace(
+        key,
+        &format!("<parameter key=\"DtAllParticles\" value=\"1\" />\n            {key}"),
+    );
+    let scene = Scene::from_xml(&xml, "paddle_dtall.xml").expect("scene");
+    let time_after_three = |s: &Scene| {
+        let mut c = Simulation::new(s).expect("cpu");
+        for _ in 0..3 {
+            c.step().expect("cpu step");
+        }
+        Backend::time(&c)
+    };
+    let without = Scene::from_xml(&fast, "paddle_fast.xml").expect("scene");
+    let (with, without) = (time_after_three(&scene), time_after_three(&without));
+    println!("three steps end at {with} s with the flag, {without} s without");
+    assert!(
+        (with - without).abs() > 1e-5 * without,
+        "the flag must change the time step here: {with} vs {without}"
+    );
+    one_step(&scene, "paddle, DtAllParticles");
 }
 
 /// Moving boundaries on the device, many steps per submission: after three steps every field
