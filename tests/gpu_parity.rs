@@ -540,13 +540,6 @@ fn gauge_kernels_match_their_cpu_twin() {
     }
 }
 
-fn example(name: &str) -> String {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples/scenes")
-        .join(name);
-    std::fs::read_to_string(path).expect("example scene")
-}
-
 /// Each zone's counts: created, removed, into the fluid, out of it.
 fn zone_counts(b: &dyn Backend) -> Vec<[u64; 4]> {
     b.zone_stats()
@@ -623,7 +616,7 @@ fn zones_follow_the_cpu(scene: &Scene, steps: usize, tol: [f64; 3], label: &str)
 /// In those 600 steps 15 particles crossed each zone of the current and 16 the wave inlet.
 #[test]
 fn open_boundary_zones_match_the_cpu() {
-    let current = example("inout_current.xml");
+    let current = surfzone_tests::example_scene("inout_current.xml");
     let s = Scene::from_xml(&current, "inout_current.xml").expect("scene");
     let tol = [1e-5, 1e-3, 1e-2];
     let counts = zones_follow_the_cpu(&s, 600, tol, "current");

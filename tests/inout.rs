@@ -7,13 +7,6 @@ use surfzone_engine::Scene;
 use surfzone_engine::Simulation;
 use surfzone_engine::particles::Kind;
 
-fn example(name: &str) -> String {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../examples/scenes")
-        .join(name);
-    std::fs::read_to_string(path).expect("example scene")
-}
-
 fn scene(xml: &str) -> Scene {
     match Scene::from_xml(xml, "inout.xml") {
         Ok(s) => s,
@@ -48,7 +41,7 @@ fn flux(sim: &mut Simulation, xm: f64, w: f64, mass: f64) -> f64 {
 ///   are the initial ones plus those created minus those removed, zone by zone.
 #[test]
 fn uniform_current_through_the_box() {
-    let s = scene(&example("inout_current.xml"));
+    let s = scene(&surfzone_tests::example_scene("inout_current.xml"));
     assert_eq!(s.inout.as_ref().map(|d| d.zones.len()), Some(2));
     let buffers0 = s.particles.kind.iter().filter(|k| **k == Kind::Buffer).count();
     assert_eq!(buffers0, 2 * 6 * 15, "6 layers of 15 rows below zsurf at each zone");
@@ -65,7 +58,7 @@ fn uniform_current_through_the_box() {
 #[test]
 fn current_from_gridveldata() {
     use surfzone_engine::inout::ZoneInput;
-    let xml = example("inout_current.xml").replacen(
+    let xml = surfzone_tests::example_scene("inout_current.xml").replacen(
         "<imposevelocity mode=\"0\">\n                        <velocity v=\"0.2\" />",
         "<imposevelocity mode=\"3\">\n<gridveldata file=\"grid.csv\" />\n<gridposzero x=\"-0.14\" z=\"0.01\" />",
         1,
@@ -203,7 +196,7 @@ fn current_holds(s: &Scene, what: &str) {
 /// still-water behaviour and not the zones'.
 #[test]
 fn still_box_between_closed_zones() {
-    let xml = example("inout_current.xml")
+    let xml = surfzone_tests::example_scene("inout_current.xml")
         .replace("<velocity v=\"0.2\" />", "<velocity v=\"0\" />")
         .replace(
             "<velocity v=\"-0.2\" comment=\"Along the inward direction (-x): outflow\" />",
@@ -277,7 +270,7 @@ fn absorbing_gauges_are_zeroed_on_still_water() {
 /// Bad zones are errors naming the element and the rule.
 #[test]
 fn bad_zones_are_refused() {
-    let base = example("inout_current.xml");
+    let base = surfzone_tests::example_scene("inout_current.xml");
     let e = err(&base.replacen("<layers value=\"6\" />", "", 1));
     assert!(e.contains("<layers>"), "{e}");
     let e = err(&base.replacen("<direction x=\"1\" z=\"0\" />", "<direction x=\"1\" z=\"1\" />", 1));
@@ -345,7 +338,7 @@ fn bad_zones_are_refused() {
 #[test]
 fn wave_zones() {
     use surfzone_engine::inout::{VelocityMode, ZoneInput};
-    let base = example("inout_current.xml");
+    let base = surfzone_tests::example_scene("inout_current.xml");
     let inlet = base.replacen(
         "<imposevelocity mode=\"0\">\n                        <velocity v=\"0.2\" />",
         "<imposevelocity mode=\"wave\">\n<wave theory=\"airy\" height=\"0.04\" period=\"1.2\" depth=\"0.3\" swl=\"0.31\" ramp=\"0\" />",
@@ -401,7 +394,7 @@ fn wave_zones() {
 fn stream_function_wave_zones() {
     use surfzone_engine::inout::ZoneInput;
     use surfzone_engine::waves::stream::{Given, StreamWave};
-    let base = example("inout_current.xml").replacen(
+    let base = surfzone_tests::example_scene("inout_current.xml").replacen(
         "<imposezsurf mode=\"0\">\n                        <zsurf value=\"0.31\" />\n                    </imposezsurf>",
         "<imposezsurf mode=\"wave\" />",
         1,

@@ -10,6 +10,14 @@ pub fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// The text of a bundled example scene, `examples/scenes/<name>`.
+pub fn example_scene(name: &str) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples/scenes")
+        .join(name);
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
 /// A small 2D dam break (column 0.2 m × 0.4 m, tank 0.8 m) at dp = 0.01: about 1100 particles.
 pub fn small_dam_break(time_max: f64, gauges: &str) -> String {
     surfzone_server::scenes::dam_break(

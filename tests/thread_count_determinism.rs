@@ -79,11 +79,7 @@ fn one_two_and_three_threads_agree_bit_for_bit() {
 /// velocity and density extrapolated from the fluid at ghost nodes, over 1000 steps each.
 #[test]
 fn zones_agree_bit_for_bit_for_any_thread_count() {
-    let current = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../examples/scenes/inout_current.xml"
-    ))
-    .expect("example scene");
+    let current = surfzone_tests::example_scene("inout_current.xml");
     let outlet = "<imposevelocity mode=\"0\">\n                        <velocity v=\"-0.2\" comment=\"Along the inward direction (-x): outflow\" />\n                    </imposevelocity>\n                    <imposerhop mode=\"1\" />";
     assert!(current.contains(outlet));
     let extrapolated = current.replace(outlet, "<imposevelocity mode=\"2\" />\n<imposerhop mode=\"2\" />");

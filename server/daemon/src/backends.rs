@@ -23,6 +23,27 @@ impl BackendChoice {
     }
 }
 
+/// The backend and adapter a run uses: `backend` and `adapter` (the command line's), else the
+/// scene's `<execution><surfzone><backend>`, else the CPU. A backend other than the scene's
+/// drops the scene's adapter.
+pub fn backend_for(
+    scene: &Scene,
+    backend: Option<BackendChoice>,
+    adapter: Option<String>,
+) -> (BackendChoice, Option<String>) {
+    let asked = scene.backend.as_ref();
+    let from_scene = match asked.map(|b| b.name.as_str()) {
+        Some("gpu") => Some(BackendChoice::Gpu),
+        Some(_) => Some(BackendChoice::Cpu),
+        None => None,
+    };
+    let choice = backend.or(from_scene).unwrap_or(BackendChoice::Cpu);
+    let scene_adapter = asked
+        .filter(|_| from_scene == Some(choice))
+        .and_then(|b| b.adapter.clone());
+    (choice, adapter.or(scene_adapter))
+}
+
 /// Opens `scene` on the chosen backend. A missing adapter or an exceeded device limit is an
 /// error naming what is missing.
 pub fn open_backend(scene: &Scene, choice: BackendChoice, adapter: Option<&str>) -> Result<Box<dyn Backend>, CliError> {

@@ -150,23 +150,6 @@ pub fn run_scene(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Summary
     tracing::subscriber::with_default(subscriber, || pool.install(|| run_loop(scene, out, opts, threads)))
 }
 
-/// The backend and adapter a run uses: `--backend` and `--adapter`, else the scene's
-/// `<execution><surfzone><backend>`, else the CPU. A command-line backend other than the
-/// scene's drops the scene's adapter.
-fn backend_for(scene: &Scene, opts: &RunOptions) -> (BackendChoice, Option<String>) {
-    let asked = scene.backend.as_ref();
-    let from_scene = match asked.map(|b| b.name.as_str()) {
-        Some("gpu") => Some(BackendChoice::Gpu),
-        Some(_) => Some(BackendChoice::Cpu),
-        None => None,
-    };
-    let choice = opts.backend.or(from_scene).unwrap_or(BackendChoice::Cpu);
-    let scene_adapter = asked
-        .filter(|_| from_scene == Some(choice))
-        .and_then(|b| b.adapter.clone());
-    (choice, opts.adapter.clone().or(scene_adapter))
-}
-
 fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Result<Summary, CliError> {
     let wall = Instant::now();
     let p = &scene.params;
@@ -177,7 +160,7 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
     for path in crate::waves::save_paddle_files(scene, out)? {
         tracing::info!(file = %path.display(), "wavemaker series written");
     }
-    let (choice, adapter) = backend_for(scene, opts);
+    let (choice, adapter) = crate::backends::backend_for(scene, opts.backend, opts.adapter.clone());
     let mut sim = open_backend(scene, choice, adapter.as_deref())?;
     tracing::info!(backend = sim.backend_name(), device = %sim.device_name(), "backend");
     let eos = sim.constants().eos;

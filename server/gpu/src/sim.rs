@@ -238,7 +238,7 @@ impl GpuSimulation {
         let rule = TimeStepRule::of_scene(scene);
         let parts = &scene.particles;
         let n = parts.len();
-        let zone_set = surfzone_engine::inout::ZoneSet::of_scene(scene, &SphConstants::of_scene(scene));
+        let zone_set = surfzone_engine::inout::ZoneSet::of_scene(scene, &consts);
         // Open boundary zones append particles at the end of the arrays and leave the ones they
         // remove for the next sort: room for the box to hold twice its particles.
         let n_cap = if zone_set.is_some() { 2 * n + 1024 } else { n.max(1) } as u32;

@@ -256,11 +256,8 @@ fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::Se
     let scene = &cfg.scene;
     std::fs::create_dir_all(&cfg.out).map_err(|e| format!("{}: {e}", cfg.out.display()))?;
     // The scene's backend (`<execution><surfzone><backend>`), else the CPU.
-    let (choice, adapter) = match scene.backend.as_ref() {
-        Some(b) if b.name == "gpu" => (crate::backends::BackendChoice::Gpu, b.adapter.as_deref()),
-        _ => (crate::backends::BackendChoice::Cpu, None),
-    };
-    let mut sim = crate::backends::open_backend(scene, choice, adapter).map_err(|e| e.to_string())?;
+    let (choice, adapter) = crate::backends::backend_for(scene, None, None);
+    let mut sim = crate::backends::open_backend(scene, choice, adapter.as_deref()).map_err(|e| e.to_string())?;
     let mut rec = Recorder {
         files: scene.gauges.iter().map(|g| GaugeFile::new(&cfg.out, g)).collect(),
         clocks: vec![GaugeClock::new(); scene.gauges.len()],
