@@ -552,14 +552,21 @@ fn zone_counts(b: &dyn Backend) -> Vec<[u64; 4]> {
 /// `scene`: the same zone events, the same particles (ids, kinds), the same fluid mass, and
 /// positions (from the domain's corner), velocities and densities (ρ − ρ0) by id within
 /// `tol` of the largest. Returns the zones' counts.
-fn zones_follow_the_cpu(scene: &Scene, steps: usize, tol: [f64; 3], label: &str) -> Vec<[u64; 4]> {
-    let Some(mut g) = gpu(scene) else { return Vec::new() };
+fn zones_follow_the_cpu(scene: &Scene, steps: usize, tol: [f64; 3], label: &str, room: Option<u32>) -> Vec<[u64; 4]> {
+    let Some(mut g) = surfzone_tests::gpu_with_room_or_skip(scene, room) else {
+        return Vec::new();
+    };
+    let capacity = g.capacity();
     let mut c = Simulation::new(scene).expect("cpu");
     for _ in 0..steps {
         c.step().expect("cpu step");
         g.advance(0.0).expect("gpu step");
     }
     assert_eq!(c.steps(), g.steps());
+    if room == Some(0) {
+        assert!(g.capacity() > capacity, "{label}: the arrays were to grow");
+        println!("{label}: the GPU's arrays grew from {capacity} to {}", g.capacity());
+    }
     let counts = zone_counts(&c);
     println!("{label}: zone counts (created, removed, to fluid, from fluid) {counts:?}");
     assert_eq!(
@@ -614,12 +621,15 @@ fn zones_follow_the_cpu(scene: &Scene, steps: usize, tol: [f64; 3], label: &str)
 /// Verlet; Symplectic gave 6.7e-7, 2.7e-4 and 2.7e-3, the density at the bed under the
 /// extrapolated outlet).
 /// In those 600 steps 15 particles crossed each zone of the current and 16 the wave inlet.
+/// The wave box's GPU run starts with arrays that hold only its own particles, so its first
+/// refill makes them grow (`GpuSimulation::grow`: the arrays and their contents copied to
+/// larger ones on the device), and it must still follow the CPU.
 #[test]
 fn open_boundary_zones_match_the_cpu() {
     let current = surfzone_tests::example_scene("inout_current.xml");
     let s = Scene::from_xml(&current, "inout_current.xml").expect("scene");
     let tol = [1e-5, 1e-3, 1e-2];
-    let counts = zones_follow_the_cpu(&s, 600, tol, "current");
+    let counts = zones_follow_the_cpu(&s, 600, tol, "current", None);
     if counts.is_empty() {
         return;
     }
@@ -642,6 +652,6 @@ fn open_boundary_zones_match_the_cpu() {
             "<parameter key=\"StepAlgorithm\" value=\"1\" />",
         );
     let s = Scene::from_xml(&waves, "inout_waves.xml").expect("scene");
-    let counts = zones_follow_the_cpu(&s, 600, tol, "wave inlet, extrapolated outlet");
+    let counts = zones_follow_the_cpu(&s, 600, tol, "wave inlet, extrapolated outlet", Some(0));
     assert!(counts[0][0] > 0 && counts[0][2] > 0, "{counts:?}");
 }

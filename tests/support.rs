@@ -35,7 +35,13 @@ pub fn small_dam_break(time_max: f64, gauges: &str) -> String {
 /// The GPU backend for `scene`, or None (with the reason printed) where this machine has no
 /// adapter — except where SURFZONE_REQUIRE_GPU is set (CI), where a missing adapter fails.
 pub fn gpu_or_skip(scene: &surfzone_engine::Scene) -> Option<surfzone_gpu::GpuSimulation> {
-    match surfzone_gpu::GpuSimulation::new(scene, None) {
+    gpu_with_room_or_skip(scene, None)
+}
+
+/// As [`gpu_or_skip`], with the arrays' room before they first grow
+/// (`GpuSimulation::with_room`).
+pub fn gpu_with_room_or_skip(scene: &surfzone_engine::Scene, room: Option<u32>) -> Option<surfzone_gpu::GpuSimulation> {
+    match surfzone_gpu::GpuSimulation::with_room(scene, None, room) {
         Ok(g) => Some(g),
         Err(surfzone_gpu::GpuError::NoAdapter(m)) if std::env::var_os("SURFZONE_REQUIRE_GPU").is_none() => {
             eprintln!("skipping the GPU test: {m}");

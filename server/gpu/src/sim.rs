@@ -44,7 +44,11 @@ fn motion_samples(steps: u32) -> u32 {
 const WG: u32 = 128;
 
 struct Buffers {
-    _params: wgpu::Buffer,
+    /// Every buffer of bind group 0 in binding order, each with its bytes per particle (0:
+    /// not sized by the particle count), so that [`GpuSimulation::grow`] can enlarge the
+    /// particle arrays. The named fields below are the same buffers.
+    bound: Vec<(wgpu::Buffer, u64)>,
+    params: wgpu::Buffer,
     state: wgpu::Buffer,
     posc: wgpu::Buffer,
     cell: wgpu::Buffer,
@@ -224,6 +228,22 @@ fn readback_buffer(device: &wgpu::Device, bytes: u64) -> wgpu::Buffer {
     })
 }
 
+fn bind_all(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, bound: &[(wgpu::Buffer, u64)]) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = bound
+        .iter()
+        .enumerate()
+        .map(|(i, (buf, _))| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: buf.as_entire_binding(),
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("surfzone"),
+        layout,
+        entries: &entries,
+    })
+}
+
 fn groups(n: u32, per: u32) -> (u32, u32) {
     let g = n.div_ceil(per).max(1);
     if g <= 65535 { (g, 1) } else { (65535, g.div_ceil(65535)) }
@@ -232,6 +252,13 @@ fn groups(n: u32, per: u32) -> (u32, u32) {
 impl GpuSimulation {
     /// Uploads a scene to the adapter `adapter` (see [`context::open`]).
     pub fn new(scene: &Scene, adapter: Option<&str>) -> Result<GpuSimulation, GpuError> {
+        GpuSimulation::with_room(scene, adapter, None)
+    }
+
+    /// As [`GpuSimulation::new`], with the arrays holding `room` particles beyond the scene's
+    /// before they first grow (default: with open boundary zones, the scene's count and 1024
+    /// more; without, none, as nothing adds particles).
+    pub fn with_room(scene: &Scene, adapter: Option<&str>, room: Option<u32>) -> Result<GpuSimulation, GpuError> {
         let p = &scene.params;
         let consts = SphConstants::of_scene(scene);
         let grid = scene.grid();
@@ -240,8 +267,14 @@ impl GpuSimulation {
         let n = parts.len();
         let zone_set = surfzone_engine::inout::ZoneSet::of_scene(scene, &consts);
         // Open boundary zones append particles at the end of the arrays and leave the ones they
-        // remove for the next sort: room for the box to hold twice its particles.
-        let n_cap = if zone_set.is_some() { 2 * n + 1024 } else { n.max(1) } as u32;
+        // remove for the next sort: room for the box to hold twice its particles before the
+        // arrays grow (`grow`).
+        let room = match (&zone_set, room) {
+            (None, _) => 0,
+            (Some(_), Some(r)) => r as usize,
+            (Some(_), None) => n + 1024,
+        };
+        let n_cap = (n + room).max(1) as u32;
         let n_cells = grid.n_cells();
         let n_bins = 2 * n_cells as u64 + 1;
         if n_bins > u32::MAX as u64 / 2 {
@@ -300,7 +333,7 @@ impl GpuSimulation {
         let prm = d.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("params"),
             contents: bytemuck::bytes_of(&params),
-            usage: wgpu::BufferUsages::UNIFORM,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let state = init(d, "state", bytemuck::bytes_of(&state0));
         // Sized for n_cap particles, the first n filled.
@@ -359,53 +392,48 @@ impl GpuSimulation {
         let nopen = storage(d, "nopen", if consts.no_penetration { n64 * 16 } else { 16 });
         let shifting = p.shifting != Shifting::Off;
         let shift = storage(d, "shift", if shifting { n64 * 16 } else { 16 });
-        let all = [
-            &prm,
-            &state,
-            &posc_buf,
-            &cell_buf,
-            &velrho_buf,
-            &ident_buf,
-            &prev,
-            &posc_b,
-            &cell_b,
-            &velrho_b,
-            &ident_b,
-            &prev_b,
-            &pre_posc,
-            &pre_velrho,
-            &ace,
-            &red,
-            &keys,
-            &ranks,
-            &counts,
-            &begin,
-            &order,
-            &sums,
-            &partials,
-            &records,
-            &excluded,
-            &motion,
-            &damping,
-            &ghost,
-            &nopen,
-            &shift,
+        // Binding order, as the kernels declare them (kernels.rs), with bytes per particle.
+        let per_excluded = if zone_set.is_some() {
+            std::mem::size_of::<Excluded>() as u64
+        } else {
+            0
+        };
+        let bound: Vec<(wgpu::Buffer, u64)> = vec![
+            (prm.clone(), 0),
+            (state.clone(), 0),
+            (posc_buf.clone(), 16),
+            (cell_buf.clone(), 4),
+            (velrho_buf.clone(), 16),
+            (ident_buf.clone(), 8),
+            (prev, 16),
+            (posc_b, 16),
+            (cell_b, 4),
+            (velrho_b, 16),
+            (ident_b, 8),
+            (prev_b, 16),
+            (pre_posc, 16),
+            (pre_velrho, 16),
+            (ace, 16),
+            (red, 16),
+            (keys.clone(), 4),
+            (ranks, 4),
+            (counts.clone(), 0),
+            (begin.clone(), 0),
+            (order, 4),
+            (sums, 0),
+            (partials, 0),
+            (records.clone(), 0),
+            (excluded.clone(), per_excluded),
+            (motion.clone(), 0),
+            (damping, 0),
+            (ghost.clone(), 0),
+            (nopen, if consts.no_penetration { 16 } else { 0 }),
+            (shift, if shifting { 16 } else { 0 }),
         ];
-        let entries: Vec<wgpu::BindGroupEntry> = all
-            .iter()
-            .enumerate()
-            .map(|(i, buf)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource: buf.as_entire_binding(),
-            })
-            .collect();
-        let bind = d.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("surfzone"),
-            layout: &k.layout,
-            entries: &entries,
-        });
+        let bind = bind_all(d, &k.layout, &bound);
         let b = Buffers {
-            _params: prm,
+            bound,
+            params: prm,
             state,
             posc: posc_buf,
             cell: cell_buf,
@@ -486,6 +514,65 @@ impl GpuSimulation {
     /// twice the capacity). A batch's sorts only ever shrink the count.
     fn live(&self) -> u32 {
         self.state.n.max(1)
+    }
+
+    /// The particles the arrays hold before they must grow.
+    pub fn capacity(&self) -> u32 {
+        self.n_cap
+    }
+
+    /// Enlarges the particle arrays to hold at least `need` particles, for open boundary zones
+    /// that bring in more fluid than they let out. Each array sized by the particle count is
+    /// replaced by one of twice its capacity, or of `need` and 1024 more where that is larger,
+    /// with its contents copied over on the device, and the bind groups are made again. The
+    /// kernels stay as they are: each runs over the particles in the arrays, not over their
+    /// capacity, and the time step's reduction strides over however many there are, so a run
+    /// that grows gives the same results as one that had the room from the start.
+    fn grow(&mut self, need: u64) -> Result<(), GpuError> {
+        let limits = &self.gpu.limits;
+        let per_binding = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
+        let widest = self
+            .b
+            .bound
+            .iter()
+            .map(|(_, per)| *per)
+            .chain([std::mem::size_of::<crate::layout::ZoneRec>() as u64])
+            .max()
+            .unwrap_or(16);
+        let most = (per_binding / widest).min(u32::MAX as u64);
+        let cap = (2 * self.n_cap as u64).max(need + 1024).min(most);
+        if cap < need {
+            return Err(GpuError::Limit(format!(
+                "the open boundary zones need room for {need} particles, and adapter {} holds at most                  {most} in an array ({:.1} MiB per binding); the box takes in far more fluid than it                  lets out: run it with --backend cpu",
+                self.gpu.info.name,
+                per_binding as f64 / 1048576.0
+            )));
+        }
+        let mut enc = self.encoder();
+        let d = &self.gpu.device;
+        for (buf, per) in &mut self.b.bound {
+            if *per > 0 {
+                let grown = storage(d, "grown", cap * *per);
+                enc.copy_buffer_to_buffer(buf, 0, &grown, 0, buf.size());
+                *buf = grown;
+            }
+        }
+        // Params.n_cap, the uniform block's first field (the kernels do not read it).
+        self.gpu
+            .queue
+            .write_buffer(&self.b.params, 0, bytemuck::bytes_of(&(cap as u32)));
+        self.gpu.queue.submit([enc.finish()]);
+        let b = &mut self.b;
+        let slot = |i: usize| b.bound[i].0.clone();
+        (b.posc, b.cell, b.velrho, b.ident, b.keys, b.excluded) =
+            (slot(2), slot(3), slot(4), slot(5), slot(16), slot(24));
+        b.bind = bind_all(d, &self.k.layout, &b.bound);
+        if let Some(z) = &mut self.zones {
+            z.resize(d, &self.k.zone_layout, cap as u32);
+        }
+        tracing::info!(from = self.n_cap, to = cap, "the GPU's particle arrays grew");
+        self.n_cap = cap as u32;
+        Ok(())
     }
 
     fn dispatch(&self, pass: &mut wgpu::ComputePass, pipe: &wgpu::ComputePipeline, n: u32, per: u32) {

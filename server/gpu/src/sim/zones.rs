@@ -41,6 +41,7 @@ use wgpu::util::DeviceExt;
 /// the last selection.
 pub(super) struct DeviceZones {
     pub set: ZoneSet,
+    table: wgpu::Buffer,
     rec: wgpu::Buffer,
     ctl: wgpu::Buffer,
     bind: wgpu::BindGroup,
@@ -83,40 +84,17 @@ impl DeviceZones {
             contents: bytemuck::cast_slice(&slabs),
             usage,
         });
-        // A selection holds at most every particle, and a write set at most every particle
-        // the arrays can hold.
-        let rec = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("zone records"),
-            size: n_cap.max(1) as u64 * std::mem::size_of::<ZoneRec>() as u64,
-            usage,
-            mapped_at_creation: false,
-        });
+        let rec = records(device, n_cap);
         let ctl = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("zone counts"),
             size: 16,
             usage,
             mapped_at_creation: false,
         });
-        let bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("zones"),
-            layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: table.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: rec.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: ctl.as_entire_binding(),
-                },
-            ],
-        });
+        let bind = zone_group(device, layout, [&table, &rec, &ctl]);
         DeviceZones {
             set,
+            table,
             rec,
             ctl,
             bind,
@@ -126,12 +104,47 @@ impl DeviceZones {
         }
     }
 
+    /// New records for arrays of `n_cap` particles (after they grew; the records hold nothing
+    /// between a step's zone update and the next).
+    pub fn resize(&mut self, device: &wgpu::Device, layout: &wgpu::BindGroupLayout, n_cap: u32) {
+        self.rec = records(device, n_cap);
+        self.bind = zone_group(device, layout, [&self.table, &self.rec, &self.ctl]);
+    }
+
     /// Drops the copy of the last selection (after a sort outside the step loop, which
     /// reorders the arrays): the next impose selects again.
     pub fn forget_copy(&mut self) {
         self.local = None;
         self.selected = None;
     }
+}
+
+/// The zones' records: a selection holds at most every particle, and a write set at most
+/// every particle the arrays can hold.
+fn records(device: &wgpu::Device, n_cap: u32) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("zone records"),
+        size: n_cap.max(1) as u64 * std::mem::size_of::<ZoneRec>() as u64,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+/// Bind group 1 of the zones' kernels: the slabs, the records, the counts.
+fn zone_group(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, bufs: [&wgpu::Buffer; 3]) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = bufs
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("zones"),
+        layout,
+        entries: &entries,
+    })
 }
 
 /// `p` sorted by cell for the impose's neighbour sums (particles outside the grid dropped, as
@@ -286,12 +299,7 @@ impl GpuSimulation {
         let n_dev = self.state.n;
         let n_new = n_dev as u64 + changes.appended as u64;
         if n_new > self.n_cap as u64 {
-            return Err(self.device_error(GpuError::Limit(format!(
-                "the open boundary zones have filled the GPU's particle arrays ({} particles: twice the \
-                 scene's, and 1024 more); the box takes in far more fluid than it lets out: run it with \
-                 --backend cpu, whose arrays grow",
-                self.n_cap
-            ))));
+            self.grow(n_new).map_err(|e| self.device_error(e))?;
         }
         let mut removed = vec![false; before.len()];
         for &j in &changes.remove {
