@@ -12,7 +12,7 @@
 //!     [--coefh 1.2] [--outlet-density hydrostatic|extrapolated|linear] [--outlet-gauge-dp 8]
 //!     [--inlet wave|coupled-linear|coupled-wheeler] [--return-current] [--inlet-density-linear]
 //!     [--bed dbc|mdbc2] [--coefsound 10] [--profile]
-//!     [--period 1.3] [--height 0.05] [--depth 0.3] [--inlet-absorbing true|false] [--ddt 1|2]
+//!     [--period 1.3] [--height 0.05] [--depth 0.3] [--inlet-absorbing true|false] [--ddt 0|1|2] [--ddt-value 0.1]
 //!     [--velocity] [--theory airy|stokes2] [--cfl 0.2] [--shifting MODE[:TFS]]
 //!     [--inlet-gauge-dp 5]
 //! ```
@@ -55,6 +55,7 @@ fn main() -> Result<(), String> {
     let mut theory = "airy".to_string();
     let mut depth = 0.3;
     let mut ddt: Option<String> = None;
+    let mut ddt_value: Option<String> = None;
     let mut cfl: Option<String> = None;
     let mut shifting: Option<String> = None;
     let mut inlet_gauge_dp: Option<String> = None;
@@ -78,6 +79,7 @@ fn main() -> Result<(), String> {
             "--theory" => theory = value()?,
             "--depth" => depth = value()?.parse().map_err(|e| format!("--depth: {e}"))?,
             "--ddt" => ddt = Some(value()?),
+            "--ddt-value" => ddt_value = Some(value()?),
             "--cfl" => cfl = Some(value()?),
             "--shifting" => shifting = Some(value()?),
             "--inlet-gauge-dp" => inlet_gauge_dp = Some(value()?),
@@ -134,6 +136,12 @@ fn main() -> Result<(), String> {
         rewrite(
             r#"<parameter key="DensityDT" value="2" />"#,
             format!(r#"<parameter key="DensityDT" value="{d}" />"#),
+        )?;
+    }
+    if let Some(d) = ddt_value {
+        rewrite(
+            r#"<parameter key="DensityDTvalue" value="0.1" />"#,
+            format!(r#"<parameter key="DensityDTvalue" value="{d}" />"#),
         )?;
     }
     if let Some(c) = cfl {
