@@ -46,25 +46,44 @@ const WG: u32 = 128;
 struct Buffers {
     /// Every buffer of bind group 0 in binding order, each with its bytes per particle (0:
     /// not sized by the particle count), so that [`GpuSimulation::grow`] can enlarge the
-    /// particle arrays. The named fields below are the same buffers.
+    /// particle arrays. The named fields below are buffers it never replaces; the particle
+    /// arrays the host reads are reached by their binding ([`Buffers::posc`] and the rest).
     bound: Vec<(wgpu::Buffer, u64)>,
     params: wgpu::Buffer,
     state: wgpu::Buffer,
-    posc: wgpu::Buffer,
-    cell: wgpu::Buffer,
-    velrho: wgpu::Buffer,
-    ident: wgpu::Buffer,
-    keys: wgpu::Buffer,
     counts: wgpu::Buffer,
     begin: wgpu::Buffer,
     records: wgpu::Buffer,
-    excluded: wgpu::Buffer,
     motion: wgpu::Buffer,
     /// mDBC ghost vectors by particle id (one zero entry with DBC).
     ghost: wgpu::Buffer,
     /// Read-back of the state and a batch's records, reused every batch.
     staging: wgpu::Buffer,
     bind: wgpu::BindGroup,
+}
+
+impl Buffers {
+    fn binding(&self, i: usize) -> &wgpu::Buffer {
+        &self.bound[i].0
+    }
+    fn posc(&self) -> &wgpu::Buffer {
+        self.binding(2)
+    }
+    fn cell(&self) -> &wgpu::Buffer {
+        self.binding(3)
+    }
+    fn velrho(&self) -> &wgpu::Buffer {
+        self.binding(4)
+    }
+    fn ident(&self) -> &wgpu::Buffer {
+        self.binding(5)
+    }
+    fn keys(&self) -> &wgpu::Buffer {
+        self.binding(16)
+    }
+    fn excluded(&self) -> &wgpu::Buffer {
+        self.binding(24)
+    }
 }
 
 /// The stages of a step, as `kernel_times` reports them.
@@ -228,20 +247,30 @@ fn readback_buffer(device: &wgpu::Device, bytes: u64) -> wgpu::Buffer {
     })
 }
 
-fn bind_all(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, bound: &[(wgpu::Buffer, u64)]) -> wgpu::BindGroup {
-    let entries: Vec<wgpu::BindGroupEntry> = bound
-        .iter()
+/// A bind group of `bufs`, bound whole in order from binding 0.
+fn bind_in_order<'a>(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    label: &str,
+    bufs: impl IntoIterator<Item = &'a wgpu::Buffer>,
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = bufs
+        .into_iter()
         .enumerate()
-        .map(|(i, (buf, _))| wgpu::BindGroupEntry {
+        .map(|(i, buf)| wgpu::BindGroupEntry {
             binding: i as u32,
             resource: buf.as_entire_binding(),
         })
         .collect();
     device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("surfzone"),
+        label: Some(label),
         layout,
         entries: &entries,
     })
+}
+
+fn bind_all(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, bound: &[(wgpu::Buffer, u64)]) -> wgpu::BindGroup {
+    bind_in_order(device, layout, "surfzone", bound.iter().map(|(buf, _)| buf))
 }
 
 fn groups(n: u32, per: u32) -> (u32, u32) {
@@ -401,10 +430,10 @@ impl GpuSimulation {
         let bound: Vec<(wgpu::Buffer, u64)> = vec![
             (prm.clone(), 0),
             (state.clone(), 0),
-            (posc_buf.clone(), 16),
-            (cell_buf.clone(), 4),
-            (velrho_buf.clone(), 16),
-            (ident_buf.clone(), 8),
+            (posc_buf, 16),
+            (cell_buf, 4),
+            (velrho_buf, 16),
+            (ident_buf, 8),
             (prev, 16),
             (posc_b, 16),
             (cell_b, 4),
@@ -415,7 +444,7 @@ impl GpuSimulation {
             (pre_velrho, 16),
             (ace, 16),
             (red, 16),
-            (keys.clone(), 4),
+            (keys, 4),
             (ranks, 4),
             (counts.clone(), 0),
             (begin.clone(), 0),
@@ -423,7 +452,7 @@ impl GpuSimulation {
             (sums, 0),
             (partials, 0),
             (records.clone(), 0),
-            (excluded.clone(), per_excluded),
+            (excluded, per_excluded),
             (motion.clone(), 0),
             (damping, 0),
             (ghost.clone(), 0),
@@ -435,15 +464,9 @@ impl GpuSimulation {
             bound,
             params: prm,
             state,
-            posc: posc_buf,
-            cell: cell_buf,
-            velrho: velrho_buf,
-            ident: ident_buf,
-            keys,
             counts,
             begin,
             records,
-            excluded,
             motion,
             ghost,
             // The state, a batch's records and the zones' count.
@@ -562,11 +585,7 @@ impl GpuSimulation {
             .queue
             .write_buffer(&self.b.params, 0, bytemuck::bytes_of(&(cap as u32)));
         self.gpu.queue.submit([enc.finish()]);
-        let b = &mut self.b;
-        let slot = |i: usize| b.bound[i].0.clone();
-        (b.posc, b.cell, b.velrho, b.ident, b.keys, b.excluded) =
-            (slot(2), slot(3), slot(4), slot(5), slot(16), slot(24));
-        b.bind = bind_all(d, &self.k.layout, &b.bound);
+        self.b.bind = bind_all(d, &self.k.layout, &self.b.bound);
         if let Some(z) = &mut self.zones {
             z.resize(d, &self.k.zone_layout, cap as u32);
         }
@@ -867,9 +886,9 @@ impl GpuSimulation {
         let before = self.read(
             None,
             &[
-                (&self.b.posc, 0, n * 16),
-                (&self.b.cell, 0, n * 4),
-                (&self.b.ident, 0, n * 8),
+                (self.b.posc(), 0, n * 16),
+                (self.b.cell(), 0, n * 4),
+                (self.b.ident(), 0, n * 8),
             ],
         )?;
         let mut enc = self.encoder();
@@ -883,7 +902,7 @@ impl GpuSimulation {
         let after = self.read(
             None,
             &[
-                (&self.b.keys, 0, n * 4),
+                (self.b.keys(), 0, n * 4),
                 (&self.b.counts, 0, nb),
                 (&self.b.begin, 0, nb),
                 (&self.b.state, 0, std::mem::size_of::<State>() as u64),
@@ -897,7 +916,7 @@ impl GpuSimulation {
         if let Some(z) = &mut self.zones {
             z.forget_copy();
         }
-        let sorted = self.read(None, &[(&self.b.ident, 0, state.n as u64 * 8)])?;
+        let sorted = self.read(None, &[(self.b.ident(), 0, state.n as u64 * 8)])?;
         self.host = None;
         Ok(SortProbe {
             posc: bytemuck::pod_collect_to_vec(&before[0]),
@@ -988,7 +1007,7 @@ impl GpuSimulation {
                 .read(
                     None,
                     &[(
-                        &self.b.excluded,
+                        self.b.excluded(),
                         before.n_excluded as u64 * size,
                         (st.n_excluded - before.n_excluded) as u64 * size,
                     )],
@@ -1069,10 +1088,10 @@ impl GpuSimulation {
         let r = self.read(
             None,
             &[
-                (&self.b.posc, 0, n * 16),
-                (&self.b.cell, 0, n * 4),
-                (&self.b.velrho, 0, n * 16),
-                (&self.b.ident, 0, n * 8),
+                (self.b.posc(), 0, n * 16),
+                (self.b.cell(), 0, n * 4),
+                (self.b.velrho(), 0, n * 16),
+                (self.b.ident(), 0, n * 8),
                 (&self.b.begin, 0, self.n_bins as u64 * 4),
             ],
         )?;
@@ -1230,14 +1249,7 @@ impl GpuSimulation {
             Some((buf, _)) if buf.size() >= bytes.len() as u64 => self.gpu.queue.write_buffer(buf, 0, bytes),
             _ => {
                 let buf = init(&self.gpu.device, "gauges", bytes);
-                let bind = self.gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("gauges"),
-                    layout: &self.k.gauge_layout,
-                    entries: &[wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: buf.as_entire_binding(),
-                    }],
-                });
+                let bind = bind_in_order(&self.gpu.device, &self.k.gauge_layout, "gauges", [&buf]);
                 self.gauge_io = Some((buf, bind));
             }
         }

@@ -25,7 +25,7 @@
 //! state, and one more read-back per step for the selected particles, plus the host's work on
 //! a few layers of particles per zone.
 
-use super::{GpuSimulation, WG, place};
+use super::{GpuSimulation, WG, bind_in_order, place};
 use crate::context::GpuError;
 use crate::layout::{KIND_OUT, ZONE_NEW, ZoneRec};
 use glam::Vec3;
@@ -132,19 +132,7 @@ fn records(device: &wgpu::Device, n_cap: u32) -> wgpu::Buffer {
 
 /// Bind group 1 of the zones' kernels: the slabs, the records, the counts.
 fn zone_group(device: &wgpu::Device, layout: &wgpu::BindGroupLayout, bufs: [&wgpu::Buffer; 3]) -> wgpu::BindGroup {
-    let entries: Vec<wgpu::BindGroupEntry> = bufs
-        .iter()
-        .enumerate()
-        .map(|(i, b)| wgpu::BindGroupEntry {
-            binding: i as u32,
-            resource: b.as_entire_binding(),
-        })
-        .collect();
-    device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("zones"),
-        layout,
-        entries: &entries,
-    })
+    bind_in_order(device, layout, "zones", bufs)
 }
 
 /// `p` sorted by cell for the impose's neighbour sums (particles outside the grid dropped, as
