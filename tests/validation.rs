@@ -79,7 +79,8 @@ fn waves_decay_mdbc_keeps_more_height() {
 }
 
 /// Stokes waves through a box two wavelengths long between an inlet and an outlet (open
-/// boundaries with the absorbing correction), H/dp = 4. The height and η RMSE at the middle,
+/// boundaries with the absorbing correction), H/dp = 4. The height and η RMSE at the middle
+/// (against the steady wave of that H, T and d; `validate_inout::inout_waves` says why),
 /// the mean level drift and the box's mass hold the figures (height and RMSE within 8 %
 /// at this resolution, drift below dp/2, mass within 1 %: the linear absorbing correction lost
 /// 1.2 % here, the flux form of `Absorbing::flux_factor` 0.3 %).

@@ -23,8 +23,8 @@
 //! `--return-current` subtracts the waves' depth-mean return flow from the coupled samples, as
 //! the stub does; `--inlet-density-linear` gives a coupled inlet `<imposerhop wave="linear">`.
 //! `--bed mdbc2` gives the bed `waves_irregular`'s walls: mDBC2 (`Boundary 2`, `SlipMode 3`)
-//! with `NoPenetration`. `--profile` prints each gauge's fundamental height (twice the
-//! amplitude of its Fourier component at the wave's frequency). `--velocity` adds a velocity
+//! with `NoPenetration`. `--profile` prints each gauge's fundamental and 2nd-harmonic heights (twice the
+//! amplitudes of its Fourier components at the wave's frequency and twice it). `--velocity` adds a velocity
 //! gauge at mid-depth under each SWL gauge and fits the horizontal velocity the same way, as the
 //! height a linear wave with that velocity amplitude has: a second instrument, free of the SWL
 //! gauge's mass threshold at the surface. `--shifting 3:1.5` switches on particle shifting
@@ -224,6 +224,7 @@ fn main() -> Result<(), String> {
     }
     let scene = surfzone_engine::Scene::from_xml(&xml, "box_decay.xml").map_err(|e| e.to_string())?;
     let mut sim = Simulation::new(&scene)?;
+    let mass0 = sim.fluid_mass();
     let swl = box_swl(dp, depth);
     let t0 = (periods - 3.0) * period;
     let dt = period / 50.0;
@@ -278,7 +279,8 @@ fn main() -> Result<(), String> {
     if profile {
         for (x, r) in xs.iter().zip(&records) {
             let h = reflection::component_height(r, dt, wave.omega);
-            println!("x/L {:.3} fundamental H {h:.4} m", x / l);
+            let h2 = reflection::component_height(r, dt, 2.0 * wave.omega);
+            println!("x/L {:.3} fundamental H {h:.4} m, 2nd harmonic {h2:.4} m", x / l);
         }
     }
     let fit = reflection::fit_decaying(&xs, &records, dt, wave.omega, wave.k)?;
@@ -292,6 +294,11 @@ fn main() -> Result<(), String> {
         wall.elapsed().as_secs_f64()
     );
     println!("from the inlet: {}", fit.describe(height, l));
+    let mass1 = sim.fluid_mass();
+    println!(
+        "fluid mass in the box {mass0:.2} -> {mass1:.2} kg per metre of width ({:+.2} %)",
+        100.0 * (mass1 / mass0 - 1.0)
+    );
     if velocity {
         // u = (ω H/2) cosh(k(z − z_bed))/sinh(kd) under a linear wave of height H (the fit
         // gives twice the amplitude, as for η).

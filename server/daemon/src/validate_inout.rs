@@ -8,6 +8,7 @@ use crate::validate_waves::{SeaMatch, resample, sea_match};
 use surfzone_engine::Simulation;
 use surfzone_engine::gauges::GaugeValue;
 use surfzone_engine::inout::{VelocityMode, WaveSea};
+use surfzone_engine::waves::stream::StreamOnCurrent;
 use surfzone_engine::waves::{RegularWave, reflection};
 
 const G: f64 = 9.81;
@@ -483,15 +484,26 @@ fn run_box(xml: &str, from: f64) -> Result<(BoxRun, surfzone_engine::Scene), Cli
 /// `inout_waves`: Stokes 2nd-order waves (H 0.06 m, T 1 s, d 0.3 m: kd 1.37) generated at an
 /// inlet and absorbed at an outlet of a box two wavelengths long. At the middle: the mean
 /// crest-to-trough height within 4 % of H, the RMSE of η (from the gauge's still-water reading)
-/// against Stokes theory there within 4 % of H, the reflection coefficient (three gauges, Mansard & Funke) at most 4 %, and the mean
+/// against the steady wave there within 4 % of H, the reflection coefficient (three gauges, Mansard & Funke) at most 4 %, and the mean
 /// water level drifting less than dp/2 from the first to the last two periods (the issue's
 /// figures; Verbrugghe et al. 2019 report < 5 % and 4.3 %), and the box's fluid mass within
 /// 1 % over the run (issue 5's bound for the current box). Full: dp 0.0075 m (H/dp 8), 20
 /// periods after the ramp. Reduced (CI): dp 0.015 m (H/dp 4), 7 periods, the same bounds but
 /// 8 % on height and RMSE: at H/dp 4 the waves lose height to the resolution over a
 /// wavelength, as `waves_regular`'s reduced form at H/dp 5 does (−5 % there). Over 7 periods
-/// (2026-12-15, 200 s): H −1.5 %, RMSE 5.1 %, Kr 4.5 %, drift 0.11 dp/2, mass −0.43 %; over 10
-/// (252 s): −0.5 %, 6.7 %, 7.4 %, 0.08 dp/2, −0.33 %.
+/// (2026-12-15, 200 s): H −1.5 %, RMSE 3.5 % (5.1 % against Stokes 2nd order), Kr 4.5 %, drift
+/// 0.11 dp/2, mass −0.43 %; over 10 (252 s, RMSE against Stokes 2nd order): −0.5 %, 6.7 %,
+/// 7.4 %, 0.08 dp/2, −0.33 %.
+///
+/// The η reference is the steady wave of this H, T and d (the stream function, 20 terms, on
+/// the return current that cancels its mass transport, as the inlet's `returncurrent` does),
+/// not Stokes 2nd order (until 2026-12-15). At H/L 0.044 the steady wave runs 0.8 % faster
+/// than linear theory (amplitude dispersion, a third-order effect Stokes 2nd order lacks), and
+/// its shape differs at third order: the two theories differ by 0.8 % of H in RMSE at the
+/// inlet and 2.0 % at the middle, half the bound, for a box that carried the wave perfectly.
+/// The inlet is driven by Stokes 2nd-order kinematics; the wave that travels from it is the
+/// steady one (`box_decay`'s fit finds SPH's k 1.3 % below linear theory's). The RMSE against
+/// Stokes 2nd order is still reported.
 pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let wall = std::time::Instant::now();
     let dp = dp_of(mode);
@@ -519,13 +531,16 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let offset = run.still[mid] - swl;
     let eta_mean = eta[mid].iter().sum::<f64>() / n as f64;
     let xi = gx[mid] - zone.origin.x;
-    let theory: Vec<f64> = (0..n)
-        .map(|i| {
-            let t = t0 + i as f64 * dt;
-            wave.eta2(wave.k * xi - wave.omega * t)
-        })
-        .collect();
-    let rmse = (eta[mid].iter().zip(&theory).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let times = || (0..n).map(|i| t0 + i as f64 * dt);
+    let stokes: Vec<f64> = times().map(|t| wave.eta2(wave.k * xi - wave.omega * t)).collect();
+    // The reference: the steady wave of this H, T and d, which the inlet's Stokes 2nd-order
+    // kinematics approximate (see the doc comment).
+    let steady = StreamOnCurrent::solve(HEIGHT, DEPTH, PERIOD, 20, G)
+        .map_err(|e| CliError::Other(format!("the reference wave: {e}")))?;
+    let theory: Vec<f64> = times().map(|t| steady.eta(xi, t)).collect();
+    let rms_against = |r: &[f64]| (eta[mid].iter().zip(r).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n as f64).sqrt();
+    let rmse = rms_against(&theory);
+    let rmse_stokes = rms_against(&stokes);
     // The fundamental's lag behind theory's (periods) and its height: what the RMSE is made of.
     let (z_sph, z_th) = (
         reflection::component(&eta[mid], dt, wave.omega),
@@ -589,7 +604,11 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
             rmse / HEIGHT,
             h_limit,
             &format!(
-                "against Stokes 2nd order at the gauge, from 2 periods after the ramp; mean η {eta_mean:+.2e} m, from the gauge's reading at rest ({offset:+.2e} m above swl); the fundamental {:.4} m against {:.4} m, lagging by {lag:+.4} T; the 2nd harmonic {:.4} m against {:.4} m; the first three harmonics alone give {:.1} % of H",
+                "against the steady wave of this H, T and d at the gauge (stream function, 20 terms, on the return current {:+.4} m/s that cancels its transport, as the inlet's returncurrent does: c = {:.4} m/s, {:+.1} % on linear theory), from 2 periods after the ramp; against Stokes 2nd order {:.1} % of H; mean η {eta_mean:+.2e} m, from the gauge's reading at rest ({offset:+.2e} m above swl); the fundamental {:.4} m against {:.4} m, lagging by {lag:+.4} T; the 2nd harmonic {:.4} m against {:.4} m; the first three harmonics alone give {:.1} % of H",
+                steady.current,
+                steady.celerity(),
+                100.0 * (steady.celerity() / wave.celerity() - 1.0),
+                100.0 * rmse_stokes / HEIGHT,
                 2.0 * z_sph.norm(),
                 2.0 * z_th.norm(),
                 h2(&eta[mid]),

@@ -248,6 +248,55 @@ impl StreamWave {
     }
 }
 
+/// A stream-function wave on the uniform current that cancels its mass transport (Stokes's
+/// second definition), seen from the fixed frame: what a wave of `height` and absolute `period`
+/// is in a flume or a box whose ends add no net mass (a closed end, or a zone with
+/// `returncurrent`). Its phase speed is c + U, U < 0 the current.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StreamOnCurrent {
+    /// The wave in the frame moving with the current (Stokes's first definition there).
+    pub wave: StreamWave,
+    /// The uniform current U (m/s): minus the wave's mass transport over the depth.
+    pub current: f64,
+}
+
+impl StreamOnCurrent {
+    /// Solves for the absolute period: the wave's period in the current's frame is Doppler
+    /// shifted, ω − kU, and U = −(c d − Q)/d depends on the wave, so the two are iterated
+    /// (a few iterations: U/c is of order (H/L)²).
+    pub fn solve(height: f64, depth: f64, period: f64, n: usize, g: f64) -> Result<StreamOnCurrent, String> {
+        let omega = 2.0 * PI / period;
+        let mut wave = StreamWave::solve(height, depth, Given::Period(period), n, g)?;
+        let mut current = 0.0;
+        for _ in 0..50 {
+            let u = -(wave.celerity * depth - wave.q) / depth;
+            let converged = (u - current).abs() < 1e-12 * wave.celerity;
+            current = u;
+            if converged {
+                return Ok(StreamOnCurrent { wave, current });
+            }
+            wave = StreamWave::solve(
+                height,
+                depth,
+                Given::Period(2.0 * PI / (omega - wave.k * current)),
+                n,
+                g,
+            )?;
+        }
+        Err("the stream-function wave's return current did not converge".into())
+    }
+
+    /// Phase speed in the fixed frame.
+    pub fn celerity(&self) -> f64 {
+        self.wave.celerity + self.current
+    }
+
+    /// Elevation above the still water level at x, time t (the crest at x = 0 at t = 0).
+    pub fn eta(&self, x: f64, t: f64) -> f64 {
+        self.wave.surface(x - self.celerity() * t) - self.wave.depth
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -281,5 +330,30 @@ mod tests {
         assert!((w.k / k - 1.0).abs() < 1e-4, "k {} vs {k}", w.k);
         assert!((w.surface(0.0) - (d + h / 2.0)).abs() < 1e-5 * d);
         assert!((w.period - t).abs() < 1e-10);
+    }
+
+    /// The wave on its return current keeps the absolute period and carries no mass (the
+    /// fixed-frame flux, (c d − Q) + U d, is zero), and its phase speed lies below the first
+    /// definition's by about the mean transport velocity.
+    #[test]
+    fn the_return_current_cancels_the_transport() {
+        let (h, d, t) = (0.06, 0.3, 1.0);
+        let w = StreamOnCurrent::solve(h, d, t, 20, 9.81).expect("solves");
+        let k = w.wave.k;
+        assert!(
+            (k * w.celerity() * t / (2.0 * PI) - 1.0).abs() < 1e-10,
+            "absolute period"
+        );
+        let flux = w.wave.celerity * d - w.wave.q + w.current * d;
+        assert!(flux.abs() < 1e-12, "net flux {flux}");
+        let first = StreamWave::solve(h, d, Given::Period(t), 20, 9.81).expect("solves");
+        let transport = (first.celerity * d - first.q) / d;
+        assert!(w.current < 0.0 && (w.current + transport).abs() < 0.05 * transport);
+        assert!(w.celerity() < first.celerity);
+        // Still faster than linear theory: the amplitude dispersion of a wave this steep.
+        let c_lin = 2.0 * PI / t / super::super::wavenumber(t, d, 9.81);
+        assert!(w.celerity() > 1.005 * c_lin, "{} vs {c_lin}", w.celerity());
+        assert!((w.eta(0.0, 0.0) - (w.wave.surface(0.0) - d)).abs() < 1e-15);
+        assert!((w.eta(w.celerity() * 0.3, 0.3) - w.eta(0.0, 0.0)).abs() < 1e-12);
     }
 }
