@@ -295,6 +295,15 @@ fn main() -> Result<(), String> {
     );
     println!("from the inlet: {}", fit.describe(height, l));
     let mass1 = sim.fluid_mass();
+    let layers = shepard_by_depth(sim.particles(), scene.h, dp, scene.rho0 * dp * dp, (0.25 * l, 1.75 * l));
+    println!(
+        "Shepard sum of the fluid (0.25-1.75 L) by depth below the surface: {}",
+        layers
+            .iter()
+            .map(|(band, s)| format!("{band} {s:.3}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     println!(
         "fluid mass in the box {mass0:.2} -> {mass1:.2} kg per metre of width ({:+.2} %)",
         100.0 * (mass1 / mass0 - 1.0)
@@ -347,4 +356,74 @@ fn theory_sample(wave: &WaveZone, t: f64, levels: &[f64], xi: &[f64], eta_xi: &[
         u,
         w,
     }
+}
+
+/// The mean Shepard sum Σ_j V_j W_ij (V = m/ρ, self and boundary particles included) of
+/// the fluid particles between x = `span`.0 and .1, by depth below the highest fluid particle
+/// within 2–4 dp in x (`mass` the particles' mass): 1 where the particles' spacing agrees with their density, below 1 where
+/// they have spread while their density has not followed.
+fn shepard_by_depth(
+    p: &surfzone_engine::particles::Particles,
+    h: f64,
+    dp: f64,
+    mass: f64,
+    span: (f64, f64),
+) -> Vec<(&'static str, f64)> {
+    use std::collections::HashMap;
+    use surfzone_engine::particles::Kind;
+    use surfzone_engine::sph::kernel::{Kernel, Wendland};
+    let kernel = Wendland::new(h, false);
+    let wet: Vec<usize> = (0..p.len())
+        .filter(|&i| matches!(p.kind[i], Kind::Fluid | Kind::Buffer))
+        .collect();
+    let cell = 2.0 * h;
+    let key = |x: f64, z: f64| ((x / cell).floor() as i64, (z / cell).floor() as i64);
+    let mut cells: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    for i in 0..p.len() {
+        cells.entry(key(p.pos[i].x, p.pos[i].z)).or_default().push(i);
+    }
+    let column = |x: f64| (x / (2.0 * dp)).floor() as i64;
+    let mut top: HashMap<i64, f64> = HashMap::new();
+    for &i in &wet {
+        let t = top.entry(column(p.pos[i].x)).or_insert(f64::MIN);
+        *t = t.max(p.pos[i].z);
+    }
+    let bands: [(&str, f64, f64); 5] = [
+        ("0-1 h", 0.0, 1.0),
+        ("1-2 h", 1.0, 2.0),
+        ("2-4 h", 2.0, 4.0),
+        ("4-8 h", 4.0, 8.0),
+        ("8 h to the bed", 8.0, f64::INFINITY),
+    ];
+    let mut sums = vec![(0.0, 0usize); bands.len()];
+    for &i in wet.iter().filter(|&&i| p.kind[i] == Kind::Fluid) {
+        let (x, z) = (p.pos[i].x, p.pos[i].z);
+        if x < span.0 || x > span.1 {
+            continue;
+        }
+        let near = |c: i64| [c - 1, c, c + 1].map(|k| top.get(&k).copied().unwrap_or(f64::MIN));
+        let below = (near(column(x)).into_iter().fold(f64::MIN, f64::max) - z) / h;
+        let Some(b) = bands.iter().position(|&(_, lo, hi)| below >= lo && below < hi) else {
+            continue;
+        };
+        let (cx, cz) = key(x, z);
+        let mut s = 0.0;
+        for dx in -1..=1 {
+            for dz in -1..=1 {
+                for &j in cells.get(&(cx + dx, cz + dz)).map_or(&[][..], |v| v.as_slice()) {
+                    let r2 = (p.pos[i] - p.pos[j]).length_squared();
+                    if r2 < 4.0 * h * h {
+                        s += mass / p.rho[j] as f64 * kernel.w(r2 as f32) as f64;
+                    }
+                }
+            }
+        }
+        sums[b].0 += s;
+        sums[b].1 += 1;
+    }
+    bands
+        .iter()
+        .zip(&sums)
+        .map(|(&(name, ..), &(s, n))| (name, if n > 0 { s / n as f64 } else { f64::NAN }))
+        .collect()
 }
