@@ -30,6 +30,10 @@
 //! gauge's mass threshold at the surface. `--shifting 3:1.5` switches on particle shifting
 //! (DualSPHysics's `Shifting` 3 with `ShiftTFS` 1.5). `--inlet-gauge-dp N` puts the wave inlet's
 //! absorbing gauge N dp inside the fluid (default 5).
+//!
+//! Besides the fit it prints the box's fluid mass at the start and the end, and the fluid's
+//! Shepard sum Σ V W by depth below the surface between 0.25 L and 1.75 L at the end (below 1
+//! where the particles have spread while their density has not followed: `docs/coupling.md`).
 
 use surfzone_engine::Simulation;
 use surfzone_engine::gauges::GaugeValue;
