@@ -407,9 +407,8 @@ impl WaveZone {
                 // Above the bed, no higher than the wave's own surface there.
                 let zb = (z - self.swl + wave.depth).clamp(0.0, wave.surface(x));
                 let (u, w) = wave.velocity(x, zb);
-                // The mean volume flux in the fixed frame, c d − Q (Stokes's first definition:
-                // no mean Eulerian current), returned as a depth-mean flow.
-                let back = (wave.celerity * wave.depth - wave.q) / wave.depth;
+                // The mean volume flux in the fixed frame, returned as a depth-mean flow.
+                let back = wave.transport_velocity();
                 (u, w, back)
             }
             WaveSea::Irregular(sea) => {

@@ -224,6 +224,12 @@ impl StreamWave {
         })
     }
 
+    /// The depth-mean velocity of the wave's mass transport in the fixed frame, (c d − Q)/d
+    /// (Stokes's first definition: no mean Eulerian current, so all of it is Stokes drift).
+    pub fn transport_velocity(&self) -> f64 {
+        (self.celerity * self.depth - self.q) / self.depth
+    }
+
     /// Surface elevation above the bed at x (t = 0: the crest at x = 0).
     pub fn surface(&self, x: f64) -> f64 {
         self.e
@@ -269,7 +275,7 @@ impl StreamOnCurrent {
         let mut wave = StreamWave::solve(height, depth, Given::Period(period), n, g)?;
         let mut current = 0.0;
         for _ in 0..50 {
-            let u = -(wave.celerity * depth - wave.q) / depth;
+            let u = -wave.transport_velocity();
             let converged = (u - current).abs() < 1e-12 * wave.celerity;
             current = u;
             if converged {
@@ -344,10 +350,10 @@ mod tests {
             (k * w.celerity() * t / (2.0 * PI) - 1.0).abs() < 1e-10,
             "absolute period"
         );
-        let flux = w.wave.celerity * d - w.wave.q + w.current * d;
+        let flux = (w.wave.transport_velocity() + w.current) * d;
         assert!(flux.abs() < 1e-12, "net flux {flux}");
         let first = StreamWave::solve(h, d, Given::Period(t), 20, 9.81).expect("solves");
-        let transport = (first.celerity * d - first.q) / d;
+        let transport = first.transport_velocity();
         assert!(w.current < 0.0 && (w.current + transport).abs() < 0.05 * transport);
         assert!(w.celerity() < first.celerity);
         // Still faster than linear theory: the amplitude dispersion of a wave this steep.
