@@ -87,6 +87,68 @@ fn wall_densities_continue_a_linear_field() {
     assert!(worst < 0.01, "worst wall density error {worst} kg/m³");
 }
 
+/// A wall never pulls on the fluid: with the fluid in tension (a field 8–16 kg/m³ below ρ0,
+/// which the ghost interpolation would continue onto the walls, as it continues the field of
+/// `wall_densities_continue_a_linear_field`), the mDBC walls hold ρ0, as DualSPHysics holds its
+/// walls (`ComputeVelrhopBound`), and as the DBC walls of the same tank do. Next to the free
+/// surface, where the ghosts' kernel support is cut, unheld walls took densities below ρ0; with
+/// the hold the 20-layer 3D tank's largest speed after 40 sqrt(d/g) went from 5.8e-3 to
+/// 4.1e-3 sqrt(g d) (`hydrostatic3d --full`).
+///
+/// What is measured: the first fluid column's mean acceleration away from the side walls over
+/// the first step (its velocity over the time stepped), below 0.2 m. The fluid in tension
+/// draws it inward, towards its own lower pressure, against walls at ρ0. DBC's walls and held
+/// mDBC walls give the same acceleration, to 1 % (they can differ only in the corrector, where
+/// DBC's walls have gained a little density by continuity); walls taking the field's
+/// 984–992 kg/m³ hold it in place (0.02 m/s² against 587 m/s², measured without the hold). The
+/// GPU holds them the same (to the parity bound, 0.01 kg/m³ and 1e-3 dp).
+#[test]
+fn walls_never_pull_on_the_fluid() {
+    let tension = |x: glam::DVec3| field(x) - 16.0;
+    let inward = |boundary: u8| -> (f64, Scene) {
+        let physics = Physics {
+            boundary,
+            density_dt: 0,
+            ..Physics::default()
+        };
+        let xml = still_tank(DEPTH, LENGTH, DP, None, &physics, 1.0, 1.0);
+        let mut scene = Scene::from_xml(&xml, "tank.xml").expect("tank scene");
+        for i in 0..scene.particles.len() {
+            scene.particles.rho[i] = if scene.particles.kind[i].is_fluid() {
+                tension(scene.particles.pos[i]) as f32
+            } else {
+                1000.0
+            };
+        }
+        let mut sim = Simulation::new(&scene).expect("simulation");
+        sim.step().expect("one step");
+        let t = sim.time();
+        let p = sim.particles();
+        let (mut sum, mut n) = (0.0, 0);
+        for i in 0..p.len() {
+            let x = p.pos[i];
+            if !p.kind[i].is_fluid() || x.z > 0.2 {
+                continue;
+            }
+            if x.x < 1.5 * DP {
+                sum += p.vel[i].x as f64 / t;
+                n += 1;
+            } else if x.x > LENGTH - 1.5 * DP {
+                sum -= p.vel[i].x as f64 / t;
+                n += 1;
+            }
+        }
+        assert!(n >= 30, "{n} particles next to the side walls");
+        (sum / n as f64, scene)
+    };
+    let (dbc, _) = inward(1);
+    let (mdbc, scene) = inward(2);
+    eprintln!("acceleration away from the side walls: DBC {dbc:.4} m/s², mDBC {mdbc:.4} m/s²");
+    assert!(dbc > 0.0, "the fluid in tension draws the column inward ({dbc})");
+    assert!((mdbc / dbc - 1.0).abs() < 0.01, "mDBC: {mdbc} m/s², DBC: {dbc} m/s²");
+    gpu_matches_cpu(&scene, 1e-4, DP);
+}
+
 /// The same in 3D (h = 1.5 dp, the 4×4 system, walls in y too): a field sloping along x, y and z
 /// is continued onto the bed, the four side walls and their corners. Bound as in 2D.
 #[test]

@@ -369,6 +369,12 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     // next to the bed (still rearranging); from 35 sqrt(d/g) the fastest is a surface particle
     // next to a side wall, speeding up (2.7, 3.4, 4.0, 5.8e-3 at 32.5–40 sqrt(d/g)). The
     // 10-layer tank falls from 2.6e-2 to 5.9e-4 over the same times.
+    //
+    // Since 2026-12-15 the mDBC walls hold ρ0 or more (`sph::mdbc`, as DualSPHysics's
+    // integrator holds every wall): walls next to the surface took densities below ρ0 from their
+    // ghosts' cut kernel support and pulled on the fluid. The 20-layer tank then ends at
+    // 4.1e-3 sqrt(g d) (7.0 mm/s; bed pressure +0.9 %; 2498 s, 1 thread, shared), against
+    // 5.8e-3 before: better, still not settled. The 10-layer tank is unchanged (6.0e-4).
     let physics = Physics {
         coefh: if three_d { 0.866025 } else { 1.0 },
         boundary: if three_d { 2 } else { 1 },

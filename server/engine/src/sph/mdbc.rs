@@ -15,7 +15,9 @@
 //! by h, which keeps every entry of order one and leaves the determinant unchanged. Then
 //! ρ_b = ρ_g + ∇ρ·(r_b − r_g) = ρ_g − ∇ρ·g. Where the determinant is below 1e-3 (a ghost with
 //! fluid on one side only) the zeroth-order Shepard value Σ m W / Σ V W is taken; with no fluid
-//! near the ghost, ρ0. These are DualSPHysics's rules (`JSphCpu_mdbc.cpp`, read for them).
+//! near the ghost, ρ0. These are DualSPHysics's rules (`JSphCpu_mdbc.cpp`, read for them). The
+//! result is held at ρ0 or more, as DualSPHysics's integrator holds every wall density
+//! (`ComputeVelrhopBound`): a wall in tension would pull the fluid onto it.
 //!
 //! Unlike DualSPHysics, which corrects once per Symplectic step (in the predictor) and carries
 //! the boundary density through the corrector by continuity, surfzone corrects before every
@@ -151,7 +153,7 @@ fn density_at_ghost<K: Kernel, const D3: bool>(
         return mdbc2_density::<D3>(c, &m, &rhs, g);
     }
     let (x, det) = if D3 { solve::<4>(m, rhs) } else { solve::<3>(m, rhs) };
-    if det.abs() >= DETERMINANT_LIMIT {
+    let rho = if det.abs() >= DETERMINANT_LIMIT {
         let mut rho = x[0];
         for (col, &a) in axes.iter().enumerate() {
             rho -= x[col + 1] * g[a] / h;
@@ -159,7 +161,13 @@ fn density_at_ghost<K: Kernel, const D3: bool>(
         rho
     } else {
         rhs[0] / m[0][0]
-    }
+    };
+    // A wall never pulls on the fluid: DualSPHysics holds every boundary density at ρ0 or more
+    // after each update (`ComputeVelrhopBound`, "avoid fluid particles being absorbed by
+    // boundary ones"), the mDBC walls' included. Without it the walls next to the free surface,
+    // whose ghosts see the surface's thin kernel support, extrapolate densities below ρ0 and
+    // draw the surface particles along them.
+    rho.max(c.rho0() as f32)
 }
 
 /// DualSPHysics's mDBC2 density of a wall particle (`SlipMode` 2 and 3) from its ghost's

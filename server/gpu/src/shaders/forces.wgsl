@@ -458,7 +458,8 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
             rho -= sol.x[col + 1u] * g[mdbc_axis(col)] / h;
         }
     }
-    velrho[i].w = rho;
+    // Never below ρ0, as the CPU's density_at_ghost.
+    velrho[i].w = max(rho, P.rho0);
 }
 
 // Particle shifting (surfzone_engine::sph::shifting): 1 none next to walls, 2 none next to
