@@ -28,6 +28,7 @@ fn scene() -> String {
         end: BoxEnd::Wall,
         gauges: vec![0.5],
         time_max: 10.0,
+        coefh: surfzone_server::validate_inout::BOX_COEFH,
     })
 }
 

@@ -250,6 +250,7 @@ fn absorbing_gauges_are_zeroed_on_still_water() {
         end: BoxEnd::Outlet,
         gauges: vec![0.75],
         time_max: 2.0,
+        coefh: surfzone_server::validate_inout::BOX_COEFH,
     });
     let s = scene(&xml);
     let mut sim = Simulation::new(&s).expect("simulation");

@@ -108,6 +108,7 @@ fn main() -> Result<(), String> {
         },
         end: BoxEnd::Outlet,
         gauges: at.clone(),
+        coefh: surfzone_server::validate_inout::BOX_COEFH,
         time_max: periods * period,
     })
     .replace(r#"theory="stokes2""#, &format!(r#"theory="{theory}""#));

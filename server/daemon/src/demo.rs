@@ -78,9 +78,18 @@ pub struct DemoOptions {
     /// (default 4).
     pub dp: f64,
     pub periods: f64,
+    /// The SPH box's coefh (default [`DEMO_COEFH`]; the validations'
+    /// `validate_coupled::COUPLED_COEFH`).
+    pub coefh: f64,
     pub threads: usize,
     pub limits: Limits,
 }
+
+/// The demo's coefh: the open boxes' (`validate_inout::BOX_COEFH`, h = 1.70 dp), which keeps
+/// each case within 5 minutes on 2 cores at the default dp. The coupled validations use a
+/// longer h (`validate_coupled::COUPLED_COEFH`), which carries the wave with less loss at
+/// their resolution and costs about 1.4 times as much per step.
+pub const DEMO_COEFH: f64 = crate::validate_inout::BOX_COEFH;
 
 /// Round-trip statistics of the windows (s).
 #[derive(Debug, Clone, Serialize)]
@@ -175,7 +184,7 @@ fn fundamental(eta: &[f64], t0: f64, dt: f64, omega: f64) -> (f64, f64) {
 
 /// The SPH box of a case: `length` of fluid after the coupled inlet, gauges 0.25, 0.5 and
 /// 0.75 L in.
-fn box_spec(end: BoxEnd, length: f64, dp: f64, duration: f64) -> BoxSpec {
+fn box_spec(end: BoxEnd, length: f64, dp: f64, duration: f64, coefh: f64) -> BoxSpec {
     let l = FlumeConfig::standard(G, DEPTH, HEIGHT, PERIOD).wavelength();
     BoxSpec {
         dp,
@@ -187,14 +196,15 @@ fn box_spec(end: BoxEnd, length: f64, dp: f64, duration: f64) -> BoxSpec {
         end,
         gauges: vec![0.25 * l, 0.5 * l, 0.75 * l],
         time_max: duration,
+        coefh,
     }
 }
 
 /// The box a case couples to (for `validate --write-scene`), TimeMax 20 s.
-pub fn scene_xml(case: Case, dp: f64) -> String {
+pub fn scene_xml(case: Case, dp: f64, coefh: f64) -> String {
     let l = FlumeConfig::standard(G, DEPTH, HEIGHT, PERIOD).wavelength();
     let (end, length) = case_box(case, l);
-    box_with(&box_spec(end, length, dp, 20.0))
+    box_with(&box_spec(end, length, dp, 20.0, coefh))
 }
 
 fn case_box(case: Case, l: f64) -> (BoxEnd, f64) {
@@ -211,7 +221,7 @@ pub fn demo_coupled(opts: &DemoOptions) -> Result<DemoReport, CliError> {
     let cfg = FlumeConfig::standard(G, DEPTH, HEIGHT, PERIOD);
     let l = cfg.wavelength();
     let (end, length) = case_box(opts.case, l);
-    let sph_gauges = box_spec(end, length, dp, 0.0).gauges;
+    let sph_gauges = box_spec(end, length, dp, 0.0, opts.coefh).gauges;
     // Settled: the ramp (2 T), the front's trip from the stub's generation zone to the
     // interface, on to the far end and back to the stub's farthest gauge at the group
     // velocity, and a period's margin; then `periods` periods.
@@ -227,7 +237,7 @@ pub fn demo_coupled(opts: &DemoOptions) -> Result<DemoReport, CliError> {
     let settle = (settle / PERIOD).ceil() * PERIOD;
     let duration = settle + opts.periods * PERIOD;
     let swl = box_swl(dp, DEPTH);
-    let xml = box_with(&box_spec(end, length, dp, duration));
+    let xml = box_with(&box_spec(end, length, dp, duration, opts.coefh));
     let out = &opts.out;
     for d in ["stub", "sph", "server"] {
         let p = out.join(d);
@@ -382,7 +392,7 @@ pub fn demo_coupled(opts: &DemoOptions) -> Result<DemoReport, CliError> {
         case: opts.case,
         transport: opts.transport,
         setup: format!(
-            "Airy H {HEIGHT} m, T {PERIOD} s, d {DEPTH} m (kh {:.2}, L {l:.3} m); SPH box {:.2} L ({}), dp {dp} m (H/dp {:.1}); windows 0.05 s (5 stub steps, 6 samples), analysed {} periods from t = {:.2} s; {}",
+            "Airy H {HEIGHT} m, T {PERIOD} s, d {DEPTH} m (kh {:.2}, L {l:.3} m); SPH box {:.2} L ({}), dp {dp} m (H/dp {:.1}), coefh {}; windows 0.05 s (5 stub steps, 6 samples), analysed {} periods from t = {:.2} s; {}",
             k * DEPTH,
             length / l,
             if end == BoxEnd::Wall {
@@ -391,6 +401,7 @@ pub fn demo_coupled(opts: &DemoOptions) -> Result<DemoReport, CliError> {
                 "absorbing outlet"
             },
             HEIGHT / dp,
+            opts.coefh,
             opts.periods,
             settle,
             if two_way { "two-way" } else { "one-way" }

@@ -319,6 +319,10 @@ enum DemoCmd {
         /// 2 cores at the default dp; the validations' full forms analyse 6).
         #[arg(long, default_value_t = 4.0)]
         periods: f64,
+        /// The SPH box's coefh (h = coefh·dp·sqrt(2)); the validations use 1.5, which loses
+        /// less of the wave along the box and costs about 1.4 times as much per step.
+        #[arg(long, default_value_t = demo::DEMO_COEFH)]
+        coefh: f64,
         #[arg(long)]
         threads: Option<usize>,
     },
@@ -394,6 +398,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                     out,
                     dp,
                     periods,
+                    coefh,
                     threads,
                 },
         } => {
@@ -403,6 +408,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 out: out.clone(),
                 dp,
                 periods,
+                coefh,
                 threads: threads_or_all(threads),
                 limits: demo::Limits::ISSUE,
             })?;

@@ -12,10 +12,29 @@
 //! footprint as reflection, so its bound is Kr < 10 %. Measured at dp 0.02 (2026-12-15, about
 //! 100 s each here against 235 s at dp 0.015): one-way −4.0, −2.6, −11.3 % (dp 0.015: −4.0,
 //! −1.2, −6.6 %), phases within 0.028 T; reflecting Kr 0.906 (0.926); absorbing Kr 7.7 % (4.8 %).
+//! Those figures are at coefh 1.2; see below for 1.5.
+//!
+//! The boxes here use coefh 1.5 ([`COUPLED_COEFH`], h = 2.12 dp), not the open boxes' 1.2
+//! (`validate_inout::BOX_COEFH`, h = 1.70 dp), since 2026-12-15. At a fixed h/dp a wave loses
+//! height along an SPH box at a rate h/dp sets, not dp (`validate_inout::box_xml`): on this
+//! wave 3.4 % per L at 1.2 and 1.1 % at 1.5 (`examples/box_decay`, H/dp 3). At H/dp 5 that
+//! loss decided the one-way figure: at 1.2 `coupled_oneway --full` gave −0.8, −5.1, −3.8 %
+//! (failing 5 % at 0.5 L), at 1.5 −1.8, −3.4, −2.7 %. A longer h makes the outlet reflect more
+//! (`validate_inout::box_xml`), which the absorbing case shows: the stub's Kr 4.0 % at 1.5
+//! against 2.4 % at 1.2, both inside the 5 %. The open boxes stay at 1.2: at H/dp 8
+//! (`inout_waves --full`) the outlet reflected 7.8 % at 1.5 against 3.8 % at 1.2. Reduced, at
+//! 1.5 (2026-12-15, 56–63 s each, 1 thread, beside another run): one-way −5.4, +2.3, −6.9 %,
+//! phases within 0.031 T; reflecting Kr 0.920; absorbing Kr 9.5 %. Each step costs about 1.4
+//! times as much as at 1.2 (more neighbours); `surfzone demo coupled` stays at 1.2 by default
+//! (`--coefh`) to keep each case within 5 minutes.
 
 use crate::demo::{Case, DemoOptions, Limits, Transport, demo_coupled};
 use crate::error::CliError;
 use crate::validate::{Mode, Report, finish};
+
+/// The coupled boxes' coefh: h = 2.12 dp, not the open boxes' 1.70 dp
+/// (`validate_inout::BOX_COEFH`). The module's note says why.
+pub const COUPLED_COEFH: f64 = 1.5;
 
 fn dp_of(mode: Mode) -> f64 {
     if mode == Mode::Full { 0.01 } else { 0.02 }
@@ -34,7 +53,7 @@ fn limits(mode: Mode) -> Limits {
 }
 
 pub fn scene(case: Case, mode: Mode) -> String {
-    crate::demo::scene_xml(case, dp_of(mode))
+    crate::demo::scene_xml(case, dp_of(mode), COUPLED_COEFH)
 }
 
 pub fn coupled(case: Case, transport: Transport, mode: Mode, threads: usize) -> Result<Report, CliError> {
@@ -51,6 +70,7 @@ pub fn coupled(case: Case, transport: Transport, mode: Mode, threads: usize) -> 
         out: out.clone(),
         dp: dp_of(mode),
         periods: if mode == Mode::Full { 6.0 } else { 3.0 },
+        coefh: COUPLED_COEFH,
         threads,
         limits: limits(mode),
     })?;

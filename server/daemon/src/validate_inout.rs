@@ -87,6 +87,7 @@ fn box_spec(dp: f64, sea: BoxSea, time_max: f64) -> BoxSpec {
         end: BoxEnd::Outlet,
         gauges: vec![l - 0.25 * l, l - 0.1 * l, l],
         time_max,
+        coefh: BOX_COEFH,
     }
 }
 
@@ -127,6 +128,9 @@ pub struct BoxSpec {
     /// SWL gauges' x (snapped by [`box_gauge_x`]).
     pub gauges: Vec<f64>,
     pub time_max: f64,
+    /// DualSPHysics's coefh (h = coefh·dp·sqrt(2) in 2D): [`BOX_COEFH`] for the open boxes,
+    /// `validate_coupled::COUPLED_COEFH` for the coupled validations' boxes.
+    pub coefh: f64,
 }
 
 /// The still water level of a box `depth` deep: its fluid's top row plus dp/2.
@@ -298,7 +302,7 @@ pub fn box_with(b: &BoxSpec) -> String {
             <speedsystem value="0" auto="true" />
             <coefsound value="10" />
             <speedsound value="0" auto="true" />
-            <coefh value="{BOX_COEFH}" />
+            <coefh value="{coefh}" />
             <cflnumber value="0.2" />
         </constantsdef>
         <mkconfig boundcount="240" fluidcount="9" />
@@ -354,6 +358,7 @@ pub fn box_with(b: &BoxSpec) -> String {
 "#,
         time_max = b.time_max,
         tout = b.time_max / 10.0,
+        coefh = b.coefh,
         pminx = -margin - 2.0 * dp,
         pminz = -4.0 * dp,
         pmaxx = lb + margin + 2.0 * dp,
