@@ -61,7 +61,11 @@ fn dp_of(mode: Mode) -> f64 {
 /// Most of that growth was the buffer's one flat surface; with the waves going on across the
 /// buffer (`ZoneSet::surface_at`, 2026-12-14) the Stokes wave's Kr at H/dp 4 is 2.0 % at 1.2 and
 /// 0.4 % at 1.5, but `inout_waves --full` (H/dp 8) still gave Kr 7.8 % at 1.5 against 3.8 % at
-/// 1.2, so the boxes stay at 1.2.
+/// 1.2, so the boxes stay at 1.2. With the flux-form correction and the steady-wave reference
+/// (2026-12-15) the reduced `inout_waves` at 1.5 gives H +0.4 %, η RMSE 4.0 %, mass −0.73 % but
+/// Kr 7.3 % (failing 4 %; 4.5 % at 1.2), and the reduced `inout_jonswap` Hm0 +1.8 %,
+/// correlation 0.940 (−1.9 %, 0.916 at 1.2). The coupled validations' boxes, at H/dp 5, use
+/// 1.5 (`validate_coupled::COUPLED_COEFH`).
 ///
 /// Why the outlet's density is hydrostatic below its measured surface and its gauge 8 dp in
 /// (not extrapolated, 5 dp): in the same box, Kr was 6.5 % extrapolated with the gauge at
