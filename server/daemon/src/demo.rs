@@ -85,10 +85,11 @@ pub struct DemoOptions {
     pub limits: Limits,
 }
 
-/// The demo's coefh: the open boxes' (`validate_inout::BOX_COEFH`, h = 1.70 dp), which keeps
-/// each case within 5 minutes on 2 cores at the default dp. The coupled validations use a
-/// longer h (`validate_coupled::COUPLED_COEFH`), which carries the wave with less loss at
-/// their resolution and costs about 1.4 times as much per step.
+/// The demo's coefh: the open boxes' (`validate_inout::BOX_COEFH`, h = 1.70 dp), at which each
+/// case was measured to finish within 5 minutes on 2 cores at the default dp. The coupled
+/// validations use a longer h (`validate_coupled::COUPLED_COEFH`), which carries the wave with
+/// less loss at their resolution; a step there sums over about 1.56 times the neighbours (in
+/// 2D, (1.5/1.2)²), over a time step 1.25 times as long.
 pub const DEMO_COEFH: f64 = crate::validate_inout::BOX_COEFH;
 
 /// Round-trip statistics of the windows (s).

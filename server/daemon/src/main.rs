@@ -320,7 +320,7 @@ enum DemoCmd {
         #[arg(long, default_value_t = 4.0)]
         periods: f64,
         /// The SPH box's coefh (h = coefh·dp·sqrt(2)); the validations use 1.5, which loses
-        /// less of the wave along the box and costs about 1.4 times as much per step.
+        /// less of the wave along the box (each step sums over about 1.56 times the neighbours).
         #[arg(long, default_value_t = demo::DEMO_COEFH)]
         coefh: f64,
         #[arg(long)]

@@ -24,9 +24,10 @@
 //! against 2.4 % at 1.2, both inside the 5 %. The open boxes stay at 1.2: at H/dp 8
 //! (`inout_waves --full`) the outlet reflected 7.8 % at 1.5 against 3.8 % at 1.2. Reduced, at
 //! 1.5 (2026-12-15, 56–63 s each, 1 thread, beside another run): one-way −5.4, +2.3, −6.9 %,
-//! phases within 0.031 T; reflecting Kr 0.920; absorbing Kr 9.5 %. Each step costs about 1.4
-//! times as much as at 1.2 (more neighbours); `surfzone demo coupled` stays at 1.2 by default
-//! (`--coefh`) to keep each case within 5 minutes.
+//! phases within 0.031 T; reflecting Kr 0.920; absorbing Kr 9.5 %. Each step sums over about
+//! 1.56 times the neighbours ((1.5/1.2)² in 2D), over a time step 1.25 times as long;
+//! `surfzone demo coupled` stays at 1.2 by default (`--coefh`), where each case was measured
+//! within 5 minutes.
 
 use crate::demo::{Case, DemoOptions, Limits, Transport, demo_coupled};
 use crate::error::CliError;
