@@ -64,8 +64,11 @@ fn dp_of(mode: Mode) -> f64 {
 /// 1.2, so the boxes stay at 1.2. With the flux-form correction and the steady-wave reference
 /// (2026-12-15) the reduced `inout_waves` at 1.5 gives H +0.4 %, η RMSE 4.0 %, mass −0.73 % but
 /// Kr 7.3 % (failing 4 %; 4.5 % at 1.2), and the reduced `inout_jonswap` Hm0 +1.8 %,
-/// correlation 0.940 (−1.9 %, 0.916 at 1.2). The coupled validations' boxes, at H/dp 5, use
-/// 1.5 (`validate_coupled::COUPLED_COEFH`).
+/// correlation 0.940 (−1.9 %, 0.916 at 1.2); `inout_jonswap --full` at 1.5 gives Hm0 −5.4 %
+/// (passing 7 %; −8.7 % at 1.2), correlation 0.964 (1707 s, 2 threads). The box keeps one
+/// coefh for its regular and its irregular sea: at 1.5 the regular wave's outlet reflects too
+/// much, at 1.2 the sea loses too much, and choosing per case would be tuning, not a fix. The
+/// coupled validations' boxes, at H/dp 5, use 1.5 (`validate_coupled::COUPLED_COEFH`).
 ///
 /// Why the outlet's density is hydrostatic below its measured surface and its gauge 8 dp in
 /// (not extrapolated, 5 dp): in the same box, Kr was 6.5 % extrapolated with the gauge at
