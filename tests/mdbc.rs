@@ -24,12 +24,18 @@ fn field(x: glam::DVec3) -> f64 {
 
 /// The 2D tank with its fluid at rest holding `field` and its walls at ρ0, ready to step.
 fn tank_holding_the_field(physics: &Physics) -> (Scene, Simulation) {
+    let (scene, sim) = tank_holding(physics, field);
+    assert_eq!(scene.bound_normals.len(), scene.particles.n_boundary());
+    (scene, sim)
+}
+
+/// The 2D tank with its fluid at rest holding the density field `rho` and its walls at ρ0.
+fn tank_holding(physics: &Physics, rho: impl Fn(glam::DVec3) -> f64) -> (Scene, Simulation) {
     let xml = still_tank(DEPTH, LENGTH, DP, None, physics, 1.0, 1.0);
     let mut scene = Scene::from_xml(&xml, "tank.xml").expect("tank scene");
-    assert_eq!(scene.bound_normals.len(), scene.particles.n_boundary());
     for i in 0..scene.particles.len() {
         scene.particles.rho[i] = if scene.particles.kind[i].is_fluid() {
-            field(scene.particles.pos[i]) as f32
+            rho(scene.particles.pos[i]) as f32
         } else {
             1000.0
         };
@@ -104,23 +110,13 @@ fn wall_densities_continue_a_linear_field() {
 /// GPU holds them the same (to the parity bound, 0.01 kg/m³ and 1e-3 dp).
 #[test]
 fn walls_never_pull_on_the_fluid() {
-    let tension = |x: glam::DVec3| field(x) - 16.0;
     let inward = |boundary: u8| -> (f64, Scene) {
         let physics = Physics {
             boundary,
             density_dt: 0,
             ..Physics::default()
         };
-        let xml = still_tank(DEPTH, LENGTH, DP, None, &physics, 1.0, 1.0);
-        let mut scene = Scene::from_xml(&xml, "tank.xml").expect("tank scene");
-        for i in 0..scene.particles.len() {
-            scene.particles.rho[i] = if scene.particles.kind[i].is_fluid() {
-                tension(scene.particles.pos[i]) as f32
-            } else {
-                1000.0
-            };
-        }
-        let mut sim = Simulation::new(&scene).expect("simulation");
+        let (scene, mut sim) = tank_holding(&physics, |x| field(x) - 16.0);
         sim.step().expect("one step");
         let t = sim.time();
         let p = sim.particles();

@@ -78,18 +78,11 @@ pub struct DemoOptions {
     /// (default 4).
     pub dp: f64,
     pub periods: f64,
-    /// The SPH box's coefh (default [`DEMO_COEFH`], the validations' too).
+    /// The SPH box's coefh (default `validate_coupled::COUPLED_COEFH`, the validations').
     pub coefh: f64,
     pub threads: usize,
     pub limits: Limits,
 }
-
-/// The demo's coefh: the coupled validations' (`validate_coupled::COUPLED_COEFH`, h = 2.12 dp),
-/// which carries the wave with less loss than the open boxes' 1.2. A step sums over about 1.56
-/// times the neighbours ((1.5/1.2)² in 2D) over a time step 1.25 times as long: at the default
-/// dp on 2 cores (2026-12-15) one-way took 175 s at 1.5 against 186 s at 1.2, reflecting 183 s,
-/// absorbing 195 s, each within 5 minutes.
-pub const DEMO_COEFH: f64 = crate::validate_coupled::COUPLED_COEFH;
 
 /// Round-trip statistics of the windows (s).
 #[derive(Debug, Clone, Serialize)]

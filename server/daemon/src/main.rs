@@ -321,7 +321,7 @@ enum DemoCmd {
         periods: f64,
         /// The SPH box's coefh (h = coefh·dp·sqrt(2)), the validations' by default; 1.2 is the
         /// open boxes' (`surfzone validate inout_*`), which lose more of the wave along the box.
-        #[arg(long, default_value_t = demo::DEMO_COEFH)]
+        #[arg(long, default_value_t = surfzone_server::validate_coupled::COUPLED_COEFH)]
         coefh: f64,
         #[arg(long)]
         threads: Option<usize>,

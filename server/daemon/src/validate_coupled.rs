@@ -26,8 +26,9 @@
 //! 1.5 (2026-12-15, 56–63 s each, 1 thread, beside another run): one-way −5.4, +2.3, −6.9 %,
 //! phases within 0.031 T; reflecting Kr 0.920; absorbing Kr 9.5 %. Each step sums over about
 //! 1.56 times the neighbours ((1.5/1.2)² in 2D), over a time step 1.25 times as long, so the
-//! cost per simulated second hardly changes (`demo::DEMO_COEFH` gives the demo's times);
-//! `surfzone demo coupled` uses 1.5 too.
+//! cost per simulated second hardly changes. `surfzone demo coupled` uses 1.5 too: at its
+//! default dp on 2 cores (2026-12-15) one-way took 175 s at 1.5 against 186 s at 1.2,
+//! reflecting 183 s, absorbing 195 s, each within 5 minutes.
 
 use crate::demo::{Case, DemoOptions, Limits, Transport, demo_coupled};
 use crate::error::CliError;

@@ -162,11 +162,8 @@ fn density_at_ghost<K: Kernel, const D3: bool>(
     } else {
         rhs[0] / m[0][0]
     };
-    // A wall never pulls on the fluid: DualSPHysics holds every boundary density at ρ0 or more
-    // after each update (`ComputeVelrhopBound`, "avoid fluid particles being absorbed by
-    // boundary ones"), the mDBC walls' included. Without it the walls next to the free surface,
-    // whose ghosts see the surface's thin kernel support, extrapolate densities below ρ0 and
-    // draw the surface particles along them.
+    // A wall never pulls on the fluid (the module's note): next to the free surface the ghosts'
+    // cut kernel support extrapolates densities below ρ0.
     rho.max(c.rho0() as f32)
 }
 
