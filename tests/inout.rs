@@ -334,8 +334,8 @@ fn bad_zones_are_refused() {
 /// surfzone's wave zones: `<imposevelocity mode="wave">` gives each buffer particle the wave's
 /// kinematics (Airy here: u at the still water level = (H/2) ω coth kd under the crest, less
 /// the return current g H²/(8 c d)), `<imposezsurf mode="wave">` the still water level plus the
-/// wave, and `<absorbing>` the shallow-water rate sqrt(g/d) unless a period gives ω/(kd), which
-/// tends to it as kd → 0; a wave surface without a wave velocity is refused.
+/// wave, and `<absorbing>` the shallow-water rate sqrt(g/d) unless a period gives a piston's ω/F(kd),
+/// which tends to it as kd → 0; a wave surface without a wave velocity is refused.
 #[test]
 fn wave_zones() {
     use surfzone_engine::inout::{VelocityMode, ZoneInput};
@@ -366,11 +366,11 @@ fn wave_zones() {
         u_crest - back
     );
     let a = z.absorbing.expect("absorbing");
+    // The zone's own period: a piston's rate, ω/F(kd) (Biesel's H/S), and its celerity ω/k.
     let rate = a.rate(9.81);
-    assert!(
-        (rate - w.omega / (w.k * 0.3)).abs() < 1e-12,
-        "the zone's own period: {rate}"
-    );
+    let piston = w.height_to_stroke(surfzone_engine::waves::Paddle::Piston);
+    assert!((rate - w.omega / piston).abs() < 1e-12, "the zone's own period: {rate}");
+    assert!((a.celerity(9.81) - w.celerity()).abs() < 1e-12);
     let shallow = surfzone_engine::inout::Absorbing {
         period: Some(200.0),
         ..a

@@ -20,8 +20,8 @@
 //! and density: imposed (a profile in z over time, hydrostatic from zsurf, ρ0), or extrapolated
 //! from the fluid at its ghost node r − 2 s n, mirrored across the plane, by first-order corrected
 //! interpolation (the mDBC system) with a Shepard fallback where the system is ill-conditioned.
-//! With `absorbing`, the inward-normal velocity becomes u_n − (η_SPH − η_target)·c/d (c/d =
-//! sqrt(g/d) in shallow water, ω/(kd) for a design period: `Absorbing::rate`), η_SPH
+//! With `absorbing`, the inward-normal velocity becomes u_n − (η_SPH − η_target)·G (G =
+//! sqrt(g/d) in shallow water, a piston's ω/F(kd) for a design period: `Absorbing::rate`), η_SPH
 //! measured by a gauge `gauge_dist` inside the fluid gauge_dist/c earlier (the travel time of the
 //! waves to absorb from the gauge to the plane), from the gauge's first reading of the still
 //! water (its offset), and η_target the surface the zone imposes at the
@@ -31,7 +31,8 @@
 //! takes its wave's surface at each buffer particle's own ξ for the hydrostatic density and the
 //! refilling, and a measured zone with `<absorbing>` its gauge's surface delayed by the outgoing
 //! waves' travel time to the particle; the correction's excess is delayed likewise
-//! ([`ZoneSet::surface_at`], `excess_at`). One flat surface over the whole buffer (as
+//! ([`ZoneSet::surface_at`], `excess_at`), and where the zone imposes its velocity its buffer
+//! particles rise and fall with that surface (`surface_rate`). One flat surface over the whole buffer (as
 //! DualSPHysics's own zones have, and keep here) leaves the fluid within 2h of the plane without
 //! the wave's slope there, and the plane reflects: on `inout_waves`'s Stokes wave (H/dp 4) the
 //! outlet's Kr was 4.0 % at coefh 1.2 and 5.7 % at 1.5 that way, 2.0 % and 0.4 % now
@@ -497,9 +498,10 @@ pub enum InputTreatment {
     Remove,
 }
 
-/// surfzone's absorbing correction (`<absorbing>` in a zone): u_n ← u_n − (η_SPH − η_T)·c/d,
-/// c/d the depth-mean velocity per unit elevation of a progressive linear wave: sqrt(g/d) in
-/// shallow water (the form, the default), ω/(k d) for a design period T.
+/// surfzone's absorbing correction (`<absorbing>` in a zone): u_n ← u_n − (η_SPH − η_T)·G, the
+/// buffer moving as a piston that absorbs the waves reaching it. G is sqrt(g/d) in shallow water
+/// (the form, the default) and ω/F(kd) for a design period T, F Biesel's piston transfer
+/// function (H/S; [`Absorbing::rate`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Absorbing {
     /// Still water level z, from which η is measured.
@@ -524,14 +526,33 @@ impl Absorbing {
         self.depth / column.max(0.5 * self.depth)
     }
 
-    /// c/d (1/s): the normal velocity correction per metre of elevation error.
+    /// G (1/s): the normal velocity correction per metre of elevation error. The buffer moves
+    /// as one piston over the depth, and a piston moving at U radiates a wave of amplitude
+    /// F(kd)·U/ω (Biesel; F = H/S, [`crate::waves::RegularWave::height_to_stroke`]), so the
+    /// piston that cancels a wave of elevation η at it moves at U = ω η/F(kd). Without a design
+    /// period, shallow water: F → kd and G = sqrt(g/d).
+    ///
+    /// Matching the wave's depth-integrated flux instead (G = ω/(kd), the form until
+    /// 2026-12-15) is 5.5 % short of that at `inout_waves`' kd 1.37, and with the buffer
+    /// following its surface (`ZoneSet::surface_rate`) the outlet reflected 3.3–3.4 % of that
+    /// wave at coefh 1.2 and 1.5, against 1.0–1.2 % with ω/F (`examples/box_decay`,
+    /// `docs/coupling.md`).
     pub fn rate(&self, g: f64) -> f64 {
         match self.period {
             None => (g / self.depth).sqrt(),
             Some(t) => {
-                let k = crate::waves::wavenumber(t, self.depth, g);
-                std::f64::consts::TAU / t / (k * self.depth)
+                let wave = crate::waves::RegularWave::new(self.depth, t, 0.0, g);
+                std::f64::consts::TAU / t / wave.height_to_stroke(crate::waves::Paddle::Piston)
             }
+        }
+    }
+
+    /// The celerity (m/s) of the waves the zone absorbs, which sets the delays between its
+    /// gauge, its plane and its buffer: ω/k at the design period, sqrt(g d) without one.
+    pub fn celerity(&self, g: f64) -> f64 {
+        match self.period {
+            None => (g * self.depth).sqrt(),
+            Some(t) => std::f64::consts::TAU / t / crate::waves::wavenumber(t, self.depth, g),
         }
     }
 }
@@ -749,9 +770,11 @@ pub struct ZoneSet {
     zsurf_history: Vec<Vec<(f64, f64)>>,
     /// The time of the last [`ZoneSet::impose`].
     time: f64,
-    /// Each zone's absorbing rate c/d (0 without `<absorbing>`) and design wavenumber (with an
-    /// absorbing period), solved once here rather than per buffer particle and step.
+    /// Each zone's absorbing rate G and celerity (0 and ∞ without `<absorbing>`) and design
+    /// wavenumber (with an absorbing period), solved once here rather than per buffer particle
+    /// and step.
     absorb_rate: Vec<f64>,
+    absorb_celerity: Vec<f64>,
     design_k: Vec<Option<f64>>,
     /// Each buffer particle's zone, by particle id.
     zone_of: std::collections::HashMap<u32, usize>,
@@ -788,6 +811,10 @@ impl ZoneSet {
             absorb_rate: defs
                 .iter()
                 .map(|d| d.absorbing.map_or(0.0, |a| a.rate(ctx.g)))
+                .collect(),
+            absorb_celerity: defs
+                .iter()
+                .map(|d| d.absorbing.map_or(f64::INFINITY, |a| a.celerity(ctx.g)))
                 .collect(),
             design_k: defs
                 .iter()
@@ -895,12 +922,9 @@ impl ZoneSet {
         }
     }
 
-    /// The celerity of the waves an absorbing zone absorbs: rate · depth (ω/k at its design
-    /// period, sqrt(g d) without one).
+    /// The celerity of the waves an absorbing zone absorbs ([`Absorbing::celerity`]).
     fn celerity(&self, k: usize) -> f64 {
-        self.defs[k]
-            .absorbing
-            .map_or(f64::INFINITY, |a| self.absorb_rate[k] * a.depth)
+        self.absorb_celerity[k]
     }
 
     /// The surface over a buffer particle at `xi` (< 0, behind the plane) at time t. A zone that
@@ -922,6 +946,23 @@ impl ZoneSet {
             }
             _ => self.zsurf_now[k],
         }
+    }
+
+    /// How fast the surface over a buffer particle at `xi` rises (m/s) at time t, where the
+    /// zone's surface is its gauge's, delayed across the buffer ([`ZoneSet::surface_at`]): the
+    /// central difference of that record over 2·min(lag/2, 0.02 s), lag the particle's delay
+    /// (2 dp/c at the plane), all of it in the past. None elsewhere.
+    fn surface_rate(&self, k: usize, xi: f64, t: f64) -> Option<f64> {
+        let d = &self.defs[k];
+        if !matches!(d.zsurf, ZsurfMode::Measured { .. }) || d.absorbing.is_none() {
+            return None;
+        }
+        let lag = (2.0 * self.ctx.dp - xi.min(0.0)) / self.celerity(k);
+        let half = (0.5 * lag).min(0.02);
+        let history = &self.zsurf_history[k];
+        let before = delayed(history, t - lag - half)?;
+        let after = delayed(history, t - lag + half)?;
+        Some((after - before) / (2.0 * half))
     }
 
     /// The absorbing correction's elevation excess (η_SPH − η_target) over a buffer particle at
@@ -979,6 +1020,20 @@ impl ZoneSet {
             let zsurf = self.surface_at(k, s, t);
             if let (Some(excess), Some(a)) = (self.excess_at(k, s, t), d.absorbing) {
                 v -= d.normal * (excess * self.absorb_rate[k] * a.flux_factor(zsurf));
+            }
+            // A buffer whose velocity is imposed along its normal follows its own surface, each
+            // particle at its fraction of the water column, as the column under a moving surface
+            // does (w from continuity, linear over the depth). Held still vertically, its
+            // particles hung where crests had left them, and the fluid within 2h of the plane
+            // met a surface that did not move: the outlet's reflection grew with h (5.0 % at
+            // coefh 1.5 against 1.5 % at 1.2, `box_decay`; 3.3 % and 3.4 % with this, 1.2 % and
+            // 1.0 % with the piston rate of `Absorbing::rate` as well).
+            if let (VelocityMode::Imposed(_), Some(rise), Some(zs), Some(a)) =
+                (&d.velocity, self.surface_rate(k, s, t), zsurf, d.absorbing)
+            {
+                let bed = a.swl - a.depth;
+                let fraction = (x.z - bed) / (zs - bed).max(0.5 * a.depth);
+                v.z += rise * fraction.clamp(0.0, 1.0);
             }
             let rho = match d.density {
                 DensityMode::Fixed => c.eos.rho0,
@@ -1361,6 +1416,15 @@ mod tests {
             .collect();
         let e = set.excess_at(0, -0.04, 0.35).unwrap();
         assert!((e - (reading(0.35 - 0.12 / c) - 0.3)).abs() < 1e-6, "{e}");
+        // And it rises as that surface does, at the same delay: 0.12 cos(6 t) m/s, to the
+        // central difference's 1 − (6·0.02)²/6 = 0.24 % (the particle at the plane, lag 0.0145 s,
+        // uses 2 × 7.2 ms: 0.06 %).
+        for xi in [0.0, -0.04, -0.08] {
+            let ts = 0.35 - (0.02 - xi) / c;
+            let expect = 0.12 * (6.0 * ts).cos();
+            let rise = set.surface_rate(0, xi, 0.35).unwrap();
+            assert!((rise - expect).abs() < 3e-3 * 0.12, "xi {xi}: {rise} against {expect}");
+        }
         // DualSPHysics's own measured zone (no <absorbing>) keeps one surface for its buffer.
         let mut plain = zone(
             VelocityMode::Extrapolated,
@@ -1373,6 +1437,35 @@ mod tests {
         );
         plain.zsurf_now[0] = Some(0.31);
         assert_eq!(plain.surface_at(0, -0.08, 0.35), Some(0.31));
+        assert_eq!(plain.surface_rate(0, -0.08, 0.35), None);
+    }
+
+    /// The absorbing rate is the piston's: a buffer moving at G·η radiates a wave of amplitude
+    /// η (Biesel's H/S, 1.28 at this kd of 1.37), which at this depth needs more than the wave's
+    /// depth-mean velocity ω/(kd) and in shallow water tends to it, sqrt(g/d).
+    #[test]
+    fn the_absorbing_rate_is_the_pistons() {
+        let at = |period: Option<f64>| Absorbing {
+            swl: 0.3,
+            depth: 0.3,
+            gauge_dist: 0.05,
+            period,
+        };
+        let (g, d) = (9.81, 0.3);
+        let t = 1.0;
+        let k = crate::waves::wavenumber(t, d, g);
+        let kd = k * d;
+        let biesel = 2.0 * ((2.0 * kd).cosh() - 1.0) / ((2.0 * kd).sinh() + 2.0 * kd);
+        let omega = std::f64::consts::TAU / t;
+        let rate = at(Some(t)).rate(g);
+        assert!((rate - omega / biesel).abs() < 1e-12 * rate, "{rate}");
+        assert!(rate > 1.05 * omega / kd, "{rate} against the flux's {}", omega / kd);
+        assert!((at(Some(t)).celerity(g) - omega / k).abs() < 1e-12);
+        // A 20 s wave in 0.3 m (kd 0.086): within 0.2 % of shallow water's.
+        let long = at(Some(20.0)).rate(g);
+        assert!((long / (g / d).sqrt() - 1.0).abs() < 2e-3, "{long}");
+        assert_eq!(at(None).rate(g), (g / d).sqrt());
+        assert_eq!(at(None).celerity(g), (g * d).sqrt());
     }
 
     #[test]
