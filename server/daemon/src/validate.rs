@@ -375,6 +375,15 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     // ghosts' cut kernel support and pulled on the fluid. The 20-layer tank then ends at
     // 4.1e-3 sqrt(g d) (7.0 mm/s; bed pressure +0.9 %; 2498 s, 1 thread, shared), against
     // 5.8e-3 before: better, still not settled. The 10-layer tank is unchanged (6.0e-4).
+    //
+    // Run on past 40 (2026-12-15: `--write-scene`'s scene through `surfzone run --tmax 13.99
+    // --tout 0.437`, 1 thread, stopped at 42.5 sqrt(d/g)): the bulk keeps settling, its rms
+    // speed 1.19e-3, 7.4e-4, 3.6e-4, 3.3e-4 sqrt(g d) at 20, 30, 40, 42.5 and the 99th
+    // percentile 1.15e-3 at 42.5, but the largest stays at 4.0–4.1e-3 from 40 on. At 37.5, 40
+    // and 42.5 it is a different particle each time, each 1.5 dp under the surface in the
+    // column next to a side wall (three different walls) and moving into that wall at 5–7 mm/s.
+    // So a longer run does not look likely to settle it: what is left is where the walls meet the
+    // surface, not in the bulk.
     let physics = Physics {
         coefh: if three_d { 0.866025 } else { 1.0 },
         boundary: if three_d { 2 } else { 1 },

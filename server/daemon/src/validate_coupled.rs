@@ -14,17 +14,20 @@
 //! −1.2, −6.6 %), phases within 0.028 T; reflecting Kr 0.906 (0.926); absorbing Kr 7.7 % (4.8 %).
 //! Those figures are at coefh 1.2; see below for 1.5.
 //!
-//! The boxes here use coefh 1.5 ([`COUPLED_COEFH`], h = 2.12 dp), not the open boxes' 1.2
-//! (`validate_inout::BOX_COEFH`, h = 1.70 dp), since 2026-12-15. At a fixed h/dp a wave loses
+//! The boxes here use coefh 1.5 ([`COUPLED_COEFH`], h = 2.12 dp) since 2026-12-15, as the open
+//! boxes do now (`validate_inout::BOX_COEFH`; they were at 1.2, h = 1.70 dp, until their
+//! outlet's reflection stopped growing with h). At a fixed h/dp a wave loses
 //! height along an SPH box at a rate h/dp sets, not dp (`validate_inout::box_xml`): on this
 //! wave 3.4 % per L at 1.2 and 1.1 % at 1.5 (`examples/box_decay`, H/dp 3). At H/dp 5 that
 //! loss decided the one-way figure: at 1.2 `coupled_oneway --full` gave −0.8, −5.1, −3.8 %
 //! (failing 5 % at 0.5 L), at 1.5 −1.8, −3.4, −2.7 %. A longer h makes the outlet reflect more
 //! (`validate_inout::box_xml`), which the absorbing case shows: the stub's Kr 4.0 % at 1.5
-//! against 2.4 % at 1.2, both inside the 5 %. The open boxes stay at 1.2: at H/dp 8
-//! (`inout_waves --full`) the outlet reflected 7.8 % at 1.5 against 3.8 % at 1.2. Reduced, at
-//! 1.5 (2026-12-15, 56–63 s each, 1 thread, beside another run): one-way −5.4, +2.3, −6.9 %,
-//! phases within 0.031 T; reflecting Kr 0.920; absorbing Kr 9.5 %. Each step sums over about
+//! against 2.4 % at 1.2, both inside the 5 %. Reduced, at 1.5 (2026-12-15, 56–63 s
+//! each, 1 thread, beside another run): one-way −5.4, +2.3, −6.9 %, phases within 0.031 T;
+//! reflecting Kr 0.920; absorbing Kr 9.5 %. With the zones' buffers following their surface and
+//! the piston's correction rate (`inout::Absorbing::rate`, later on 2026-12-15; 49–55 s each,
+//! 1 thread, beside another run): one-way +1.3, +0.3, −1.0 %, phases within 0.014 T;
+//! reflecting Kr 0.912; absorbing Kr 3.2 %. Each step sums over about
 //! 1.56 times the neighbours ((1.5/1.2)² in 2D), over a time step 1.25 times as long, so the
 //! cost per simulated second hardly changes. `surfzone demo coupled` uses 1.5 too: at its
 //! default dp on 2 cores (2026-12-15) one-way took 175 s at 1.5 against 186 s at 1.2,
@@ -34,8 +37,8 @@ use crate::demo::{Case, DemoOptions, Limits, Transport, demo_coupled};
 use crate::error::CliError;
 use crate::validate::{Mode, Report, finish};
 
-/// The coupled boxes' coefh: h = 2.12 dp, not the open boxes' 1.70 dp
-/// (`validate_inout::BOX_COEFH`). The module's note says why.
+/// The coupled boxes' coefh: h = 2.12 dp, as the open boxes' (`validate_inout::BOX_COEFH`).
+/// The module's note says why.
 pub const COUPLED_COEFH: f64 = 1.5;
 
 fn dp_of(mode: Mode) -> f64 {

@@ -29,8 +29,9 @@ pub enum BoxSea {
     Jonswap { hs: f64, tp: f64 },
 }
 
-/// The boxes' coefh (see [`box_xml`] for why).
-pub const BOX_COEFH: f64 = 1.2;
+/// The boxes' coefh (see [`box_xml`] for why), the coupled boxes' too
+/// (`validate_coupled::COUPLED_COEFH`).
+pub const BOX_COEFH: f64 = 1.5;
 
 /// Resolution of each form: full dp = 0.0075 m (H/dp = 8), reduced 0.015 m (H/dp = 4).
 fn dp_of(mode: Mode) -> f64 {
@@ -45,10 +46,10 @@ fn dp_of(mode: Mode) -> f64 {
 /// below zsurf. SWL gauges at L − L/4, L − L/10 and L (the middle, last) for the three-gauge
 /// separation. Laminar viscosity ν = 1e-6 (see `validate_waves::decay_physics` for why not
 /// α = 0.01), Fourtakas density diffusion 0.1, DBC bed without wall viscosity, Symplectic,
-/// Wendland, coefh 1.2, coefsound 10.
+/// Wendland, coefh 1.5, coefsound 10.
 ///
-/// Why coefh 1.2 ([`BOX_COEFH`], h = 1.70 dp): SPH's discretisation error at a fixed h/dp does
-/// not vanish as dp shrinks (Quinlan, Basa & Lastiwka 2006, Int. J. Numer. Meth. Eng. 66), and
+/// Why coefh 1.5 ([`BOX_COEFH`], h = 2.12 dp; 1.2 until 2026-12-15): SPH's discretisation
+/// error at a fixed h/dp does not vanish as dp shrinks (Quinlan, Basa & Lastiwka 2006, Int. J. Numer. Meth. Eng. 66), and
 /// a wave along the box loses height to it at a rate set by h/dp, not by dp. The same wave loses
 /// the same in a piston flume with no open boundary (`examples/flume_decay`), so the loss is the
 /// interior's, not the zones'. Measured (incident height and decay fitted to 29 gauges over
@@ -66,9 +67,17 @@ fn dp_of(mode: Mode) -> f64 {
 /// Kr 7.3 % (failing 4 %; 4.5 % at 1.2), and the reduced `inout_jonswap` Hm0 +1.8 %,
 /// correlation 0.940 (−1.9 %, 0.916 at 1.2); `inout_jonswap --full` at 1.5 gives Hm0 −5.4 %
 /// (passing 7 %; −8.7 % at 1.2), correlation 0.964 (1707 s, 2 threads). The box keeps one
-/// coefh for its regular and its irregular sea: at 1.5 the regular wave's outlet reflects too
-/// much, at 1.2 the sea loses too much, and choosing per case would be tuning, not a fix. The
-/// coupled validations' boxes, at H/dp 5, use 1.5 (`validate_coupled::COUPLED_COEFH`).
+/// coefh for its regular and its irregular sea: at 1.5 the regular wave's outlet reflected too
+/// much, at 1.2 the sea lost too much, and choosing per case would be tuning, not a fix.
+///
+/// What let the boxes go to 1.5 (2026-12-15): the outlet's buffer now follows its surface
+/// vertically and its correction is a piston's (`inout::Absorbing::rate`). The buffer's
+/// particles had been held still vertically, so the fluid within 2h of the plane met a surface
+/// that did not move, and more of it as h grew. On the reduced `inout_waves` at 1.5 the outlet's
+/// Kr went from 7.3 % to 3.3 %, the η RMSE from 4.0 % to 2.3 % and the mass lost from 0.73 % to
+/// 0.38 % (at 1.2: Kr 4.5 → 3.1 %, RMSE 3.5 → 2.4 %); the full figures are in README.md. With
+/// the outlet's reflection no longer growing with h, the box takes the h at which the sea keeps
+/// its height, and every box (open and coupled) has the same coefh.
 ///
 /// Why the outlet's density is hydrostatic below its measured surface and its gauge 8 dp in
 /// (not extrapolated, 5 dp): in the same box, Kr was 6.5 % extrapolated with the gauge at
