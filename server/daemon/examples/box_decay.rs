@@ -1,5 +1,5 @@
 //! How much height a regular wave keeps along an SPH box, and how much its outlet reflects:
-//! the harness behind `validate_inout::box_xml`'s choices (coefh 1.2, the outlet's hydrostatic
+//! the harness behind `validate_inout::box_xml`'s choices (coefh 1.5, the outlet's hydrostatic
 //! density and its gauge 8 dp in).
 //!
 //! An Airy wave (Stokes 2nd order with `--theory stokes2`; H 0.05 m, T 1.3 s, d 0.3 m: kd 0.96, the coupled demo's) enters a box 2 L long
@@ -9,7 +9,7 @@
 //!
 //! ```text
 //! cargo run --release -p surfzone-server --example box_decay -- [--dp 0.0167] [--periods 8]
-//!     [--coefh 1.2] [--outlet-density hydrostatic|extrapolated|linear] [--outlet-gauge-dp 8]
+//!     [--coefh 1.5] [--outlet-density hydrostatic|extrapolated|linear] [--outlet-gauge-dp 8]
 //!     [--inlet wave|coupled-linear|coupled-wheeler] [--return-current] [--inlet-density-linear]
 //!     [--bed dbc|mdbc2] [--coefsound 10] [--profile]
 //!     [--period 1.3] [--height 0.05] [--depth 0.3] [--inlet-absorbing true|false] [--ddt 0|1|2] [--ddt-value 0.1]
