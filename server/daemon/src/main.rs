@@ -319,8 +319,8 @@ enum DemoCmd {
         /// 2 cores at the default dp; the validations' full forms analyse 6).
         #[arg(long, default_value_t = 4.0)]
         periods: f64,
-        /// The SPH box's coefh (h = coefh·dp·sqrt(2)), the validations' by default; 1.2 is the
-        /// open boxes' (`surfzone validate inout_*`), which lose more of the wave along the box.
+        /// The SPH box's coefh (h = coefh·dp·sqrt(2)), the validations' by default (every box's,
+        /// open and coupled); a shorter h, such as 1.2, loses more of the wave along the box.
         #[arg(long, default_value_t = surfzone_server::validate_coupled::COUPLED_COEFH)]
         coefh: f64,
         #[arg(long)]

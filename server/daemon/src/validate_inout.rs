@@ -49,8 +49,8 @@ fn dp_of(mode: Mode) -> f64 {
 /// Wendland, coefh 1.5, coefsound 10.
 ///
 /// Why coefh 1.5 ([`BOX_COEFH`], h = 2.12 dp; 1.2 until 2026-12-15): SPH's discretisation
-/// error at a fixed h/dp does not vanish as dp shrinks (Quinlan, Basa & Lastiwka 2006, Int. J. Numer. Meth. Eng. 66), and
-/// a wave along the box loses height to it at a rate set by h/dp, not by dp. The same wave loses
+/// error at a fixed h/dp does not vanish as dp shrinks (Quinlan, Basa & Lastiwka 2006, Int. J.
+/// Numer. Meth. Eng. 66), and a wave along the box loses height to it at a rate set by h/dp, not by dp. The same wave loses
 /// the same in a piston flume with no open boundary (`examples/flume_decay`), so the loss is the
 /// interior's, not the zones'. Measured (incident height and decay fitted to 29 gauges over
 /// 1.8 L, this machine, 2026-12-13/14): Airy H 0.05 m, T 1.3 s, d 0.3 m, dp 0.0167 m, per L:

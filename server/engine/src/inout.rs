@@ -939,13 +939,18 @@ impl ZoneSet {
             (ZsurfMode::Wave, VelocityMode::Wave(w)) => Some(w.swl + w.eta(xi, t)),
             (ZsurfMode::Coupled, VelocityMode::Coupled(c)) => Some(c.swl + c.eta(t, xi)),
             (ZsurfMode::Measured { zmin, .. }, _) if d.absorbing.is_some() => {
-                let lag = (2.0 * self.ctx.dp - xi.min(0.0)) / self.celerity(k);
-                delayed(&self.zsurf_history[k], t - lag)
+                delayed(&self.zsurf_history[k], t - self.surface_lag(k, xi))
                     .map(|z| z.max(*zmin))
                     .or(self.zsurf_now[k])
             }
             _ => self.zsurf_now[k],
         }
+    }
+
+    /// How long ago the measured surface over a buffer particle at `xi` passed the zone's
+    /// surface gauge (2 dp inside the fluid): the outgoing waves' travel time from there.
+    fn surface_lag(&self, k: usize, xi: f64) -> f64 {
+        (2.0 * self.ctx.dp - xi.min(0.0)) / self.celerity(k)
     }
 
     /// How fast the surface over a buffer particle at `xi` rises (m/s) at time t, where the
@@ -957,7 +962,7 @@ impl ZoneSet {
         if !matches!(d.zsurf, ZsurfMode::Measured { .. }) || d.absorbing.is_none() {
             return None;
         }
-        let lag = (2.0 * self.ctx.dp - xi.min(0.0)) / self.celerity(k);
+        let lag = self.surface_lag(k, xi);
         let half = (0.5 * lag).min(0.02);
         let history = &self.zsurf_history[k];
         let before = delayed(history, t - lag - half)?;
@@ -1028,8 +1033,8 @@ impl ZoneSet {
             // met a surface that did not move: the outlet's reflection grew with h (5.0 % at
             // coefh 1.5 against 1.5 % at 1.2, `box_decay`; 3.3 % and 3.4 % with this, 1.2 % and
             // 1.0 % with the piston rate of `Absorbing::rate` as well).
-            if let (VelocityMode::Imposed(_), Some(rise), Some(zs), Some(a)) =
-                (&d.velocity, self.surface_rate(k, s, t), zsurf, d.absorbing)
+            if matches!(d.velocity, VelocityMode::Imposed(_))
+                && let (Some(rise), Some(zs), Some(a)) = (self.surface_rate(k, s, t), zsurf, d.absorbing)
             {
                 let bed = a.swl - a.depth;
                 let fraction = (x.z - bed) / (zs - bed).max(0.5 * a.depth);
