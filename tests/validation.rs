@@ -84,14 +84,37 @@ fn waves_decay_mdbc_keeps_more_height() {
 /// the mean level drift and the box's mass hold the figures (height and RMSE within 8 %
 /// at this resolution, drift below dp/2, mass within 1 %: the linear absorbing correction lost
 /// 1.2 % here, the flux form of `Absorbing::flux_factor` 0.3 %).
-/// The reflection coefficient does not reliably meet the 4 % here (4.5 % over the 5
-/// periods analysed, 7.4 % over 8, by three gauges at H/dp 4, where their fundamentals scatter
-/// by ±5 %): the test holds it below 10 %,
+/// The reflection coefficient does not reliably meet the 4 % here (3.3 % over the 5
+/// periods analysed since 2026-12-15, 4.5 % before; by three gauges at H/dp 4, where their
+/// fundamentals scatter by ±5 %): the test holds it below 10 %,
 /// the evidence that the zones absorb (the same outlet without its correction reflected 98 %).
 /// `surfzone validate inout_waves` reports the rest.
 #[test]
 fn inout_waves_rmse_drift_and_absorption() {
     let v = validate::find("inout_waves").expect("known validation");
+    let r = (v.run)(Mode::Reduced, THREADS).expect("validation runs");
+    validate::print(&r);
+    for name in [
+        "wave height error at the middle (relative)",
+        "eta RMSE at the middle / H",
+        "mean water level drift / (dp/2)",
+        "fluid mass change in the box (relative)",
+    ] {
+        let m = r.metrics.iter().find(|m| m.name == name).expect("metric");
+        assert!(m.passed, "{name}: {} (limit {})", m.value, m.limit);
+    }
+    let kr = r.metrics.iter().find(|m| m.name == "Kr").expect("Kr");
+    assert!(kr.value < 0.10, "Kr {}", kr.value);
+}
+
+/// Airy waves (H 0.03 m, T 0.8 s, d 0.3 m: kd 1.96) through the same kind of box at H/dp = 3,
+/// 7 periods, η judged against linear theory: the same figures and bounds as the Stokes box
+/// (height and RMSE within 8 % at this resolution, drift below dp/2, mass within 1 %, Kr below
+/// 10 %; 2026-12-15: H −0.2 %, RMSE 2.6 %, Kr 4.0 %, drift −0.01 dp/2, mass −0.21 %).
+/// `validate_inout::inout_waves_airy` says why this wave.
+#[test]
+fn inout_airy_waves_rmse_drift_and_absorption() {
+    let v = validate::find("inout_waves_airy").expect("known validation");
     let r = (v.run)(Mode::Reduced, THREADS).expect("validation runs");
     validate::print(&r);
     for name in [

@@ -109,6 +109,12 @@ pub const ALL: &[Validation] = &[
         scene: crate::validate_inout::waves_scene_xml,
     },
     Validation {
+        name: "inout_waves_airy",
+        about: "open boundaries: Airy waves (kh 1.96) from an inlet to an absorbing outlet, 2 L box: H and eta RMSE (vs linear theory) within 4 %, Kr <= 4 %, mean level drift < dp/2",
+        run: crate::validate_inout::inout_waves_airy,
+        scene: crate::validate_inout::airy_scene_xml,
+    },
+    Validation {
         name: "inout_jonswap",
         about: "open boundaries: a JONSWAP sea from an inlet to an absorbing outlet, 2 L box: Hm0 at the middle within 7 % of the target series",
         run: crate::validate_inout::inout_jonswap,

@@ -20,11 +20,18 @@ const HEIGHT: f64 = 0.06;
 /// Periods of the regular run after the 2-period ramp.
 const PERIODS: f64 = 20.0;
 
+/// `inout_waves_airy`'s Airy wave: T = 0.8 s in the same 0.3 m, kd = 1.96 (L = 0.962 m),
+/// H = 0.03 m (H/L 0.031). See `inout_waves_airy` for why this wave.
+const AIRY_PERIOD: f64 = 0.8;
+const AIRY_HEIGHT: f64 = 0.03;
+
 /// The sea of a box.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum BoxSea {
     /// Stokes 2nd-order regular waves.
     Regular { height: f64, period: f64 },
+    /// Airy (linear) regular waves.
+    Airy { height: f64, period: f64 },
     /// A JONSWAP sea (γ 3.3, 50 stretched components, seed 1).
     Jonswap { hs: f64, tp: f64 },
 }
@@ -89,7 +96,7 @@ pub fn box_xml(dp: f64, sea: BoxSea, time_max: f64) -> String {
 /// The layout of [`box_xml`]'s box.
 fn box_spec(dp: f64, sea: BoxSea, time_max: f64) -> BoxSpec {
     let (period, height) = match sea {
-        BoxSea::Regular { height, period } => (period, height),
+        BoxSea::Regular { height, period } | BoxSea::Airy { height, period } => (period, height),
         BoxSea::Jonswap { hs, tp } => (tp, hs),
     };
     let l = RegularWave::new(DEPTH, period, height, G).wavelength();
@@ -189,13 +196,18 @@ pub fn box_with(b: &BoxSpec) -> String {
         })
         .collect();
     let (source, inlet_period) = match b.inlet {
-        BoxInlet::Sea(BoxSea::Regular { height, period }) => (
+        BoxInlet::Sea(sea @ (BoxSea::Regular { height, period } | BoxSea::Airy { height, period })) => (
             format!(
                 r#"<imposevelocity mode="wave">
-                        <wave theory="stokes2" height="{height}" period="{period}" depth="{depth}" swl="{zs}" ramp="2" />
+                        <wave theory="{theory}" height="{height}" period="{period}" depth="{depth}" swl="{zs}" ramp="2" />
                     </imposevelocity>
                     <imposerhop mode="1" />
-                    <imposezsurf mode="wave" />"#
+                    <imposezsurf mode="wave" />"#,
+                theory = if matches!(sea, BoxSea::Airy { .. }) {
+                    "airy"
+                } else {
+                    "stokes2"
+                }
             ),
             String::new(),
         ),
@@ -410,21 +422,70 @@ pub fn bench_box_xml(zones: bool, time_max: f64) -> String {
     }
 }
 
-/// Periods a run lasts: the ramp (2 T) and `PERIODS` (reduced: 7, so 5 whole periods are
-/// analysed from 4 T; 10 until 2026-12-15: see `inout_waves`).
+/// Periods a run lasts after the ramp (2 T): `PERIODS`, reduced 7, so 5 whole periods are
+/// analysed from 4 T (10 until 2026-12-15: see `inout_waves`).
 fn periods(mode: Mode) -> f64 {
     if mode == Mode::Full { PERIODS } else { 7.0 }
 }
 
-pub fn waves_scene_xml(mode: Mode) -> String {
-    box_xml(
-        dp_of(mode),
-        BoxSea::Regular {
+/// A regular-wave validation of the box: its wave, resolution and length.
+struct RegularCase {
+    name: &'static str,
+    sea: BoxSea,
+    dp: f64,
+    /// Periods after the 2-period ramp.
+    periods: f64,
+    /// The bound on the height error and on the η RMSE (of H).
+    h_limit: f64,
+}
+
+impl RegularCase {
+    fn wave(&self) -> (f64, f64) {
+        match self.sea {
+            BoxSea::Regular { height, period } | BoxSea::Airy { height, period } => (height, period),
+            BoxSea::Jonswap { .. } => unreachable!("a regular case"),
+        }
+    }
+
+    fn xml(&self) -> String {
+        box_xml(self.dp, self.sea, (2.0 + self.periods) * self.wave().1)
+    }
+}
+
+/// `inout_waves`' case (see there for the reduced bounds).
+fn stokes_case(mode: Mode) -> RegularCase {
+    RegularCase {
+        name: "inout_waves",
+        sea: BoxSea::Regular {
             height: HEIGHT,
             period: PERIOD,
         },
-        (2.0 + periods(mode)) * PERIOD,
-    )
+        dp: dp_of(mode),
+        periods: periods(mode),
+        h_limit: if mode == Mode::Full { 0.04 } else { 0.08 },
+    }
+}
+
+/// `inout_waves_airy`'s case (see there for the resolutions and the reduced bounds).
+fn airy_case(mode: Mode) -> RegularCase {
+    RegularCase {
+        name: "inout_waves_airy",
+        sea: BoxSea::Airy {
+            height: AIRY_HEIGHT,
+            period: AIRY_PERIOD,
+        },
+        dp: if mode == Mode::Full { 0.0075 } else { 0.01 },
+        periods: periods(mode),
+        h_limit: if mode == Mode::Full { 0.04 } else { 0.08 },
+    }
+}
+
+pub fn waves_scene_xml(mode: Mode) -> String {
+    stokes_case(mode).xml()
+}
+
+pub fn airy_scene_xml(mode: Mode) -> String {
+    airy_case(mode).xml()
 }
 
 /// Records of the SWL gauges (time, z) from `from` on, the run's steps and particles.
@@ -512,9 +573,9 @@ fn run_box(xml: &str, from: f64) -> Result<(BoxRun, surfzone_engine::Scene), Cli
 /// periods after the ramp. Reduced (CI): dp 0.015 m (H/dp 4), 7 periods, the same bounds but
 /// 8 % on height and RMSE: at H/dp 4 the waves lose height to the resolution over a
 /// wavelength, as `waves_regular`'s reduced form at H/dp 5 does (−5 % there). Over 7 periods
-/// (2026-12-15, 200 s): H −1.5 %, RMSE 3.5 % (5.1 % against Stokes 2nd order), Kr 4.5 %, drift
-/// 0.11 dp/2, mass −0.43 %; over 10 (252 s, RMSE against Stokes 2nd order): −0.5 %, 6.7 %,
-/// 7.4 %, 0.08 dp/2, −0.33 %.
+/// (2026-12-15, coefh 1.2, 200 s): H −1.5 %, RMSE 3.5 % (5.1 % against Stokes 2nd order), Kr
+/// 4.5 %, drift 0.11 dp/2, mass −0.43 %; since the outlet's buffer follows its surface (coefh
+/// 1.5, 99 s): +4.0 %, 2.3 %, 3.3 %, −0.04 dp/2, −0.38 %.
 ///
 /// The η reference is the steady wave of this H, T and d (the stream function, 20 terms, on
 /// the return current that cancels its mass transport, as the inlet's `returncurrent` does),
@@ -526,24 +587,57 @@ fn run_box(xml: &str, from: f64) -> Result<(BoxRun, surfzone_engine::Scene), Cli
 /// steady one (`box_decay`'s fit finds SPH's k 1.3 % below linear theory's). The RMSE against
 /// Stokes 2nd order is still reported.
 pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
+    regular_box(&stokes_case(mode), mode, threads)
+}
+
+/// `inout_waves_airy`: Airy waves (H 0.03 m, T 0.8 s, d 0.3 m: kd 1.96, H/L 0.031) through the
+/// same kind of box, judged as `inout_waves` is (height, η RMSE, Kr, drift, mass) with η
+/// against linear theory at the gauge. Full: dp 0.0075 m (H/dp 4, L/dp 128, d/dp 40; the
+/// Stokes case's dp), 20 periods after the ramp. Reduced (CI): dp 0.01 m (H/dp 3), 7 periods,
+/// height and RMSE within 8 % as `inout_waves`' reduced form (2026-12-15, 170 s: H −0.2 %,
+/// RMSE 2.6 %, Kr 4.0 %, drift −0.01 dp/2, mass −0.21 %).
+///
+/// Why this wave. Linear theory describes a wave only where its second-order part is small, and
+/// an inlet driven by linear kinematics (velocity and surface) also sends out a free second
+/// harmonic that cancels the bound one at the inlet (Madsen 1971 for the piston), so the two
+/// beat along the box: at the middle their sum reaches up to twice the bound harmonic. The bound
+/// harmonic is a2 = k a²·cosh kd (2 + cosh 2kd)/(4 sinh³ kd): 2.3 k a²/4 at kd 1.96, 3.3 at 1.37,
+/// 5.9 at 0.96. So the Airy case sits at the deep end of the issue's kh 0.5–2 with a modest
+/// steepness, where a2 is 2.9 % of H; at the middle the free harmonic (1.92 times shorter than
+/// the bound one) and the bound one add to 2.7 % of H, 1.9 % of H in RMSE against linear
+/// theory. Amplitude dispersion (Stokes's third-order celerity, +0.5 % at this ka 0.098) puts
+/// the fundamental 0.033 rad ahead of linear theory's at the middle, 1.2 % of H in RMSE. So
+/// theory itself leaves about 2.2 % of the 4 % bound to a box that carried the wave perfectly.
+/// A shallower Airy wave with the same second-order share costs more at the same H/dp (the
+/// particles times the steps go as L·d^1.5·T/dp³): at kd 0.96 it needs H/L 0.012, 6.5 times
+/// this case's run. The Stokes case covers kd 1.37, and the JONSWAP sea the range of its
+/// components.
+pub fn inout_waves_airy(mode: Mode, threads: usize) -> Result<Report, CliError> {
+    regular_box(&airy_case(mode), mode, threads)
+}
+
+/// Runs a regular case's box and judges its middle gauge.
+fn regular_box(case: &RegularCase, mode: Mode, threads: usize) -> Result<Report, CliError> {
     let wall = std::time::Instant::now();
-    let dp = dp_of(mode);
-    let xml = waves_scene_xml(mode);
-    let tmax = (2.0 + periods(mode)) * PERIOD;
-    let t0 = 4.0 * PERIOD;
+    let dp = case.dp;
+    let (height, period) = case.wave();
+    let airy = matches!(case.sea, BoxSea::Airy { .. });
+    let xml = case.xml();
+    let tmax = (2.0 + case.periods) * period;
+    let t0 = 4.0 * period;
     let (run, scene) = in_pool(threads, || run_box(&xml, t0 - 0.05))??;
     let zone = &scene.inout.as_ref().expect("zones").zones[0];
     let (wave, swl) = match &zone.velocity {
         VelocityMode::Wave(w) => match &w.sea {
             WaveSea::Regular { wave, .. } => (*wave, w.swl),
-            WaveSea::Stream { .. } | WaveSea::Irregular(_) => unreachable!("a Stokes box"),
+            WaveSea::Stream { .. } | WaveSea::Irregular(_) => unreachable!("a regular box"),
         },
         _ => unreachable!("the inlet makes waves"),
     };
     let gx = gauge_xs(&scene);
     // Whole periods from t0 to the end.
-    let n_per = ((tmax - t0) / PERIOD).floor();
-    let t1 = t0 + n_per * PERIOD;
+    let n_per = ((tmax - t0) / period).floor();
+    let t1 = t0 + n_per * period;
     let n = (n_per * 50.0) as usize;
     let dt = (t1 - t0) / n as f64;
     // η from each gauge's still-water reading (3.3 mm, 0.2 dp, above the nominal level at H/dp 4).
@@ -554,14 +648,32 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let xi = gx[mid] - zone.origin.x;
     let times = || (0..n).map(|i| t0 + i as f64 * dt);
     let stokes: Vec<f64> = times().map(|t| wave.eta2(wave.k * xi - wave.omega * t)).collect();
-    // The reference: the steady wave of this H, T and d, which the inlet's Stokes 2nd-order
-    // kinematics approximate (see the doc comment).
-    let steady = StreamOnCurrent::solve(HEIGHT, DEPTH, PERIOD, 20, G)
-        .map_err(|e| CliError::Other(format!("the reference wave: {e}")))?;
-    let theory: Vec<f64> = times().map(|t| steady.eta(xi, t)).collect();
     let rms_against = |r: &[f64]| (eta[mid].iter().zip(r).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / n as f64).sqrt();
-    let rmse = rms_against(&theory);
     let rmse_stokes = rms_against(&stokes);
+    // The reference: linear theory for the Airy case; for the Stokes case the steady wave of
+    // this H, T and d, which the inlet's Stokes 2nd-order kinematics approximate (see
+    // `inout_waves`).
+    let (theory, reference) = if airy {
+        let theory: Vec<f64> = times().map(|t| wave.eta1(wave.k * xi - wave.omega * t)).collect();
+        let about = format!(
+            "against linear theory at the gauge; against Airy and its bound 2nd harmonic (Stokes 2nd order) {:.1} % of H",
+            100.0 * rmse_stokes / height
+        );
+        (theory, about)
+    } else {
+        let steady = StreamOnCurrent::solve(height, DEPTH, period, 20, G)
+            .map_err(|e| CliError::Other(format!("the reference wave: {e}")))?;
+        let theory: Vec<f64> = times().map(|t| steady.eta(xi, t)).collect();
+        let about = format!(
+            "against the steady wave of this H, T and d at the gauge (stream function, 20 terms, on the return current {:+.4} m/s that cancels its transport, as the inlet's returncurrent does: c = {:.4} m/s, {:+.1} % on linear theory); against Stokes 2nd order {:.1} % of H",
+            steady.current,
+            steady.celerity(),
+            100.0 * (steady.celerity() / wave.celerity() - 1.0),
+            100.0 * rmse_stokes / height
+        );
+        (theory, about)
+    };
+    let rmse = rms_against(&theory);
     // The fundamental's lag behind theory's (periods) and its height: what the RMSE is made of.
     let (z_sph, z_th) = (
         reflection::component(&eta[mid], dt, wave.omega),
@@ -604,37 +716,33 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
         .collect();
     let waves = surfzone_engine::waves::zero_up_crossing_waves(&samples, 0.0);
     let h = waves.iter().map(|w| w.height).sum::<f64>() / waves.len().max(1) as f64;
-    let sep = reflection::separate(&gx, &eta, dt, DEPTH, G, (Some(0.5 / PERIOD), Some(1.5 / PERIOD)))
+    let sep = reflection::separate(&gx, &eta, dt, DEPTH, G, (Some(0.5 / period), Some(1.5 / period)))
         .map_err(|e| CliError::Other(format!("reflection analysis: {e}")))?;
     let per = 50;
     let mean = |k: usize| eta[mid][k * per..(k + 2) * per].iter().sum::<f64>() / (2 * per) as f64;
     let drift = mean(n / per - 2) - mean(0);
-    let h_limit = if mode == Mode::Full { 0.04 } else { 0.08 };
+    let h_limit = case.h_limit;
     let metrics = vec![
         metric(
             "wave height error at the middle (relative)",
-            h / HEIGHT - 1.0,
+            h / height - 1.0,
             h_limit,
             &format!(
-                "H = {h:.4} m (mean crest to trough of {} waves by zero up-crossing), target {HEIGHT} m",
+                "H = {h:.4} m (mean crest to trough of {} waves by zero up-crossing), target {height} m",
                 waves.len()
             ),
         ),
         metric(
             "eta RMSE at the middle / H",
-            rmse / HEIGHT,
+            rmse / height,
             h_limit,
             &format!(
-                "against the steady wave of this H, T and d at the gauge (stream function, 20 terms, on the return current {:+.4} m/s that cancels its transport, as the inlet's returncurrent does: c = {:.4} m/s, {:+.1} % on linear theory), from 2 periods after the ramp; against Stokes 2nd order {:.1} % of H; mean η {eta_mean:+.2e} m, from the gauge's reading at rest ({offset:+.2e} m above swl); the fundamental {:.4} m against {:.4} m, lagging by {lag:+.4} T; the 2nd harmonic {:.4} m against {:.4} m; the first three harmonics alone give {:.1} % of H",
-                steady.current,
-                steady.celerity(),
-                100.0 * (steady.celerity() / wave.celerity() - 1.0),
-                100.0 * rmse_stokes / HEIGHT,
+                "{reference}, from 2 periods after the ramp; mean η {eta_mean:+.2e} m, from the gauge's reading at rest ({offset:+.2e} m above swl); the fundamental {:.4} m against {:.4} m, lagging by {lag:+.4} T; the 2nd harmonic {:.4} m against {:.4} m; the first three harmonics alone give {:.1} % of H",
                 2.0 * z_sph.norm(),
                 2.0 * z_th.norm(),
                 h2(&eta[mid]),
                 h2(&theory),
-                100.0 * rmse_harmonics / HEIGHT
+                100.0 * rmse_harmonics / height
             ),
         ),
         metric(
@@ -666,13 +774,14 @@ pub fn inout_waves(mode: Mode, threads: usize) -> Result<Report, CliError> {
         ),
     ];
     Ok(finish(
-        "inout_waves",
+        case.name,
         mode,
         format!(
-            "2D box 2 L long between an inlet (Stokes 2nd order, absorbing) and an outlet (absorbing), H = {HEIGHT} m, T = {PERIOD} s, d = {DEPTH} m (kd = {:.2}), dp = {dp} m (H/dp = {}), {} periods after a 2-period ramp; laminar visco 1e-6, Fourtakas DDT 0.1, DBC bed, coefh {BOX_COEFH}",
+            "2D box 2 L long between an inlet ({}, absorbing) and an outlet (absorbing), H = {height} m, T = {period} s, d = {DEPTH} m (kd = {:.2}), dp = {dp} m (H/dp = {}), {} periods after a 2-period ramp; laminar visco 1e-6, Fourtakas DDT 0.1, DBC bed, coefh {BOX_COEFH}",
+            if airy { "Airy" } else { "Stokes 2nd order" },
             wave.k * DEPTH,
-            HEIGHT / dp,
-            periods(mode)
+            height / dp,
+            case.periods
         ),
         metrics,
         wall,
