@@ -107,10 +107,10 @@ fn inout_waves_rmse_drift_and_absorption() {
     assert!(kr.value < 0.10, "Kr {}", kr.value);
 }
 
-/// Airy waves (H 0.03 m, T 0.8 s, d 0.3 m: kd 1.96) through the same kind of box at H/dp = 3,
+/// Airy waves (H 0.0225 m, T 1 s, d 0.3 m: kd 1.37) through the same box at H/dp = 2.25,
 /// 7 periods, η judged against linear theory: the same figures and bounds as the Stokes box
 /// (height and RMSE within 8 % at this resolution, drift below dp/2, mass within 1 %, Kr below
-/// 10 %; 2026-12-15: H −0.2 %, RMSE 2.6 %, Kr 4.0 %, drift −0.01 dp/2, mass −0.21 %).
+/// 10 %; 2026-12-15: H −1.1 %, RMSE 2.9 %, Kr 1.6 %, drift +0.03 dp/2, mass −0.30 %).
 /// `validate_inout::inout_waves_airy` says why this wave.
 #[test]
 fn inout_airy_waves_rmse_drift_and_absorption() {

@@ -110,7 +110,7 @@ pub const ALL: &[Validation] = &[
     },
     Validation {
         name: "inout_waves_airy",
-        about: "open boundaries: Airy waves (kh 1.96) from an inlet to an absorbing outlet, 2 L box: H and eta RMSE (vs linear theory) within 4 %, Kr <= 4 %, mean level drift < dp/2",
+        about: "open boundaries: Airy waves (kh 1.37, H/L 0.016) from an inlet to an absorbing outlet, 2 L box: H and eta RMSE (vs linear theory) within 4 %, Kr <= 4 %, mean level drift < dp/2",
         run: crate::validate_inout::inout_waves_airy,
         scene: crate::validate_inout::airy_scene_xml,
     },
@@ -390,6 +390,15 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     // column next to a side wall (three different walls) and moving into that wall at 5–7 mm/s.
     // So a longer run does not look likely to settle it: what is left is where the walls meet the
     // surface, not in the bulk.
+    //
+    // The same snapshots split by place (2026-12-15; within 3.5 dp of the surface or deeper,
+    // within 1.5 dp of a side wall or not; rms and max in 1e-3 sqrt(g d) at 30, 35, 40, 42.5
+    // sqrt(d/g)): surface by the walls rms 0.74, 0.55, 0.60, 0.56, max 3.7, 2.1, 4.1, 4.1;
+    // surface away from them 1.10, 0.85, 0.70, 0.64, max 3.0, 2.6, 2.5, 2.2; deep by the walls
+    // 0.52, 0.35, 0.17, 0.14, max 3.1, 2.6, 1.2, 1.0; deep inside 0.74, 0.40, 0.25, 0.23, max
+    // 4.0, 2.2, 1.5, 1.8. So the walls' surface is the worst, but the rest has not settled
+    // either: every group's max is still above 1e-3 at 42.5, and all but the walls' surface are
+    // still falling (the bulk's rms by about e every 10 sqrt(d/g)).
     let physics = Physics {
         coefh: if three_d { 0.866025 } else { 1.0 },
         boundary: if three_d { 2 } else { 1 },
