@@ -399,6 +399,13 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     // 4.0, 2.2, 1.5, 1.8. So the walls' surface is the worst, but the rest has not settled
     // either: every group's max is still above 1e-3 at 42.5, and all but the walls' surface are
     // still falling (the bulk's rms by about e every 10 sqrt(d/g)).
+    //
+    // DualSPHysics 4.2 (CPU) on the same 20-layer tank (2026-12-15: GenCase4 on a v4 copy of the
+    // geometry, 7220 fluid particles as here; DBC walls and Molteni's ΔSPH 0.1, 4.2 having
+    // neither mDBC nor Fourtakas's term; the same α, coefsound, coefh, Symplectic, Wendland):
+    // its largest speed at 40 sqrt(d/g) is 8.4e-3 sqrt(g d), twice this tank's 4.1e-3, with rms
+    // 8.6e-4 (3.6e-4 here) and 4.6e-3, 7.0e-3, 9.1e-3 at 20, 28, 36. Neither code meets the
+    // issue's 1e-3 on it.
     let physics = Physics {
         coefh: if three_d { 0.866025 } else { 1.0 },
         boundary: if three_d { 2 } else { 1 },
