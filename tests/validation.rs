@@ -78,6 +78,25 @@ fn waves_decay_mdbc_keeps_more_height() {
     check("waves_decay");
 }
 
+/// A regular-wave box's reduced form: its height, η RMSE, level drift and mass within their
+/// bounds, and Kr below 10 % (see `inout_waves_rmse_drift_and_absorption` for why not 4 %).
+fn check_box(name: &str) {
+    let v = validate::find(name).expect("known validation");
+    let r = (v.run)(Mode::Reduced, THREADS).expect("validation runs");
+    validate::print(&r);
+    for metric in [
+        "wave height error at the middle (relative)",
+        "eta RMSE at the middle / H",
+        "mean water level drift / (dp/2)",
+        "fluid mass change in the box (relative)",
+    ] {
+        let m = r.metrics.iter().find(|m| m.name == metric).expect("metric");
+        assert!(m.passed, "{name}, {metric}: {} (limit {})", m.value, m.limit);
+    }
+    let kr = r.metrics.iter().find(|m| m.name == "Kr").expect("Kr");
+    assert!(kr.value < 0.10, "{name}: Kr {}", kr.value);
+}
+
 /// Stokes waves through a box two wavelengths long between an inlet and an outlet (open
 /// boundaries with the absorbing correction), H/dp = 4. The height and η RMSE at the middle
 /// (against the steady wave of that H, T and d; `validate_inout::inout_waves` says why),
@@ -91,20 +110,7 @@ fn waves_decay_mdbc_keeps_more_height() {
 /// `surfzone validate inout_waves` reports the rest.
 #[test]
 fn inout_waves_rmse_drift_and_absorption() {
-    let v = validate::find("inout_waves").expect("known validation");
-    let r = (v.run)(Mode::Reduced, THREADS).expect("validation runs");
-    validate::print(&r);
-    for name in [
-        "wave height error at the middle (relative)",
-        "eta RMSE at the middle / H",
-        "mean water level drift / (dp/2)",
-        "fluid mass change in the box (relative)",
-    ] {
-        let m = r.metrics.iter().find(|m| m.name == name).expect("metric");
-        assert!(m.passed, "{name}: {} (limit {})", m.value, m.limit);
-    }
-    let kr = r.metrics.iter().find(|m| m.name == "Kr").expect("Kr");
-    assert!(kr.value < 0.10, "Kr {}", kr.value);
+    check_box("inout_waves");
 }
 
 /// Airy waves (H 0.0225 m, T 1 s, d 0.3 m: kd 1.37) through the same box at H/dp = 2.25,
@@ -114,20 +120,7 @@ fn inout_waves_rmse_drift_and_absorption() {
 /// `validate_inout::inout_waves_airy` says why this wave.
 #[test]
 fn inout_airy_waves_rmse_drift_and_absorption() {
-    let v = validate::find("inout_waves_airy").expect("known validation");
-    let r = (v.run)(Mode::Reduced, THREADS).expect("validation runs");
-    validate::print(&r);
-    for name in [
-        "wave height error at the middle (relative)",
-        "eta RMSE at the middle / H",
-        "mean water level drift / (dp/2)",
-        "fluid mass change in the box (relative)",
-    ] {
-        let m = r.metrics.iter().find(|m| m.name == name).expect("metric");
-        assert!(m.passed, "{name}: {} (limit {})", m.value, m.limit);
-    }
-    let kr = r.metrics.iter().find(|m| m.name == "Kr").expect("Kr");
-    assert!(kr.value < 0.10, "Kr {}", kr.value);
+    check_box("inout_waves_airy");
 }
 
 /// A JONSWAP sea (Hs 0.05 m, Tp 1 s, 50 components) through the same box at Hs/dp = 2.5, 5 Tp:
