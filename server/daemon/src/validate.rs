@@ -406,6 +406,10 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     // its largest speed at 40 sqrt(d/g) is 8.4e-3 sqrt(g d), twice this tank's 4.1e-3, with rms
     // 8.6e-4 (3.6e-4 here) and 4.6e-3, 7.0e-3, 9.1e-3 at 20, 28, 36. Neither code meets the
     // issue's 1e-3 on it.
+    //
+    // mDBC2 walls instead (`SlipMode` 3, DualSPHysics 5.4's density rule, no wall viscosity as
+    // it requires here; the same scene otherwise, `surfzone run`, 1268 s, 2 threads,
+    // 2026-12-15): 7.5e-3 sqrt(g d) at 40 (rms 4.8e-4), worse than SlipMode 1's 4.1e-3.
     let physics = Physics {
         coefh: if three_d { 0.866025 } else { 1.0 },
         boundary: if three_d { 2 } else { 1 },
