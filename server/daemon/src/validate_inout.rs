@@ -431,52 +431,58 @@ fn periods(mode: Mode) -> f64 {
 /// A regular-wave validation of the box: its wave, resolution and length.
 struct RegularCase {
     name: &'static str,
-    sea: BoxSea,
+    height: f64,
+    period: f64,
+    /// Airy (linear) waves at the inlet, η judged against linear theory; else Stokes 2nd order,
+    /// judged against the steady wave.
+    airy: bool,
     dp: f64,
     /// Periods after the 2-period ramp.
     periods: f64,
-    /// The bound on the height error and on the η RMSE (of H).
-    h_limit: f64,
 }
 
 impl RegularCase {
-    fn wave(&self) -> (f64, f64) {
-        match self.sea {
-            BoxSea::Regular { height, period } | BoxSea::Airy { height, period } => (height, period),
-            BoxSea::Jonswap { .. } => unreachable!("a regular case"),
+    fn sea(&self) -> BoxSea {
+        let (height, period) = (self.height, self.period);
+        if self.airy {
+            BoxSea::Airy { height, period }
+        } else {
+            BoxSea::Regular { height, period }
         }
     }
 
     fn xml(&self) -> String {
-        box_xml(self.dp, self.sea, (2.0 + self.periods) * self.wave().1)
+        box_xml(self.dp, self.sea(), (2.0 + self.periods) * self.period)
     }
 }
 
-/// `inout_waves`' case (see there for the reduced bounds).
+/// The bound on a regular case's height error and η RMSE (of H): the 4 %, 8 % in the
+/// reduced forms (see `inout_waves`).
+fn regular_limit(mode: Mode) -> f64 {
+    if mode == Mode::Full { 0.04 } else { 0.08 }
+}
+
+/// `inout_waves`' case.
 fn stokes_case(mode: Mode) -> RegularCase {
     RegularCase {
         name: "inout_waves",
-        sea: BoxSea::Regular {
-            height: HEIGHT,
-            period: PERIOD,
-        },
+        height: HEIGHT,
+        period: PERIOD,
+        airy: false,
         dp: dp_of(mode),
         periods: periods(mode),
-        h_limit: if mode == Mode::Full { 0.04 } else { 0.08 },
     }
 }
 
-/// `inout_waves_airy`'s case (see there for the resolutions and the reduced bounds).
+/// `inout_waves_airy`'s case (see there for the resolutions).
 fn airy_case(mode: Mode) -> RegularCase {
     RegularCase {
         name: "inout_waves_airy",
-        sea: BoxSea::Airy {
-            height: AIRY_HEIGHT,
-            period: AIRY_PERIOD,
-        },
+        height: AIRY_HEIGHT,
+        period: AIRY_PERIOD,
+        airy: true,
         dp: if mode == Mode::Full { dp_of(mode) } else { 0.01 },
         periods: periods(mode),
-        h_limit: if mode == Mode::Full { 0.04 } else { 0.08 },
     }
 }
 
@@ -630,8 +636,7 @@ pub fn inout_waves_airy(mode: Mode, threads: usize) -> Result<Report, CliError> 
 fn regular_box(case: &RegularCase, mode: Mode, threads: usize) -> Result<Report, CliError> {
     let wall = std::time::Instant::now();
     let dp = case.dp;
-    let (height, period) = case.wave();
-    let airy = matches!(case.sea, BoxSea::Airy { .. });
+    let (height, period, airy) = (case.height, case.period, case.airy);
     let xml = case.xml();
     let tmax = (2.0 + case.periods) * period;
     let t0 = 4.0 * period;
@@ -731,7 +736,7 @@ fn regular_box(case: &RegularCase, mode: Mode, threads: usize) -> Result<Report,
     let per = 50;
     let mean = |k: usize| eta[mid][k * per..(k + 2) * per].iter().sum::<f64>() / (2 * per) as f64;
     let drift = mean(n / per - 2) - mean(0);
-    let h_limit = case.h_limit;
+    let h_limit = regular_limit(mode);
     let metrics = vec![
         metric(
             "wave height error at the middle (relative)",
