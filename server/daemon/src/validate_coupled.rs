@@ -37,9 +37,9 @@ use crate::demo::{Case, DemoOptions, Limits, Transport, demo_coupled};
 use crate::error::CliError;
 use crate::validate::{Mode, Report, finish};
 
-/// The coupled boxes' coefh: h = 2.12 dp, as the open boxes' (`validate_inout::BOX_COEFH`).
-/// The module's note says why.
-pub const COUPLED_COEFH: f64 = 1.5;
+/// The coupled boxes' coefh: the open boxes' (h = 2.12 dp), one value for every box. The
+/// module's note says why.
+pub const COUPLED_COEFH: f64 = crate::validate_inout::BOX_COEFH;
 
 fn dp_of(mode: Mode) -> f64 {
     if mode == Mode::Full { 0.01 } else { 0.02 }

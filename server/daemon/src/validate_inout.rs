@@ -37,7 +37,7 @@ pub enum BoxSea {
 }
 
 /// The boxes' coefh (see [`box_xml`] for why), the coupled boxes' too
-/// (`validate_coupled::COUPLED_COEFH`).
+/// (`validate_coupled::COUPLED_COEFH` is this).
 pub const BOX_COEFH: f64 = 1.5;
 
 /// Resolution of each form: full dp = 0.0075 m (H/dp = 8), reduced 0.015 m (H/dp = 4).
