@@ -275,14 +275,6 @@ fn bad_boundary_parameters_are_refused_with_their_line() {
     );
     let e = error_of(&edited(
         r#"<parameter key="Boundary" value="1" />"#,
-        r#"<parameter key="Boundary" value="2" /><parameter key="SlipMode" value="2" />"#,
-    ));
-    assert!(
-        e.contains("tank.xml:") && e.contains("SlipMode 2") && e.contains("ViscoBoundFactor 1"),
-        "{e}"
-    );
-    let e = error_of(&edited(
-        r#"<parameter key="Boundary" value="1" />"#,
         r#"<parameter key="Boundary" value="2" /><parameter key="SlipMode" value="4" />"#,
     ));
     assert!(e.contains("SlipMode") && e.contains("3 (mDBC2 free slip)"), "{e}");
@@ -485,4 +477,132 @@ fn no_penetration_keeps_a_slam_off_the_bed() {
 fn gpu_no_penetration_matches_the_cpu() {
     gpu_matches_cpu(&slammed_tank(true, 2.0, 0.02), 0.02, DP);
     gpu_matches_cpu(&slammed_tank_with(true, 2.0, 0.02, 1), 0.02, DP);
+}
+
+/// Stokes's first problem: a layer of fluid sliding at U over a bed, without gravity, viscous
+/// (laminar ν), its top and ends free. In the fluid's frame the bed starts moving at −U, and the
+/// fluid's velocity is u(z) = U erf(ζ / (2 sqrt(ν t))), ζ the distance from the bed's surface
+/// (dp/2 below the first fluid row; the layer is 5 boundary layers deep, so its free top does not
+/// change this by 1e-5). 2D, dp 5 mm, ν = 2e-3 m²/s, U = 0.05 m/s, to t = 0.2 s: 2 sqrt(ν t) =
+/// 40 mm, 8 dp, against h = 7.1 mm.
+fn stokes_layer(slip_mode: u8, visco_bound_factor: f64) -> Scene {
+    let dp = 0.005;
+    let xml = format!(
+        r#"<?xml version="1.0" encoding="UTF-8" ?>
+<case>
+    <casedef>
+        <constantsdef>
+            <gravity x="0" y="0" z="0" />
+            <rhop0 value="1000" />
+            <hswl value="0.1" auto="false" />
+            <gamma value="7" />
+            <speedsystem value="0" auto="true" />
+            <coefsound value="20" />
+            <speedsound value="2" auto="false" />
+            <coefh value="1" />
+            <cflnumber value="0.2" />
+        </constantsdef>
+        <mkconfig boundcount="240" fluidcount="9" />
+        <geometry>
+            <definition dp="{dp}">
+                <pointmin x="-0.1" y="0" z="-0.03" />
+                <pointmax x="0.7" y="0" z="0.2" />
+            </definition>
+            <commands>
+                <mainlist>
+                    <setdrawmode mode="full" />
+                    <setmkbound mk="0" />
+                    <drawbox>
+                        <boxfill>solid</boxfill>
+                        <point x="-0.0525" y="-1" z="-0.0175" />
+                        <size x="0.705" y="2" z="0.015" />
+                    </drawbox>
+                    <setmkfluid mk="0" />
+                    <drawbox>
+                        <boxfill>solid</boxfill>
+                        <point x="-0.0025" y="-1" z="-0.0025" />
+                        <size x="0.605" y="2" z="0.2" />
+                    </drawbox>
+                </mainlist>
+            </commands>
+        </geometry>
+    </casedef>
+    <execution>
+        <parameters>
+            <parameter key="Boundary" value="2" />
+            <parameter key="SlipMode" value="{slip_mode}" />
+            <parameter key="StepAlgorithm" value="2" />
+            <parameter key="Kernel" value="2" />
+            <parameter key="ViscoTreatment" value="3" />
+            <parameter key="Visco" value="{STOKES_NU}" />
+            <parameter key="ViscoBoundFactor" value="{visco_bound_factor}" />
+            <parameter key="DensityDT" value="0" />
+            <parameter key="TimeMax" value="{STOKES_T}" />
+            <parameter key="TimeOut" value="{STOKES_T}" />
+        </parameters>
+    </execution>
+</case>
+"#
+    );
+    let mut scene = Scene::from_xml(&xml, "stokes.xml").expect("Stokes scene");
+    for i in 0..scene.particles.len() {
+        if scene.particles.kind[i].is_fluid() {
+            scene.particles.vel[i].x = STOKES_U as f32;
+        }
+    }
+    scene
+}
+
+const STOKES_NU: f64 = 2e-3;
+const STOKES_T: f64 = 0.2;
+const STOKES_U: f64 = 0.05;
+
+/// The largest |u − u_exact| / U over the fluid of `scene` in the middle of the layer (0.2 to
+/// 0.4 m; the ends are free and spread) and within 3 boundary layers of the bed, after
+/// `STOKES_T` on the CPU.
+fn stokes_error(scene: &Scene) -> f64 {
+    let mut sim = Simulation::new(scene).expect("simulation");
+    Backend::advance(&mut sim, STOKES_T).expect("run");
+    let delta = 2.0 * (STOKES_NU * sim.time()).sqrt();
+    let p = sim.particles();
+    let wall = -0.0025;
+    let mut worst = 0f64;
+    let mut n = 0;
+    for i in 0..p.len() {
+        let x = p.pos[i];
+        if !p.kind[i].is_fluid() || !(0.2..0.4).contains(&x.x) || x.z - wall > 3.0 * delta {
+            continue;
+        }
+        let exact = STOKES_U * libm::erf((x.z - wall) / delta);
+        worst = worst.max((p.vel[i].x as f64 - exact).abs() / STOKES_U);
+        n += 1;
+    }
+    assert!(n > 400, "{n} particles compared");
+    worst
+}
+
+/// mDBC2's no-slip wall (`SlipMode` 2: the wall lends the viscous term the tangential part of
+/// 2 v_w − v_ghost) grows Stokes's boundary layer: the worst velocity error near the bed is
+/// within (h/δ)² = 3.1 % of U, δ = 2 sqrt(ν t) = 40 mm and h = 7.1 mm, the order of the kernel's
+/// smoothing error of a second derivative on a profile of scale δ (2.0 % measured,
+/// 2026-12-16). A wall that lends its own velocity (`SlipMode` 1, 8.2 %) misses the bound, and
+/// free slip (3, 93 %: the layer slides on) or no wall viscosity misses it by far.
+#[test]
+fn no_slip_walls_grow_stokes_boundary_layer() {
+    let bound = (7.07e-3f64 / 0.04).powi(2);
+    let no_slip = stokes_error(&stokes_layer(2, 1.0));
+    let vel0 = stokes_error(&stokes_layer(1, 1.0));
+    let free = stokes_error(&stokes_layer(3, 1.0));
+    eprintln!(
+        "Stokes layer, worst |u - u_exact| / U: SlipMode 2 {no_slip:.4}, 1 {vel0:.4}, 3 {free:.4} (bound {bound:.4})"
+    );
+    assert!(no_slip < bound, "no-slip wall: {no_slip}");
+    assert!(vel0 > bound, "the test tells a wall at its own velocity apart ({vel0})");
+    assert!(free > 0.5, "free slip lets the layer slide ({free})");
+}
+
+/// The GPU backend's no-slip mDBC2 wall gives the CPU's Stokes layer.
+#[test]
+fn gpu_no_slip_matches_the_cpu() {
+    gpu_matches_cpu(&stokes_layer(2, 1.0), 0.05, 0.005);
 }

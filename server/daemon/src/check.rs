@@ -71,8 +71,8 @@ pub fn check(scene: &Scene) -> CheckReport {
                 "boundaries: mDBC ({}{}), {} of {} boundary particles with a wall normal",
                 match p.slip_mode {
                     SlipMode::Vel0 => "SlipMode 1, English et al. 2021",
-                    SlipMode::NoSlip => "SlipMode 2, mDBC2 density, no wall viscosity",
-                    SlipMode::FreeSlip => "SlipMode 3, mDBC2 density, free slip",
+                    SlipMode::NoSlip => "SlipMode 2, mDBC2 density, no-slip wall viscosity",
+                    SlipMode::FreeSlip => "SlipMode 3, mDBC2 density, free-slip wall viscosity",
                 },
                 if p.no_penetration {
                     ", no-penetration correction"

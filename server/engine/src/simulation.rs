@@ -380,6 +380,7 @@ impl Simulation {
     #[cfg(test)]
     pub(crate) fn derivatives_both_builds(&mut self) -> (Vec<[f32; 4]>, Vec<[f32; 4]>, ForceSummary, ForceSummary) {
         self.prepare_inputs();
+        self.correct_walls();
         let c = &self.consts;
         let mut d = [self.deriv.clone(), self.deriv.clone()];
         let s0 = interaction::compute_forces_with(c, &self.grid, &self.sort, &self.inputs, &mut d[0], false);
@@ -388,11 +389,9 @@ impl Simulation {
         (d0, d1, s0, s1)
     }
 
-    /// One force evaluation; `correcting` where its derivatives finish the step (Symplectic's
-    /// corrector, Verlet), which is where the no-penetration correction is computed.
-    fn forces(&mut self, correcting: bool) -> ForceSummary {
-        let t0 = Instant::now();
-        self.prepare_inputs();
+    /// mDBC: the walls' densities (and mDBC2's wall velocities) from their ghost nodes, for the
+    /// evaluation the inputs were just prepared for.
+    fn correct_walls(&mut self) {
         let c = &self.consts;
         if c.mdbc {
             let p = &mut self.particles;
@@ -406,6 +405,15 @@ impl Simulation {
                 &self.ghost,
             );
         }
+    }
+
+    /// One force evaluation; `correcting` where its derivatives finish the step (Symplectic's
+    /// corrector, Verlet), which is where the no-penetration correction is computed.
+    fn forces(&mut self, correcting: bool) -> ForceSummary {
+        let t0 = Instant::now();
+        self.prepare_inputs();
+        self.correct_walls();
+        let c = &self.consts;
         if c.no_penetration && correcting {
             crate::sph::mdbc::no_penetration(
                 c,

@@ -13,7 +13,7 @@
 //! - `zones.wgsl`: the engine's `inout` runs on what it reads back (`open_boundary_zones_match_the_cpu`).
 
 use crate::context::GpuError;
-use surfzone_engine::scene::params::{KernelKind, Parameters, Shifting, ViscoKind};
+use surfzone_engine::scene::params::{KernelKind, Parameters, Shifting, SlipMode, ViscoKind};
 use surfzone_engine::sph::SphConstants;
 
 const COMMON: &str = include_str!("shaders/common.wgsl");
@@ -181,6 +181,7 @@ impl Kernels {
             ("DDT", ddt),
             ("MDBC", b(c.mdbc)),
             ("MDBC2", b(c.mdbc2)),
+            ("NO_SLIP", b(c.slip_mode == SlipMode::NoSlip)),
             ("DP", c.dp),
             ("DT_ALL", b(params.dt_all_particles)),
         ];

@@ -418,7 +418,19 @@ impl GpuSimulation {
             )));
         }
         let ghost = init(d, "ghost", bytemuck::cast_slice(&ghost_table));
-        let nopen = storage(d, "nopen", if consts.no_penetration { n64 * 16 } else { 16 });
+        // mDBC2's velocities (common.wgsl): the walls' entries with SlipMode 2 or 3, every
+        // particle's with NoPenetration.
+        let mdbc2_vel = storage(
+            d,
+            "mdbc2_vel",
+            if consts.no_penetration {
+                n64 * 16
+            } else if consts.mdbc2 {
+                parts.n_boundary().max(1) as u64 * 16
+            } else {
+                16
+            },
+        );
         let shifting = p.shifting != Shifting::Off;
         let shift = storage(d, "shift", if shifting { n64 * 16 } else { 16 });
         // Binding order, as the kernels declare them (kernels.rs), with bytes per particle.
@@ -456,7 +468,7 @@ impl GpuSimulation {
             (motion.clone(), 0),
             (damping, 0),
             (ghost.clone(), 0),
-            (nopen, if consts.no_penetration { 16 } else { 0 }),
+            (mdbc2_vel, if consts.no_penetration { 16 } else { 0 }),
             (shift, if shifting { 16 } else { 0 }),
         ];
         let bind = bind_all(d, &k.layout, &bound);

@@ -62,10 +62,10 @@ pub enum BoundaryMethod {
     Mdbc,
 }
 
-/// mDBC's rule (`SlipMode`), as DualSPHysics 5.4 numbers them. surfzone keeps the wall's own
-/// velocity in every mode: modes 2 and 3 differ from each other only in the velocity the walls
-/// lend to the fluid–wall viscosity, so they are taken only where that viscosity is off
-/// (`ViscoBoundFactor` 0), where the two are the same scheme.
+/// mDBC's rule (`SlipMode`), as DualSPHysics 5.4 numbers them. Modes 2 and 3 share mDBC2's
+/// density and differ in the velocity the walls lend to the fluid–wall viscosity
+/// (`sph::mdbc::wall_viscous_velocity`); the walls' own velocity (their motion) is what the
+/// continuity term sees in every mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SlipMode {
     /// 1: mDBC as English et al. 2021: the ghost's density carried to the wall particle by the
@@ -73,7 +73,8 @@ pub enum SlipMode {
     Vel0,
     /// 2 (no-slip) and 3 (free slip), DualSPHysics's mDBC2 density: the ghost's density, the
     /// hydrostatic pressure across the gap cloned onto the wall, Shepard where the fit is
-    /// ill-conditioned, never below ρ0 where the ghost is nearly dry.
+    /// ill-conditioned, never below ρ0 where the ghost is nearly dry. No-slip walls lend the
+    /// viscosity the tangential part of 2 v_wall − v_ghost, free-slip walls that of v_ghost.
     NoSlip,
     FreeSlip,
 }
@@ -302,13 +303,6 @@ pub fn read_parameters(el: &El) -> Result<Parameters> {
     }
     if p.dt_fixed.is_none() && p.time_out <= 0.0 {
         return Err(el.err("parameter TimeOut must be > 0"));
-    }
-    if p.boundary == BoundaryMethod::Mdbc && p.slip_mode != SlipMode::Vel0 && p.visco_bound_factor != 0.0 {
-        return Err(el.err(format!(
-            "parameter SlipMode {} with ViscoBoundFactor {}: mDBC2's fluid-wall viscosity (the wall velocity cloned from the ghost node) is not built; set ViscoBoundFactor 0 (no wall viscosity, where no-slip and free slip are the same scheme) or SlipMode 1",
-            if p.slip_mode == SlipMode::NoSlip { 2 } else { 3 },
-            p.visco_bound_factor
-        )));
     }
     if p.no_penetration && (p.boundary != BoundaryMethod::Mdbc || p.slip_mode == SlipMode::Vel0) {
         return Err(el.err(

@@ -33,6 +33,9 @@ pub struct SphConstants {
     pub mdbc2: bool,
     /// mDBC2's no-penetration correction (`NoPenetration`, `sph::mdbc::no_penetration`).
     pub no_penetration: bool,
+    /// mDBC's rule (`SlipMode`): with mDBC2 (2 no-slip, 3 free slip) it also picks the velocity
+    /// the walls lend to the fluid–wall viscosity (`sph::mdbc`).
+    pub slip_mode: SlipMode,
 }
 
 impl SphConstants {
@@ -72,6 +75,7 @@ impl SphConstants {
             mdbc: p.boundary == BoundaryMethod::Mdbc,
             mdbc2: p.boundary == BoundaryMethod::Mdbc && p.slip_mode != SlipMode::Vel0,
             no_penetration: p.no_penetration,
+            slip_mode: p.slip_mode,
         }
     }
 

@@ -36,6 +36,10 @@ pub struct KernelInputs {
     pub pq: Vec<[f32; 2]>,
     /// Cell coordinates (x, y, z) of each particle.
     pub cells: Vec<[u32; 3]>,
+    /// mDBC walls (the boundary particles, sorted): the velocity each lends to the fluid–wall
+    /// viscosity (xyz) and the factor on its mass in the fluid's sums (w), as
+    /// `sph::mdbc::wall_viscous_velocity` sets them; read only with mDBC2 (`SlipMode` 2, 3).
+    pub wall_visc: Vec<[f32; 4]>,
 }
 
 impl KernelInputs {
@@ -110,6 +114,9 @@ pub struct Coefs {
     pub ddt_gz: f32,
     pub gravity: [f32; 3],
     pub inv_gamma: f32,
+    /// mDBC2 walls: fluid–wall pairs take the wall's viscous velocity and mass factor from
+    /// `KernelInputs::wall_visc`.
+    pub wall_visc: bool,
 }
 
 impl Coefs {
@@ -129,6 +136,7 @@ impl Coefs {
             ddt_gz: (c.rho0() * c.gravity.z.abs() / c.eos.b) as f32,
             gravity: c.gravity.as_vec3().to_array(),
             inv_gamma: (1.0 / c.eos.gamma) as f32,
+            wall_visc: c.mdbc2,
         }
     }
 }
@@ -182,6 +190,9 @@ pub(crate) struct Neighbours {
     qb: [f32; NB_CAP],
     invb: [f32; NB_CAP],
     hyd: [f32; NB_CAP],
+    /// mDBC2 walls: v_a minus the wall's viscous velocity, and the wall's mass times its factor.
+    dvv: [[f32; NB_CAP]; 3],
+    mw: [f32; NB_CAP],
     /// r² of the chunk of candidates being screened.
     scratch: [f32; CHUNK],
 }
@@ -198,6 +209,8 @@ impl Neighbours {
             qb: [0.0; NB_CAP],
             invb: [0.0; NB_CAP],
             hyd: [0.0; NB_CAP],
+            dvv: [[0.0; NB_CAP]; 3],
+            mw: [0.0; NB_CAP],
             scratch: [0.0; CHUNK],
         })
     }
@@ -431,9 +444,27 @@ impl<'a, K: Kernel> Ctx<'a, K> {
                 }
             }
         }
+        // mDBC2 walls lend the viscous terms their own velocity and scale their mass
+        // (`sph::mdbc::wall_viscous_velocity`); the same scalar loop in both builds.
+        let wall_v = !FLUID_B && c.wall_visc;
+        if wall_v {
+            for k in 0..np {
+                let w = self.inp.wall_visc[nb.b[k] as usize];
+                nb.dvv[0][k] = a.v[0] - w[0];
+                nb.dvv[1][k] = if D3 { a.v[1] - w[1] } else { 0.0 };
+                nb.dvv[2][k] = a.v[2] - w[2];
+                nb.mw[k] = mb * w[3];
+            }
+        }
+        let mb_lanes = [mb; LANES];
         for g in (0..np).step_by(LANES) {
             let l_dr: [&[f32; LANES]; 3] = std::array::from_fn(|d| lane(&nb.dr[d], g));
             let l_dv: [&[f32; LANES]; 3] = std::array::from_fn(|d| lane(&nb.dv[d], g));
+            let (l_dvv, l_mb): ([&[f32; LANES]; 3], &[f32; LANES]) = if wall_v {
+                (std::array::from_fn(|d| lane(&nb.dvv[d], g)), lane(&nb.mw, g))
+            } else {
+                (l_dv, &mb_lanes)
+            };
             let (l_rr2, l_rhob, l_qb, l_invb) =
                 (lane(&nb.rr2, g), lane(&nb.rhob, g), lane(&nb.qb, g), lane(&nb.invb, g));
             let l_hyd = lane(&nb.hyd, g);
@@ -443,6 +474,7 @@ impl<'a, K: Kernel> Ctx<'a, K> {
                 let (frx, fry, frz) = (fac * drx, fac * dry, fac * drz);
                 let (dvx, dvy, dvz) = (l_dv[0][l], l_dv[1][l], l_dv[2][l]);
                 let rhob = l_rhob[l];
+                let mb = if FLUID_B { mb } else { l_mb[l] };
                 // Pressure gradient: −m_b (P_a + P_b)/(ρ_a ρ_b) ∇W.
                 let p_vpm = -(a.q * l_invb[l] + l_qb[l] * a.inv) * mb;
                 let mut ax = p_vpm * frx;
@@ -451,6 +483,8 @@ impl<'a, K: Kernel> Ctx<'a, K> {
                 // Continuity.
                 let mut arho = mb * (dvx * frx + dvy * fry + dvz * frz);
                 let inv_r2 = 1.0 / (rr2 + c.eta2);
+                // The viscous terms' velocity difference (a wall's viscous velocity on mDBC2).
+                let (dvx, dvy, dvz) = (l_dvv[0][l], l_dvv[1][l], l_dvv[2][l]);
                 let dot = dvx * drx + dvy * dry + dvz * drz;
                 let dot_rr2 = dot * inv_r2;
                 let rfr = fac * rr2;
@@ -514,11 +548,19 @@ impl<'a, K: Kernel> Ctx<'a, K> {
 
     /// Acceleration of boundary particle `i` due to its fluid neighbours (pressure and
     /// artificial or laminar viscosity), for force gauges: the force on a body is Σ m_a a_a.
+    /// An mDBC2 wall takes its viscous velocity and mass factor (`sph::mdbc`), so that the force
+    /// on it is the reaction to the force it puts on the fluid.
     fn boundary_ace<const D3: bool, const LAM: bool>(&self, i: usize) -> [f32; 3] {
         let c = &self.c;
         let pa = self.inp.posc(i);
-        let [vax, vay, vaz, rhoa] = self.inp.velrho[i];
+        let [mut vax, mut vay, mut vaz, rhoa] = self.inp.velrho[i];
         let pra = self.inp.press[i];
+        // An mDBC2 wall's viscous velocity and mass factor, as the fluid sees it (`pair_terms`).
+        let mut mass_factor = 1.0;
+        if c.wall_visc {
+            let w = self.inp.wall_visc[i];
+            (vax, vay, vaz, mass_factor) = (w[0], w[1], w[2], w[3]);
+        }
         let mut a = [0f32; 3];
         self.windows::<D3>(i, |first, last, sh| {
             let (py, pz) = (pa[1] + sh[1], pa[2] + sh[2]);
@@ -555,7 +597,7 @@ impl<'a, K: Kernel> Ctx<'a, K> {
                 }
             }
         });
-        a
+        a.map(|x| x * mass_factor)
     }
 }
 
@@ -970,8 +1012,8 @@ mod tests {
     use crate::{Scene, Simulation};
 
     /// A dam break (column 0.4 × 0.4 m, 0.4 m deep in 3D) at dp 0.02 (2D) or 0.04 (3D), with the
-    /// given viscosity treatment and density diffusion.
-    fn dam_break(three_d: bool, visco_treatment: u8, ddt: u8) -> Scene {
+    /// given viscosity treatment and density diffusion, and `extra` parameters (XML).
+    fn dam_break_with(three_d: bool, visco_treatment: u8, ddt: u8, extra: &str) -> Scene {
         let (dp, y0, y1) = if three_d { (0.04, -0.2, 0.6) } else { (0.02, 0.0, 0.0) };
         let (fy, fs, by, bs) = if three_d {
             (0.0, 0.4, -0.04, 0.84)
@@ -993,7 +1035,7 @@ mod tests {
             <execution><parameters><parameter key="StepAlgorithm" value="2" />
             <parameter key="ViscoTreatment" value="{visco_treatment}" /><parameter key="Visco" value="{visco}" />
             <parameter key="DensityDT" value="{ddt}" /><parameter key="TimeMax" value="1" /><parameter key="TimeOut" value="1" />
-            </parameters></execution></case>"#,
+            {extra}</parameters></execution></case>"#,
             visco = if visco_treatment == 3 { 1e-6 } else { 0.01 },
         );
         Scene::from_xml(&xml, "dam_break.xml").expect("scene")
@@ -1009,8 +1051,18 @@ mod tests {
             eprintln!("this CPU has no AVX2: only the baseline build runs here");
         }
         for three_d in [false, true] {
-            for (visco, ddt) in [(1, 0), (1, 1), (1, 2), (1, 3), (3, 2)] {
-                let mut sim = Simulation::new(&dam_break(three_d, visco, ddt)).expect("simulation");
+            // The last two: no-slip mDBC2 walls (their viscous velocities and mass factors).
+            let no_slip = r#"<parameter key="Boundary" value="2" /><parameter key="SlipMode" value="2" />"#;
+            for (visco, ddt, extra) in [
+                (1, 0, ""),
+                (1, 1, ""),
+                (1, 2, ""),
+                (1, 3, ""),
+                (3, 2, ""),
+                (1, 2, no_slip),
+                (3, 1, no_slip),
+            ] {
+                let mut sim = Simulation::new(&dam_break_with(three_d, visco, ddt, extra)).expect("simulation");
                 for _ in 0..40 {
                     sim.step().expect("step");
                 }
@@ -1022,7 +1074,7 @@ mod tests {
                     .position(|(a, b)| a.map(f32::to_bits) != b.map(f32::to_bits));
                 assert_eq!(
                     differ, None,
-                    "3D {three_d}, visco {visco}, ddt {ddt}: first differing particle"
+                    "3D {three_d}, visco {visco}, ddt {ddt}, {extra}: first differing particle"
                 );
                 assert_eq!(s0.visc_dt_max.to_bits(), s1.visc_dt_max.to_bits());
                 assert_eq!(s0.ace_max.to_bits(), s1.ace_max.to_bits());

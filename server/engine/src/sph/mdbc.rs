@@ -1,6 +1,7 @@
 //! Modified dynamic boundary conditions (mDBC; English et al. 2021, Comp. Part. Mech. 9,
-//! doi:10.1007/s40571-021-00403-3), the density half (`SlipMode` 1: walls keep their own
-//! velocity).
+//! doi:10.1007/s40571-021-00403-3): the walls' densities from ghost nodes, and with mDBC2
+//! (`SlipMode` 2 no-slip, 3 free slip) the velocity each wall lends to the fluid–wall viscosity
+//! ([`wall_viscous_velocity`]). With `SlipMode` 1 the walls keep their own velocity.
 //!
 //! Each boundary particle b with a ghost vector g (`scene::normals`) gets its density from the
 //! fluid around its ghost node r_g = r_b + g, mirrored across the wall. With dr = r_g − r_j and
@@ -27,7 +28,7 @@
 use super::SphConstants;
 use super::kernel::{CubicSpline, Kernel, Wendland};
 use crate::nsearch::{CellGrid, CellSort, for_each_neighbour_row};
-use crate::scene::params::KernelKind;
+use crate::scene::params::{KernelKind, SlipMode};
 use crate::sph::interaction::KernelInputs;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -105,7 +106,7 @@ fn density_at_ghost<K: Kernel, const D3: bool>(
     gc: [u32; 3],
     go: [f32; 3],
     g: Vec3,
-) -> f32 {
+) -> Ghost {
     let cell = grid.cell as f32;
     let h = c.h as f32;
     let four_h2 = (4.0 * c.h * c.h) as f32;
@@ -114,6 +115,7 @@ fn density_at_ghost<K: Kernel, const D3: bool>(
     let axes: &[usize] = if D3 { &[0, 1, 2] } else { &[0, 2] };
     let mut m = [[0f32; 4]; 4];
     let mut rhs = [0f32; 4];
+    let mut vel = [0f32; 3];
     for_each_neighbour_row::<D3>(grid, gc, cell, |first, last, sh| {
         let (py, pz) = (go[1] + sh[1], go[2] + sh[2]);
         for j in sort.fluid_run(first, last) {
@@ -133,6 +135,9 @@ fn density_at_ghost<K: Kernel, const D3: bool>(
             let vw = vol * w;
             m[0][0] += vw;
             rhs[0] += mass * w;
+            for (v, &vj) in vel.iter_mut().zip(&inp.velrho[j][..3]) {
+                *v += vw * vj;
+            }
             for (col, &a) in axes.iter().enumerate() {
                 m[0][col + 1] -= vw * dr[a] / h;
             }
@@ -147,10 +152,17 @@ fn density_at_ghost<K: Kernel, const D3: bool>(
         }
     });
     if m[0][0] <= 0.0 {
-        return c.rho0() as f32;
+        return Ghost {
+            rho: c.rho0() as f32,
+            vel: None,
+        };
     }
+    let vel = Some(vel.map(|v| v / m[0][0]));
     if c.mdbc2 {
-        return mdbc2_density::<D3>(c, &m, &rhs, g);
+        return Ghost {
+            rho: mdbc2_density::<D3>(c, &m, &rhs, g),
+            vel,
+        };
     }
     let (x, det) = if D3 { solve::<4>(m, rhs) } else { solve::<3>(m, rhs) };
     let rho = if det.abs() >= DETERMINANT_LIMIT {
@@ -164,7 +176,38 @@ fn density_at_ghost<K: Kernel, const D3: bool>(
     };
     // A wall never pulls on the fluid (the module's note): next to the free surface the ghosts'
     // cut kernel support extrapolates densities below ρ0.
-    rho.max(c.rho0() as f32)
+    Ghost {
+        rho: rho.max(c.rho0() as f32),
+        vel,
+    }
+}
+
+/// What the fluid around a ghost node gives its wall particle.
+struct Ghost {
+    /// The wall particle's density.
+    rho: f32,
+    /// The fluid's velocity at the ghost (Shepard: Σ V W v / Σ V W); `None` where no fluid is
+    /// within 2h of the ghost (a dry wall).
+    vel: Option<[f32; 3]>,
+}
+
+/// The velocity an mDBC2 wall particle lends to the fluid–wall viscosity and the factor on its
+/// mass in the fluid's sums (DualSPHysics 5.4's rules): the tangential part, across the wall's
+/// normal n̂ = g/|g|, of 2 v_w − v_g (no-slip, `SlipMode` 2: the ghost's velocity mirrored about
+/// the wall's) or of v_g (free slip, 3), with v_w the wall's own velocity and v_g the fluid's at
+/// the ghost; mass factor 1. A dry wall (no fluid near its ghost) lends the tangential part of
+/// v_w and has mass factor 0: it takes no part in the fluid's sums, so a wall above the water
+/// does not push on the surface.
+pub fn wall_viscous_velocity(slip: SlipMode, g: Vec3, v_wall: [f32; 3], v_ghost: Option<[f32; 3]>) -> [f32; 4] {
+    let n = g / g.length();
+    let w = Vec3::from_array(v_wall);
+    let (v, mass) = match v_ghost.map(Vec3::from_array) {
+        None => (w, 0.0),
+        Some(vg) if slip == SlipMode::NoSlip => (2.0 * w - vg, 1.0),
+        Some(vg) => (vg, 1.0),
+    };
+    let t = v - n * v.dot(n);
+    [t.x, t.y, t.z, mass]
 }
 
 /// DualSPHysics's mDBC2 density of a wall particle (`SlipMode` 2 and 3) from its ghost's
@@ -267,25 +310,31 @@ fn correct_with<K: Kernel>(
     let rho0 = c.rho0() as f32;
     // Straight into the particles' densities (the pass reads only the kernel inputs), then into
     // the inputs: no buffer per evaluation.
+    let mut wall_visc = std::mem::take(&mut inp.wall_visc);
+    wall_visc.resize(nb, [0.0; 4]);
     let read: &KernelInputs = inp;
     rho[..nb]
         .par_iter_mut()
+        .zip(wall_visc.par_iter_mut())
         .enumerate()
         .with_min_len(256)
-        .for_each(|(i, r)| {
+        .for_each(|(i, (r, wv))| {
             let g = ghost[idp[i] as usize];
-            *r = if g == Vec3::ZERO {
-                rho0
+            let v_wall = [read.velrho[i][0], read.velrho[i][1], read.velrho[i][2]];
+            (*r, *wv) = if g == Vec3::ZERO {
+                (rho0, [v_wall[0], v_wall[1], v_wall[2], 1.0])
             } else {
                 let p = read.posc(i);
                 let (gc, go) = ghost_cell(grid, read.cells[i], [p[0], p[1], p[2]], g);
-                if c.three_d {
+                let gh = if c.three_d {
                     density_at_ghost::<K, true>(&k, c, grid, sort, read, gc, go, g)
                 } else {
                     density_at_ghost::<K, false>(&k, c, grid, sort, read, gc, go, g)
-                }
+                };
+                (gh.rho, wall_viscous_velocity(c.slip_mode, g, v_wall, gh.vel))
             };
         });
+    inp.wall_visc = wall_visc;
     for (i, &r) in rho[..nb].iter().enumerate() {
         inp.velrho[i][3] = r;
         let pr = c.eos.pressure(r);
@@ -392,6 +441,27 @@ pub fn no_penetration(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A bed (ghost vector up) moving at 0.1 m/s along x under fluid whose ghost-node velocity
+    /// is (0.3, 0, −0.2): no-slip mirrors the ghost's velocity about the wall's and keeps the
+    /// tangential part, 2·0.1 − 0.3 = −0.1; free slip keeps the ghost's tangential 0.3; a dry
+    /// wall lends its own and leaves the fluid's sums.
+    #[test]
+    fn walls_lend_the_viscosity_a_tangential_velocity() {
+        let g = Vec3::new(0.0, 0.0, 0.02);
+        let wall = [0.1, 0.0, 0.0];
+        let ghost = Some([0.3, 0.0, -0.2]);
+        let close = |a: [f32; 4], b: [f32; 4]| a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-6);
+        let v = wall_viscous_velocity(SlipMode::NoSlip, g, wall, ghost);
+        assert!(close(v, [-0.1, 0.0, 0.0, 1.0]), "{v:?}");
+        let v = wall_viscous_velocity(SlipMode::FreeSlip, g, wall, ghost);
+        assert!(close(v, [0.3, 0.0, 0.0, 1.0]), "{v:?}");
+        let v = wall_viscous_velocity(SlipMode::NoSlip, g, wall, None);
+        assert!(close(v, [0.1, 0.0, 0.0, 0.0]), "{v:?}");
+        // A side wall (ghost vector along −x): the tangential part is along z.
+        let v = wall_viscous_velocity(SlipMode::NoSlip, Vec3::new(-0.02, 0.0, 0.0), [0.0; 3], ghost);
+        assert!(close(v, [0.0, 0.0, 0.2, 1.0]), "{v:?}");
+    }
 
     #[test]
     fn solve_matches_a_known_system() {

@@ -95,10 +95,10 @@ struct Acc {
 // The sums of fluid particle a over the neighbours in [lo, hi) (all fluid, or all boundary).
 fn fluid_pairs(pa: vec4<f32>, va: vec4<f32>, qa: f32, inva: f32, lo: u32, hi: u32, fluid_b: bool, acc_in: Acc) -> Acc {
     var acc = acc_in;
-    var mb = P.mass_b;
+    var mb0 = P.mass_b;
     var visco = P.visco_b;
     if (fluid_b) {
-        mb = P.mass_f;
+        mb0 = P.mass_f;
         visco = P.visco;
     }
     for (var b = lo; b < hi; b++) {
@@ -121,6 +121,18 @@ fn fluid_pairs(pa: vec4<f32>, va: vec4<f32>, qa: f32, inva: f32, lo: u32, hi: u3
             dvy = va.y - vb.y;
         }
         let dvz = va.z - vb.z;
+        // The viscous terms' velocity difference and the neighbour's mass: an mDBC2 wall lends
+        // its viscous velocity and scales its mass (sph::mdbc::wall_viscous_velocity).
+        var dv_v = vec3<f32>(dvx, dvy, dvz);
+        var mb = mb0;
+        if (MDBC2 && !fluid_b) {
+            let w = mdbc2_vel[b];
+            dv_v = vec3<f32>(va.x - w.x, 0.0, va.z - w.z);
+            if (D3) {
+                dv_v.y = va.y - w.y;
+            }
+            mb = mb0 * w.w;
+        }
         let rhob = vb.w;
         let invb = 1.0 / rhob;
         let qb = pressure(rhob) / rhob;
@@ -130,14 +142,14 @@ fn fluid_pairs(pa: vec4<f32>, va: vec4<f32>, qa: f32, inva: f32, lo: u32, hi: u3
         var az = p_vpm * frz;
         var arho = mb * (dvx * frx + dvy * fry + dvz * frz);
         let inv_r2 = 1.0 / (rr2 + P.eta2);
-        let dot = dvx * drx + dvy * dry + dvz * drz;
+        let dot = dv_v.x * drx + dv_v.y * dry + dv_v.z * drz;
         let dot_rr2 = dot * inv_r2;
         let rfr = fac * rr2;
         if (LAM) {
             let lam = mb * 4.0 * visco * rfr * inv_r2 / (va.w + rhob);
-            ax += lam * dvx;
-            ay += lam * dvy;
-            az += lam * dvz;
+            ax += lam * dv_v.x;
+            ay += lam * dv_v.y;
+            az += lam * dv_v.z;
         } else if (dot < 0.0) {
             let pi = -visco * P.c0 * P.h * dot_rr2 * 2.0 / (va.w + rhob) * mb;
             ax -= pi * frx;
@@ -375,6 +387,26 @@ fn mdbc_axis(col: u32) -> u32 {
     return select(2u, 0u, col == 0u);
 }
 
+// SlipMode 2 (no-slip) or 3 (free slip), for wall_viscous_velocity.
+override NO_SLIP: bool = false;
+
+// The velocity an mDBC2 wall lends to the fluid-wall viscosity (xyz) and its mass factor (w)
+// (surfzone_engine::sph::mdbc::wall_viscous_velocity).
+fn wall_viscous_velocity(g: vec3<f32>, v_wall: vec3<f32>, v_ghost: vec3<f32>, wet: bool) -> vec4<f32> {
+    let n = g / length(g);
+    var v = v_wall;
+    var mass = 0.0;
+    if (wet) {
+        mass = 1.0;
+        v = v_ghost;
+        if (NO_SLIP) {
+            v = 2.0 * v_wall - v_ghost;
+        }
+    }
+    let t = v - n * dot(v, n);
+    return vec4<f32>(t, mass);
+}
+
 // mDBC (surfzone_engine::sph::mdbc): each boundary particle's density from the fluid around its
 // ghost node, by the first-order corrected interpolation (Shepard where ill-conditioned, ρ0
 // with no fluid near), before each force evaluation.
@@ -385,8 +417,12 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let g = ghost[ident[i].x].xyz;
+    let v_wall = velrho[i].xyz;
     if (g.x == 0.0 && g.y == 0.0 && g.z == 0.0) {
         velrho[i].w = P.rho0;
+        if (MDBC2) {
+            mdbc2_vel[i] = vec4<f32>(v_wall, 1.0);
+        }
         return;
     }
     // The ghost's cell and its offset there (sph::mdbc::ghost_cell).
@@ -406,6 +442,7 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
     let mass = P.mass_f;
     var m: array<array<f32, 4>, 4>;
     var rhs = array<f32, 4>(0.0, 0.0, 0.0, 0.0);
+    var vel = vec3<f32>(0.0);
     let nc = P.n_cells;
     let rows = neighbour_rows(gc);
     for (var z = rows.zlo; z <= rows.zhi; z++) {
@@ -428,6 +465,7 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let vw = vol * w;
                 m[0][0] += vw;
                 rhs[0] += mass * w;
+                vel += vw * velrho[j].xyz;
                 for (var col = 0u; col < na; col++) {
                     m[0][col + 1u] -= vw * dr[mdbc_axis(col)] / h;
                 }
@@ -444,10 +482,14 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     if (m[0][0] <= 0.0) {
         velrho[i].w = P.rho0;
+        if (MDBC2) {
+            mdbc2_vel[i] = wall_viscous_velocity(g, v_wall, vec3<f32>(0.0), false);
+        }
         return;
     }
     if (MDBC2) {
         velrho[i].w = mdbc2_density(m, rhs, na + 1u, g);
+        mdbc2_vel[i] = wall_viscous_velocity(g, v_wall, vel / m[0][0], true);
         return;
     }
     let sol = solve(m, rhs, na + 1u);
@@ -591,5 +633,5 @@ fn no_penetration(@builtin(global_invocation_id) gid: vec3<u32>) {
             out.w = 1.0;
         }
     }
-    nopen[i] = out;
+    mdbc2_vel[i] = out;
 }

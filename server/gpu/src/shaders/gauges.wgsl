@@ -141,6 +141,13 @@ fn boundary_ace(i: u32) -> vec3<f32> {
         ys = span(own.y, 1u, P.dims_y);
     }
     let zs = span(own.z, 1u, P.dims_z);
+    // An mDBC2 wall's viscous velocity and mass factor, as the fluid sees it (forces.wgsl).
+    var vv = va.xyz;
+    var mf = 1.0;
+    if (MDBC2) {
+        vv = mdbc2_vel[i].xyz;
+        mf = mdbc2_vel[i].w;
+    }
     var a = vec3<f32>(0.0);
     for (var z = zs.x; z <= zs.y; z++) {
         for (var y = ys.x; y <= ys.y; y++) {
@@ -153,7 +160,7 @@ fn boundary_ace(i: u32) -> vec3<f32> {
                 }
                 let fr = kernel_fac(d.w) * d.xyz;
                 let vb = velrho[b];
-                var dv = va.xyz - vb.xyz;
+                var dv = vv - vb.xyz;
                 if (!D3) {
                     dv.y = 0.0;
                 }
@@ -172,7 +179,7 @@ fn boundary_ace(i: u32) -> vec3<f32> {
             }
         }
     }
-    return a;
+    return a * mf;
 }
 
 var<workgroup> force_sums: array<vec3<f32>, 64>;

@@ -34,7 +34,7 @@ override NOPEN: bool = false;
 fn no_penetration_fix(i: u32, base: vec3<f32>, v_in: vec3<f32>, dpos_in: vec3<f32>, dt: f32) -> array<vec3<f32>, 2> {
     var v = v_in;
     var dpos = dpos_in;
-    let s = nopen[i];
+    let s = mdbc2_vel[i];
     if (s.w != 0.0) {
         for (var a = 0u; a < 3u; a++) {
             if (s[a] != 0.0) {
