@@ -3,12 +3,13 @@
 //!
 //! ```text
 //! cargo run --release -p surfzone-server --example front_convergence -- [--threads N]
-//!     [--boundary 1|2] DP...
+//!     [--boundary 1|2] [--slip 1|2|3] DP...
 //! ```
 //! Each DP (m, for the column a = 1 m) runs the validation's own scene and gauge
 //! (`validate::dambreak_case_at`) to T = 3 and prints Z and its error at each reference point.
 //! `--boundary 1` gives the walls DBC (DualSPHysics's `Boundary` 1) instead of the validation's
-//! mDBC (2), everything else the same.
+//! mDBC (2), everything else the same; `--slip` picks mDBC's `SlipMode` (1, the validation's;
+//! 2 no-slip; 3 free slip).
 
 use surfzone_engine::Scene;
 use surfzone_server::scenes::Physics;
@@ -17,6 +18,7 @@ use surfzone_server::validate::{Case, FrontRun, dambreak_case_at, dambreak_physi
 fn main() -> Result<(), String> {
     let mut threads = 2usize;
     let mut boundary = dambreak_physics().boundary;
+    let mut slip_mode = dambreak_physics().slip_mode;
     let mut dps = Vec::new();
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
@@ -35,6 +37,14 @@ fn main() -> Result<(), String> {
                     other => return Err(format!("--boundary takes 1 (DBC) or 2 (mDBC), found {other:?}")),
                 }
             }
+            "--slip" => {
+                slip_mode = match args.next().as_deref() {
+                    Some("1") => 1,
+                    Some("2") => 2,
+                    Some("3") => 3,
+                    other => return Err(format!("--slip takes 1, 2 or 3 (mDBC's SlipMode), found {other:?}")),
+                }
+            }
             dp => dps.push(dp.parse::<f64>().map_err(|e| format!("dp {dp}: {e}"))?),
         }
     }
@@ -48,6 +58,7 @@ fn main() -> Result<(), String> {
     for dp in dps {
         let physics = Physics {
             boundary,
+            slip_mode,
             ..dambreak_physics()
         };
         let Case { xml, t_end, a, .. } = dambreak_case_at(dp, &physics);
@@ -55,7 +66,7 @@ fn main() -> Result<(), String> {
         let wall = std::time::Instant::now();
         let FrontRun { series, steps, .. } = pool.install(|| run_front(&scene, t_end)).map_err(|e| e.to_string())?;
         println!(
-            "dp = {dp} m (a/dp = {:.0}), Boundary {boundary}, {} particles, {steps} steps, {:.0} s",
+            "dp = {dp} m (a/dp = {:.0}), Boundary {boundary}, SlipMode {slip_mode}, {} particles, {steps} steps, {:.0} s",
             a / dp,
             scene.particles.len(),
             wall.elapsed().as_secs_f64()

@@ -235,16 +235,26 @@ pub struct Case {
 /// by a gap wider than the wall's own dp/2, which a bed does not have; removing that gap is what
 /// mDBC is for (English et al. 2021, the module `sph::mdbc`). With mDBC every point is nearer the
 /// experiment (`examples/front_convergence`, 2026-12-15): at dp 0.02 −0.6 … +16.0 % (DBC
-/// −5.1 … +18.7 %), at dp 0.01 −0.7 … +20.2 % (DBC +0.1 … +21.9 %): past the bound by 0.2
-/// points at T = 2.72, where DBC was 1.9 past it. At dp 0.005 both fronts stay where they were
-/// (mDBC −1.4 … +20.0 %, Z 3.605 at T = 2.72 against the bound's 3.604; DBC −0.8 … +21.3 %): the
-/// resolved front sits on the bound, and a finer full form would not pass it.
+/// −5.1 … +18.7 %), at dp 0.01 −0.7 … +20.2 % (DBC +0.1 … +21.9 %), at dp 0.005 −1.4 … +20.0 %
+/// (DBC −0.8 … +21.3 %), all with `SlipMode` 1, whose walls lend the viscous term their own
+/// velocity (zero).
+///
+/// Since 2026-12-16 the walls are no-slip (`SlipMode` 2, DualSPHysics 5.4's mDBC2: the wall
+/// lends the viscous term the tangential part of 2 v_wall − v_ghost, the fluid's velocity at its
+/// ghost mirrored about the wall's). The experiment's bed is a no-slip wall, and this is the wall
+/// that grows one: on Stokes's first problem (`tests/mdbc.rs`) its velocity profile is within
+/// 2.0 % of U of the exact one, where `SlipMode` 1's is 8.2 % off and free slip (3) 93 %.
+/// The front (`front_convergence --slip 2`, 2026-12-16): dp 0.02 −0.8 … +18.6 %, dp 0.01
+/// −0.6 … +19.7 %, dp 0.005 −1.4 … +19.7 % (Z 3.594 at T = 2.72, the bound's 3.604; 2683 s):
+/// converged inside the bound. Free slip (`SlipMode` 3) at dp 0.02: −0.5 … +22.3 %. At dp 0.02
+/// the no-slip front is ahead of `SlipMode` 1's (mDBC2's density rule differs), at dp 0.01 and
+/// 0.005 behind it, and it moves less with dp (+1.1 points from 0.02 to 0.01, then none).
 ///
 /// On this case with DBC and Molteni's diffusion on both codes (`examples/dsph_front`,
 /// 2026-12-14) DualSPHysics 4.2 gives −3.4 … +18.0 % at dp 0.02 and −0.0 … +21.7 % at dp 0.01,
 /// where surfzone gives −5.1 … +19.0 % and +0.1 … +21.9 %: the two codes' fronts agree within
-/// 0.2 % of Z at every point. The experiments themselves differ by about as much as the bound
-/// is exceeded: at T = 2.72 Martin & Moyce's two columns of this shape ran to Z = 3.24 and 3.37
+/// 0.2 % of Z at every point. The experiments themselves differ by far more than any of these
+/// fronts' distance to the bound: at T = 2.72 Martin & Moyce's two columns of this shape ran to Z = 3.24 and 3.37
 /// where Koshizuka & Oka's ran to 3.00 ([`MARTIN_MOYCE_1952_A225`]; the report prints them
 /// beside each point), and Koshizuka & Oka's own MPS computation in the same paper gives 3.65
 /// there (pysph's digitisation), +22 % on their experiment.
@@ -258,11 +268,12 @@ pub fn dambreak_dp(mode: Mode) -> f64 {
 }
 
 /// The validation's physics: DualSPHysics's defaults here (Symplectic, Wendland, artificial
-/// viscosity 0.01, Fourtakas's diffusion 0.1, coefh 1.0, coefsound 20) with mDBC walls
-/// (`Boundary` 2, `SlipMode` 1, wall viscosity as the fluid's).
+/// viscosity 0.01, Fourtakas's diffusion 0.1, coefh 1.0, coefsound 20) with no-slip mDBC walls
+/// (`Boundary` 2, `SlipMode` 2, wall viscosity as the fluid's).
 pub fn dambreak_physics() -> Physics {
     Physics {
         boundary: 2,
+        slip_mode: 2,
         ..Physics::default()
     }
 }
@@ -364,7 +375,7 @@ pub fn dambreak2d(mode: Mode, threads: usize) -> Result<Report, CliError> {
         "dambreak2d",
         mode,
         format!(
-            "a = {a} m, dp = {dp} m (a/dp = {}), mDBC walls (SlipMode 1), Symplectic, Wendland, artificial visco 0.01, Fourtakas DDT 0.1, coefh 1.0, T <= 3; worst front error {:+.1} %",
+            "a = {a} m, dp = {dp} m (a/dp = {}), no-slip mDBC walls (SlipMode 2), Symplectic, Wendland, artificial visco 0.01, Fourtakas DDT 0.1, coefh 1.0, T <= 3; worst front error {:+.1} %",
             a / dp,
             worst * 100.0
         ),
