@@ -522,6 +522,14 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     // it requires here; the same scene otherwise, `surfzone run`, 1268 s, 2 threads,
     // 2026-12-15): 7.5e-3 sqrt(g d) at 40 (rms 4.8e-4), worse than SlipMode 1's 4.1e-3.
     //
+    // No-slip mDBC2 walls (`SlipMode` 2 with the wall viscosity, the dam break's walls since
+    // 2026-12-16; the same scene otherwise, `surfzone run`, 1 thread, shared, 2828 s): the
+    // largest speed at 30, 32.5, 35, 37.5, 40 sqrt(d/g) is 3.5, 5.4, 3.6, 2.2, 2.3e-3
+    // sqrt(g d), the 99th percentile 1.6, 1.5, 1.3, 1.2, 1.2e-3 and the rms 5.5, 5.0, 4.3, 3.8,
+    // 3.6e-4; 132 particles above 1e-3 at 40 (156 with SlipMode 1). The bulk is SlipMode 1's
+    // (rms 3.6e-4 at 40 both) and the largest stays in the same band: the walls' slip is not what
+    // keeps the tank moving, and it keeps SlipMode 1.
+    //
     // Walls ending at the water's top layer instead of a depth above it (2026-12-15: the
     // scene's outer wall box 0.33 m high instead of 0.63, 7155 wall particles; `surfzone run`,
     // 1 thread, shared), so that no wall particle stands above the water: until the lattice
