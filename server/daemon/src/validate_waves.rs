@@ -768,9 +768,8 @@ pub fn decay_flume(mode: Mode) -> (Flume, (f64, f64)) {
 /// (the ghost's density, the hydrostatic pressure cloned across the gap) holds it: no particle
 /// lost to t = 9 s, and the fundamental at 2 L came to 0.0914 m against 0.0900 m at coefh 1.0
 /// with `SlipMode` 1 (stream function 0.091 m; 2026-12-13, this machine). Without wall
-/// viscosity free slip and no-slip give the same forces (only the time step's viscous term,
-/// which takes the walls' lent velocity as DualSPHysics does, tells them apart); 3 names what
-/// is meant.
+/// viscosity free slip and no-slip are the same scheme (the walls lend no velocity); 3 names
+/// what is meant.
 fn decay_physics(boundary: u8) -> Physics {
     Physics {
         boundary,

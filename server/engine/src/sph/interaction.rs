@@ -37,9 +37,9 @@ pub struct KernelInputs {
     /// Cell coordinates (x, y, z) of each particle.
     pub cells: Vec<[u32; 3]>,
     /// mDBC walls (the boundary particles, sorted): the velocity each lends to the fluid–wall
-    /// viscosity (xyz) and the factor on its mass in the fluid's sums (w), as
-    /// `sph::mdbc::wall_viscous_velocity` sets them; read only with mDBC2 (`SlipMode` 2, 3).
-    pub wall_visc: Vec<[f32; 4]>,
+    /// viscosity, as `sph::mdbc::wall_viscous_velocity` sets it; read only with mDBC2
+    /// (`SlipMode` 2, 3).
+    pub wall_visc: Vec<[f32; 3]>,
 }
 
 impl KernelInputs {
@@ -114,8 +114,12 @@ pub struct Coefs {
     pub ddt_gz: f32,
     pub gravity: [f32; 3],
     pub inv_gamma: f32,
-    /// mDBC2 walls: fluid–wall pairs take the wall's viscous velocity and mass factor from
-    /// `KernelInputs::wall_visc`.
+    /// mDBC2 walls with wall viscosity (`ViscoBoundFactor` > 0): fluid–wall pairs take the
+    /// wall's viscous velocity from `KernelInputs::wall_visc` in the viscous terms and the time
+    /// step's viscous term. Without wall viscosity the walls lend nothing: the time step sees
+    /// their own velocity, as before mDBC2's wall viscosity was built, where DualSPHysics takes
+    /// the lent one there too. So the wave flumes' mDBC2 walls without viscosity run as they
+    /// did (`waves_decay`, `waves_irregular`).
     pub wall_visc: bool,
 }
 
@@ -136,7 +140,7 @@ impl Coefs {
             ddt_gz: (c.rho0() * c.gravity.z.abs() / c.eos.b) as f32,
             gravity: c.gravity.as_vec3().to_array(),
             inv_gamma: (1.0 / c.eos.gamma) as f32,
-            wall_visc: c.mdbc2,
+            wall_visc: c.mdbc2 && c.visco_bound_factor != 0.0,
         }
     }
 }
@@ -190,9 +194,8 @@ pub(crate) struct Neighbours {
     qb: [f32; NB_CAP],
     invb: [f32; NB_CAP],
     hyd: [f32; NB_CAP],
-    /// mDBC2 walls: v_a minus the wall's viscous velocity, and the wall's mass times its factor.
+    /// mDBC2 walls: v_a minus the wall's viscous velocity.
     dvv: [[f32; NB_CAP]; 3],
-    mw: [f32; NB_CAP],
     /// r² of the chunk of candidates being screened.
     scratch: [f32; CHUNK],
 }
@@ -210,7 +213,6 @@ impl Neighbours {
             invb: [0.0; NB_CAP],
             hyd: [0.0; NB_CAP],
             dvv: [[0.0; NB_CAP]; 3],
-            mw: [0.0; NB_CAP],
             scratch: [0.0; CHUNK],
         })
     }
@@ -444,7 +446,7 @@ impl<'a, K: Kernel> Ctx<'a, K> {
                 }
             }
         }
-        // mDBC2 walls lend the viscous terms their own velocity and scale their mass
+        // mDBC2 walls lend the viscous terms their own velocity
         // (`sph::mdbc::wall_viscous_velocity`); the same scalar loop in both builds.
         let wall_v = !FLUID_B && c.wall_visc;
         if wall_v {
@@ -453,17 +455,15 @@ impl<'a, K: Kernel> Ctx<'a, K> {
                 nb.dvv[0][k] = a.v[0] - w[0];
                 nb.dvv[1][k] = if D3 { a.v[1] - w[1] } else { 0.0 };
                 nb.dvv[2][k] = a.v[2] - w[2];
-                nb.mw[k] = mb * w[3];
             }
         }
-        let mb_lanes = [mb; LANES];
         for g in (0..np).step_by(LANES) {
             let l_dr: [&[f32; LANES]; 3] = std::array::from_fn(|d| lane(&nb.dr[d], g));
             let l_dv: [&[f32; LANES]; 3] = std::array::from_fn(|d| lane(&nb.dv[d], g));
-            let (l_dvv, l_mb): ([&[f32; LANES]; 3], &[f32; LANES]) = if wall_v {
-                (std::array::from_fn(|d| lane(&nb.dvv[d], g)), lane(&nb.mw, g))
+            let l_dvv: [&[f32; LANES]; 3] = if wall_v {
+                std::array::from_fn(|d| lane(&nb.dvv[d], g))
             } else {
-                (l_dv, &mb_lanes)
+                l_dv
             };
             let (l_rr2, l_rhob, l_qb, l_invb) =
                 (lane(&nb.rr2, g), lane(&nb.rhob, g), lane(&nb.qb, g), lane(&nb.invb, g));
@@ -474,7 +474,6 @@ impl<'a, K: Kernel> Ctx<'a, K> {
                 let (frx, fry, frz) = (fac * drx, fac * dry, fac * drz);
                 let (dvx, dvy, dvz) = (l_dv[0][l], l_dv[1][l], l_dv[2][l]);
                 let rhob = l_rhob[l];
-                let mb = if FLUID_B { mb } else { l_mb[l] };
                 // Pressure gradient: −m_b (P_a + P_b)/(ρ_a ρ_b) ∇W.
                 let p_vpm = -(a.q * l_invb[l] + l_qb[l] * a.inv) * mb;
                 let mut ax = p_vpm * frx;
@@ -548,18 +547,16 @@ impl<'a, K: Kernel> Ctx<'a, K> {
 
     /// Acceleration of boundary particle `i` due to its fluid neighbours (pressure and
     /// artificial or laminar viscosity), for force gauges: the force on a body is Σ m_a a_a.
-    /// An mDBC2 wall takes its viscous velocity and mass factor (`sph::mdbc`), so that the force
-    /// on it is the reaction to the force it puts on the fluid.
+    /// An mDBC2 wall takes its viscous velocity (`sph::mdbc`), so that the force on it is the
+    /// reaction to the force it puts on the fluid.
     fn boundary_ace<const D3: bool, const LAM: bool>(&self, i: usize) -> [f32; 3] {
         let c = &self.c;
         let pa = self.inp.posc(i);
         let [mut vax, mut vay, mut vaz, rhoa] = self.inp.velrho[i];
         let pra = self.inp.press[i];
-        // An mDBC2 wall's viscous velocity and mass factor, as the fluid sees it (`pair_terms`).
-        let mut mass_factor = 1.0;
+        // An mDBC2 wall's viscous velocity, as the fluid sees it (`pair_terms`).
         if c.wall_visc {
-            let w = self.inp.wall_visc[i];
-            (vax, vay, vaz, mass_factor) = (w[0], w[1], w[2], w[3]);
+            [vax, vay, vaz] = self.inp.wall_visc[i];
         }
         let mut a = [0f32; 3];
         self.windows::<D3>(i, |first, last, sh| {
@@ -597,7 +594,7 @@ impl<'a, K: Kernel> Ctx<'a, K> {
                 }
             }
         });
-        a.map(|x| x * mass_factor)
+        a
     }
 }
 

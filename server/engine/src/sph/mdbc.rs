@@ -191,23 +191,24 @@ struct Ghost {
     vel: Option<[f32; 3]>,
 }
 
-/// The velocity an mDBC2 wall particle lends to the fluid–wall viscosity and the factor on its
-/// mass in the fluid's sums (DualSPHysics 5.4's rules): the tangential part, across the wall's
-/// normal n̂ = g/|g|, of 2 v_w − v_g (no-slip, `SlipMode` 2: the ghost's velocity mirrored about
-/// the wall's) or of v_g (free slip, 3), with v_w the wall's own velocity and v_g the fluid's at
-/// the ghost; mass factor 1. A dry wall (no fluid near its ghost) lends the tangential part of
-/// v_w and has mass factor 0: it takes no part in the fluid's sums, so a wall above the water
-/// does not push on the surface.
-pub fn wall_viscous_velocity(slip: SlipMode, g: Vec3, v_wall: [f32; 3], v_ghost: Option<[f32; 3]>) -> [f32; 4] {
+/// The velocity an mDBC2 wall particle lends to the fluid–wall viscosity (DualSPHysics 5.4's
+/// rule): the tangential part, across the wall's normal n̂ = g/|g|, of 2 v_w − v_g (no-slip,
+/// `SlipMode` 2: the ghost's velocity mirrored about the wall's) or of v_g (free slip, 3), with
+/// v_w the wall's own velocity and v_g the fluid's at the ghost. A dry wall (no fluid near its
+/// ghost) lends the tangential part of v_w.
+///
+/// DualSPHysics also drops a dry wall from the fluid's sums (mass 0); surfzone keeps its mass.
+/// With the mass dropped the reduced `waves_decay` flume lost 2 of its 1170 fluid particles
+/// through its walls (2026-12-16), where it keeps them all with the mass kept.
+pub fn wall_viscous_velocity(slip: SlipMode, g: Vec3, v_wall: [f32; 3], v_ghost: Option<[f32; 3]>) -> [f32; 3] {
     let n = g / g.length();
     let w = Vec3::from_array(v_wall);
-    let (v, mass) = match v_ghost.map(Vec3::from_array) {
-        None => (w, 0.0),
-        Some(vg) if slip == SlipMode::NoSlip => (2.0 * w - vg, 1.0),
-        Some(vg) => (vg, 1.0),
+    let v = match v_ghost.map(Vec3::from_array) {
+        None => w,
+        Some(vg) if slip == SlipMode::NoSlip => 2.0 * w - vg,
+        Some(vg) => vg,
     };
-    let t = v - n * v.dot(n);
-    [t.x, t.y, t.z, mass]
+    (v - n * v.dot(n)).to_array()
 }
 
 /// DualSPHysics's mDBC2 density of a wall particle (`SlipMode` 2 and 3) from its ghost's
@@ -311,7 +312,7 @@ fn correct_with<K: Kernel>(
     // Straight into the particles' densities (the pass reads only the kernel inputs), then into
     // the inputs: no buffer per evaluation.
     let mut wall_visc = std::mem::take(&mut inp.wall_visc);
-    wall_visc.resize(nb, [0.0; 4]);
+    wall_visc.resize(nb, [0.0; 3]);
     let read: &KernelInputs = inp;
     rho[..nb]
         .par_iter_mut()
@@ -322,7 +323,7 @@ fn correct_with<K: Kernel>(
             let g = ghost[idp[i] as usize];
             let v_wall = [read.velrho[i][0], read.velrho[i][1], read.velrho[i][2]];
             (*r, *wv) = if g == Vec3::ZERO {
-                (rho0, [v_wall[0], v_wall[1], v_wall[2], 1.0])
+                (rho0, v_wall)
             } else {
                 let p = read.posc(i);
                 let (gc, go) = ghost_cell(grid, read.cells[i], [p[0], p[1], p[2]], g);
@@ -445,22 +446,22 @@ mod tests {
     /// A bed (ghost vector up) moving at 0.1 m/s along x under fluid whose ghost-node velocity
     /// is (0.3, 0, −0.2): no-slip mirrors the ghost's velocity about the wall's and keeps the
     /// tangential part, 2·0.1 − 0.3 = −0.1; free slip keeps the ghost's tangential 0.3; a dry
-    /// wall lends its own and leaves the fluid's sums.
+    /// wall lends its own.
     #[test]
     fn walls_lend_the_viscosity_a_tangential_velocity() {
         let g = Vec3::new(0.0, 0.0, 0.02);
         let wall = [0.1, 0.0, 0.0];
         let ghost = Some([0.3, 0.0, -0.2]);
-        let close = |a: [f32; 4], b: [f32; 4]| a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-6);
+        let close = |a: [f32; 3], b: [f32; 3]| a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-6);
         let v = wall_viscous_velocity(SlipMode::NoSlip, g, wall, ghost);
-        assert!(close(v, [-0.1, 0.0, 0.0, 1.0]), "{v:?}");
+        assert!(close(v, [-0.1, 0.0, 0.0]), "{v:?}");
         let v = wall_viscous_velocity(SlipMode::FreeSlip, g, wall, ghost);
-        assert!(close(v, [0.3, 0.0, 0.0, 1.0]), "{v:?}");
+        assert!(close(v, [0.3, 0.0, 0.0]), "{v:?}");
         let v = wall_viscous_velocity(SlipMode::NoSlip, g, wall, None);
-        assert!(close(v, [0.1, 0.0, 0.0, 0.0]), "{v:?}");
+        assert!(close(v, [0.1, 0.0, 0.0]), "{v:?}");
         // A side wall (ghost vector along −x): the tangential part is along z.
         let v = wall_viscous_velocity(SlipMode::NoSlip, Vec3::new(-0.02, 0.0, 0.0), [0.0; 3], ghost);
-        assert!(close(v, [0.0, 0.0, 0.2, 1.0]), "{v:?}");
+        assert!(close(v, [0.0, 0.0, 0.2]), "{v:?}");
     }
 
     #[test]

@@ -95,10 +95,10 @@ struct Acc {
 // The sums of fluid particle a over the neighbours in [lo, hi) (all fluid, or all boundary).
 fn fluid_pairs(pa: vec4<f32>, va: vec4<f32>, qa: f32, inva: f32, lo: u32, hi: u32, fluid_b: bool, acc_in: Acc) -> Acc {
     var acc = acc_in;
-    var mb0 = P.mass_b;
+    var mb = P.mass_b;
     var visco = P.visco_b;
     if (fluid_b) {
-        mb0 = P.mass_f;
+        mb = P.mass_f;
         visco = P.visco;
     }
     for (var b = lo; b < hi; b++) {
@@ -121,17 +121,15 @@ fn fluid_pairs(pa: vec4<f32>, va: vec4<f32>, qa: f32, inva: f32, lo: u32, hi: u3
             dvy = va.y - vb.y;
         }
         let dvz = va.z - vb.z;
-        // The viscous terms' velocity difference and the neighbour's mass: an mDBC2 wall lends
-        // its viscous velocity and scales its mass (sph::mdbc::wall_viscous_velocity).
+        // The viscous terms' velocity difference: an mDBC2 wall lends its viscous velocity
+        // (sph::mdbc::wall_viscous_velocity).
         var dv_v = vec3<f32>(dvx, dvy, dvz);
-        var mb = mb0;
-        if (MDBC2 && !fluid_b) {
+        if (MDBC2 && !fluid_b && P.visco_b != 0.0) {
             let w = mdbc2_vel[b];
             dv_v = vec3<f32>(va.x - w.x, 0.0, va.z - w.z);
             if (D3) {
                 dv_v.y = va.y - w.y;
             }
-            mb = mb0 * w.w;
         }
         let rhob = vb.w;
         let invb = 1.0 / rhob;
@@ -390,21 +388,19 @@ fn mdbc_axis(col: u32) -> u32 {
 // SlipMode 2 (no-slip) or 3 (free slip), for wall_viscous_velocity.
 override NO_SLIP: bool = false;
 
-// The velocity an mDBC2 wall lends to the fluid-wall viscosity (xyz) and its mass factor (w)
+// The velocity an mDBC2 wall lends to the fluid-wall viscosity (xyz; w 0)
 // (surfzone_engine::sph::mdbc::wall_viscous_velocity).
 fn wall_viscous_velocity(g: vec3<f32>, v_wall: vec3<f32>, v_ghost: vec3<f32>, wet: bool) -> vec4<f32> {
     let n = g / length(g);
     var v = v_wall;
-    var mass = 0.0;
     if (wet) {
-        mass = 1.0;
         v = v_ghost;
         if (NO_SLIP) {
             v = 2.0 * v_wall - v_ghost;
         }
     }
     let t = v - n * dot(v, n);
-    return vec4<f32>(t, mass);
+    return vec4<f32>(t, 0.0);
 }
 
 // mDBC (surfzone_engine::sph::mdbc): each boundary particle's density from the fluid around its
@@ -421,7 +417,7 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (g.x == 0.0 && g.y == 0.0 && g.z == 0.0) {
         velrho[i].w = P.rho0;
         if (MDBC2) {
-            mdbc2_vel[i] = vec4<f32>(v_wall, 1.0);
+            mdbc2_vel[i] = vec4<f32>(v_wall, 0.0);
         }
         return;
     }

@@ -141,12 +141,10 @@ fn boundary_ace(i: u32) -> vec3<f32> {
         ys = span(own.y, 1u, P.dims_y);
     }
     let zs = span(own.z, 1u, P.dims_z);
-    // An mDBC2 wall's viscous velocity and mass factor, as the fluid sees it (forces.wgsl).
+    // An mDBC2 wall's viscous velocity, as the fluid sees it (forces.wgsl).
     var vv = va.xyz;
-    var mf = 1.0;
-    if (MDBC2) {
+    if (MDBC2 && P.visco_b != 0.0) {
         vv = mdbc2_vel[i].xyz;
-        mf = mdbc2_vel[i].w;
     }
     var a = vec3<f32>(0.0);
     for (var z = zs.x; z <= zs.y; z++) {
@@ -179,7 +177,7 @@ fn boundary_ace(i: u32) -> vec3<f32> {
             }
         }
     }
-    return a * mf;
+    return a;
 }
 
 var<workgroup> force_sums: array<vec3<f32>, 64>;
