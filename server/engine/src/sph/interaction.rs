@@ -1048,7 +1048,7 @@ mod tests {
             eprintln!("this CPU has no AVX2: only the baseline build runs here");
         }
         for three_d in [false, true] {
-            // The last two: no-slip mDBC2 walls (their viscous velocities and mass factors).
+            // The last two: no-slip mDBC2 walls (their viscous velocities).
             let no_slip = r#"<parameter key="Boundary" value="2" /><parameter key="SlipMode" value="2" />"#;
             for (visco, ddt, extra) in [
                 (1, 0, ""),
