@@ -532,6 +532,11 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     // (rms 3.6e-4 at 40 both) and the largest stays in the same band: the walls' slip is not what
     // keeps the tank moving, and it keeps SlipMode 1.
     //
+    // Particle shifting instead (`Shifting` 3, ShiftCoef −2, ShiftTFS 2.75, SlipMode 1;
+    // `surfzone run`, 1 thread, stopped at 17.5 sqrt(d/g), 2026-12-16): rms speed 1.5, 1.6, 1.8,
+    // 1.4e-3 sqrt(g d) at 10, 12.5, 15, 17.5, with 3700–4600 of the 7220 particles above 1e-3,
+    // more than the unshifted tank (rms 1.19e-3 at 20): shifting stirs this tank.
+    //
     // Walls ending at the water's top layer instead of a depth above it (2026-12-15: the
     // scene's outer wall box 0.33 m high instead of 0.63, 7155 wall particles; `surfzone run`,
     // 1 thread, shared), so that no wall particle stands above the water: until the lattice
