@@ -245,10 +245,10 @@ pub struct Case {
 /// that grows one: on Stokes's first problem (`tests/mdbc.rs`) its velocity profile is within
 /// 2.0 % of U of the exact one, where `SlipMode` 1's is 8.2 % off and free slip (3) 93 %.
 /// The front (2026-12-16): dp 0.02 −0.8 … +18.7 % (the reduced form), dp 0.01 −0.6 … +19.3 %
-/// (the full form; Z 3.582 at T = 2.72, the bound's 3.604). With DualSPHysics's rule that a
-/// wall with a dry ghost leaves the fluid's sums (since dropped, `sph::mdbc`) they were +18.6
-/// and +19.7 %, and dp 0.005 gave −1.4 … +19.7 % (Z 3.594; `front_convergence --slip 2`,
-/// 2683 s): converged inside the bound. Free slip (`SlipMode` 3) at dp 0.02: −0.5 … +22.3 %.
+/// (the full form; Z 3.582 at T = 2.72, the bound's 3.604), dp 0.005 −1.4 … +19.6 % (Z 3.591;
+/// `front_convergence --slip 2`, 3099 s): converged inside the bound. With DualSPHysics's rule
+/// that a wall with a dry ghost leaves the fluid's sums (since dropped, `sph::mdbc`) they were
+/// +18.6, +19.7 and +19.7 %. Free slip (`SlipMode` 3) at dp 0.02: −0.5 … +22.3 %.
 /// At dp 0.02 the no-slip front is ahead of `SlipMode` 1's (mDBC2's density rule differs), at
 /// dp 0.01 behind it, and it moves less with dp (+0.6 points from 0.02 to 0.01, against +4.2).
 ///
