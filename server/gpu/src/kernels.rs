@@ -182,6 +182,7 @@ impl Kernels {
             ("MDBC", b(c.mdbc)),
             ("MDBC2", b(c.mdbc2)),
             ("NO_SLIP", b(c.slip_mode == SlipMode::NoSlip)),
+            ("WALL_VEL", b(c.walls_lend_velocity())),
             ("DP", c.dp),
             ("DT_ALL", b(params.dt_all_particles)),
         ];

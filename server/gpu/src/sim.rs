@@ -418,14 +418,14 @@ impl GpuSimulation {
             )));
         }
         let ghost = init(d, "ghost", bytemuck::cast_slice(&ghost_table));
-        // mDBC2's velocities (common.wgsl): the walls' entries with SlipMode 2 or 3, every
+        // mDBC2's velocities (common.wgsl): the walls' entries where they lend a velocity, every
         // particle's with NoPenetration.
         let mdbc2_vel = storage(
             d,
             "mdbc2_vel",
             if consts.no_penetration {
                 n64 * 16
-            } else if consts.mdbc2 {
+            } else if consts.walls_lend_velocity() {
                 parts.n_boundary().max(1) as u64 * 16
             } else {
                 16

@@ -84,6 +84,15 @@ impl SphConstants {
         Self::new(s.three_d, s.dp, s.h, s.c0, s.rho0, s.gamma, s.gravity, s.cfl, &s.params)
     }
 
+    /// Whether the walls lend the fluid–wall viscosity a velocity of their own
+    /// (`sph::mdbc::wall_viscous_velocity`): mDBC2 walls with wall viscosity (a non-zero
+    /// `ViscoBoundFactor`). Without wall viscosity they lend nothing, and the time step's viscous term sees the
+    /// walls' own velocity (DualSPHysics takes the lent one there too); so mDBC2 walls without
+    /// viscosity, the wave flumes', run as they did before the lent velocity was built.
+    pub fn walls_lend_velocity(&self) -> bool {
+        self.mdbc2 && self.visco_bound_factor != 0.0
+    }
+
     pub fn rho0(&self) -> f64 {
         self.eos.rho0
     }

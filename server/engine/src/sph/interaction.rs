@@ -36,9 +36,9 @@ pub struct KernelInputs {
     pub pq: Vec<[f32; 2]>,
     /// Cell coordinates (x, y, z) of each particle.
     pub cells: Vec<[u32; 3]>,
-    /// mDBC walls (the boundary particles, sorted): the velocity each lends to the fluid–wall
-    /// viscosity, as `sph::mdbc::wall_viscous_velocity` sets it; read only with mDBC2
-    /// (`SlipMode` 2, 3).
+    /// The walls (the boundary particles, sorted): the velocity each lends to the fluid–wall
+    /// viscosity, as `sph::mdbc::wall_viscous_velocity` sets it; filled and read only where
+    /// `SphConstants::walls_lend_velocity`.
     pub wall_visc: Vec<[f32; 3]>,
 }
 
@@ -114,12 +114,8 @@ pub struct Coefs {
     pub ddt_gz: f32,
     pub gravity: [f32; 3],
     pub inv_gamma: f32,
-    /// mDBC2 walls with wall viscosity (`ViscoBoundFactor` > 0): fluid–wall pairs take the
-    /// wall's viscous velocity from `KernelInputs::wall_visc` in the viscous terms and the time
-    /// step's viscous term. Without wall viscosity the walls lend nothing: the time step sees
-    /// their own velocity, as before mDBC2's wall viscosity was built, where DualSPHysics takes
-    /// the lent one there too. So the wave flumes' mDBC2 walls without viscosity run as they
-    /// did (`waves_decay`, `waves_irregular`).
+    /// `SphConstants::walls_lend_velocity`: fluid–wall pairs take the wall's viscous velocity
+    /// from `KernelInputs::wall_visc` in the viscous terms and the time step's viscous term.
     pub wall_visc: bool,
 }
 
@@ -140,7 +136,7 @@ impl Coefs {
             ddt_gz: (c.rho0() * c.gravity.z.abs() / c.eos.b) as f32,
             gravity: c.gravity.as_vec3().to_array(),
             inv_gamma: (1.0 / c.eos.gamma) as f32,
-            wall_visc: c.mdbc2 && c.visco_bound_factor != 0.0,
+            wall_visc: c.walls_lend_velocity(),
         }
     }
 }

@@ -116,6 +116,7 @@ fn density_at_ghost<K: Kernel, const D3: bool>(
     let mut m = [[0f32; 4]; 4];
     let mut rhs = [0f32; 4];
     let mut vel = [0f32; 3];
+    let lend = c.walls_lend_velocity();
     for_each_neighbour_row::<D3>(grid, gc, cell, |first, last, sh| {
         let (py, pz) = (go[1] + sh[1], go[2] + sh[2]);
         for j in sort.fluid_run(first, last) {
@@ -135,8 +136,10 @@ fn density_at_ghost<K: Kernel, const D3: bool>(
             let vw = vol * w;
             m[0][0] += vw;
             rhs[0] += mass * w;
-            for (v, &vj) in vel.iter_mut().zip(&inp.velrho[j][..3]) {
-                *v += vw * vj;
+            if lend {
+                for (v, &vj) in vel.iter_mut().zip(&inp.velrho[j][..3]) {
+                    *v += vw * vj;
+                }
             }
             for (col, &a) in axes.iter().enumerate() {
                 m[0][col + 1] -= vw * dr[a] / h;
@@ -332,7 +335,12 @@ fn correct_with<K: Kernel>(
                 } else {
                     density_at_ghost::<K, false>(&k, c, grid, sort, read, gc, go, g)
                 };
-                (gh.rho, wall_viscous_velocity(c.slip_mode, g, v_wall, gh.vel))
+                let lent = if c.walls_lend_velocity() {
+                    wall_viscous_velocity(c.slip_mode, g, v_wall, gh.vel)
+                } else {
+                    v_wall
+                };
+                (gh.rho, lent)
             };
         });
     inp.wall_visc = wall_visc;

@@ -119,7 +119,7 @@ struct Motion {
 // mDBC ghost vectors (surfzone_engine::scene::normals) by particle id; one zero entry with DBC.
 @group(0) @binding(27) var<storage, read_write> ghost: array<vec4<f32>>;
 // mDBC2's velocities, by sorted index: each wall particle's viscous velocity (xyz), from `mdbc`
-// (SlipMode 2 or 3); each fluid particle's no-penetration velocity change
+// (SlipMode 2 or 3 with ViscoBoundFactor > 0); each fluid particle's no-penetration velocity change
 // per axis (xyz) and whether any applies (w), from `no_penetration` (NoPenetration). One entry
 // when neither is on. (One buffer for both: the stage's limit of storage buffers, 32 on
 // lavapipe, leaves no room for another.)

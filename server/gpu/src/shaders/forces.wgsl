@@ -13,6 +13,8 @@ override MDBC: bool = false;
 // mDBC2's density rule (SlipMode 2 or 3; surfzone_engine::sph::mdbc::mdbc2_density), with the
 // particle spacing its condition number is scaled by.
 override MDBC2: bool = false;
+// The walls lend the fluid-wall viscosity a velocity (SphConstants::walls_lend_velocity).
+override WALL_VEL: bool = false;
 override DP: f32 = 0.0;
 // The time step's |v|max over all particles (DtAllParticles), not only the fluid.
 override DT_ALL: bool = false;
@@ -124,7 +126,7 @@ fn fluid_pairs(pa: vec4<f32>, va: vec4<f32>, qa: f32, inva: f32, lo: u32, hi: u3
         // The viscous terms' velocity difference: an mDBC2 wall lends its viscous velocity
         // (sph::mdbc::wall_viscous_velocity).
         var dv_v = vec3<f32>(dvx, dvy, dvz);
-        if (MDBC2 && !fluid_b && P.visco_b != 0.0) {
+        if (WALL_VEL && !fluid_b) {
             let w = mdbc2_vel[b];
             dv_v = vec3<f32>(va.x - w.x, 0.0, va.z - w.z);
             if (D3) {
@@ -416,7 +418,7 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
     let v_wall = velrho[i].xyz;
     if (g.x == 0.0 && g.y == 0.0 && g.z == 0.0) {
         velrho[i].w = P.rho0;
-        if (MDBC2) {
+        if (WALL_VEL) {
             mdbc2_vel[i] = vec4<f32>(v_wall, 0.0);
         }
         return;
@@ -478,14 +480,16 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     if (m[0][0] <= 0.0) {
         velrho[i].w = P.rho0;
-        if (MDBC2) {
+        if (WALL_VEL) {
             mdbc2_vel[i] = wall_viscous_velocity(g, v_wall, vec3<f32>(0.0), false);
         }
         return;
     }
     if (MDBC2) {
         velrho[i].w = mdbc2_density(m, rhs, na + 1u, g);
-        mdbc2_vel[i] = wall_viscous_velocity(g, v_wall, vel / m[0][0], true);
+        if (WALL_VEL) {
+            mdbc2_vel[i] = wall_viscous_velocity(g, v_wall, vel / m[0][0], true);
+        }
         return;
     }
     let sol = solve(m, rhs, na + 1u);

@@ -143,7 +143,7 @@ fn boundary_ace(i: u32) -> vec3<f32> {
     let zs = span(own.z, 1u, P.dims_z);
     // An mDBC2 wall's viscous velocity, as the fluid sees it (forces.wgsl).
     var vv = va.xyz;
-    if (MDBC2 && P.visco_b != 0.0) {
+    if (WALL_VEL) {
         vv = mdbc2_vel[i].xyz;
     }
     var a = vec3<f32>(0.0);
