@@ -556,6 +556,27 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     // 0.96, 0.89, 0.84, 0.76e-3 and the rms 3.1, 2.7, 2.6, 2.5, 2.5, 2.4, 2.1e-4; 30 particles
     // above 1e-3 at 60 (156 at 40), the fastest at the surface away from the walls (the walls'
     // surface 1.5e-3). Still settling, slowly: a longer run is not a way to meet 1e-3 here.
+    //
+    // A damped start instead (2026-12-16; `examples/tank_start.rs --damp-for T --tau τ` on this
+    // case's scene, 1 thread, two runs side by side; every fluid velocity multiplied by
+    // exp(−dt/τ) after each step, then the damping switched off; the jittered runs used an
+    // earlier form of it whose random numbers were not ChaCha8's). τ 0.1 s (0.57 sqrt(d/g)) for 10 sqrt(d/g): the largest speed at
+    // its end 1.4e-3 sqrt(g d) (rms 2.2e-4), then 4.0e-3 (rms 1.1e-3) 2.5 sqrt(d/g) after the
+    // release, as the lattice gives way; with the start jittered by ±0.1 dp, 3.7e-3 at the end
+    // (rms 7.1e-4) and 8.9e-3 after. τ 0.5 s for 25 sqrt(d/g): the lattice gives way under the
+    // damping too (rms 5.2e-4 at 5, 1.23e-3 at 15) and at 25, still damped, the largest speed is
+    // 4.3e-3 (rms 6.9e-4), where the undamped tank has 4.4e-3 (rms 9.9e-4), and 2.5 sqrt(d/g)
+    // after the release 4.3e-3 again (rms 9.2e-4, rising); jittered by
+    // ±0.02 dp with τ 0.5 s for 15: 5.3e-3 at 15 and 7.2e-3 at 17.5. Under damping the
+    // particles move at the speed the rearranging packing's forces give them over τ, so the
+    // motion is driven, not left over: damping the start does not settle this tank.
+    //
+    // Other packings instead (`tank_start --packing fcc|bcc`; the fluid region's 7220 cubic sites replaced by
+    // 7200 face-centred or body-centred cubic sites at the same number density, hydrostatic
+    // densities, mass per particle scaled to the region's): both start hotter (rms 1.1e-2 and
+    // 1.5e-2 sqrt(g d) at 2.5 sqrt(d/g), where the cubic start has 2.0e-3; the walls stay cubic)
+    // and at 17.5 fcc is at rms 1.7e-3, max 8.5e-3 (cubic 1.3e-3, 4.0e-3), bcc at 12.5 at rms
+    // 3.6e-3, max 1.2e-2. Neither is a way to a quieter tank.
     let physics = Physics {
         coefh: if three_d { 0.866025 } else { 1.0 },
         boundary: if three_d { 2 } else { 1 },

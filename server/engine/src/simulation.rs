@@ -228,6 +228,12 @@ impl Simulation {
         self.time
     }
 
+    /// Replaces the damping zones the scene gave (`<special><damping>`) from the next step on:
+    /// for harnesses that damp a start and then release it (`examples/tank_start.rs`).
+    pub fn set_damping(&mut self, zones: Vec<crate::damping::DampingZone>) {
+        self.damping = zones;
+    }
+
     pub fn steps(&self) -> u64 {
         self.steps
     }
