@@ -21,6 +21,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use surfzone_engine::damping::{DampingShape, DampingZone};
 use surfzone_engine::particles::{Kind, Particles};
+use surfzone_engine::sph::eos::Tait;
 use surfzone_engine::{Scene, Simulation};
 use surfzone_server::validate::{Mode, hydrostatic_case};
 
@@ -40,7 +41,7 @@ fn main() -> Result<(), String> {
     }
     let case = hydrostatic_case(Mode::Full, true);
     let mut scene = Scene::from_xml(&case.xml, "hydrostatic3d.xml").map_err(|e| e.to_string())?;
-    let (dp, g, d) = (case.dp, 9.81f64, 0.3f64);
+    let (dp, g, d) = (case.dp, scene.gravity.length(), 0.3f64);
     let (unit, vref) = ((d / g).sqrt(), (g * d).sqrt());
     let mass_factor = match packing.as_str() {
         "cubic" => 1.0,
@@ -135,7 +136,11 @@ fn repack(scene: &mut Scene, fcc: bool) -> f64 {
             repacked.push(old.idp[i], old.kind[i], old.mk[i], old.pos[i], old.vel[i], old.rho[i]);
         }
     }
-    let (b, mk) = (scene.c0 * scene.c0 * scene.rho0 / scene.gamma, old.mk[fluid[0]]);
+    let (eos, g, mk) = (
+        Tait::new(scene.rho0, scene.c0, scene.gamma),
+        scene.gravity.length(),
+        old.mk[fluid[0]],
+    );
     for i in 0..n.x {
         for j in 0..n.y {
             for k in 0..n.z {
@@ -149,10 +154,9 @@ fn repack(scene: &mut Scene, fcc: bool) -> f64 {
                 }
                 let f = (DVec3::new(i as f64, j as f64, k as f64) + 0.5) / n.as_dvec3();
                 let x = lo + f * size;
-                let pressure = scene.rho0 * 9.81 * (hi.z - x.z);
-                let rho = scene.rho0 * (1.0 + pressure / b).powf(1.0 / scene.gamma);
+                let rho = eos.hydrostatic_density(g, hi.z - x.z) as f32;
                 let id = repacked.len() as u32;
-                repacked.push(id, Kind::Fluid, mk, x, Vec3::ZERO, rho as f32);
+                repacked.push(id, Kind::Fluid, mk, x, Vec3::ZERO, rho);
             }
         }
     }

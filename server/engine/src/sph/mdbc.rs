@@ -313,36 +313,49 @@ fn correct_with<K: Kernel>(
     let nb = sort.n_boundary();
     let rho0 = c.rho0() as f32;
     // Straight into the particles' densities (the pass reads only the kernel inputs), then into
-    // the inputs: no buffer per evaluation.
+    // the inputs: no buffer per evaluation. The walls' lent velocities are filled only where
+    // they are read.
+    let lend = c.walls_lend_velocity();
     let mut wall_visc = std::mem::take(&mut inp.wall_visc);
-    wall_visc.resize(nb, [0.0; 3]);
+    wall_visc.clear();
+    if lend {
+        wall_visc.resize(nb, [0.0; 3]);
+    }
     let read: &KernelInputs = inp;
-    rho[..nb]
-        .par_iter_mut()
-        .zip(wall_visc.par_iter_mut())
-        .enumerate()
-        .with_min_len(256)
-        .for_each(|(i, (r, wv))| {
-            let g = ghost[idp[i] as usize];
-            let v_wall = [read.velrho[i][0], read.velrho[i][1], read.velrho[i][2]];
-            (*r, *wv) = if g == Vec3::ZERO {
-                (rho0, v_wall)
-            } else {
-                let p = read.posc(i);
-                let (gc, go) = ghost_cell(grid, read.cells[i], [p[0], p[1], p[2]], g);
-                let gh = if c.three_d {
-                    density_at_ghost::<K, true>(&k, c, grid, sort, read, gc, go, g)
-                } else {
-                    density_at_ghost::<K, false>(&k, c, grid, sort, read, gc, go, g)
-                };
-                let lent = if c.walls_lend_velocity() {
-                    wall_viscous_velocity(c.slip_mode, g, v_wall, gh.vel)
-                } else {
-                    v_wall
-                };
-                (gh.rho, lent)
-            };
-        });
+    let wall = |i: usize| -> (f32, [f32; 3]) {
+        let g = ghost[idp[i] as usize];
+        let v_wall = [read.velrho[i][0], read.velrho[i][1], read.velrho[i][2]];
+        if g == Vec3::ZERO {
+            return (rho0, v_wall);
+        }
+        let p = read.posc(i);
+        let (gc, go) = ghost_cell(grid, read.cells[i], [p[0], p[1], p[2]], g);
+        let gh = if c.three_d {
+            density_at_ghost::<K, true>(&k, c, grid, sort, read, gc, go, g)
+        } else {
+            density_at_ghost::<K, false>(&k, c, grid, sort, read, gc, go, g)
+        };
+        let lent = if lend {
+            wall_viscous_velocity(c.slip_mode, g, v_wall, gh.vel)
+        } else {
+            v_wall
+        };
+        (gh.rho, lent)
+    };
+    if lend {
+        rho[..nb]
+            .par_iter_mut()
+            .zip(wall_visc.par_iter_mut())
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(i, (r, wv))| (*r, *wv) = wall(i));
+    } else {
+        rho[..nb]
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(i, r)| *r = wall(i).0);
+    }
     inp.wall_visc = wall_visc;
     for (i, &r) in rho[..nb].iter().enumerate() {
         inp.velrho[i][3] = r;
