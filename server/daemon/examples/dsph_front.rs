@@ -4,8 +4,11 @@
 //!
 //! ```text
 //! cargo run --release -p surfzone-server --example dsph_front -- --dualsphysics DIR [--full]
-//!     [--threads 2]
+//!     [--threads 2] [--val2d]
 //! ```
+//! `--val2d` takes DualSPHysics's `CaseDambreakVal2D` settings instead (Verlet, α 0.02 with
+//! `ViscoBoundFactor` 1, one layer of DBC walls, Molteni's diffusion as 4.2 has), and both
+//! runs are printed against Martin & Moyce's (1952) larger column too.
 //! DIR holds `GenCase4_linux64`, `DualSPHysics4.2CPU_linux64` and `PartVTK4_linux64` (from the
 //! DualSPHysics/DualSPHysics repository, commit cc3956a, `bin/linux`; never committed here).
 //! The validation's scene (dp 0.02, or 0.01 with `--full`) runs with Molteni's density
@@ -24,17 +27,22 @@ use surfzone_engine::gauges::measure::{swl_from_masses, swl_points};
 use surfzone_engine::sph::kernel::{Kernel, Wendland};
 use surfzone_server::bench::{gencase_and_solve, run_tool, v4_scene};
 use surfzone_server::scenes::Physics;
-use surfzone_server::validate::{Case, Mode, dambreak_case_at, dambreak_dp, dambreak_physics, front_errors, run_front};
+use surfzone_server::validate::{
+    Case, MARTIN_MOYCE_1952_A225, Mode, dambreak_case_at, dambreak_dp, dambreak_physics, front_errors,
+    interpolate_within, run_front,
+};
 
 fn main() -> Result<(), String> {
     let mut dir: Option<PathBuf> = None;
     let mut mode = Mode::Reduced;
     let mut threads = 2usize;
+    let mut val2d = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--dualsphysics" => dir = Some(args.next().ok_or("--dualsphysics needs a folder")?.into()),
             "--full" => mode = Mode::Full,
+            "--val2d" => val2d = true,
             "--threads" => {
                 threads = args
                     .next()
@@ -56,9 +64,23 @@ fn main() -> Result<(), String> {
     }
     // DBC walls on both: DualSPHysics 4.2 has no mDBC (the validation's walls since
     // 2026-12-15).
-    let physics = Physics {
-        boundary: 1,
-        ..dambreak_physics()
+    let physics = if val2d {
+        // DualSPHysics's CaseDambreakVal2D's own settings: Verlet, α 0.02 with the walls'
+        // viscosity (ViscoBoundFactor 1), coefh 1.0, one layer of DBC walls.
+        Physics {
+            step_algorithm: 1,
+            visco: 0.02,
+            visco_bound_factor: 1.0,
+            wall_layers: Some(1),
+            boundary: 1,
+            slip_mode: 1,
+            ..dambreak_physics()
+        }
+    } else {
+        Physics {
+            boundary: 1,
+            ..dambreak_physics()
+        }
     };
     let Case { xml, dp, t_end, a } = dambreak_case_at(dambreak_dp(mode), &physics);
     let v5 = xml.replace(
@@ -115,6 +137,20 @@ fn main() -> Result<(), String> {
             100.0 * o.error,
             d.z_sph,
             100.0 * d.error
+        );
+    }
+    println!("  against Martin & Moyce (1952), a = 2.25 in:");
+    println!("  T      Z_MM    surfzone          DualSPHysics 4.2");
+    for &(t, z) in MARTIN_MOYCE_1952_A225 {
+        let time = t / (2.0 * 9.81 / a).sqrt();
+        let (Some(o), Some(d)) = (interpolate_within(&ours, time), interpolate_within(&theirs, time)) else {
+            continue;
+        };
+        let (o, d) = (o / a, d / a);
+        println!(
+            "  {t:.3}  {z:.3}   {o:.3} ({:+5.1} %)  {d:.3} ({:+5.1} %)",
+            100.0 * (o - z) / z,
+            100.0 * (d - z) / z
         );
     }
     let _ = std::fs::remove_dir_all(&work);

@@ -26,6 +26,7 @@ pub mod backends;
 pub mod bench;
 pub mod check;
 pub mod demo;
+pub mod dsph;
 pub mod error;
 pub mod output;
 pub mod progress;
