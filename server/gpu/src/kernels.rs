@@ -179,6 +179,7 @@ impl Kernels {
             ("KERNEL", kernel),
             ("LAM", b(c.visco_kind == ViscoKind::Laminar)),
             ("DDT", ddt),
+            ("DDT_WALL_OFF", b(c.ddt_off_near_walls())),
             ("MDBC", b(c.mdbc)),
             ("MDBC2", b(c.mdbc2)),
             ("NO_SLIP", b(c.slip_mode == SlipMode::NoSlip)),

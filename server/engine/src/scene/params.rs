@@ -31,11 +31,13 @@ pub enum ViscoKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DensityDiffusion {
     None,
-    /// Molteni & Colagrossi (2009).
+    /// Molteni & Colagrossi (2009), over fluid pairs; left out next to DBC walls.
     Molteni,
-    /// Fourtakas et al. (2019), fluid–fluid pairs only.
+    /// Fourtakas et al. (2019), over fluid pairs; left out next to any wall.
     Fourtakas,
-    /// Fourtakas et al. (2019) applied to fluid–boundary pairs too.
+    /// Fourtakas et al. (2019), over fluid pairs, kept next to walls (DualSPHysics's
+    /// `DensityDT` 3, "DDT2Full"). Which fluid particles count as next to a wall:
+    /// `SphConstants::ddt_off_near_walls`.
     FourtakasFull,
 }
 

@@ -93,6 +93,17 @@ impl SphConstants {
         self.mdbc2 && self.visco_bound_factor != 0.0
     }
 
+    /// Whether the density diffusion is left out for every fluid particle with a wall particle
+    /// within its support, as DualSPHysics does (`sph::interaction`): Molteni's term next to DBC
+    /// walls, Fourtakas's (`DensityDT` 2) next to any wall; never for `DensityDT` 3.
+    pub fn ddt_off_near_walls(&self) -> bool {
+        match self.density_dt {
+            DensityDiffusion::Molteni => !self.mdbc,
+            DensityDiffusion::Fourtakas => true,
+            DensityDiffusion::None | DensityDiffusion::FourtakasFull => false,
+        }
+    }
+
     pub fn rho0(&self) -> f64 {
         self.eos.rho0
     }

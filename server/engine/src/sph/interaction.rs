@@ -4,6 +4,13 @@
 //! Fluid particle a (Monaghan 1992; DualSPHysics's form):
 //!   dv_a/dt = −Σ_b m_b [(P_a + P_b)/(ρ_a ρ_b) + Π_ab] ∇_a W_ab + g  (+ laminar term),
 //!   dρ_a/dt =  Σ_b m_b (v_a − v_b)·∇_a W_ab + D_a (density diffusion).
+//! The diffusion D_a sums over fluid neighbours only, and is left out altogether for a fluid
+//! particle with any wall particle within 2h where `SphConstants::ddt_off_near_walls` (Molteni's
+//! term with DBC walls, Fourtakas's `DensityDT` 2 with any walls), as DualSPHysics 4.2 and 5.4
+//! do (their `deltap1 = FLT_MAX` on a boundary neighbour). Next to a wall the fluid's support is
+//! cut, and the diffusion of the cut sum drains the density, hence the pressure, of the layers
+//! on the wall: with it, a closed tank's standing wave lost 1.4–2.1 % of its fluid through a
+//! one-layer DBC bed in 8 s (`examples/standing_wave.rs`, `docs/validation/wave_decay.md`).
 //! Boundary particle a (DBC, Crespo et al. 2007): only the continuity sum over fluid neighbours.
 //!
 //! Positions arrive as f32 offsets from the corner of each particle's cell; a pair's separation
@@ -117,6 +124,8 @@ pub struct Coefs {
     /// `SphConstants::walls_lend_velocity`: fluid–wall pairs take the wall's viscous velocity
     /// from `KernelInputs::wall_visc` in the viscous terms and the time step's viscous term.
     pub wall_visc: bool,
+    /// `SphConstants::ddt_off_near_walls`.
+    pub ddt_wall_off: bool,
 }
 
 impl Coefs {
@@ -137,6 +146,7 @@ impl Coefs {
             gravity: c.gravity.as_vec3().to_array(),
             inv_gamma: (1.0 / c.eos.gamma) as f32,
             wall_visc: c.walls_lend_velocity(),
+            ddt_wall_off: c.ddt_off_near_walls(),
         }
     }
 }
@@ -170,10 +180,12 @@ struct Side {
     inv: f32,
 }
 
-/// Running sums of one fluid particle, lane by lane: ace x, y, z, dρ/dt, and the ViscDt max.
+/// Running sums of one fluid particle, lane by lane: ace x, y, z, dρ/dt without the diffusion,
+/// the ViscDt max, the density diffusion; and whether a wall particle was within 2h.
 #[derive(Default)]
 struct Acc {
-    s: [[f32; LANES]; 5],
+    s: [[f32; LANES]; 6],
+    near_wall: bool,
 }
 
 /// Most neighbours gathered before the pair terms run (more are handled in several batches).
@@ -303,6 +315,9 @@ impl<'a, K: Kernel> Ctx<'a, K> {
             sum[k] = acc.s[k].iter().sum();
         }
         let viscdt = acc.s[4].iter().fold(0f32, |m, &v| m.max(v));
+        if !(c.ddt_wall_off && acc.near_wall) {
+            sum[3] += acc.s[5].iter().sum::<f32>();
+        }
         (
             [
                 sum[0] + c.gravity[0],
@@ -408,8 +423,9 @@ impl<'a, K: Kernel> Ctx<'a, K> {
             nb.dr[2][k] = 0.0;
             nb.rr2[k] = c.four_h2;
         }
-        // Fourtakas's hydrostatic part: over fluid pairs (2), or all pairs (3).
-        let with_hyd = DDT == 3 || (DDT == 2 && FLUID_B);
+        acc.near_wall |= !FLUID_B;
+        // Fourtakas's hydrostatic part (2, 3), over fluid pairs as the diffusion.
+        let with_hyd = DDT >= 2 && FLUID_B;
         #[cfg(target_arch = "x86_64")]
         let gathered = if AVX {
             // SAFETY: AVX is only true inside `fluid_avx2`, which runs where `has_avx2()`.
@@ -476,7 +492,7 @@ impl<'a, K: Kernel> Ctx<'a, K> {
                 let mut ay = p_vpm * fry;
                 let mut az = p_vpm * frz;
                 // Continuity.
-                let mut arho = mb * (dvx * frx + dvy * fry + dvz * frz);
+                let arho = mb * (dvx * frx + dvy * fry + dvz * frz);
                 let inv_r2 = 1.0 / (rr2 + c.eta2);
                 // The viscous terms' velocity difference (a wall's viscous velocity on mDBC2).
                 let (dvx, dvy, dvz) = (l_dvv[0][l], l_dvv[1][l], l_dvv[2][l]);
@@ -498,18 +514,20 @@ impl<'a, K: Kernel> Ctx<'a, K> {
                     ay -= pi * fry;
                     az -= pi * frz;
                 }
-                if DDT != 0 && (FLUID_B || DDT == 3) {
+                let mut ddt = 0.0;
+                if DDT != 0 && FLUID_B {
                     // Density diffusion: Molteni & Colagrossi (2009), or Fourtakas et al.
                     // (2019) with the hydrostatic part of ρa − ρb removed.
                     let hyd = if with_hyd { l_hyd[l] } else { 0.0 };
                     let drho = a.rho - rhob + hyd;
-                    arho += c.ddt * drho * rfr * inv_r2 * (mb * l_invb[l]);
+                    ddt = c.ddt * drho * rfr * inv_r2 * (mb * l_invb[l]);
                 }
                 acc.s[0][l] += ax;
                 acc.s[1][l] += ay;
                 acc.s[2][l] += az;
                 acc.s[3][l] += arho;
                 acc.s[4][l] = acc.s[4][l].max(dot_rr2);
+                acc.s[5][l] += ddt;
             }
         }
     }
@@ -1071,6 +1089,62 @@ mod tests {
                 );
                 assert_eq!(s0.visc_dt_max.to_bits(), s1.visc_dt_max.to_bits());
                 assert_eq!(s0.ace_max.to_bits(), s1.ace_max.to_bits());
+            }
+        }
+    }
+
+    /// As DualSPHysics: Molteni's diffusion is left out for fluid with a DBC wall particle
+    /// within 2h, and Fourtakas's (2) next to any wall, while `DensityDT` 3 keeps it there and
+    /// every code keeps it away from the walls. Checked on a moving 2D dam break against the
+    /// same state's derivatives without diffusion.
+    #[test]
+    fn diffusion_is_left_out_next_to_walls_as_dualsphysics_does() {
+        let mdbc = r#"<parameter key="Boundary" value="2" />"#;
+        for (ddt, extra, off_near_walls) in [
+            (1, "", true),
+            (2, "", true),
+            (3, "", false),
+            (1, mdbc, false),
+            (2, mdbc, true),
+        ] {
+            let mut sim = Simulation::new(&dam_break_with(false, 1, ddt, extra)).expect("simulation");
+            for _ in 0..60 {
+                sim.step().expect("step");
+            }
+            let h2 = 4.0 * sim.consts.h * sim.consts.h;
+            let p = sim.particles().clone();
+            let near: Vec<bool> = (0..p.len())
+                .map(|i| {
+                    p.kind[i].is_fluid()
+                        && (0..p.len()).any(|b| !p.kind[b].is_fluid() && (p.pos[i] - p.pos[b]).length_squared() < h2)
+                })
+                .collect();
+            let (with, _, _, _) = sim.derivatives_both_builds();
+            let kept = sim.consts.density_dt;
+            sim.consts.density_dt = DensityDiffusion::None;
+            let (without, _, _, _) = sim.derivatives_both_builds();
+            sim.consts.density_dt = kept;
+            let (mut near_same, mut near_n, mut far_differ) = (0, 0, 0);
+            for i in (0..p.len()).filter(|&i| p.kind[i].is_fluid()) {
+                let same = with[i][3].to_bits() == without[i][3].to_bits();
+                if near[i] {
+                    near_n += 1;
+                    near_same += usize::from(same);
+                } else {
+                    far_differ += usize::from(!same);
+                }
+            }
+            assert!(
+                near_n > 50 && far_differ > 50,
+                "ddt {ddt} {extra}: {near_n} near, {far_differ} far differ"
+            );
+            if off_near_walls {
+                assert_eq!(near_same, near_n, "ddt {ddt} {extra}: diffusion next to the walls");
+            } else {
+                assert!(
+                    near_same < near_n / 10,
+                    "ddt {ddt} {extra}: {near_same} of {near_n} without diffusion"
+                );
             }
         }
     }

@@ -8,6 +8,9 @@ override KERNEL: u32 = 0u;
 override LAM: bool = false;
 // 0 none, 1 Molteni, 2 Fourtakas, 3 Fourtakas full (surfzone_engine::sph::interaction::ddt_code).
 override DDT: u32 = 0u;
+// The diffusion left out for a fluid particle with a wall particle within 2h
+// (SphConstants::ddt_off_near_walls), as DualSPHysics does.
+override DDT_WALL_OFF: bool = false;
 // mDBC: boundary densities come from the `mdbc` kernel, not continuity.
 override MDBC: bool = false;
 // mDBC2's density rule (SlipMode 2 or 3; surfzone_engine::sph::mdbc::mdbc2_density), with the
@@ -90,8 +93,12 @@ fn neighbour_rows(c: vec3<u32>) -> Rows {
 }
 
 struct Acc {
+    // ace xyz and dρ/dt without the diffusion.
     a: vec4<f32>,
     viscdt: f32,
+    // The density diffusion, and the wall particles within 2h.
+    ddt: f32,
+    walls: u32,
 }
 
 // The sums of fluid particle a over the neighbours in [lo, hi) (all fluid, or all boundary).
@@ -111,6 +118,9 @@ fn fluid_pairs(pa: vec4<f32>, va: vec4<f32>, qa: f32, inva: f32, lo: u32, hi: u3
         let rr2 = dr.w;
         if (rr2 >= P.four_h2 || rr2 < 1e-18) {
             continue;
+        }
+        if (!fluid_b) {
+            acc.walls += 1u;
         }
         let fac = kernel_fac(rr2);
         let frx = fac * drx;
@@ -156,13 +166,13 @@ fn fluid_pairs(pa: vec4<f32>, va: vec4<f32>, qa: f32, inva: f32, lo: u32, hi: u3
             ay -= pi * fry;
             az -= pi * frz;
         }
-        if (DDT != 0u && (fluid_b || DDT == 3u)) {
+        if (DDT != 0u && fluid_b) {
             var hyd = 0.0;
             if (DDT >= 2u) {
                 hyd = P.rho0 * hydrostatic_ratio_m1(P.ddt_gz * drz);
             }
             let drho = va.w - rhob + hyd;
-            arho += P.ddt_coef * drho * rfr * inv_r2 * (mb * invb);
+            acc.ddt += P.ddt_coef * drho * rfr * inv_r2 * (mb * invb);
         }
         acc.a += vec4<f32>(ax, ay, az, arho);
         acc.viscdt = max(acc.viscdt, dot_rr2);
@@ -204,7 +214,7 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
     let own = cell_coords(cell[i]);
     let fluid = i >= S.n_bound;
     let nc = P.n_cells;
-    var acc = Acc(vec4<f32>(0.0), 0.0);
+    var acc = Acc(vec4<f32>(0.0), 0.0, 0.0, 0u);
     var arho_b = 0.0;
     var inva = 0.0;
     var qa = 0.0;
@@ -230,7 +240,10 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     if (fluid) {
-        let a = acc.a + vec4<f32>(P.gravity.xyz, 0.0);
+        var a = acc.a + vec4<f32>(P.gravity.xyz, 0.0);
+        if (!(DDT_WALL_OFF && acc.walls > 0u)) {
+            a.w += acc.ddt;
+        }
         ace[i] = a;
         if (is_buffer(ident[i].y)) {
             // Its zone moves it: the one-sided kernel at a buffer's back must not set the time
