@@ -157,7 +157,10 @@ fn main() -> Result<(), String> {
 
 /// surfzone on the scene to `tmax`: each gauge's (t, z) every `dt`; the steps and the fluid
 /// particles excluded.
-fn run_surfzone(scene: &Scene, dt: f64, tmax: f64) -> Result<(Vec<Vec<(f64, f64)>>, (u64, usize)), String> {
+/// Each gauge's (t, z) samples.
+type Records = Vec<Vec<(f64, f64)>>;
+
+fn run_surfzone(scene: &Scene, dt: f64, tmax: f64) -> Result<(Records, (u64, usize)), String> {
     let mut sim = Simulation::new(scene)?;
     let mut records = vec![Vec::new(); scene.gauges.len()];
     let mut next = 0.0;

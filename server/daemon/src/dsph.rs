@@ -59,11 +59,7 @@ pub fn fluid_csv(dir: &Path, out: &Path, csv: &Path) -> Result<(), String> {
 /// (total: T)` line that 4.2 prints after a snapshot that excluded some; none, none excluded.
 pub fn particles_out(out: &Path) -> Option<usize> {
     let text = std::fs::read_to_string(out.join("Run.out")).ok()?;
-    match text
-        .lines()
-        .filter(|l| l.trim_start().starts_with("Particles out:"))
-        .last()
-    {
+    match text.lines().rfind(|l| l.trim_start().starts_with("Particles out:")) {
         None => Some(0),
         Some(l) => l
             .split("(total:")

@@ -33,7 +33,7 @@ pub enum DensityDiffusion {
     None,
     /// Molteni & Colagrossi (2009), over fluid pairs; left out next to DBC walls.
     Molteni,
-    /// Fourtakas et al. (2019), over fluid pairs; left out next to any wall.
+    /// Fourtakas et al. (2019), over fluid pairs; left out next to DBC walls.
     Fourtakas,
     /// Fourtakas et al. (2019), over fluid pairs, kept next to walls (DualSPHysics's
     /// `DensityDT` 3, "DDT2Full"). Which fluid particles count as next to a wall:

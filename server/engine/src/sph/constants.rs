@@ -94,12 +94,16 @@ impl SphConstants {
     }
 
     /// Whether the density diffusion is left out for every fluid particle with a wall particle
-    /// within its support, as DualSPHysics does (`sph::interaction`): Molteni's term next to DBC
-    /// walls, Fourtakas's (`DensityDT` 2) next to any wall; never for `DensityDT` 3.
+    /// within its support (`sph::interaction`): with Molteni's (`DensityDT` 1) or Fourtakas's
+    /// (2) term on DBC walls, as DualSPHysics does; never for `DensityDT` 3, and never on mDBC
+    /// walls, where DualSPHysics 5.4 cuts Fourtakas's term too but surfzone keeps it: without
+    /// it next to the walls the 10-layer 3D still tank on mDBC walls (`surfzone validate
+    /// hydrostatic3d`) did not settle (7.4e-2 sqrt(gd) at 35 sqrt(d/g) against 6.0e-4 with it),
+    /// while the DBC leak it prevents has no mDBC twin (an mDBC wall's density comes from the
+    /// fluid in front of it, not from a hold at ρ0).
     pub fn ddt_off_near_walls(&self) -> bool {
         match self.density_dt {
-            DensityDiffusion::Molteni => !self.mdbc,
-            DensityDiffusion::Fourtakas => true,
+            DensityDiffusion::Molteni | DensityDiffusion::Fourtakas => !self.mdbc,
             DensityDiffusion::None | DensityDiffusion::FourtakasFull => false,
         }
     }

@@ -6,8 +6,9 @@
 //!   dρ_a/dt =  Σ_b m_b (v_a − v_b)·∇_a W_ab + D_a (density diffusion).
 //! The diffusion D_a sums over fluid neighbours only, and is left out altogether for a fluid
 //! particle with any wall particle within 2h where `SphConstants::ddt_off_near_walls` (Molteni's
-//! term with DBC walls, Fourtakas's `DensityDT` 2 with any walls), as DualSPHysics 4.2 and 5.4
-//! do (their `deltap1 = FLT_MAX` on a boundary neighbour). Next to a wall the fluid's support is
+//! or Fourtakas's `DensityDT` 2 term with DBC walls), as DualSPHysics 4.2 and 5.4 do (their
+//! `deltap1 = FLT_MAX` on a boundary neighbour; 5.4 also with mDBC walls, which surfzone does not
+//! follow: `ddt_off_near_walls`). Next to a wall the fluid's support is
 //! cut, and the diffusion of the cut sum drains the density, hence the pressure, of the layers
 //! on the wall: with it, a closed tank's standing wave lost 1.4–2.1 % of its fluid through a
 //! one-layer DBC bed in 8 s (`examples/standing_wave.rs`, `docs/validation/wave_decay.md`).
@@ -1093,9 +1094,9 @@ mod tests {
         }
     }
 
-    /// As DualSPHysics: Molteni's diffusion is left out for fluid with a DBC wall particle
-    /// within 2h, and Fourtakas's (2) next to any wall, while `DensityDT` 3 keeps it there and
-    /// every code keeps it away from the walls. Checked on a moving 2D dam break against the
+    /// As DualSPHysics: Molteni's (1) and Fourtakas's (2) diffusion are left out for fluid with
+    /// a DBC wall particle within 2h, while `DensityDT` 3 and mDBC walls keep it there and every
+    /// code keeps it away from the walls. Checked on a moving 2D dam break against the
     /// same state's derivatives without diffusion.
     #[test]
     fn diffusion_is_left_out_next_to_walls_as_dualsphysics_does() {
@@ -1105,7 +1106,7 @@ mod tests {
             (2, "", true),
             (3, "", false),
             (1, mdbc, false),
-            (2, mdbc, true),
+            (2, mdbc, false),
         ] {
             let mut sim = Simulation::new(&dam_break_with(false, 1, ddt, extra)).expect("simulation");
             for _ in 0..60 {
