@@ -17,9 +17,8 @@
 //! ℓ/6 and 5ℓ/6, where the third mode's cos(3kx′) vanishes and the even modes cancel in
 //! (η(ℓ/6) − η(5ℓ/6)) / (2 cos(π/6)); γ is fitted to the log of the half-period peaks of that
 //! series (after the first period), and compared with 2 ν_eff k² for ν_eff of the artificial
-//! viscosity (`sph::interaction`'s doc comment derives ν_eff = α h c0 / 16 in 2D for
-//! DualSPHysics's form, which acts on approaching pairs only: Monaghan's α h c0 / 8 without
-//! that switch).
+//! viscosity: ν_eff = α h c0 / 16 in 2D for DualSPHysics's form, which acts on approaching pairs
+//! only (Monaghan's α h c0 / 8 without that switch; derived in `docs/validation/wave_decay.md`).
 //!
 //! ```text
 //! cargo run --release -p surfzone-server --example standing_wave -- [--dp 0.012] [--length 0.5]
