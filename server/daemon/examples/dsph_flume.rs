@@ -28,11 +28,11 @@
 
 use std::path::PathBuf;
 use surfzone_engine::gauges::GaugeValue;
-use surfzone_engine::waves::{RegularWave, reflection, zero_up_crossing_waves};
+use surfzone_engine::waves::{RegularWave, reflection};
 use surfzone_engine::{Scene, Simulation};
 use surfzone_server::dsph;
 use surfzone_server::scenes::{Physics, piston_flume};
-use surfzone_server::validate_waves::base_flume;
+use surfzone_server::validate_waves::{base_flume, resample, zero_crossing_heights};
 
 const G: f64 = 9.81;
 const HEIGHT: f64 = 0.06;
@@ -111,11 +111,6 @@ fn main() -> Result<(), String> {
             .map_err(|e| e.to_string())?;
         let wall = std::time::Instant::now();
         let (records, sim) = pool.install(|| run_surfzone(&scene, f.gauge_dt, tmax))?;
-        let swl = f.swl();
-        let rec: Vec<Vec<(f64, f64)>> = records
-            .iter()
-            .map(|r| r.iter().map(|&(t, z)| (t, z - swl)).collect())
-            .collect();
         println!(
             "surfzone: {} particles, {} steps, {:.0} s wall, {} fluid particles excluded",
             scene.particles.len(),
@@ -123,7 +118,7 @@ fn main() -> Result<(), String> {
             wall.elapsed().as_secs_f64(),
             sim.1
         );
-        report("surfzone", &rec, window, &f.gauges_x, face, l, f.depth);
+        report("surfzone", &records, f.swl(), window, &f.gauges_x, face, l, f.depth);
     }
     if only.as_deref() != Some("surfzone") {
         let Some(dir) = dir.filter(|d| dsph::has_dsph42(d)) else {
@@ -139,17 +134,21 @@ fn main() -> Result<(), String> {
         dsph::fluid_csv(&dir, &out, &csv)?;
         let scene = Scene::from_xml(&xml, "dsph_flume.xml").map_err(|e| e.to_string())?;
         let records = dsph::swl_series(&csv, &f.gauges_x, dp, scene.h, scene.rho0, 2.0 * f.depth)?;
-        let swl = f.swl();
-        let rec: Vec<Vec<(f64, f64)>> = records
-            .iter()
-            .map(|r| r.iter().map(|&(t, z)| (t, z - swl)).collect())
-            .collect();
         println!(
             "DualSPHysics 4.2: {:.0} s wall (with GenCase and PartVTK), {} fluid particles excluded",
             wall.elapsed().as_secs_f64(),
             dsph::particles_out(&out).map_or("?".to_string(), |n| n.to_string())
         );
-        report("DualSPHysics 4.2", &rec, window, &f.gauges_x, face, l, f.depth);
+        report(
+            "DualSPHysics 4.2",
+            &records,
+            f.swl(),
+            window,
+            &f.gauges_x,
+            face,
+            l,
+            f.depth,
+        );
         let _ = std::fs::remove_dir_all(work.join("csv"));
     }
     Ok(())
@@ -178,31 +177,30 @@ fn run_surfzone(scene: &Scene, dt: f64, tmax: f64) -> Result<(Records, (u64, usi
     Ok((records, (sim.steps(), sim.excluded().len())))
 }
 
-/// Each gauge's crest-to-trough height in the window against the target, and Kr.
-fn report(who: &str, rec: &[Vec<(f64, f64)>], window: (f64, f64), xs: &[f64], face: f64, l: f64, depth: f64) {
+/// Each gauge's crest-to-trough height in the window against the target (its surface z read
+/// from `swl`), and Kr.
+#[allow(clippy::too_many_arguments)] // one report line: the records and where they were taken
+fn report(
+    who: &str,
+    records: &[Vec<(f64, f64)>],
+    swl: f64,
+    window: (f64, f64),
+    xs: &[f64],
+    face: f64,
+    l: f64,
+    depth: f64,
+) {
+    let rec: Vec<Vec<(f64, f64)>> = records
+        .iter()
+        .map(|r| r.iter().map(|&(t, z)| (t, z - swl)).collect())
+        .collect();
     print!("{who}: H crest to trough, last 2.5 periods:");
-    for (r, x) in rec.iter().zip(xs) {
-        let inside: Vec<(f64, f64)> = r.iter().copied().filter(|(t, _)| *t >= window.0).collect();
-        let mean = inside.iter().map(|s| s.1).sum::<f64>() / inside.len() as f64;
-        let waves = zero_up_crossing_waves(&inside, mean);
-        let hh = waves.iter().map(|w| w.height).sum::<f64>() / waves.len() as f64;
+    for (hh, x) in zero_crossing_heights(&rec, window).iter().zip(xs) {
         print!("  {:.2} L {:+.1} %", (x - face) / l, 100.0 * (hh / HEIGHT - 1.0));
     }
     let n = 120;
     let dt = (window.1 - window.0) / n as f64;
-    let eta: Vec<Vec<f64>> = rec[1..4]
-        .iter()
-        .map(|r| {
-            (0..n)
-                .map(|i| {
-                    let t = window.0 + i as f64 * dt;
-                    let j = r.partition_point(|(tt, _)| *tt < t).clamp(1, r.len() - 1);
-                    let ((t0, z0), (t1, z1)) = (r[j - 1], r[j]);
-                    z0 + (z1 - z0) * ((t - t0) / (t1 - t0)).clamp(0.0, 1.0)
-                })
-                .collect()
-        })
-        .collect();
+    let eta = resample(&rec[1..4], window, n);
     match reflection::separate(&xs[1..4], &eta, dt, depth, G, (Some(0.5 / PERIOD), Some(1.5 / PERIOD))) {
         Ok(r) => println!("  Kr {:.1} %", 100.0 * r.kr()),
         Err(e) => println!("  Kr: {e}"),

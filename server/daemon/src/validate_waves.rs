@@ -181,7 +181,7 @@ fn stream_fundamental(depth: f64, height: f64) -> Option<f64> {
 
 /// The mean crest-to-trough height, by zero up-crossing about its mean level, of each gauge's
 /// record inside the window (NaN for a record with no whole wave there).
-fn zero_crossing_heights(records: &[Vec<(f64, f64)>], window: (f64, f64)) -> Vec<f64> {
+pub fn zero_crossing_heights(records: &[Vec<(f64, f64)>], window: (f64, f64)) -> Vec<f64> {
     records
         .iter()
         .map(|r| {
@@ -194,7 +194,7 @@ fn zero_crossing_heights(records: &[Vec<(f64, f64)>], window: (f64, f64)) -> Vec
 }
 
 /// Records resampled on a uniform time base of `n` samples over the window.
-pub(crate) fn resample(records: &[Vec<(f64, f64)>], window: (f64, f64), n: usize) -> Vec<Vec<f64>> {
+pub fn resample(records: &[Vec<(f64, f64)>], window: (f64, f64), n: usize) -> Vec<Vec<f64>> {
     let dt = (window.1 - window.0) / n as f64;
     records
         .iter()
