@@ -321,7 +321,7 @@ fn grpc_and_zenoh_windows_give_identical_runs() {
 /// per window within one (the backends' dt differ in the last bits, f32 on the device), and
 /// feedback within 1e-5 m in η and 1e-4 m/s in velocity: a thousandth of the wave's amplitude
 /// (0.01 m) and about 2e-3 of its orbital velocity (0.06 m/s), far below what SPH resolves, as
-/// the backends' particles part by f32 rounding only. Measured on lavapipe (2026-12-15): the
+/// the backends' particles part by f32 rounding only. Measured on lavapipe: the
 /// same steps in every window, η within 5.4e-8 m, u and w within 2.1e-6 m/s.
 fn gpu_session_answers_as_the_cpu(url: &str, rec: &surfzone_client::replay::Recording, cpu: &[proto::WindowOutput]) {
     let xml = scene().replace(

@@ -4,7 +4,7 @@
 
 use std::collections::HashMap;
 use surfzone_engine::{Backend, Scene, Simulation};
-use surfzone_server::scenes::{Physics, dam_break};
+use surfzone_service::scenes::{Physics, dam_break};
 
 /// One zone of each shape over the dam-break column (x ∈ [0, 0.2], z ∈ [0, 0.4]): a plane
 /// ramping toward +x inside a prism domain, a box damping through its top face, a cylinder

@@ -135,6 +135,24 @@ fn two_gpu_runs_are_bit_identical() {
     assert_eq!(a, b);
 }
 
+/// Runs that share one device (`GpuSimulation::with_device`, as a server's sessions would) give
+/// the bits a run on its own device gives, one after the other and side by side.
+#[test]
+fn runs_sharing_a_device_match_a_run_on_its_own() {
+    let s = scene(2, 1, false, &[]);
+    let Some(mut own) = gpu(&s) else { return };
+    own.advance(0.02).expect("gpu run");
+    let alone = own.particles().expect("download").clone();
+    let dev = surfzone_gpu::context::open(None, 1 << 20, 1).expect("an adapter, as the run above had");
+    let mut a = GpuSimulation::with_device(&s, &dev.device, &dev.queue, None).expect("shared device");
+    let mut b = GpuSimulation::with_device(&s, &dev.device, &dev.queue, None).expect("shared device");
+    a.advance(0.01).expect("run a");
+    b.advance(0.02).expect("run b");
+    a.advance(0.02).expect("run a");
+    assert_eq!(a.particles().expect("download"), &alone);
+    assert_eq!(b.particles().expect("download"), &alone);
+}
+
 /// Particle shifting on the device (Shifting 3, ShiftTFS 1.5, then Shifting 1) against the
 /// CPU's, over 0.05 s of the dam break (about 170 steps): the backends' positions agree to
 /// 1e-4 of the largest (one step's tolerance, as the rounding of the two summation orders grows
@@ -252,15 +270,15 @@ impl SeriesGap {
 /// far round-off alone moves this flow.
 ///
 /// Asserted (issue 3): the front (the farthest fluid within 2 dp of the bed's first fluid layer;
-/// the surge rides more than the 0.6 dp this band had until 2026-12-24 above it since the
-/// diffusion is left out next to the walls) within 1 % of a at every 0.1 in T; every gauge series
+/// since the diffusion is left out next to DBC walls the surge rides above a band of 0.6 dp,
+/// `docs/validation/wave_decay.md`) within 1 % of a at every 0.1 in T; every gauge series
 /// (SWL, point velocity at the surge's path, force on the walls) within 2 % of its largest value
 /// in RMS over the series; and at every sample within 2 % of the largest value, or within twice
 /// the round-off floor where that is larger (the GPU run is one more sample of that spread, and
 /// may sit on the far side of the CPU run from the nudged one). It is for the point-velocity and
 /// force gauges: a round-off nudge of the CPU run alone moves their single instants by more than
-/// 2 % (measured here 4.6 % and 2.8 %, against 2.5 % and 2.5 % between CPU and GPU; on
-/// 2026-12-24 3.0 % against 4.5 % at the point velocity), so no f32 code in another summation
+/// 2 % (measured here 4.6 % and 2.8 %, against 2.5 % and 2.5 % between CPU and GPU; after the
+/// diffusion change 3.0 % against 4.5 % at the point velocity), so no f32 code in another summation
 /// order could meet 2 % there; the SWL gauge is held to 2 %.
 #[test]
 fn dam_break_front_and_gauges_follow_the_cpu_to_t3() {

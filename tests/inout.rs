@@ -231,7 +231,7 @@ fn still_box_between_closed_zones() {
 /// corrections leave the water where it is. The SWL gauge reads a resting surface above the
 /// lattice's (its mass threshold); measured from swl, that offset drove both zones outward and
 /// drained the box: 1.6 % of its fluid in these 2 s (454.5 → 447.1 kg, measured with the
-/// zeroing taken out, 2026-12-14). Bound: the fluid mass within 0.2 % over 2 s, the offsets
+/// zeroing taken out). Bound: the fluid mass within 0.2 % over 2 s, the offsets
 /// between 0 and dp/2.
 #[test]
 fn absorbing_gauges_are_zeroed_on_still_water() {

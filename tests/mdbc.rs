@@ -584,8 +584,7 @@ fn stokes_error(scene: &Scene) -> f64 {
 /// mDBC2's no-slip wall (`SlipMode` 2: the wall lends the viscous term the tangential part of
 /// 2 v_w − v_ghost) grows Stokes's boundary layer: the worst velocity error near the bed is
 /// within (h/δ)² = 3.1 % of U, δ = 2 sqrt(ν t) = 40 mm and h = 7.1 mm, the order of the kernel's
-/// smoothing error of a second derivative on a profile of scale δ (2.0 % measured,
-/// 2026-12-16). A wall that lends its own velocity (`SlipMode` 1, 8.2 %) misses the bound, and
+/// smoothing error of a second derivative on a profile of scale δ (2.0 % measured). A wall that lends its own velocity (`SlipMode` 1, 8.2 %) misses the bound, and
 /// free slip (3, 93 %: the layer slides on) or no wall viscosity misses it by far.
 #[test]
 fn no_slip_walls_grow_stokes_boundary_layer() {

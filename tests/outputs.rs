@@ -4,7 +4,7 @@
 
 use base64::Engine;
 use std::path::Path;
-use surfzone_server::run::{RunOptions, run};
+use surfzone_service::run::{RunOptions, run};
 
 const GAUGES: &str = r#"                <default>
                     <output value="true" />

@@ -42,7 +42,7 @@ fn ids_are_conserved_and_exclusions_accounted() {
 /// The same on the GPU backend, whose device records exclusions and whose host reads them after
 /// each batch of up to 256 steps (and starts the device's record again from its first slot):
 /// the dam cut at x = 0.25 m, over 0.1 s (1396 steps): 17 particles leave between 0.069 and
-/// 0.097 s (steps 960 to 1390), across two batches or more (lavapipe, 2026-12-15).
+/// 0.097 s (steps 960 to 1390), across two batches or more (on lavapipe).
 #[test]
 fn the_gpu_accounts_for_its_exclusions_too() {
     let scene = clipped_at(0.25, 0.1, None);

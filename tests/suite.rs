@@ -4,6 +4,7 @@
 //! test binaries one after another). Run one subject with its module path as the filter:
 //! `cargo test --release -p surfzone-tests --test suite mdbc::`.
 
+mod architecture;
 mod coupling;
 mod damping;
 mod docker;

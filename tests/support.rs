@@ -20,12 +20,12 @@ pub fn example_scene(name: &str) -> String {
 
 /// A small 2D dam break (column 0.2 m × 0.4 m, tank 0.8 m) at dp = 0.01: about 1100 particles.
 pub fn small_dam_break(time_max: f64, gauges: &str) -> String {
-    surfzone_server::scenes::dam_break(
+    surfzone_service::scenes::dam_break(
         0.2,
         0.8,
         0.01,
         None,
-        &surfzone_server::scenes::Physics::default(),
+        &surfzone_service::scenes::Physics::default(),
         time_max,
         time_max / 4.0,
         gauges,

@@ -58,11 +58,11 @@ fn assert_same(a: &Particles, b: &Particles, what: &str) {
 #[test]
 fn one_two_and_three_threads_agree_bit_for_bit() {
     for algorithm in [1, 2] {
-        let physics = surfzone_server::scenes::Physics {
+        let physics = surfzone_service::scenes::Physics {
             step_algorithm: algorithm,
             ..Default::default()
         };
-        let xml = surfzone_server::scenes::dam_break(0.2, 0.8, 0.01, None, &physics, 1.0, 1.0, "");
+        let xml = surfzone_service::scenes::dam_break(0.2, 0.8, 0.01, None, &physics, 1.0, 1.0, "");
         let scene = Scene::from_xml(&xml, "dam.xml").expect("scene");
         let a = run(1, 300, &scene);
         for threads in [2, 3] {

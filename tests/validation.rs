@@ -1,7 +1,7 @@
 //! The reduced forms of `surfzone validate`: physics against analytical values and experiment.
-//! Resolutions, durations and tolerances are documented in `server/daemon/src/validate.rs`.
+//! Resolutions, durations and tolerances are documented beside each case in `server/validation/src/`.
 
-use surfzone_server::validate::{self, Mode};
+use surfzone_validation::{self as validate, Mode};
 
 /// Threads per validation. The test harness runs as many tests at once as the machine has
 /// cores (two on CI), so one thread each keeps every core busy without oversubscribing it;
@@ -34,7 +34,7 @@ fn hydrostatic3d_settles() {
 }
 
 /// Regular waves from a piston at H/dp = 5, coefsound 10: wave height within 20 %
-/// (DualSPHysics 4.2's own loss on this flume at coefsound 20 is 15 %; see `validate_waves`),
+/// (DualSPHysics 4.2's own loss on this flume at coefsound 20 is 15 %; see `surfzone_validation::waves_regular`),
 /// Kr below 5 % with AWAS and a damping zone, at least 3 times larger without.
 #[test]
 fn waves_regular_height_and_reflection() {
@@ -50,10 +50,10 @@ fn waves_irregular_follow_their_components() {
 
 /// AWAS over 50 periods: no particle is lost and the mass is exact. The drift criteria (mean
 /// paddle position within 1 % of the stroke, mean level's drift within 1 % of the depth) are
-/// reported by `surfzone validate awas_long`. Reduced (d/dp 8, coefsound 10) the paddle sits
-/// +1.08 % of the stroke off over the last ten periods (fails 1 %) and the level's window means
-/// spread 0.25 % of the depth; full (dp 0.02, 100 periods) both pass, 0.08 % and 0.58 %
-/// (2026-12-14). This test holds what passes at the reduced resolution so it cannot regress.
+/// reported by `surfzone validate awas_long` and not held here: at the reduced resolution (d/dp 8,
+/// coefsound 10) the paddle's mean position misses 1 % of the stroke while the full form (dp 0.02,
+/// 100 periods) passes both (figures: README.md, `docs/validation/waves.md`). This test holds what
+/// passes at the reduced resolution so it cannot regress.
 #[test]
 fn awas_long_run_keeps_its_particles() {
     let v = validate::find("awas_long").expect("known validation");
@@ -99,13 +99,13 @@ fn check_box(name: &str) {
 
 /// Stokes waves through a box two wavelengths long between an inlet and an outlet (open
 /// boundaries with the absorbing correction), H/dp = 4. The height and η RMSE at the middle
-/// (against the steady wave of that H, T and d; `validate_inout::inout_waves` says why),
+/// (against the steady wave of that H, T and d; `surfzone_validation::inout_waves` says why),
 /// the mean level drift and the box's mass hold the issue's figures (height and RMSE within 8 %
 /// at this resolution, drift below dp/2, mass within 1 %: the linear absorbing correction lost
 /// 1.2 % here, the flux form of `Absorbing::flux_factor` 0.3 %).
-/// The reflection coefficient does not reliably meet the issue's 4 % here (3.3 % over the 5
-/// periods analysed since 2026-12-15, 4.5 % before; by three gauges at H/dp 4, where their
-/// fundamentals scatter by ±5 %): the test holds it below 10 %,
+/// The reflection coefficient does not reliably meet the issue's 4 % here (measured over 5 periods
+/// by three gauges at H/dp 4, where their fundamentals scatter by ±5 %): the test holds it below
+/// 10 %,
 /// the evidence that the zones absorb (the same outlet without its correction reflected 98 %).
 /// `surfzone validate inout_waves` reports the rest.
 #[test]
@@ -116,8 +116,8 @@ fn inout_waves_rmse_drift_and_absorption() {
 /// Airy waves (H 0.0225 m, T 1 s, d 0.3 m: kd 1.37) through the same box at H/dp = 2.25,
 /// 7 periods, η judged against linear theory: the same figures and bounds as the Stokes box
 /// (height and RMSE within 8 % at this resolution, drift below dp/2, mass within 1 %, Kr below
-/// 10 %; 2026-12-15: H −1.1 %, RMSE 2.9 %, Kr 1.6 %, drift +0.03 dp/2, mass −0.30 %).
-/// `validate_inout::inout_waves_airy` says why this wave.
+/// 10 %).
+/// `surfzone_validation::inout_waves` says why this wave.
 #[test]
 fn inout_airy_waves_rmse_drift_and_absorption() {
     check_box("inout_waves_airy");
@@ -125,7 +125,7 @@ fn inout_airy_waves_rmse_drift_and_absorption() {
 
 /// A JONSWAP sea (Hs 0.05 m, Tp 1 s, 50 components) through the same box at Hs/dp = 2.5, 5 Tp:
 /// Hm0 at the middle within 15 % of the sea's own linear series there and correlation at least
-/// 0.8 (the reduced bounds; `validate_inout::inout_jonswap` says why they are wider than the
+/// 0.8 (the reduced bounds; `surfzone_validation::inout_jonswap` says why they are wider than the
 /// issue's 7 %, which the full form checks).
 #[test]
 fn inout_jonswap_hm0_at_the_middle() {
@@ -133,7 +133,7 @@ fn inout_jonswap_hm0_at_the_middle() {
 }
 
 /// The three coupled cases end to end (server and stub on loopback gRPC, issue 6), in their
-/// reduced forms: `surfzone validate coupled_*` (bounds and why in `validate_coupled.rs`). They
+/// reduced forms: `surfzone validate coupled_*` (bounds and why in `surfzone_validation::coupled`). They
 /// run here rather than in `coupling.rs` so the harness balances them with the other long
 /// validations on the machine's cores.
 #[test]

@@ -3,7 +3,7 @@
 
 use surfzone_engine::Scene;
 use surfzone_engine::motion::BodyTrack;
-use surfzone_server::scenes::{Physics, still_tank};
+use surfzone_service::scenes::{Physics, still_tank};
 
 /// A 2 m flume of still water 0.266 m deep with a piston (mkbound 1) near its left wall, driven
 /// by `piston` (the body of `<piston>`).

@@ -1,7 +1,7 @@
 //! `surfzone waves regular|spectrum`: the JSON keys users' scripts read, the figures of
 //! `shared/reference/wave_checks.md`, and bad input refused with the flag named.
 
-use surfzone_server::waves;
+use surfzone_service::waves;
 
 #[test]
 fn regular_piston_reports_the_hand_values_under_the_issue_keys() {
@@ -42,7 +42,7 @@ fn flap_and_second_order_and_warnings() {
 
 #[test]
 fn bad_input_names_the_flag() {
-    let e = |r: Result<waves::RegularReport, surfzone_server::CliError>| r.expect_err("refused").to_string();
+    let e = |r: Result<waves::RegularReport, surfzone_service::CliError>| r.expect_err("refused").to_string();
     assert!(e(waves::regular(-1.0, 1.3, 0.1, 1, "piston", None)).contains("--depth"));
     assert!(e(waves::regular(0.3, f64::NAN, 0.1, 1, "piston", None)).contains("--period"));
     assert!(e(waves::regular(0.3, 1.3, 0.1, 3, "piston", None)).contains("--order"));

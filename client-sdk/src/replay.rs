@@ -1,4 +1,4 @@
-//! A recorded wave-side stream and its replay participant (COUPLING.md, lesson 11): a
+//! A recorded wave-side stream and its replay participant (docs/coupling.md, lesson 11): a
 //! participant can record the handshake and every window it sends to a file; `replay` plays
 //! such a file against a server, so a coupled run is reproduced without the wave model.
 //!

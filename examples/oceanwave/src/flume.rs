@@ -3,7 +3,7 @@
 //! the gauges, the coupling interface at `interface_x`, the SPH footprint beyond it, and an
 //! absorption zone at the far end.
 //!
-//! Two-way, the footprint is where SPH's feedback is assimilated (COUPLING.md): once per
+//! Two-way, the footprint is where SPH's feedback is assimilated (docs/coupling.md): once per
 //! window, at the window's start, η ← η + W (η_SPH − η) and φ̃ ← φ̃ + W (φ̃_SPH − φ̃), with
 //! ∂x φ̃_SPH = u_s (the linear form of u_s + η_x w_s) integrated from the first feedback point,
 //! where φ̃_SPH takes the model's own value, and W rising smoothly from 0 at the interface to 1
@@ -47,12 +47,11 @@ impl FlumeConfig {
     /// 2 L absorber reflects 2.2 % over the footprint, a 3 L one 0.6 % (the 2 L one 0.9 % at
     /// T/50 steps).
     ///
-    /// Why the blend spans the footprint: where SPH's wave differs from the model's (SPH's
-    /// incident wave is a few per cent lower at these resolutions), the assimilation changes
-    /// the model's wave along the blend, and a change made over a longer distance reflects
-    /// less. Measured (`surfzone validate coupled_absorbing`, 2026-12-14): Kr seen by the stub
-    /// 7.9 % with a 0.5 L blend and 4.8 % with 1 L at H/dp 3.3, 5.2 % and 4.7 % at H/dp 5
-    /// (`--full`); the reflecting case's Kr rose from 0.870 to 0.926 (H/dp 3.3).
+    /// Why the blend spans the footprint: where SPH's wave differs from the model's (SPH's incident
+    /// wave is a few per cent lower at these resolutions), the assimilation changes the model's
+    /// wave along the blend, and a change made over a longer distance reflects less.
+    ///
+    /// History and measurements: `docs/validation/coupled.md` (`standard`).
     pub fn standard(g: f64, depth: f64, height: f64, period: f64) -> FlumeConfig {
         let l = std::f64::consts::TAU / wavenumber(period, depth, g);
         FlumeConfig {

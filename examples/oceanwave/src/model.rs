@@ -1,4 +1,4 @@
-//! Linear potential flow in the x–z plane, Zakharov form (Zakharov 1968; COUPLING.md):
+//! Linear potential flow in the x–z plane, Zakharov form (Zakharov 1968; docs/coupling.md):
 //!
 //!   ∂t η = G0 φ̃,   ∂t φ̃ = −g η,
 //!

@@ -2,8 +2,9 @@
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
-use surfzone_server::backends::BackendChoice;
-use surfzone_server::{CliError, analyse, bench, check, demo, out, outln, remote, run, serve, validate, waves};
+use surfzone_service::backends::BackendChoice;
+use surfzone_service::{CliError, analyse, bench, check, demo, dualsphysics, out, outln, remote, run, serve, waves};
+use surfzone_validation as validate;
 
 #[derive(Parser)]
 #[command(
@@ -161,7 +162,7 @@ enum Cmd {
         /// Runs per program and case; the best is reported.
         #[arg(long, default_value_t = 3)]
         repeat: usize,
-        /// Comma-separated case names [default: all].
+        /// Comma-separated case names [default: all but the large GPU cases, `bench::LARGE_CASES`].
         #[arg(long)]
         cases: Option<String>,
         /// Folder with DualSPHysics4.2CPU_linux64 and GenCase4_linux64 [or SURFZONE_DSPH_DIR].
@@ -319,9 +320,9 @@ enum DemoCmd {
         /// 2 cores at the default dp; the validations' full forms analyse 6).
         #[arg(long, default_value_t = 4.0)]
         periods: f64,
-        /// The SPH box's coefh (h = coefh·dp·sqrt(2)), the validations' by default (every box's,
+        /// The SPH box's coefh (h = coefh·dp·sqrt(2)), the coupled box's default (every box's,
         /// open and coupled); a shorter h, such as 1.2, loses more of the wave along the box.
-        #[arg(long, default_value_t = surfzone_server::validate_coupled::COUPLED_COEFH)]
+        #[arg(long, default_value_t = surfzone_service::scenes::coupled_box::DEFAULT_COEFH)]
         coefh: f64,
         #[arg(long)]
         threads: Option<usize>,
@@ -612,7 +613,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 validate::Mode::Reduced
             };
             if let Some(path) = write_scene {
-                return std::fs::write(&path, (v.scene)(mode)).map_err(|e| surfzone_server::error::io_err(&path, e));
+                return std::fs::write(&path, (v.scene)(mode)).map_err(|e| surfzone_service::error::io_err(&path, e));
             }
             let r = (v.run)(mode, threads_or_all(threads))?;
             validate::print(&r);
@@ -641,17 +642,22 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 Some(list) => {
                     let mut v = Vec::new();
                     for n in list.split(',') {
-                        v.push(bench::CASES.iter().find(|c| c.name == n.trim()).ok_or_else(|| {
+                        v.push(bench::case_named(n.trim()).ok_or_else(|| {
                             CliError::BadInput(format!(
                                 "no bench case '{n}' (known: {})",
-                                bench::CASES.iter().map(|c| c.name).collect::<Vec<_>>().join(", ")
+                                bench::CASES
+                                    .iter()
+                                    .chain(bench::LARGE_CASES)
+                                    .map(|c| c.name)
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
                             ))
                         })?);
                     }
                     v
                 }
             };
-            let dsph = bench::find_dualsphysics(dualsphysics.as_deref());
+            let dsph = dualsphysics::find_dualsphysics(dualsphysics.as_deref());
             match &dsph {
                 Some(d) => outln!(
                     "DualSPHysics 4.2 CPU found in {}: running it on the same cases, alternating with surfzone",
@@ -698,7 +704,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                     &path,
                     serde_json::to_string_pretty(&rows).map_err(|e| CliError::Other(e.to_string()))?,
                 )
-                .map_err(|e| surfzone_server::error::io_err(&path, e))?;
+                .map_err(|e| surfzone_service::error::io_err(&path, e))?;
             }
             Ok(())
         }

@@ -16,7 +16,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn scene(time_max: f64) -> String {
-    surfzone_server::scenes::dam_break(0.2, 0.8, 0.02, None, &Default::default(), time_max, time_max / 2.0, "")
+    surfzone_service::scenes::dam_break(0.2, 0.8, 0.02, None, &Default::default(), time_max, time_max / 2.0, "")
 }
 
 #[test]

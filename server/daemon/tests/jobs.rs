@@ -79,7 +79,7 @@ fn json(args: &[&str]) -> serde_json::Value {
 
 /// A dam break of about 1100 particles (dp 1 cm) over `time_max` seconds.
 fn scene(time_max: f64) -> String {
-    surfzone_server::scenes::dam_break(0.2, 0.8, 0.01, None, &Default::default(), time_max, time_max / 2.0, "")
+    surfzone_service::scenes::dam_break(0.2, 0.8, 0.01, None, &Default::default(), time_max, time_max / 2.0, "")
 }
 
 fn files_under(root: &Path) -> Vec<PathBuf> {

@@ -3,8 +3,8 @@
 
 use crate::error::NumericalError;
 use crate::gauges::{GaugeDef, GaugeValue};
+use crate::particles::ExcludedParticle;
 use crate::particles::Particles;
-use crate::simulation::ExcludedParticle;
 use crate::sph::SphConstants;
 use std::collections::BTreeMap;
 use std::time::Duration;
@@ -60,7 +60,7 @@ pub trait Backend {
     fn bodies(&self) -> &[crate::motion::BodyTrack];
 
     /// The absorbing wavemakers' records (`<awas_zsurf><savedata>`): (mkbound, samples).
-    fn awas_logs(&self) -> Vec<(u16, &[crate::awas::AwasSample])> {
+    fn awas_logs(&self) -> Vec<(u16, &[crate::wavemakers::awas::AwasSample])> {
         self.bodies()
             .iter()
             .filter_map(|b| b.awas.as_ref().map(|a| (b.timeline.mkbound, a.log.as_slice())))
@@ -68,17 +68,17 @@ pub trait Backend {
     }
 
     /// Each open boundary zone's counts and surfaces now (`<inout>`), in file order.
-    fn zone_stats(&self) -> Vec<crate::inout::ZoneStats> {
+    fn zone_stats(&self) -> Vec<crate::zones::ZoneStats> {
         Vec::new()
     }
 
     /// The open boundary zones, if the scene has any.
-    fn zones(&self) -> Option<&crate::inout::ZoneSet> {
+    fn zones(&self) -> Option<&crate::zones::ZoneSet> {
         None
     }
 
     /// Adds a coupling peer's samples to coupled zone `k` (`ZoneSet::push_coupled`).
-    fn push_coupled(&mut self, k: usize, samples: Vec<crate::inout::CoupledSample>) -> Result<(), String> {
+    fn push_coupled(&mut self, k: usize, samples: Vec<crate::zones::CoupledSample>) -> Result<(), String> {
         let _ = (k, samples);
         Err("the scene has no open boundary zones".into())
     }
@@ -96,5 +96,11 @@ pub trait Backend {
     fn kernel_times(&mut self, steps: u32) -> Result<Vec<(String, Duration)>, NumericalError> {
         let _ = steps;
         Ok(Vec::new())
+    }
+
+    /// Bytes the backend holds on its device for the run's arrays (None on the CPU, whose
+    /// arrays are ordinary memory).
+    fn device_memory_bytes(&self) -> Option<u64> {
+        None
     }
 }

@@ -4,6 +4,8 @@
 //! Rectilinear sinusoids follow DualSPHysics: over a movement that began at t0,
 //! x(t) = x(t0) + A (sin(2πf(t − t0) + φ) − sin φ), per axis.
 
+use crate::wavemakers::awas::Awas;
+use crate::wavemakers::stroke::{FlapMotion, PaddleMotion};
 use glam::DVec3;
 
 /// One movement of a chain.
@@ -23,113 +25,6 @@ pub enum Movement {
     },
     /// A wavemaker's piston stroke (`<special><wavepaddles><piston>`).
     Paddle(PaddleMotion),
-}
-
-/// One harmonic of a paddle's stroke: A sin(ωτ + φ).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Harmonic {
-    pub amplitude: f64,
-    pub omega: f64,
-    pub phase: f64,
-}
-
-/// A piston wavemaker's motion along `dir`, τ after it starts:
-/// X(τ) = R(τ/τ_r) Σ A_i sin(ω_i τ + φ_i) − X(0), with the ramp R(s) = 6s² − 8s³ + 3s⁴ for
-/// s < 1 (1 after; 1 throughout without a ramp), whose slope is 0 at both ends. A regular wave
-/// has one harmonic (A = gain·S/2 from Biesel) and, at 2nd order, Madsen's at 2ω and 2φ; an
-/// irregular sea one per component. Measured from the start (−X(0)), as DualSPHysics's
-/// sinusoids, so a phase makes no jump.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PaddleMotion {
-    pub dir: DVec3,
-    pub harmonics: Vec<Harmonic>,
-    /// Ramp duration (s); 0: none.
-    pub ramp: f64,
-}
-
-impl PaddleMotion {
-    /// The ramp R and its rate dR/dτ, τ after the start.
-    pub fn ramp_at(&self, tau: f64) -> (f64, f64) {
-        if self.ramp > 0.0 && tau < self.ramp {
-            let s = tau / self.ramp;
-            (
-                s * s * (6.0 - 8.0 * s + 3.0 * s * s),
-                12.0 * s * (1.0 - s) * (1.0 - s) / self.ramp,
-            )
-        } else {
-            (1.0, 0.0)
-        }
-    }
-
-    /// Stroke position (along `dir`, not yet relative to the start) and its rate, τ after start.
-    fn stroke(&self, tau: f64) -> (f64, f64) {
-        let (r, dr) = self.ramp_at(tau);
-        let (mut x, mut v) = (0.0, 0.0);
-        for h in &self.harmonics {
-            let (s, c) = (h.omega * tau + h.phase).sin_cos();
-            x += h.amplitude * s;
-            v += h.amplitude * h.omega * c;
-        }
-        (r * x, dr * x + r * v)
-    }
-
-    /// Displacement from the position at the start, and velocity, τ after the start.
-    pub fn eval(&self, tau: f64) -> (DVec3, DVec3) {
-        let (x, v) = self.stroke(tau);
-        let (x0, _) = self.stroke(0.0);
-        (self.dir * (x - x0), self.dir * v)
-    }
-}
-
-/// A flap's rotation about its hinge: the stroke X(τ) of its face at the still water level (a
-/// [`PaddleMotion`] along x, from `start` until `finish`, then held), made by turning
-/// θ = atan(X/lever) about the axis through `point` along unit `axis`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FlapMotion {
-    pub point: DVec3,
-    pub axis: DVec3,
-    pub lever: f64,
-    pub stroke: PaddleMotion,
-    pub start: f64,
-    pub finish: Option<f64>,
-}
-
-impl FlapMotion {
-    /// The rotation of a flap wavemaker (None for a piston).
-    pub fn of_paddle(w: &crate::scene::wavepaddles_xml::PaddleDef) -> Option<FlapMotion> {
-        let h = w.flap.as_ref()?;
-        Some(FlapMotion {
-            point: h.axis0,
-            axis: (h.axis1 - h.axis0).normalize(),
-            lever: h.lever,
-            stroke: PaddleMotion {
-                dir: DVec3::X,
-                ..w.motion.clone()
-            },
-            start: w.start,
-            finish: w.finish,
-        })
-    }
-
-    /// The stroke at the still water level and its rate at time t.
-    pub fn stroke_at(&self, t: f64) -> (f64, f64) {
-        if t <= self.start {
-            return (0.0, 0.0);
-        }
-        let (t, moving) = match self.finish {
-            Some(f) if t >= f => (f, false),
-            _ => (t, true),
-        };
-        let (x, v) = self.stroke.eval(t - self.start);
-        (x.x, if moving { v.x } else { 0.0 })
-    }
-
-    /// The angle for a stroke `x` at the still water level and the angular velocity for a
-    /// stroke rate `v` there.
-    pub fn angle(&self, x: f64, v: f64) -> (f64, f64) {
-        let l = self.lever;
-        ((x / l).atan(), v * l / (l * l + x * x))
-    }
 }
 
 /// A movement as written in the scene: id, duration (`None`: endless), next id (0: none).
@@ -313,7 +208,7 @@ pub struct BodyTrack {
     pub timeline: MotionTimeline,
     pub mk: u16,
     applied: DVec3,
-    pub awas: Option<crate::awas::Awas>,
+    pub awas: Option<Awas>,
     /// A flap's rotation, and the angle already applied to its particles.
     pub flap: Option<FlapMotion>,
     applied_angle: f64,
@@ -330,37 +225,16 @@ pub struct Turn {
 }
 
 impl BodyTrack {
-    /// The bodies of a scene, with nothing applied yet.
-    pub fn of_scene(scene: &crate::scene::Scene) -> Result<Vec<BodyTrack>, String> {
-        scene
-            .motions
-            .iter()
-            .map(|m| {
-                let timeline = MotionTimeline::build(m, scene.params.time_max, !scene.three_d)?;
-                let mk = scene
-                    .mk_of_mkbound(m.mkbound)
-                    .ok_or_else(|| format!("no particles for mkbound {}", m.mkbound))?;
-                let awas = scene
-                    .wave_paddles
-                    .iter()
-                    .find(|w| w.mkbound == m.mkbound)
-                    .and_then(|w| w.awas.as_ref().map(|a| (w, a)))
-                    .map(|(w, a)| crate::awas::Awas::of_scene(scene, w, a, mk));
-                let flap = scene
-                    .wave_paddles
-                    .iter()
-                    .find(|w| w.mkbound == m.mkbound)
-                    .and_then(FlapMotion::of_paddle);
-                Ok(BodyTrack {
-                    timeline,
-                    mk,
-                    applied: DVec3::ZERO,
-                    awas,
-                    flap,
-                    applied_angle: 0.0,
-                })
-            })
-            .collect()
+    /// A body with nothing applied yet.
+    pub fn new(timeline: MotionTimeline, mk: u16, awas: Option<Awas>, flap: Option<FlapMotion>) -> BodyTrack {
+        BodyTrack {
+            timeline,
+            mk,
+            applied: DVec3::ZERO,
+            awas,
+            flap,
+            applied_angle: 0.0,
+        }
     }
 
     /// The displacement applied to its particles so far.

@@ -98,3 +98,32 @@ impl Particles {
         apply(&mut self.rho, order);
     }
 }
+
+/// Why a fluid particle was removed from the run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum ExclusionReason {
+    /// It left the simulation domain.
+    Position,
+    /// Its density left [RhopOutMin, RhopOutMax].
+    Density,
+}
+
+impl ExclusionReason {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ExclusionReason::Position => "position",
+            ExclusionReason::Density => "density",
+        }
+    }
+}
+
+/// A particle removed from the run, as it was when removed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExcludedParticle {
+    pub idp: u32,
+    pub time: f64,
+    pub reason: ExclusionReason,
+    pub pos: DVec3,
+    pub vel: Vec3,
+    pub rho: f32,
+}

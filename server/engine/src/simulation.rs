@@ -8,10 +8,13 @@ use crate::motion::BodyTrack;
 use crate::nsearch::{CellGrid, CellSort, SortClass};
 use crate::particles::{Kind, Particles};
 use crate::scene::Scene;
-use crate::scene::params::{Parameters, Shifting, StepAlgorithm};
+use crate::scene::params::Parameters;
+use crate::setup::RunSetup;
 use crate::sph::SphConstants;
+use crate::sph::integrator::StepAlgorithm;
 use crate::sph::integrator::{self, SavedState};
 use crate::sph::interaction::{self, ForceSummary, KernelInputs};
+use crate::sph::shifting::Shifting;
 use crate::sph::timestep::TimeStepRule;
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
@@ -22,34 +25,7 @@ use std::time::{Duration, Instant};
 /// (4 beat 2 and 8). In 2D, with a quarter as many candidates, whole cells were as fast.
 const X_SLABS_3D: u32 = 4;
 
-/// Why a fluid particle was removed from the run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum ExclusionReason {
-    /// It left the simulation domain.
-    Position,
-    /// Its density left [RhopOutMin, RhopOutMax].
-    Density,
-}
-
-impl ExclusionReason {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ExclusionReason::Position => "position",
-            ExclusionReason::Density => "density",
-        }
-    }
-}
-
-/// A particle removed from the run, as it was when removed.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ExcludedParticle {
-    pub idp: u32,
-    pub time: f64,
-    pub reason: ExclusionReason,
-    pub pos: DVec3,
-    pub vel: Vec3,
-    pub rho: f32,
-}
+pub use crate::particles::{ExcludedParticle, ExclusionReason};
 
 /// Wall time spent in each phase of the loop.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -89,7 +65,7 @@ pub struct Simulation {
     shift: Vec<crate::sph::shifting::ShiftInput>,
     saved: SavedState,
     motions: Vec<BodyTrack>,
-    damping: Vec<crate::damping::DampingZone>,
+    damping: Vec<crate::zones::damping::DampingZone>,
     /// mDBC ghost vectors by particle id (empty with DBC); a flap's turn with its particles.
     ghost: Vec<Vec3>,
     domain: (DVec3, DVec3),
@@ -101,7 +77,7 @@ pub struct Simulation {
     pending_out: Vec<(usize, ExclusionReason)>,
     /// Particles the open boundary zones removed (dropped at the next sort, not excluded).
     pending_remove: Vec<usize>,
-    zones: Option<crate::inout::ZoneSet>,
+    zones: Option<crate::zones::ZoneSet>,
     excluded: Vec<ExcludedParticle>,
     n_fluid_initial: usize,
     dt_raised_count: u64,
@@ -177,22 +153,17 @@ pub fn measure_gauges(
 impl Simulation {
     /// Builds the run from a scene (with `time_max` from the scene's parameters).
     pub fn new(scene: &Scene) -> Result<Simulation, String> {
-        let consts = SphConstants::of_scene(scene);
+        let RunSetup {
+            consts,
+            rule,
+            grid,
+            motions,
+            zones,
+        } = RunSetup::of_scene(scene)?;
         let p = &scene.params;
-        let grid = scene.grid();
-        let motions = BodyTrack::of_scene(scene)?;
-        let rule = TimeStepRule::of_scene(scene);
         let particles = scene.particles.clone();
-        if consts.mdbc && scene.bound_normals.len() != particles.n_boundary() {
-            return Err(format!(
-                "mDBC needs a ghost vector for each of the {} boundary particles; the scene has {}",
-                particles.n_boundary(),
-                scene.bound_normals.len()
-            ));
-        }
         let n_fluid_initial = particles.n_fluid();
         let saved = SavedState::of(&particles);
-        let zones = crate::inout::ZoneSet::of_scene(scene, &consts);
         Ok(Simulation {
             dt_next: scene.first_dt(),
             consts,
@@ -229,8 +200,8 @@ impl Simulation {
     }
 
     /// Replaces the damping zones the scene gave (`<special><damping>`) from the next step on:
-    /// for harnesses that damp a start and then release it (`examples/tank_start.rs`).
-    pub fn set_damping(&mut self, zones: Vec<crate::damping::DampingZone>) {
+    /// for harnesses that damp a start and then release it (`studies/tank_start.rs`).
+    pub fn set_damping(&mut self, zones: Vec<crate::zones::damping::DampingZone>) {
         self.damping = zones;
     }
 
@@ -607,7 +578,7 @@ impl Simulation {
             }
         }
         let t0 = Instant::now();
-        crate::damping::apply(&self.damping, &mut self.particles, dt);
+        crate::zones::damping::apply(&self.damping, &mut self.particles, dt);
         self.timings.integrate += t0.elapsed();
         self.time += dt;
         self.set_moving(self.time);
@@ -714,12 +685,12 @@ impl Simulation {
     }
 
     /// The open boundary zones, if the scene has any.
-    pub fn zones(&self) -> Option<&crate::inout::ZoneSet> {
+    pub fn zones(&self) -> Option<&crate::zones::ZoneSet> {
         self.zones.as_ref()
     }
 
     /// Adds a coupling peer's samples to coupled zone `k`.
-    pub fn push_coupled(&mut self, k: usize, samples: Vec<crate::inout::CoupledSample>) -> Result<(), String> {
+    pub fn push_coupled(&mut self, k: usize, samples: Vec<crate::zones::CoupledSample>) -> Result<(), String> {
         match &mut self.zones {
             Some(z) => z.push_coupled(k, samples),
             None => Err("the scene has no open boundary zones".into()),
@@ -746,7 +717,7 @@ impl Simulation {
     }
 
     /// The open boundary zones' counts and surfaces now.
-    pub fn zone_stats(&self) -> Vec<crate::inout::ZoneStats> {
+    pub fn zone_stats(&self) -> Vec<crate::zones::ZoneStats> {
         self.zones.as_ref().map_or(Vec::new(), |z| z.stats.clone())
     }
 }
@@ -807,15 +778,15 @@ impl crate::backend::Backend for Simulation {
         &self.motions
     }
 
-    fn zone_stats(&self) -> Vec<crate::inout::ZoneStats> {
+    fn zone_stats(&self) -> Vec<crate::zones::ZoneStats> {
         Simulation::zone_stats(self)
     }
 
-    fn zones(&self) -> Option<&crate::inout::ZoneSet> {
+    fn zones(&self) -> Option<&crate::zones::ZoneSet> {
         Simulation::zones(self)
     }
 
-    fn push_coupled(&mut self, k: usize, samples: Vec<crate::inout::CoupledSample>) -> Result<(), String> {
+    fn push_coupled(&mut self, k: usize, samples: Vec<crate::zones::CoupledSample>) -> Result<(), String> {
         Simulation::push_coupled(self, k, samples)
     }
 

@@ -100,24 +100,7 @@ pub fn open(which: Option<&str>, largest_binding: u64, storage_buffers: u32) -> 
     };
     let info = adapter.get_info();
     let have = adapter.limits();
-    if have.max_storage_buffers_per_shader_stage < storage_buffers {
-        return Err(GpuError::Limit(format!(
-            "adapter {} allows {} storage buffers per shader stage (max_storage_buffers_per_shader_stage); \
-             surfzone's kernels need {storage_buffers}",
-            info.name, have.max_storage_buffers_per_shader_stage
-        )));
-    }
-    let per_binding = have.max_storage_buffer_binding_size.min(have.max_buffer_size);
-    if largest_binding > per_binding {
-        return Err(GpuError::Limit(format!(
-            "this scene needs a {:.1} MiB storage buffer (16 bytes per particle) but adapter {} allows \
-             {:.1} MiB per binding (max_storage_buffer_binding_size): scenes up to about {} particles fit",
-            largest_binding as f64 / 1048576.0,
-            info.name,
-            per_binding as f64 / 1048576.0,
-            per_binding / 16
-        )));
-    }
+    check_limits(&info.name, &have, largest_binding, storage_buffers)?;
     // Timestamp queries only where the adapter has them: they time kernels, nothing needs them.
     let optional = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -133,5 +116,49 @@ pub fn open(which: Option<&str>, largest_binding: u64, storage_buffers: u32) -> 
         info,
         limits: have,
         timestamps: optional.contains(wgpu::Features::TIMESTAMP_QUERY),
+    })
+}
+
+/// Whether limits `have` (of adapter `name`) allow a binding of `largest_binding` bytes and
+/// `storage_buffers` storage buffers per shader stage.
+fn check_limits(name: &str, have: &wgpu::Limits, largest_binding: u64, storage_buffers: u32) -> Result<(), GpuError> {
+    if have.max_storage_buffers_per_shader_stage < storage_buffers {
+        return Err(GpuError::Limit(format!(
+            "adapter {} allows {} storage buffers per shader stage (max_storage_buffers_per_shader_stage); \
+             surfzone's kernels need {storage_buffers}",
+            name, have.max_storage_buffers_per_shader_stage
+        )));
+    }
+    let per_binding = have.max_storage_buffer_binding_size.min(have.max_buffer_size);
+    if largest_binding > per_binding {
+        return Err(GpuError::Limit(format!(
+            "this scene needs a {:.1} MiB storage buffer (16 bytes per particle) but adapter {} allows \
+             {:.1} MiB per binding (max_storage_buffer_binding_size): scenes up to about {} particles fit",
+            largest_binding as f64 / 1048576.0,
+            name,
+            per_binding as f64 / 1048576.0,
+            per_binding / 16
+        )));
+    }
+    Ok(())
+}
+
+/// A device and queue someone else opened (a test's, the server's), checked against what the run
+/// needs as [`open`] checks an adapter's.
+pub fn shared(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    largest_binding: u64,
+    storage_buffers: u32,
+) -> Result<Gpu, GpuError> {
+    let info = device.adapter_info();
+    let limits = device.limits();
+    check_limits(&info.name, &limits, largest_binding, storage_buffers)?;
+    Ok(Gpu {
+        device: device.clone(),
+        queue: queue.clone(),
+        info,
+        limits,
+        timestamps: device.features().contains(wgpu::Features::TIMESTAMP_QUERY),
     })
 }

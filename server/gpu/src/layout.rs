@@ -83,7 +83,7 @@ pub struct Motion {
     pub vel: [f32; 4],
 }
 
-/// A damping zone (surfzone_engine::damping), positions relative to the grid origin:
+/// A damping zone (surfzone_engine::zones::damping), positions relative to the grid origin:
 /// kind 0 plane (a: origin, w width; b: unit normal, w 1 with a prism domain; c: zmin, zmax;
 /// quad: its x–y corners), 1 box (a, b: inner min, max; c, d: outer min, max; `faces` bits
 /// −x +x −y +y −z +z), 2 cylinder (a: axis point; b: unit axis; c: rmin, rmax).

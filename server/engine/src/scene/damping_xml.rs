@@ -4,7 +4,7 @@
 //! limitmin/limitmax radius), each with overlimit (default 0), redumax (10) and factorxyz (1).
 
 use super::xml::{El, Result, unknown_element};
-use crate::damping::{BOX_FACES, DampingShape, DampingZone, PrismDomain};
+use crate::zones::damping::{BOX_FACES, DampingShape, DampingZone, PrismDomain};
 use glam::{DVec2, DVec3};
 
 const KINDS: &[&str] = &["dampingzone", "dampingbox", "dampingcylinder"];

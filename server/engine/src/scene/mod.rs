@@ -4,6 +4,7 @@
 //! The engine is handed the scene's text; opening files is the caller's business.
 
 mod casedef;
+mod commands;
 mod damping_xml;
 mod gauges_xml;
 pub mod geometry;
@@ -51,10 +52,10 @@ pub struct Scene {
     /// Wavemakers (`<special><wavepaddles>`): what they make; their motion is in `motions`.
     pub wave_paddles: Vec<wavepaddles_xml::PaddleDef>,
     /// Damping zones (`<special><damping>`), applied to the fluid after each step.
-    pub damping: Vec<crate::damping::DampingZone>,
+    pub damping: Vec<crate::zones::damping::DampingZone>,
     /// Open boundary zones (`<special><inout>`), if any.
     pub inout: Option<inout_xml::InOutDef>,
-    /// The zone of each initial buffer particle, by id (`crate::inout`).
+    /// The zone of each initial buffer particle, by id (`crate::zones`).
     pub buffer_zone: Vec<(u32, usize)>,
     /// The compute backend the scene asks for (`<execution><surfzone><backend>`); the command
     /// line's `--backend` and `--adapter` override it.

@@ -4,82 +4,13 @@
 use super::xml::{El, Result, closest, parse_f64};
 use crate::error::SceneError;
 
-/// Time integration scheme (`StepAlgorithm`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StepAlgorithm {
-    /// Verlet with an Euler step every `VerletSteps` steps (DualSPHysics 1).
-    Verlet,
-    /// Symplectic position-Verlet predictor–corrector (DualSPHysics 2).
-    Symplectic,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum KernelKind {
-    CubicSpline,
-    Wendland,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ViscoKind {
-    /// Monaghan (1992) artificial viscosity, coefficient α = `Visco`.
-    Artificial,
-    /// Laminar viscosity (Lo & Shao 2002), kinematic viscosity ν = `Visco`.
-    Laminar,
-}
-
-/// Density diffusion term (`DensityDT`; v4 `DeltaSPH`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum DensityDiffusion {
-    None,
-    /// Molteni & Colagrossi (2009), over fluid pairs; left out next to DBC walls.
-    Molteni,
-    /// Fourtakas et al. (2019), over fluid pairs; left out next to DBC walls.
-    Fourtakas,
-    /// Fourtakas et al. (2019), over fluid pairs, kept next to walls (DualSPHysics's
-    /// `DensityDT` 3, "DDT2Full"). Which fluid particles count as next to a wall:
-    /// `SphConstants::ddt_off_near_walls`.
-    FourtakasFull,
-}
-
-/// Particle shifting (`Shifting`; `sph::shifting`): which particles shift, and what walls do.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Shifting {
-    /// 0: no shifting.
-    Off,
-    /// 1: no shift for fluid with a wall neighbour (DualSPHysics's "ignore bound").
-    NoBound,
-    /// 2: no shift for fluid with a fixed-wall neighbour; moving walls count in the sums.
-    NoFixed,
-    /// 3: every fluid particle, every wall in the sums.
-    Full,
-}
-
-/// Boundary condition of the boundary particles (`Boundary`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BoundaryMethod {
-    /// Dynamic boundary conditions (Crespo et al. 2007): density by continuity (DualSPHysics 1).
-    Dbc,
-    /// Modified DBC (English et al. 2021): density from a ghost node mirrored across the wall
-    /// (DualSPHysics 2); `SlipMode` picks the rule.
-    Mdbc,
-}
-
-/// mDBC's rule (`SlipMode`), as DualSPHysics 5.4 numbers them. Modes 2 and 3 share mDBC2's
-/// density and differ in the velocity the walls lend to the fluid–wall viscosity
-/// (`sph::mdbc::wall_viscous_velocity`); the walls' own velocity (their motion) is what the
-/// continuity term sees in every mode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SlipMode {
-    /// 1: mDBC as English et al. 2021: the ghost's density carried to the wall particle by the
-    /// fitted density gradient; the wall keeps its velocity.
-    Vel0,
-    /// 2 (no-slip) and 3 (free slip), DualSPHysics's mDBC2 density: the ghost's density, the
-    /// hydrostatic pressure across the gap cloned onto the wall, Shepard where the fit is
-    /// ill-conditioned, never below ρ0 where the ghost is nearly dry. No-slip walls lend the
-    /// viscosity the tangential part of 2 v_wall − v_ghost, free-slip walls that of v_ghost.
-    NoSlip,
-    FreeSlip,
-}
+// The models' own enums, read here from the XML; each is defined beside its model.
+pub use crate::sph::diffusion::DensityDiffusion;
+pub use crate::sph::integrator::StepAlgorithm;
+pub use crate::sph::kernel::KernelKind;
+pub use crate::sph::mdbc::{BoundaryMethod, SlipMode};
+pub use crate::sph::shifting::Shifting;
+pub use crate::sph::viscosity::ViscoKind;
 
 /// One limit of `simulationdomain`: `default`, a number, `default ± value` or `default ± N%`.
 #[derive(Debug, Clone, Copy, PartialEq)]

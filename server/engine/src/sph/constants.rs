@@ -1,7 +1,10 @@
 //! The constants of a run, derived once from the scene as DualSPHysics derives them.
 
 use super::eos::Tait;
-use crate::scene::params::{BoundaryMethod, DensityDiffusion, KernelKind, Parameters, SlipMode, ViscoKind};
+use crate::sph::diffusion::DensityDiffusion;
+use crate::sph::kernel::KernelKind;
+use crate::sph::mdbc::SlipMode;
+use crate::sph::viscosity::ViscoKind;
 use glam::DVec3;
 
 /// Everything the interaction loops and integrators need to know about the physics.
@@ -39,51 +42,6 @@ pub struct SphConstants {
 }
 
 impl SphConstants {
-    /// Builds the constants from the scene's values. `hswl` is the still-water height used by the
-    /// sound-speed rule (PHYSICS.md): c0 = coefsound · sqrt(g · hswl) unless given.
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        three_d: bool,
-        dp: f64,
-        h: f64,
-        c0: f64,
-        rho0: f64,
-        gamma: f64,
-        gravity: DVec3,
-        cfl: f64,
-        p: &Parameters,
-    ) -> Self {
-        let dim = if three_d { 3 } else { 2 };
-        let mass = rho0 * dp.powi(dim);
-        SphConstants {
-            three_d,
-            dp,
-            h,
-            c0,
-            eos: Tait::new(rho0, c0, gamma),
-            gravity,
-            cfl,
-            mass_fluid: mass,
-            mass_bound: mass,
-            eta2: (0.1 * h) * (0.1 * h),
-            kernel: p.kernel,
-            visco_kind: p.visco_kind,
-            visco: p.visco,
-            visco_bound_factor: p.visco_bound_factor,
-            density_dt: p.density_dt,
-            delta: p.density_dt_value,
-            mdbc: p.boundary == BoundaryMethod::Mdbc,
-            mdbc2: p.boundary == BoundaryMethod::Mdbc && p.slip_mode != SlipMode::Vel0,
-            no_penetration: p.no_penetration,
-            slip_mode: p.slip_mode,
-        }
-    }
-
-    /// The constants of a parsed scene.
-    pub fn of_scene(s: &crate::scene::Scene) -> Self {
-        Self::new(s.three_d, s.dp, s.h, s.c0, s.rho0, s.gamma, s.gravity, s.cfl, &s.params)
-    }
-
     /// Whether the walls lend the fluid–wall viscosity a velocity of their own
     /// (`sph::mdbc::wall_viscous_velocity`): mDBC2 walls with wall viscosity (a non-zero
     /// `ViscoBoundFactor`). Without wall viscosity they lend nothing, and the time step's viscous term sees the

@@ -8,6 +8,15 @@
 use crate::particles::{Kind, Particles};
 use glam::{DVec3, Vec3};
 
+/// Time integration scheme (`StepAlgorithm`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepAlgorithm {
+    /// Verlet with an Euler step every `VerletSteps` steps (DualSPHysics 1).
+    Verlet,
+    /// Symplectic position-Verlet predictor–corrector (DualSPHysics 2).
+    Symplectic,
+}
+
 fn ace_of(d: &[f32; 4]) -> Vec3 {
     Vec3::new(d[0], d[1], d[2])
 }

@@ -1,6 +1,12 @@
 //! Smoothing kernels. Each gives W(r) and the factor F(r) with ∇_a W_ab = F(r) · r_ab, so the
 //! interaction loops never divide by r.
 
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KernelKind {
+    CubicSpline,
+    Wendland,
+}
+
 /// A smoothing kernel of support 2h.
 pub trait Kernel: Copy + Send + Sync {
     /// W(r) for r² = `r2`.

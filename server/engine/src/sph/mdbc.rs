@@ -26,12 +26,39 @@
 //! backends, and the corrector sees walls consistent with the predicted fluid.
 
 use super::SphConstants;
+use super::kernel::KernelKind;
 use super::kernel::{CubicSpline, Kernel, Wendland};
 use crate::nsearch::{CellGrid, CellSort, for_each_neighbour_row};
-use crate::scene::params::{KernelKind, SlipMode};
 use crate::sph::interaction::KernelInputs;
 use glam::Vec3;
 use rayon::prelude::*;
+
+/// mDBC's rule (`SlipMode`), as DualSPHysics 5.4 numbers them. Modes 2 and 3 share mDBC2's
+/// density and differ in the velocity the walls lend to the fluid–wall viscosity
+/// (`sph::mdbc::wall_viscous_velocity`); the walls' own velocity (their motion) is what the
+/// continuity term sees in every mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SlipMode {
+    /// 1: mDBC as English et al. 2021: the ghost's density carried to the wall particle by the
+    /// fitted density gradient; the wall keeps its velocity.
+    Vel0,
+    /// 2 (no-slip) and 3 (free slip), DualSPHysics's mDBC2 density: the ghost's density, the
+    /// hydrostatic pressure across the gap cloned onto the wall, Shepard where the fit is
+    /// ill-conditioned, never below ρ0 where the ghost is nearly dry. No-slip walls lend the
+    /// viscosity the tangential part of 2 v_wall − v_ghost, free-slip walls that of v_ghost.
+    NoSlip,
+    FreeSlip,
+}
+
+/// Boundary condition of the boundary particles (`Boundary`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoundaryMethod {
+    /// Dynamic boundary conditions (Crespo et al. 2007): density by continuity (DualSPHysics 1).
+    Dbc,
+    /// Modified DBC (English et al. 2021): density from a ghost node mirrored across the wall
+    /// (DualSPHysics 2); `SlipMode` picks the rule.
+    Mdbc,
+}
 
 /// Below this |det| the first-order system is ill-conditioned: Shepard instead.
 pub const DETERMINANT_LIMIT: f32 = 1e-3;
@@ -52,45 +79,11 @@ pub fn ghost_cell(grid: &CellGrid, c: [u32; 3], off: [f32; 3], g: Vec3) -> ([u32
     (gc, go)
 }
 
-/// Solves the N×N system `m`·x = `rhs` (N = 3 in 2D, 4 in 3D; the arrays hold 4) by Gaussian
-/// elimination with partial pivoting. Returns x and the determinant.
+/// Solves the N×N system `m`·x = `rhs` (N = 3 in 2D, 4 in 3D; the arrays hold 4) with
+/// [`crate::linalg::solve`]: x and the determinant, zeros where a pivot is exactly zero.
 #[inline]
-pub fn solve<const N: usize>(mut m: [[f32; 4]; 4], mut rhs: [f32; 4]) -> ([f32; 4], f32) {
-    let mut det = 1f32;
-    for k in 0..N {
-        let mut p = k;
-        for r in k + 1..N {
-            if m[r][k].abs() > m[p][k].abs() {
-                p = r;
-            }
-        }
-        if p != k {
-            m.swap(p, k);
-            rhs.swap(p, k);
-            det = -det;
-        }
-        let piv = m[k][k];
-        det *= piv;
-        if piv == 0.0 {
-            return ([0.0; 4], 0.0);
-        }
-        for r in k + 1..N {
-            let f = m[r][k] / piv;
-            for c in k..N {
-                m[r][c] -= f * m[k][c];
-            }
-            rhs[r] -= f * rhs[k];
-        }
-    }
-    let mut x = [0f32; 4];
-    for k in (0..N).rev() {
-        let mut s = rhs[k];
-        for c in k + 1..N {
-            s -= m[k][c] * x[c];
-        }
-        x[k] = s / m[k][k];
-    }
-    (x, det)
+pub fn solve<const N: usize>(m: [[f32; 4]; 4], rhs: [f32; 4]) -> ([f32; 4], f32) {
+    crate::linalg::solve(m, rhs, N).unwrap_or(([0.0; 4], 0.0))
 }
 
 /// The mDBC density of one boundary particle from the fluid around its ghost node, given the
@@ -201,8 +194,8 @@ struct Ghost {
 /// ghost) lends the tangential part of v_w.
 ///
 /// DualSPHysics also drops a dry wall from the fluid's sums (mass 0); surfzone keeps its mass.
-/// With the mass dropped the reduced `waves_decay` flume lost 2 of its 1170 fluid particles
-/// through its walls (2026-12-16), where it keeps them all with the mass kept.
+///
+/// History and measurements: `docs/validation/walls.md` (`wall_viscous_velocity`).
 pub fn wall_viscous_velocity(slip: SlipMode, g: Vec3, v_wall: [f32; 3], v_ghost: Option<[f32; 3]>) -> [f32; 3] {
     let n = g / g.length();
     let w = Vec3::from_array(v_wall);

@@ -2,6 +2,7 @@
 //! (momentum, continuity, viscosity, density diffusion), the time step and the integrators.
 
 pub mod constants;
+pub mod diffusion;
 pub mod eos;
 pub mod integrator;
 pub mod interaction;
@@ -9,5 +10,6 @@ pub mod kernel;
 pub mod mdbc;
 pub mod shifting;
 pub mod timestep;
+pub mod viscosity;
 
 pub use constants::SphConstants;

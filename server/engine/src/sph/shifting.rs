@@ -24,12 +24,25 @@
 
 use super::SphConstants;
 use super::interaction::KernelInputs;
+use super::kernel::KernelKind;
 use super::kernel::{CubicSpline, Kernel, Wendland};
 use crate::nsearch::{CellGrid, CellSort, for_each_neighbour_row};
 use crate::particles::{Kind, Particles};
-use crate::scene::params::{KernelKind, Shifting};
 use glam::DVec3;
 use rayon::prelude::*;
+
+/// Particle shifting (`Shifting`; `sph::shifting`): which particles shift, and what walls do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shifting {
+    /// 0: no shifting.
+    Off,
+    /// 1: no shift for fluid with a wall neighbour (DualSPHysics's "ignore bound").
+    NoBound,
+    /// 2: no shift for fluid with a fixed-wall neighbour; moving walls count in the sums.
+    NoFixed,
+    /// 3: every fluid particle, every wall in the sums.
+    Full,
+}
 
 /// What the correcting evaluation leaves for the shift of each sorted particle: ∇C (x, y, z)
 /// and the weight |v| · the free-surface factor (0: no shift).

@@ -13,18 +13,6 @@ pub struct TimeStepRule {
 }
 
 impl TimeStepRule {
-    /// The rule of a parsed scene: dt_min = DtMin, else CoefDtMin · h / c0.
-    pub fn of_scene(s: &crate::scene::Scene) -> Self {
-        let p = &s.params;
-        TimeStepRule {
-            h: s.h,
-            c0: s.c0,
-            cfl: s.cfl,
-            dt_min: p.dt_min.unwrap_or(p.coef_dt_min * s.h / s.c0),
-            dt_fixed: p.dt_fixed,
-        }
-    }
-
     /// The largest time step the rule can give: CFL · h / c0 (the viscous term and |v| only
     /// shorten it), or dt_min where that is larger, or DtFixed.
     pub fn max_dt(&self) -> f64 {

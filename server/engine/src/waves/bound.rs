@@ -1,5 +1,5 @@
 //! The 2nd-order bound long waves of a long-crested irregular sea, and the piston motion that
-//! makes them instead of a spurious free long wave (PHYSICS.md, "2nd order irregular").
+//! makes them instead of a spurious free long wave (docs/physics.md, "2nd order irregular").
 //!
 //! **The wave.** Two components n and m (ω_n > ω_m) of a linear sea, η_i = a_i cos ψ_i with
 //! ψ_i = ω_i t + φ_i − k_i x, force a long wave at their difference frequency that travels with

@@ -1,4 +1,4 @@
-//! Water-wave theory for wave generation (`../shared/design/PHYSICS.md`, "Wave theory" and
+//! Water-wave theory for wave generation (`docs/physics.md`, "Wave theory" and
 //! "Wavemakers"): linear dispersion, Airy and Stokes 2nd-order waves, Biesel transfer functions
 //! of piston and flap paddles, Madsen's 2nd-order paddle correction, the breaking and validity
 //! limits, and the JONSWAP and Pierson–Moskowitz spectra. Pure functions of f64, no state.
@@ -139,7 +139,7 @@ impl RegularWave {
     /// Amplitude of Madsen's (1971) 2nd-order paddle motion, X2(t) = a2 sin(2ωt + 2φ), which
     /// cancels the free second harmonic: H²/(32 d F)·(3 cosh kd/sinh³ kd − 2/m1), m1 = H/S;
     /// F = 1 for a piston, 1 − d/(2(d + l_b)) for a flap hinged l_b below the bed. None for a
-    /// flap hinged above the bed (Madsen's form does not hold there; PHYSICS.md).
+    /// flap hinged above the bed (Madsen's form does not hold there; docs/physics.md).
     pub fn madsen_amplitude(&self, paddle: Paddle) -> Option<f64> {
         let (k, d, h) = (self.k, self.depth, self.height);
         let f = match paddle {
@@ -260,7 +260,7 @@ mod tests {
         assert!((w.stroke(Paddle::Piston) - 0.113686).abs() < 5e-7);
     }
 
-    /// A flap hinged on the bed: the general form at l = 0 equals the closed form of PHYSICS.md,
+    /// A flap hinged on the bed: the general form at l = 0 equals the closed form of docs/physics.md,
     /// and in deep water a flap makes the same wave as a piston (H/S → 2).
     #[test]
     fn flap_biesel_limits() {

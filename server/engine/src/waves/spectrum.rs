@@ -1,5 +1,5 @@
 //! Wave spectra for irregular seas: JONSWAP (Goda's form) and Pierson–Moskowitz, normalised so
-//! that the band actually used carries 4·sqrt(m0) = Hs exactly (PHYSICS.md explains why the
+//! that the band actually used carries 4·sqrt(m0) = Hs exactly (docs/physics.md explains why the
 //! published fits need it), and their discretisation into components.
 
 /// A one-sided variance density spectrum S(f) [m²/Hz].
@@ -39,7 +39,7 @@ impl Spectrum {
         }
     }
 
-    /// The band where S ≥ `fraction` of its peak value (PHYSICS.md uses 1 %), by bisection on
+    /// The band where S ≥ `fraction` of its peak value (docs/physics.md uses 1 %), by bisection on
     /// each side of the peak.
     pub fn band(&self, fraction: f64) -> (f64, f64) {
         let fp = 1.0 / self.tp;
@@ -109,7 +109,7 @@ mod tests {
     /// wave_checks.md: peak at fp = 1/Tp, and after normalisation 4·sqrt(m0) = Hs (the issue's
     /// 1 %; here to 1e-12, since the scale is computed from the same sum); the components carry
     /// that m0. The raw Goda fit gives 4·sqrt(m0) ≈ 1.034 Hs at γ = 3.3 over the full band
-    /// (PHYSICS.md), so the factor applied is about 1/1.07 there.
+    /// (docs/physics.md), so the factor applied is about 1/1.07 there.
     #[test]
     fn jonswap_peak_and_normalisation() {
         let spec = Spectrum {

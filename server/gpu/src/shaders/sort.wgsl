@@ -102,7 +102,7 @@ fn sort_bins(@builtin(global_invocation_id) gid: vec3<u32>) {
 
 // The kept particles in sorted order, into the second set of arrays.
 @compute @workgroup_size(128)
-fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn gather_pos(@builtin(global_invocation_id) gid: vec3<u32>) {
     let s = index(gid);
     let kept = begin[2u * P.n_cells];
     if (s >= kept) {
@@ -112,6 +112,18 @@ fn gather(@builtin(global_invocation_id) gid: vec3<u32>) {
     posc_b[s] = posc[j];
     cell_b[s] = cell[j];
     velrho_b[s] = velrho[j];
+}
+
+// The gather in two passes (positions, cells, velocities; then ids and the previous state), so
+// that each binds at most 8 storage buffers.
+@compute @workgroup_size(128)
+fn gather_rest(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let s = index(gid);
+    let kept = begin[2u * P.n_cells];
+    if (s >= kept) {
+        return;
+    }
+    let j = order[s];
     ident_b[s] = ident[j];
     prev_b[s] = prev[j];
 }
@@ -131,7 +143,7 @@ fn clear_counts(@builtin(global_invocation_id) gid: vec3<u32>) {
 }
 
 @compute @workgroup_size(128)
-fn copy_back(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn copy_back_pos(@builtin(global_invocation_id) gid: vec3<u32>) {
     let s = index(gid);
     if (s >= begin[2u * P.n_cells]) {
         return;
@@ -139,6 +151,15 @@ fn copy_back(@builtin(global_invocation_id) gid: vec3<u32>) {
     posc[s] = posc_b[s];
     cell[s] = cell_b[s];
     velrho[s] = velrho_b[s];
+}
+
+// The copy back in two passes, as the gather.
+@compute @workgroup_size(128)
+fn copy_back_rest(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let s = index(gid);
+    if (s >= begin[2u * P.n_cells]) {
+        return;
+    }
     ident[s] = ident_b[s];
     prev[s] = prev_b[s];
 }

@@ -1,6 +1,6 @@
 //! Open boundary zones (`<inout>`) on the GPU backend.
 //!
-//! The zones' rules are the CPU backend's own (`surfzone_engine::inout::ZoneSet`), run on the
+//! The zones' rules are the CPU backend's own (`surfzone_engine::zones::ZoneSet`), run on the
 //! host over the particles they read: every fluid and buffer particle behind a zone's plane or
 //! within its reach in front of it (`ZoneSet::reach`: the mirrored buffer, the zone's gauges,
 //! a kernel support around each). After each step the device selects those (`zone_select`) and
@@ -31,10 +31,10 @@ use crate::layout::{KIND_OUT, ZONE_NEW, ZoneRec};
 use glam::Vec3;
 use std::time::{Duration, Instant};
 use surfzone_engine::error::NumericalError;
-use surfzone_engine::inout::ZoneSet;
 use surfzone_engine::nsearch::{CellGrid, CellSort, SortClass};
 use surfzone_engine::particles::{Kind, Particles};
 use surfzone_engine::scene::Scene;
+use surfzone_engine::zones::ZoneSet;
 use wgpu::util::DeviceExt;
 
 /// A GPU run's zones: their rules and state, their buffers on the device, and the particles of
@@ -161,7 +161,6 @@ impl GpuSimulation {
         let z = self.zones.as_ref().expect("called with zones");
         self.gpu.queue.write_buffer(&z.ctl, 0, bytemuck::bytes_of(&[0u32; 2]));
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-        pass.set_bind_group(0, &self.b.bind, &[]);
         pass.set_bind_group(1, &z.bind, &[]);
         self.dispatch(&mut pass, &self.k.zone_select, self.live(), WG);
     }
@@ -226,7 +225,6 @@ impl GpuSimulation {
         let mut enc = self.encoder();
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-            pass.set_bind_group(0, &self.b.bind, &[]);
             pass.set_bind_group(1, &z.bind, &[]);
             self.dispatch(&mut pass, &self.k.zone_apply, recs.len() as u32, WG);
         }
