@@ -5,8 +5,8 @@
 
 use std::time::Duration;
 use surfzone_client::{Error, Participant, proto};
-use surfzone_server::serve::{ServeOptions, ServerHandle, start};
-use surfzone_server::validate_inout::{BoxEnd, BoxInlet, BoxSpec, box_swl, box_with};
+use surfzone_service::serve::{ServeOptions, ServerHandle, start};
+use surfzone_service::scenes::open_box::{BoxEnd, BoxInlet, BoxSpec, box_swl, box_with};
 
 const DP: f64 = 0.025;
 const DEPTH: f64 = 0.3;
@@ -28,7 +28,7 @@ fn scene() -> String {
         end: BoxEnd::Wall,
         gauges: vec![0.5],
         time_max: 10.0,
-        coefh: surfzone_server::validate_inout::BOX_COEFH,
+        coefh: surfzone_service::scenes::open_box::DEFAULT_COEFH,
     })
 }
 

@@ -12,7 +12,7 @@ use surfzone_engine::gauges::GaugeValue;
 use surfzone_engine::particles::Particles;
 use surfzone_engine::{Backend, Scene, Simulation};
 use surfzone_gpu::GpuSimulation;
-use surfzone_server::scenes::{Physics, dam_break};
+use surfzone_service::scenes::{Physics, dam_break};
 
 fn gpu(scene: &Scene) -> Option<GpuSimulation> {
     surfzone_tests::gpu_or_skip(scene)

@@ -57,7 +57,7 @@ fn uniform_current_through_the_box() {
 /// file, the line and the rule.
 #[test]
 fn current_from_gridveldata() {
-    use surfzone_engine::inout::ZoneInput;
+    use surfzone_engine::zones::ZoneInput;
     let xml = surfzone_tests::example_scene("inout_current.xml").replacen(
         "<imposevelocity mode=\"0\">\n                        <velocity v=\"0.2\" />",
         "<imposevelocity mode=\"3\">\n<gridveldata file=\"grid.csv\" />\n<gridposzero x=\"-0.14\" z=\"0.01\" />",
@@ -235,7 +235,7 @@ fn still_box_between_closed_zones() {
 /// between 0 and dp/2.
 #[test]
 fn absorbing_gauges_are_zeroed_on_still_water() {
-    use surfzone_server::validate_inout::{BoxEnd, BoxInlet, BoxSea, BoxSpec, box_with};
+    use surfzone_service::scenes::open_box::{BoxEnd, BoxInlet, BoxSea, BoxSpec, box_with};
     let dp = 0.015;
     let xml = box_with(&BoxSpec {
         dp,
@@ -250,7 +250,7 @@ fn absorbing_gauges_are_zeroed_on_still_water() {
         end: BoxEnd::Outlet,
         gauges: vec![0.75],
         time_max: 2.0,
-        coefh: surfzone_server::validate_inout::BOX_COEFH,
+        coefh: surfzone_service::scenes::open_box::DEFAULT_COEFH,
     });
     let s = scene(&xml);
     let mut sim = Simulation::new(&s).expect("simulation");
@@ -325,7 +325,7 @@ fn bad_zones_are_refused() {
         Ok("time;v\n0;0\n1;0.2\n".into())
     };
     let s = Scene::from_xml_with_files(&file, "inout.xml", &files).expect("scene");
-    use surfzone_engine::inout::ZoneInput;
+    use surfzone_engine::zones::ZoneInput;
     let z = &s.inout.as_ref().expect("zones").zones[0];
     let v = z.velocity(0.5, glam::DVec3::new(0.0, 0.0, 0.1)).expect("imposed");
     assert!((v.x - 0.1).abs() < 1e-12 && v.z == 0.0, "{v}");
@@ -338,7 +338,7 @@ fn bad_zones_are_refused() {
 /// which tends to it as kd → 0; a wave surface without a wave velocity is refused.
 #[test]
 fn wave_zones() {
-    use surfzone_engine::inout::{VelocityMode, ZoneInput};
+    use surfzone_engine::zones::{VelocityMode, ZoneInput};
     let base = surfzone_tests::example_scene("inout_current.xml");
     let inlet = base.replacen(
         "<imposevelocity mode=\"0\">\n                        <velocity v=\"0.2\" />",
@@ -371,12 +371,12 @@ fn wave_zones() {
     let piston = w.height_to_stroke(surfzone_engine::waves::Paddle::Piston);
     assert!((rate - w.omega / piston).abs() < 1e-12, "the zone's own period: {rate}");
     assert!((a.celerity(9.81) - w.celerity()).abs() < 1e-12);
-    let shallow = surfzone_engine::inout::Absorbing {
+    let shallow = surfzone_engine::zones::Absorbing {
         period: Some(200.0),
         ..a
     };
     assert!((shallow.rate(9.81) / (9.81f64 / 0.3).sqrt() - 1.0).abs() < 1e-3);
-    let none = surfzone_engine::inout::Absorbing { period: None, ..a };
+    let none = surfzone_engine::zones::Absorbing { period: None, ..a };
     assert_eq!(none.rate(9.81), (9.81f64 / 0.3).sqrt());
     let e = err(&base.replacen(
         "<imposezsurf mode=\"0\">\n                        <zsurf value=\"0.31\" />\n                    </imposezsurf>",
@@ -393,7 +393,7 @@ fn wave_zones() {
 /// refused naming the element.
 #[test]
 fn stream_function_wave_zones() {
-    use surfzone_engine::inout::ZoneInput;
+    use surfzone_engine::zones::ZoneInput;
     use surfzone_engine::waves::stream::{Given, StreamWave};
     let base = surfzone_tests::example_scene("inout_current.xml").replacen(
         "<imposezsurf mode=\"0\">\n                        <zsurf value=\"0.31\" />\n                    </imposezsurf>",
@@ -451,13 +451,13 @@ fn stream_function_wave_zones() {
 /// declarations are refused naming the rule.
 #[test]
 fn coupled_zones_declare_their_grid() {
-    let xml = surfzone_server::validate_coupled::scene(
-        surfzone_server::demo::Case::Oneway,
-        surfzone_server::validate::Mode::Reduced,
+    let xml = surfzone_validation::coupled::scene(
+        surfzone_service::demo::Case::Oneway,
+        surfzone_validation::Mode::Reduced,
     );
     let s = Scene::from_xml(&xml, "coupled.xml").expect("scene");
     let z = &s.inout.as_ref().expect("zones").zones[0];
-    let surfzone_engine::inout::VelocityMode::Coupled(c) = &z.velocity else {
+    let surfzone_engine::zones::VelocityMode::Coupled(c) = &z.velocity else {
         panic!("a coupled inlet");
     };
     assert_eq!(c.z.len(), 16);
@@ -480,7 +480,7 @@ fn coupled_zones_declare_their_grid() {
     assert_eq!(&c.eta_xi[..=layers], &c.xi[..], "η where u and w are");
     assert_eq!(c.eta_xi[layers + 1], gauge);
     let one = Scene::from_xml(&xml.replacen("<coupled ", r#"<coupled bufferpoints="1" "#, 1), "c.xml").expect("scene");
-    let surfzone_engine::inout::VelocityMode::Coupled(c1) = &one.inout.as_ref().expect("zones").zones[0].velocity
+    let surfzone_engine::zones::VelocityMode::Coupled(c1) = &one.inout.as_ref().expect("zones").zones[0].velocity
     else {
         panic!("a coupled inlet");
     };
@@ -502,7 +502,8 @@ fn coupled_zones_declare_their_grid() {
 /// saved with `--write-scene` and run by hand gave no gauge files before).
 #[test]
 fn generated_box_gauges_write_their_series() {
-    use surfzone_server::validate_inout::{BoxSea, box_xml};
+    use surfzone_service::scenes::open_box::BoxSea;
+    use surfzone_validation::inout_box::box_xml;
     let sea = BoxSea::Regular {
         height: 0.05,
         period: 1.3,

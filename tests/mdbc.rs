@@ -1,7 +1,7 @@
 //! mDBC boundaries (`Boundary` 2): ghost-node densities, still water, and bad input.
 
 use surfzone_engine::{Backend, Scene, Simulation};
-use surfzone_server::scenes::{Physics, still_tank};
+use surfzone_service::scenes::{Physics, still_tank};
 
 const DEPTH: f64 = 0.3;
 const LENGTH: f64 = 0.6;
