@@ -5,8 +5,8 @@
 
 use std::time::Duration;
 use surfzone_client::{Error, Participant, proto};
-use surfzone_service::serve::{ServeOptions, ServerHandle, start};
 use surfzone_service::scenes::open_box::{BoxEnd, BoxInlet, BoxSpec, box_swl, box_with};
+use surfzone_service::serve::{ServeOptions, ServerHandle, start};
 
 const DP: f64 = 0.025;
 const DEPTH: f64 = 0.3;

@@ -393,8 +393,8 @@ fn wave_zones() {
 /// refused naming the element.
 #[test]
 fn stream_function_wave_zones() {
-    use surfzone_engine::zones::ZoneInput;
     use surfzone_engine::waves::stream::{Given, StreamWave};
+    use surfzone_engine::zones::ZoneInput;
     let base = surfzone_tests::example_scene("inout_current.xml").replacen(
         "<imposezsurf mode=\"0\">\n                        <zsurf value=\"0.31\" />\n                    </imposezsurf>",
         "<imposezsurf mode=\"wave\" />",
@@ -451,10 +451,8 @@ fn stream_function_wave_zones() {
 /// declarations are refused naming the rule.
 #[test]
 fn coupled_zones_declare_their_grid() {
-    let xml = surfzone_validation::coupled::scene(
-        surfzone_service::demo::Case::Oneway,
-        surfzone_validation::Mode::Reduced,
-    );
+    let xml =
+        surfzone_validation::coupled::scene(surfzone_service::demo::Case::Oneway, surfzone_validation::Mode::Reduced);
     let s = Scene::from_xml(&xml, "coupled.xml").expect("scene");
     let z = &s.inout.as_ref().expect("zones").zones[0];
     let surfzone_engine::zones::VelocityMode::Coupled(c) = &z.velocity else {

@@ -132,12 +132,12 @@ fn check_limits(name: &str, have: &wgpu::Limits, largest_binding: u64, storage_b
     let per_binding = have.max_storage_buffer_binding_size.min(have.max_buffer_size);
     if largest_binding > per_binding {
         return Err(GpuError::Limit(format!(
-            "this scene needs a {:.1} MiB storage buffer (16 bytes per particle) but adapter {} allows \
+            "this scene needs a {:.1} MiB storage buffer (32 bytes per particle) but adapter {} allows \
              {:.1} MiB per binding (max_storage_buffer_binding_size): scenes up to about {} particles fit",
             largest_binding as f64 / 1048576.0,
             name,
             per_binding as f64 / 1048576.0,
-            per_binding / 16
+            per_binding / 32
         )));
     }
     Ok(())

@@ -495,10 +495,10 @@ mod tests {
         "integrate::check",
         "integrate::end_step",
     ];
-    /// Core stages over `CORE_LIMIT` today, with what they bind: the forces and the corrector
-    /// reach the mDBC and shifting arrays in branches an override constant turns off, which
-    /// still count as used. Each may only come down.
-    const CORE_OVER: &[(&str, u32)] = &[("forces::forces", 9), ("integrate::corrector", 9)];
+    /// Core stages over `CORE_LIMIT` today, with what they bind (none: the forces and the
+    /// corrector, which reach the mDBC and shifting arrays in branches an override constant
+    /// turns off, came within it by packing their pairs of arrays). Each may only come down.
+    const CORE_OVER: &[(&str, u32)] = &[];
 
     #[test]
     fn every_shader_parses_and_validates_with_its_entry_points() {

@@ -96,13 +96,13 @@ struct Motion {
 @group(0) @binding(9) var<storage, read_write> velrho_b: array<vec4<f32>>;
 @group(0) @binding(10) var<storage, read_write> ident_b: array<vec2<u32>>;
 @group(0) @binding(11) var<storage, read_write> prev_b: array<vec4<f32>>;
-// Symplectic: the state at the start of the step.
-@group(0) @binding(12) var<storage, read_write> pre_posc: array<vec4<f32>>;
-@group(0) @binding(13) var<storage, read_write> pre_velrho: array<vec4<f32>>;
-// dv/dt (xyz) and dρ/dt (w).
-@group(0) @binding(14) var<storage, read_write> ace: array<vec4<f32>>;
-// Per particle: ViscDt term, |a|², |v|² (what the time step needs), 0.
-@group(0) @binding(15) var<storage, read_write> red: array<vec4<f32>>;
+// Symplectic: the state at the start of the step, two entries a particle: pre[2i] its position
+// (offset and cell x, as posc), pre[2i + 1] its velocity and density (as velrho).
+@group(0) @binding(12) var<storage, read_write> pre: array<vec4<f32>>;
+// Two entries a particle: acered[2i] dv/dt (xyz) and dρ/dt (w); acered[2i + 1] what the time
+// step needs: the ViscDt term, |a|², |v|², 0. (Bindings 13 and 15 are unused: the pairs were
+// two arrays each, and packed they keep the forces and the corrector within 8 storage buffers.)
+@group(0) @binding(14) var<storage, read_write> acered: array<vec4<f32>>;
 @group(0) @binding(16) var<storage, read_write> keys: array<u32>;
 @group(0) @binding(17) var<storage, read_write> ranks: array<u32>;
 @group(0) @binding(18) var<storage, read_write> counts: array<atomic<u32>>;

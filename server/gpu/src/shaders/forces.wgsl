@@ -244,7 +244,7 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (!(DDT_WALL_OFF && acc.walls > 0u)) {
             a.w += acc.ddt;
         }
-        ace[i] = a;
+        acered[2u * i] = a;
         if (is_buffer(ident[i].y)) {
             // Its zone moves it: the one-sided kernel at a buffer's back must not set the time
             // step (its speed does only where every particle's does, as a boundary's).
@@ -252,17 +252,17 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
             if (DT_ALL) {
                 v2 = dot(va.xyz, va.xyz);
             }
-            red[i] = vec4<f32>(acc.viscdt, 0.0, v2, 0.0);
+            acered[2u * i + 1u] = vec4<f32>(acc.viscdt, 0.0, v2, 0.0);
         } else {
-            red[i] = vec4<f32>(acc.viscdt, dot(a.xyz, a.xyz), dot(va.xyz, va.xyz), 0.0);
+            acered[2u * i + 1u] = vec4<f32>(acc.viscdt, dot(a.xyz, a.xyz), dot(va.xyz, va.xyz), 0.0);
         }
     } else {
-        ace[i] = vec4<f32>(0.0, 0.0, 0.0, arho_b);
+        acered[2u * i] = vec4<f32>(0.0, 0.0, 0.0, arho_b);
         var v2 = 0.0;
         if (DT_ALL) {
             v2 = dot(va.xyz, va.xyz);
         }
-        red[i] = vec4<f32>(0.0, 0.0, v2, 0.0);
+        acered[2u * i + 1u] = vec4<f32>(0.0, 0.0, v2, 0.0);
     }
 }
 

@@ -52,8 +52,8 @@ fn save(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (i >= S.n) {
         return;
     }
-    pre_posc[i] = posc[i];
-    pre_velrho[i] = velrho[i];
+    pre[2u * i] = posc[i];
+    pre[2u * i + 1u] = velrho[i];
 }
 
 @compute @workgroup_size(128)
@@ -64,11 +64,11 @@ fn predictor(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let half = 0.5 * S.dt;
-    let d = ace[i];
-    let pv = pre_velrho[i];
+    let d = acered[2u * i];
+    let pv = pre[2u * i + 1u];
     let rho = pv.w + half * d.w;
     if (i >= S.n_bound) {
-        let pp = pre_posc[i];
+        let pp = pre[2u * i];
         velrho[i] = vec4<f32>(pv.xyz + half * d.xyz, rho);
         posc[i] = vec4<f32>(pp.xyz + pv.xyz * half, pp.w);
     } else {
@@ -84,12 +84,12 @@ fn corrector(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let dt = S.dt;
-    let d = ace[i];
-    let pv = pre_velrho[i];
+    let d = acered[2u * i];
+    let pv = pre[2u * i + 1u];
     let eps = -(d.w / velrho[i].w) * dt;
     let rho = pv.w * (2.0 - eps) / (2.0 + eps);
     if (i >= S.n_bound) {
-        let pp = pre_posc[i];
+        let pp = pre[2u * i];
         var v = pv.xyz + dt * d.xyz;
         var dpos = (pv.xyz + v) * (0.5 * dt);
         if (NOPEN) {
@@ -118,7 +118,7 @@ fn verlet(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let dt = S.dt;
     let euler = (S.step + 1u) % P.verlet_steps == 0u;
-    let d = ace[i];
+    let d = acered[2u * i];
     let cur = velrho[i];
     let old = prev[i];
     var nv: vec4<f32>;

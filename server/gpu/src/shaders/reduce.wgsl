@@ -30,7 +30,7 @@ fn reduce_partial(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgro
     var m = vec4<f32>(0.0);
     let n = S.n;
     for (var i = wid.x * 256u + l; i < n; i += GROUPS * 256u) {
-        m = max(m, red[i]);
+        m = max(m, acered[2u * i + 1u]);
     }
     let r = tree_max(l, m);
     if (l == 0u) {

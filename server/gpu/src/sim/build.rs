@@ -64,9 +64,9 @@ impl GpuSimulation {
         }
         let n_bins = n_bins as u32;
         let n_chunks = n_bins.div_ceil(1024);
-        // The largest binding: a particle array, the bins, or with zones the exclusion records
+        // The largest binding: a particle array (`pre` and `acered`, 32 bytes a particle), the bins, or with zones the exclusion records
         // and the zones' records, which hold every particle the arrays can.
-        let mut largest = (n_cap as u64 * 16).max(n_bins as u64 * 4);
+        let mut largest = (n_cap as u64 * 32).max(n_bins as u64 * 4);
         if zone_set.is_some() {
             largest = largest.max(n_cap as u64 * std::mem::size_of::<Excluded>() as u64);
         }
@@ -135,10 +135,10 @@ impl GpuSimulation {
         let velrho_b = b16("velrho_b");
         let ident_b = storage(d, "ident_b", n64 * 8);
         let prev_b = b16("prev_b");
-        let pre_posc = b16("pre_posc");
-        let pre_velrho = b16("pre_velrho");
-        let ace = b16("ace");
-        let red = b16("red");
+        // Two entries a particle each (`common.wgsl`); 13 and 15 are placeholders the kernels
+        // no longer declare, kept so that the table's index is the binding.
+        let pre = storage(d, "pre", n64 * 32);
+        let acered = storage(d, "acered", n64 * 32);
         let keys = storage(d, "keys", n64 * 4);
         let ranks = storage(d, "ranks", n64 * 4);
         let counts = storage(d, "counts", n_bins as u64 * 4);
@@ -199,10 +199,10 @@ impl GpuSimulation {
             (velrho_b, 16),
             (ident_b, 8),
             (prev_b, 16),
-            (pre_posc, 16),
-            (pre_velrho, 16),
-            (ace, 16),
-            (red, 16),
+            (pre, 32),
+            (storage(d, "unused 13", 16), 0),
+            (acered, 32),
+            (storage(d, "unused 15", 16), 0),
             (keys, 4),
             (ranks, 4),
             (counts.clone(), 0),
