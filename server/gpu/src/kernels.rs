@@ -103,11 +103,28 @@ fn bindings_by_entry(name: &str, src: &str) -> Result<Vec<EntryBindings>, GpuErr
         .collect())
 }
 
+/// Each module's name, WGSL and entry points' bindings, read once per process (the shaders are
+/// fixed at build time; every run and `storage_buffers_needed` share the reading).
+type Parsed = Vec<(&'static str, String, Vec<EntryBindings>)>;
+
+fn parsed() -> Result<&'static Parsed, GpuError> {
+    static PARSED: std::sync::OnceLock<Result<Parsed, GpuError>> = std::sync::OnceLock::new();
+    PARSED
+        .get_or_init(|| {
+            sources()
+                .into_iter()
+                .map(|(name, src)| bindings_by_entry(name, &src).map(|b| (name, src, b)))
+                .collect()
+        })
+        .as_ref()
+        .map_err(Clone::clone)
+}
+
 /// Every entry point of every module with the storage buffers it binds, the most first.
 pub fn storage_buffers_by_entry() -> Result<Vec<(String, u32)>, GpuError> {
     let mut out = Vec::new();
-    for (name, src) in sources() {
-        for (ep, b) in bindings_by_entry(name, &src)? {
+    for (name, _, eps) in parsed()? {
+        for (ep, b) in eps {
             let n = b.iter().filter(|&&(g, k)| !(g == 0 && k == 0)).count() as u32;
             out.push((format!("{name}::{ep}"), n));
         }
@@ -211,19 +228,15 @@ impl Kernels {
             label: Some("zones"),
             entries: &[storage_entry(0), storage_entry(1), storage_entry(2)],
         });
-        let mut parsed = Vec::new();
-        for (name, src) in sources() {
-            let used = bindings_by_entry(name, &src)?;
-            parsed.push((name, src, used));
-        }
+        let parsed = parsed()?;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let mut modules = Vec::new();
         for (name, src, used) in parsed {
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some(name),
-                source: wgpu::ShaderSource::Wgsl(src.into()),
+                source: wgpu::ShaderSource::Wgsl(src.as_str().into()),
             });
-            modules.push((name, module, used));
+            modules.push((*name, module, used));
         }
         let next_id = std::cell::Cell::new(0usize);
         // A pipeline of entry point `entry` of module `m`, its group-0 layout of the bindings the
