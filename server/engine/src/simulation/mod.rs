@@ -84,71 +84,11 @@ pub struct Simulation {
     pub timings: PhaseTimes,
 }
 
-/// Stops a run whose excluded fluid (`out` of `initial`) passes PartsOutMax or leaves less than
-/// MinFluidStop: the rule every backend applies after its steps.
-pub fn check_exclusion_limits(
-    p: &Parameters,
-    out: usize,
-    initial: usize,
-    time: f64,
-    step: u64,
-) -> Result<(), NumericalError> {
-    let n0 = initial;
-    if p.parts_out_max < 1.0 && out as f64 > p.parts_out_max * n0 as f64 {
-        return Err(NumericalError::TooManyExcluded {
-            excluded: out,
-            initial: n0,
-            limit: p.parts_out_max,
-            rule: "PartsOutMax",
-            time,
-            step,
-        });
-    }
-    // With open boundary zones more fluid than the run began with can have left.
-    if p.min_fluid_stop > 0.0 && (n0.saturating_sub(out) as f64) < p.min_fluid_stop * n0 as f64 {
-        return Err(NumericalError::TooManyExcluded {
-            excluded: out,
-            initial: n0,
-            limit: 1.0 - p.min_fluid_stop,
-            rule: "MinFluidStop",
-            time,
-            step,
-        });
-    }
-    Ok(())
-}
+mod gauges;
+mod limits;
 
-/// Measures `gauges` on a sorted particle state (`inputs` filled where a force gauge is asked):
-/// the CPU backend's and, on downloaded state, the GPU backend's gauges.
-pub fn measure_gauges(
-    c: &SphConstants,
-    grid: &CellGrid,
-    sort: &CellSort,
-    particles: &Particles,
-    inputs: &KernelInputs,
-    domain_min_z: f64,
-    gauges: &[GaugeDef],
-) -> Vec<GaugeValue> {
-    let probe = Probe {
-        particles,
-        grid,
-        sort,
-        h: c.h,
-        mass_fluid: c.mass_fluid,
-        three_d: c.three_d,
-        domain_min_z,
-    };
-    gauges
-        .iter()
-        .map(|g| {
-            probe.measure(&g.kind, |mk| {
-                let which: Vec<usize> = (0..sort.n_boundary()).filter(|&i| particles.mk[i] == mk).collect();
-                let ace = interaction::boundary_accelerations(c, grid, sort, inputs, &which);
-                ace.iter().map(|a| Vec3::from_array(*a).as_dvec3()).sum::<DVec3>() * c.mass_bound
-            })
-        })
-        .collect()
-}
+pub use gauges::measure_gauges;
+pub use limits::check_exclusion_limits;
 
 impl Simulation {
     /// Builds the run from a scene (with `time_max` from the scene's parameters).
