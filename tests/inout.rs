@@ -91,9 +91,9 @@ fn current_from_gridveldata() {
         s
     };
     let with = |text: String| {
-        move |name: &str| -> Result<String, String> {
+        move |name: &str| -> Result<Vec<u8>, String> {
             if name == "grid.csv" {
-                Ok(text.clone())
+                Ok(text.clone().into_bytes())
             } else {
                 Err(format!("no file {name}"))
             }
@@ -320,9 +320,9 @@ fn bad_zones_are_refused() {
     let e = err(&file);
     assert!(e.contains("inlet_u.csv"), "{e}");
     // Read through a data-file reader: a series over time, interpolated.
-    let files = |name: &str| -> Result<String, String> {
+    let files = |name: &str| -> Result<Vec<u8>, String> {
         assert_eq!(name, "inlet_u.csv");
-        Ok("time;v\n0;0\n1;0.2\n".into())
+        Ok(b"time;v\n0;0\n1;0.2\n".to_vec())
     };
     let s = Scene::from_xml_with_files(&file, "inout.xml", &files).expect("scene");
     use surfzone_engine::zones::ZoneInput;

@@ -39,12 +39,15 @@ fn malformed_xml_names_file_and_line() {
 fn unknown_element_is_an_error_with_its_line() {
     let xml = base().replace(
         "<setdrawmode mode=\"full\" />",
-        "<setdrawmode mode=\"full\" />\n<drawsphere radius=\"1\" />",
+        "<setdrawmode mode=\"full\" />\n<drawboxx radius=\"1\" />",
     );
     let e = err(&xml);
-    let line = line_of(&xml, "<drawsphere");
+    let line = line_of(&xml, "<drawboxx");
     assert!(e.starts_with(&format!("case.xml:{line}:")), "{e}");
-    assert!(e.contains("<drawsphere> is not supported inside <mainlist>"), "{e}");
+    assert!(
+        e.contains("<drawboxx> is not supported inside <mainlist> (did you mean <drawbox>?)"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -111,8 +114,13 @@ fn shifting_parameters_are_read_and_checked() {
     assert!(e.contains("parameter Shifting: value 4 is not one of"), "{e}");
     let e = err(&with("<parameter key=\"ShiftCoef\" value=\"2\" />"));
     assert!(e.contains("ShiftCoef must be < 0"), "{e}");
-    let e = err(&with("<parameter key=\"ShiftTFS\" value=\"2\" />"));
-    assert!(e.contains("ShiftTFS 2 must be below 2"), "{e}");
+    // DualSPHysics never range-checks ShiftTFS: a value at or above the dimension is a warning.
+    let s = Scene::from_xml(&with("<parameter key=\"ShiftTFS\" value=\"2\" />"), "case.xml").expect("scene");
+    assert!(
+        s.warnings.iter().any(|w| w.contains("ShiftTFS 2 is not below 2")),
+        "{:?}",
+        s.warnings
+    );
 }
 
 #[test]

@@ -8,6 +8,7 @@ mod architecture;
 mod coupling;
 mod damping;
 mod docker;
+mod dualsphysics_cases;
 mod gpu_parity;
 mod inout;
 mod mdbc;

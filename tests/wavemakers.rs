@@ -699,3 +699,35 @@ fn mdbc_ghost_vectors_turn_with_the_flap() {
     // The CPU–GPU density bound of tests/mdbc.rs (1e-5 relative).
     assert!(drho < 0.01, "wall density gap {drho}");
 }
+
+/// `<savemotion periods periodsteps>` (_FmtXML_WavePaddles.xml): the span and the step in wave
+/// periods.
+#[test]
+fn savemotion_in_wave_periods() {
+    let s = Scene::from_xml(
+        &flume(&format!(
+            "{PISTON}\n<savemotion periods=\"3\" periodsteps=\"40\" xpos=\"0.5\" />"
+        )),
+        "flume.xml",
+    )
+    .expect("scene");
+    let p = &s.wave_paddles[0];
+    let t = match &p.sea {
+        surfzone_engine::wavemakers::paddle::PaddleSea::Regular { wave, .. } => 2.0 * std::f64::consts::PI / wave.omega,
+        _ => panic!("a regular piston"),
+    };
+    let m = &p.save_motion[0];
+    assert!((m.time.unwrap() - 3.0 * t).abs() < 1e-12 && (m.dt.unwrap() - t / 40.0).abs() < 1e-12);
+}
+
+/// DualSPHysics 4's `<fixeddepth>` (an elevated piston): 0 leaves it off, with a warning.
+#[test]
+fn fixeddepth_zero_is_accepted_with_a_warning() {
+    let with = |v: &str| flume(&format!("{PISTON}\n<fixeddepth value=\"{v}\" />"));
+    let s = Scene::from_xml(&with("0"), "flume.xml").expect("scene");
+    assert!(s.warnings.iter().any(|w| w.contains("fixeddepth")), "{:?}", s.warnings);
+    let e = Scene::from_xml(&with("0.1"), "flume.xml")
+        .expect_err("refused")
+        .to_string();
+    assert!(e.contains("elevated piston"), "{e}");
+}

@@ -579,7 +579,23 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             Ok(())
         }
         Cmd::Check { scene, json } => {
-            let s = run::load_scene(&scene)?;
+            let s = match run::read_scene(&scene)? {
+                Ok(s) => s,
+                Err(e) if json => {
+                    print_json(&check::failure(&scene.display().to_string(), &e))?;
+                    return Err(CliError::BadInput(format!(
+                        "{} problems in {}",
+                        e.all().count(),
+                        scene.display()
+                    )));
+                }
+                Err(e) => {
+                    for w in &e.warnings {
+                        eprintln!("warning: {w}");
+                    }
+                    return Err(e.into());
+                }
+            };
             let r = check::check(&s);
             if json {
                 print_json(&r)?;

@@ -27,9 +27,12 @@ fn malformed_scene_exits_2_with_file_and_line() {
     let o = surfzone().arg("run").arg(&p).output().expect("run");
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(err.trim().lines().count(), 1, "one-line reason: {err}");
+    // One line a problem, each naming the file: the misspelt attribute, and the value missing.
+    let lines: Vec<&str> = err.trim().lines().collect();
+    assert_eq!(lines.len(), 2, "a line a problem: {err}");
+    assert!(lines.iter().all(|l| l.contains(&format!("{}:", p.display()))), "{err}");
     assert!(
-        err.contains(&format!("{}:", p.display())) && err.contains("unknown attribute 'vlue'"),
+        err.contains("unknown attribute 'vlue'") && err.contains("missing required attribute 'value'"),
         "{err}"
     );
     let o = surfzone().arg("check").arg(&p).output().expect("check");
@@ -202,4 +205,33 @@ fn a_closed_stdout_is_not_a_panic() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "{err}");
     assert!(!err.contains("panicked"), "{err}");
+}
+
+/// `check` names every independent problem at once, and `--json` lists them one by one.
+#[test]
+fn check_lists_every_problem_and_json_gives_each_its_place() {
+    let d = scratch("problems");
+    let p = d.join("bad.xml");
+    let xml = scene(0.01)
+        .replace("<coefh value=\"1\" />", "<coefh vlue=\"1\" value=\"1\" />")
+        .replace("<mainlist>", "<mainlist>\n<drawellipsoid radius=\"1\" />");
+    std::fs::write(&p, xml).expect("write");
+    let o = surfzone().arg("check").arg(&p).output().expect("check");
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("unknown attribute 'vlue'") && err.contains("<drawellipsoid>"),
+        "{err}"
+    );
+    let o = surfzone().arg("check").arg("--json").arg(&p).output().expect("check");
+    assert_eq!(o.status.code(), Some(2));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json on stdout");
+    let errors = v["errors"].as_array().expect("errors");
+    assert_eq!(errors.len(), 2, "{v}");
+    assert!(
+        errors
+            .iter()
+            .all(|e| e["line"].as_u64().unwrap_or(0) > 0 && e["file"].is_string())
+    );
+    assert_eq!(v["ok"], false);
 }

@@ -2,18 +2,48 @@
 
 use std::fmt;
 
-/// A problem in a scene file: where it is and what rule it breaks.
-#[derive(Debug, Clone, PartialEq)]
+/// A problem in a scene file: where it is and what rule it breaks. A reading reports every
+/// independent problem it found: the first in the file here, the others in `also`, and the
+/// warnings it had gathered by then in `warnings`.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct SceneError {
     pub file: String,
     pub line: u32,
     pub column: u32,
     pub message: String,
+    pub also: Vec<SceneError>,
+    pub warnings: Vec<String>,
+}
+
+impl SceneError {
+    pub fn new(file: impl Into<String>, line: u32, column: u32, message: impl Into<String>) -> Self {
+        SceneError {
+            file: file.into(),
+            line,
+            column,
+            message: message.into(),
+            ..Default::default()
+        }
+    }
+
+    /// This problem and the others found with it, in the order of the file.
+    pub fn all(&self) -> impl Iterator<Item = &SceneError> {
+        std::iter::once(self).chain(self.also.iter())
+    }
+
+    /// One problem, located, without the others.
+    pub fn located(&self) -> String {
+        format!("{}:{}:{}: {}", self.file, self.line, self.column, self.message)
+    }
 }
 
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}:{}: {}", self.file, self.line, self.column, self.message)
+        write!(f, "{}", self.located())?;
+        for e in &self.also {
+            write!(f, "\n{}", e.located())?;
+        }
+        Ok(())
     }
 }
 

@@ -2,7 +2,14 @@
 //! each lasting `duration` and handing over to `next`, evaluated exactly in time.
 //!
 //! Rectilinear sinusoids follow DualSPHysics: over a movement that began at t0,
-//! x(t) = x(t0) + A (sin(2πf(t − t0) + φ) − sin φ), per axis.
+//! x(t) = x(t0) + A (sin(2πf(t − t0) + φ) − sin φ), per axis; rotational ones (`mvrotsinu`)
+//! the same in the angle. Rotations (`mvrot`, `mvrotace`, `mvrotsinu`, `mvrotfile`) turn the
+//! body about the axis through `axisp1` and `axisp2` by a positive angle clockwise seen from
+//! `axisp2` (right-handed about axisp1 − axisp2), as DualSPHysics 4.2 turns it (measured: 90°/s
+//! about (0,−1,0)→(0,1,0) takes (0.5, 0, 0) to (0.3535, 0, 0.3536) in 0.5 s); a body turns
+//! about one axis and does not also translate. Motions from files (`mvfile`, `mvrectfile`, `mvpredef`,
+//! `mvrotfile`) interpolate their rows linearly, in time since the movement began, and move
+//! the body by each row's offset from the first row.
 
 use crate::wavemakers::awas::Awas;
 use crate::wavemakers::stroke::{FlapMotion, PaddleMotion};
@@ -25,6 +32,23 @@ pub enum Movement {
     },
     /// A wavemaker's piston stroke (`<special><wavepaddles><piston>`).
     Paddle(PaddleMotion),
+    /// `mvfile`: positions from a file at times since the movement began.
+    Path { times: Vec<f64>, pos: Vec<DVec3> },
+    /// A turn about the axis through `p1` and `p2` (right-handed about p1 − p2, DualSPHysics's sense).
+    Rotation { p1: DVec3, p2: DVec3, turn: Turn1 },
+}
+
+/// How a rotational movement turns; angles in radians.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Turn1 {
+    /// `mvrot`: constant angular velocity.
+    Velocity(f64),
+    /// `mvrotace`: constant angular acceleration from `velini` (or the rate reached before).
+    Acceleration { ace: f64, velini: Option<f64> },
+    /// `mvrotsinu`: freq in Hz, amplitude and phase (None: carried over) in radians.
+    Sinusoid { freq: f64, ampl: f64, phase: Option<f64> },
+    /// `mvrotfile`: angles at times since the movement began.
+    Series { times: Vec<f64>, angles: Vec<f64> },
 }
 
 /// A movement as written in the scene: id, duration (`None`: endless), next id (0: none).
@@ -59,6 +83,8 @@ struct Segment {
     t1: f64,
     /// Velocity at t0 (for constant acceleration).
     vel0: DVec3,
+    /// Angular velocity at t0 (for constant angular acceleration).
+    omega0: f64,
     kind: SegmentKind,
 }
 
@@ -67,8 +93,45 @@ enum SegmentKind {
     Rest,
     Velocity(DVec3),
     Acceleration(DVec3),
-    Sinusoid { omega: DVec3, ampl: DVec3, phase: DVec3 },
+    Sinusoid {
+        omega: DVec3,
+        ampl: DVec3,
+        phase: DVec3,
+    },
     Paddle(PaddleMotion),
+    Path {
+        times: Vec<f64>,
+        pos: Vec<DVec3>,
+    },
+    /// A turn (its axis is the timeline's).
+    Turn(TurnKind),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum TurnKind {
+    Velocity(f64),
+    Acceleration(f64),
+    Sinusoid { omega: f64, ampl: f64, phase: f64 },
+    Series { times: Vec<f64>, angles: Vec<f64> },
+}
+
+/// Linear interpolation in a series at `tau` (held at its ends): value and rate.
+fn interpolate<T>(times: &[f64], values: &[T], tau: f64) -> (T, T)
+where
+    T: Copy + std::ops::Sub<Output = T> + std::ops::Add<Output = T> + std::ops::Mul<f64, Output = T>,
+{
+    let n = times.len();
+    let zero = values[0] * 0.0;
+    if tau <= times[0] {
+        return (values[0], zero);
+    }
+    if tau >= times[n - 1] {
+        return (values[n - 1], zero);
+    }
+    let k = times.partition_point(|&t| t <= tau).clamp(1, n - 1);
+    let (t0, t1) = (times[k - 1], times[k]);
+    let rate = (values[k] - values[k - 1]) * (1.0 / (t1 - t0));
+    (values[k - 1] + rate * (tau - t0), rate)
 }
 
 impl Segment {
@@ -90,6 +153,31 @@ impl Segment {
                 (*ampl * s, *ampl * *omega * c)
             }
             SegmentKind::Paddle(p) => p.eval(tau),
+            SegmentKind::Path { times, pos } => {
+                let (p, v) = interpolate(times, pos, tau);
+                (p - pos[0], v)
+            }
+            SegmentKind::Turn(_) => (DVec3::ZERO, DVec3::ZERO),
+        }
+    }
+
+    /// Angle turned since t0 and angular velocity at time t (0 for a translation).
+    fn eval_turn(&self, t: f64) -> (f64, f64) {
+        let tau = t - self.t0;
+        match &self.kind {
+            SegmentKind::Turn(k) => match k {
+                TurnKind::Velocity(w) => (w * tau, *w),
+                TurnKind::Acceleration(a) => (self.omega0 * tau + 0.5 * a * tau * tau, self.omega0 + a * tau),
+                TurnKind::Sinusoid { omega, ampl, phase } => (
+                    ampl * ((omega * tau + phase).sin() - phase.sin()),
+                    ampl * omega * (omega * tau + phase).cos(),
+                ),
+                TurnKind::Series { times, angles } => {
+                    let (a, w) = interpolate(times, angles, tau);
+                    (a - angles[0], w)
+                }
+            },
+            _ => (0.0, 0.0),
         }
     }
 }
@@ -99,18 +187,23 @@ impl Segment {
 pub struct MotionTimeline {
     pub mkbound: u16,
     segments: Vec<Segment>,
+    /// The axis the body turns about (a point on it, its unit direction), if it turns.
+    pub axis: Option<(DVec3, DVec3)>,
 }
 
 impl MotionTimeline {
     /// Lays the chains out up to `t_end` (a chain that loops is unrolled until then).
     pub fn build(body: &BodyMotion, t_end: f64, two_d: bool) -> Result<MotionTimeline, String> {
         let mut segments = Vec::new();
+        let mut axis: Option<(DVec3, DVec3)> = None;
         for b in &body.begins {
             let mut id = b.mov;
             let mut t = b.start;
             let limit = b.finish.unwrap_or(f64::INFINITY).min(t_end.max(b.start));
             let mut vel = DVec3::ZERO;
+            let mut omega_now = 0.0;
             let mut phase_prev = DVec3::ZERO;
+            let mut turn_phase_prev = 0.0;
             let mut guard = 0usize;
             while id != 0 && t < limit {
                 guard += 1;
@@ -152,11 +245,66 @@ impl MotionTimeline {
                         }
                         SegmentKind::Paddle(p)
                     }
+                    Movement::Path { times, pos } => SegmentKind::Path {
+                        times: times.clone(),
+                        pos: pos.clone(),
+                    },
+                    Movement::Rotation { p1, p2, turn } => {
+                        let dir = (*p1 - *p2).normalize_or_zero();
+                        if dir == DVec3::ZERO {
+                            return Err(format!(
+                                "motion of mkbound {}: movement {id} turns about an axis of zero length",
+                                body.mkbound
+                            ));
+                        }
+                        if two_d && (dir.x.abs() > 1e-9 || dir.z.abs() > 1e-9) {
+                            return Err(format!(
+                                "motion of mkbound {}: movement {id} turns about an axis not along y, out of a 2D case's plane",
+                                body.mkbound
+                            ));
+                        }
+                        match axis {
+                            None => axis = Some((*p1, dir)),
+                            Some((q, d)) => {
+                                let off = (*p1 - q) - d * (*p1 - q).dot(d);
+                                if (dir - d).length() > 1e-9 || off.length() > 1e-9 {
+                                    return Err(format!(
+                                        "motion of mkbound {}: turns about two different axes; surfzone implements one axis a body",
+                                        body.mkbound
+                                    ));
+                                }
+                            }
+                        }
+                        SegmentKind::Turn(match turn {
+                            Turn1::Velocity(w) => TurnKind::Velocity(*w),
+                            Turn1::Acceleration { ace, velini } => {
+                                if let Some(w) = velini {
+                                    omega_now = *w;
+                                }
+                                TurnKind::Acceleration(*ace)
+                            }
+                            Turn1::Sinusoid { freq, ampl, phase } => {
+                                let ph = phase.unwrap_or(turn_phase_prev);
+                                let omega = freq * std::f64::consts::TAU;
+                                turn_phase_prev = omega * (t1 - t) + ph;
+                                TurnKind::Sinusoid {
+                                    omega,
+                                    ampl: *ampl,
+                                    phase: ph,
+                                }
+                            }
+                            Turn1::Series { times, angles } => TurnKind::Series {
+                                times: times.clone(),
+                                angles: angles.clone(),
+                            },
+                        })
+                    }
                 };
                 let mut seg = Segment {
                     t0: t,
                     t1,
                     vel0: vel,
+                    omega0: omega_now,
                     kind,
                 };
                 if two_d {
@@ -164,11 +312,13 @@ impl MotionTimeline {
                     match &mut seg.kind {
                         SegmentKind::Velocity(v) | SegmentKind::Acceleration(v) => v.y = 0.0,
                         SegmentKind::Sinusoid { ampl, .. } => ampl.y = 0.0,
-                        SegmentKind::Rest | SegmentKind::Paddle(_) => {}
+                        SegmentKind::Path { pos, .. } => pos.iter_mut().for_each(|p| p.y = 0.0),
+                        SegmentKind::Rest | SegmentKind::Paddle(_) | SegmentKind::Turn(_) => {}
                     }
                 }
                 if t1.is_finite() {
                     vel = seg.eval(t1).1;
+                    omega_now = seg.eval_turn(t1).1;
                 }
                 segments.push(seg);
                 t = t1;
@@ -176,10 +326,38 @@ impl MotionTimeline {
             }
         }
         segments.sort_by(|a, b| a.t0.total_cmp(&b.t0));
+        let translates = segments
+            .iter()
+            .any(|s| !matches!(s.kind, SegmentKind::Rest | SegmentKind::Turn(_)));
+        if axis.is_some() && translates {
+            return Err(format!(
+                "motion of mkbound {}: the body both turns and translates, which surfzone does not implement yet",
+                body.mkbound
+            ));
+        }
         Ok(MotionTimeline {
             mkbound: body.mkbound,
             segments,
+            axis,
         })
+    }
+
+    /// Angle turned about [`MotionTimeline::axis`] at time t.
+    pub fn angle(&self, t: f64) -> f64 {
+        self.segments
+            .iter()
+            .filter(|s| s.t0 < t)
+            .map(|s| s.eval_turn(t.min(s.t1)).0)
+            .sum()
+    }
+
+    /// Angular velocity about [`MotionTimeline::axis`] at time t.
+    pub fn angular_velocity(&self, t: f64) -> f64 {
+        self.segments
+            .iter()
+            .filter(|s| s.t0 <= t && t < s.t1)
+            .map(|s| s.eval_turn(t).1)
+            .sum()
     }
 
     /// Displacement from the initial position at time t.
@@ -273,11 +451,27 @@ impl BodyTrack {
         }
     }
 
-    /// A flap's angle and angular velocity at time t (None for other bodies).
+    /// A turning body's angle and angular velocity at time t (None for others): a flap's, from
+    /// its stroke; a rotational motion's, from its timeline.
     pub fn angle_at(&self, t: f64) -> Option<(f64, f64)> {
-        let f = self.flap.as_ref()?;
-        let (x, v) = self.stroke_at(t);
-        Some(f.angle(x, v))
+        match &self.flap {
+            Some(f) => {
+                let (x, v) = self.stroke_at(t);
+                Some(f.angle(x, v))
+            }
+            None => self
+                .timeline
+                .axis
+                .map(|_| (self.timeline.angle(t), self.timeline.angular_velocity(t))),
+        }
+    }
+
+    /// The axis a turning body turns about: a point on it and its unit direction.
+    pub fn rotation_axis(&self) -> Option<(DVec3, DVec3)> {
+        match &self.flap {
+            Some(f) => Some((f.point, f.axis)),
+            None => self.timeline.axis,
+        }
     }
 
     /// The angle already applied to a flap's particles.
@@ -285,16 +479,16 @@ impl BodyTrack {
         self.applied_angle
     }
 
-    /// Turns a flap to time t: the rotation its particles must still make (None for other
+    /// Turns a turning body to time t: the rotation its particles must still make (None for other
     /// bodies).
     pub fn turn_to(&mut self, t: f64) -> Option<Turn> {
         let (theta, omega) = self.angle_at(t)?;
-        let f = self.flap.as_ref()?;
+        let (point, axis) = self.rotation_axis()?;
         let dtheta = theta - self.applied_angle;
         self.applied_angle = theta;
         Some(Turn {
-            point: f.point,
-            axis: f.axis,
+            point,
+            axis,
             dtheta,
             omega,
         })
@@ -408,5 +602,114 @@ mod tests {
         assert!((tl.displacement(2.5).x - 1.5).abs() < 1e-12);
         assert!((tl.velocity(2.0).x - 1.0).abs() < 1e-12);
         assert!((tl.displacement(5.0).x - 1.5).abs() < 1e-12);
+    }
+
+    fn turning(movements: Vec<MovementDef>) -> MotionTimeline {
+        MotionTimeline::build(&body(movements), 20.0, false).unwrap()
+    }
+
+    fn rot(id: i64, duration: Option<f64>, next: i64, turn: Turn1) -> MovementDef {
+        MovementDef {
+            id,
+            duration,
+            next,
+            movement: Movement::Rotation {
+                p1: DVec3::new(1.0, -1.0, 2.0),
+                p2: DVec3::new(1.0, 1.0, 2.0),
+                turn,
+            },
+        }
+    }
+
+    #[test]
+    fn rotations_accumulate_and_keep_their_rate() {
+        // 0.5 s at rest, then 1 s at 1 rad/s, then accelerating at 2 rad/s² from the rate reached.
+        let tl = turning(vec![
+            rot(1, Some(1.0), 2, Turn1::Velocity(1.0)),
+            rot(2, None, 0, Turn1::Acceleration { ace: 2.0, velini: None }),
+        ]);
+        let (p, a) = tl.axis.unwrap();
+        assert_eq!((p, a), (DVec3::new(1.0, -1.0, 2.0), DVec3::NEG_Y));
+        assert_eq!(tl.angle(0.5), 0.0);
+        assert!((tl.angle(1.0) - 0.5).abs() < 1e-15);
+        assert!((tl.angle(2.0) - (1.0 + 0.5 + 0.25)).abs() < 1e-15);
+        assert!((tl.angular_velocity(2.0) - 2.0).abs() < 1e-15);
+        assert_eq!(tl.displacement(3.0), DVec3::ZERO);
+    }
+
+    #[test]
+    fn rotational_sinusoid_and_series() {
+        let tl = turning(vec![rot(
+            1,
+            None,
+            0,
+            Turn1::Sinusoid {
+                freq: 0.5,
+                ampl: 0.2,
+                phase: Some(0.0),
+            },
+        )]);
+        // T = 2 s: a quarter period after the start (0.5 s) the angle peaks.
+        assert!((tl.angle(1.0) - 0.2).abs() < 1e-15);
+        assert!((tl.angular_velocity(0.5) - 0.2 * std::f64::consts::PI).abs() < 1e-15);
+        let series = Turn1::Series {
+            times: vec![0.0, 1.0, 3.0],
+            angles: vec![0.1, 0.3, -0.1],
+        };
+        let tl = turning(vec![rot(1, None, 0, series)]);
+        assert!(
+            (tl.angle(1.0) - 0.1).abs() < 1e-15,
+            "half way to 0.3 from 0.1, relative to the first row"
+        );
+        assert!(
+            tl.angle(2.5).abs() < 1e-15,
+            "back at the first row's angle at tau = 2 s"
+        );
+        assert!((tl.angular_velocity(3.0) + 0.2).abs() < 1e-15);
+        assert!((tl.angle(9.0) - (-0.2)).abs() < 1e-15, "held at the last row");
+    }
+
+    #[test]
+    fn paths_from_files_and_what_is_refused() {
+        let path = Movement::Path {
+            times: vec![0.0, 2.0],
+            pos: vec![DVec3::new(1.0, 0.0, 0.0), DVec3::new(2.0, 0.0, 4.0)],
+        };
+        let tl = MotionTimeline::build(
+            &body(vec![MovementDef {
+                id: 1,
+                duration: None,
+                next: 0,
+                movement: path,
+            }]),
+            10.0,
+            false,
+        )
+        .unwrap();
+        assert!((tl.displacement(1.5) - DVec3::new(0.5, 0.0, 2.0)).length() < 1e-15);
+        assert!((tl.velocity(1.5) - DVec3::new(0.5, 0.0, 2.0)).length() < 1e-15);
+        let both = body(vec![
+            rot(1, Some(1.0), 2, Turn1::Velocity(1.0)),
+            MovementDef {
+                id: 2,
+                duration: None,
+                next: 0,
+                movement: Movement::Velocity(DVec3::X),
+            },
+        ]);
+        assert!(
+            MotionTimeline::build(&both, 10.0, false)
+                .unwrap_err()
+                .contains("turns and translates")
+        );
+        let mut tilted = rot(1, None, 0, Turn1::Velocity(1.0));
+        if let Movement::Rotation { p2, .. } = &mut tilted.movement {
+            *p2 = DVec3::new(1.0, 1.0, 3.0);
+        }
+        assert!(
+            MotionTimeline::build(&body(vec![tilted]), 10.0, true)
+                .unwrap_err()
+                .contains("not along y")
+        );
     }
 }

@@ -113,6 +113,15 @@ pub fn check(scene: &Scene) -> CheckReport {
     for p in &scene.wave_paddles {
         modules.push(format!("wavemaker: <{}> on mkbound {}", p.element, p.mkbound));
     }
+    for p in &scene.solitary {
+        let heights: Vec<String> = p.train.iter().map(|w| format!("{}", w.wave.height)).collect();
+        modules.push(format!(
+            "wavemaker: <piston_solitary> on mkbound {}, {} wave(s) of H {} m",
+            p.mkbound,
+            p.train.len(),
+            heights.join(", ")
+        ));
+    }
     if !scene.damping.is_empty() {
         modules.push(format!("damping: {} zones", scene.damping.len()));
     }
@@ -157,6 +166,41 @@ pub fn check(scene: &Scene) -> CheckReport {
         domain_min: scene.domain_min.to_array(),
         domain_max: scene.domain_max.to_array(),
         warnings: scene.warnings.clone(),
+    }
+}
+
+/// A scene `check` refuses: every problem the reading found, and its warnings.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckFailure {
+    pub scene: String,
+    pub ok: bool,
+    pub errors: Vec<Problem>,
+    pub warnings: Vec<String>,
+}
+
+/// One problem, located.
+#[derive(Debug, Clone, Serialize)]
+pub struct Problem {
+    pub file: String,
+    pub line: u32,
+    pub column: u32,
+    pub message: String,
+}
+
+pub fn failure(scene: &str, e: &surfzone_engine::SceneError) -> CheckFailure {
+    CheckFailure {
+        scene: scene.to_string(),
+        ok: false,
+        errors: e
+            .all()
+            .map(|p| Problem {
+                file: p.file.clone(),
+                line: p.line,
+                column: p.column,
+                message: p.message.clone(),
+            })
+            .collect(),
+        warnings: e.warnings.clone(),
     }
 }
 

@@ -76,18 +76,17 @@ pub fn submit(server: &str, scene: &Path, tmax: Option<f64>, tout: Option<f64>, 
     let text = std::fs::read_to_string(scene).map_err(|e| io_err(scene, e))?;
     let dir = scene.parent().map(Path::to_path_buf).unwrap_or_default();
     let files: RefCell<Vec<proto::DataFile>> = RefCell::new(Vec::new());
-    let resolve = |name: &str| -> Result<String, String> {
+    let resolve = |name: &str| -> Result<Vec<u8>, String> {
         let p = dir.join(name);
         let bytes = std::fs::read(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
-        let s = String::from_utf8(bytes.clone()).map_err(|_| format!("{}: not UTF-8 text", p.display()))?;
         let mut f = files.borrow_mut();
         if !f.iter().any(|x| x.name == name) {
             f.push(proto::DataFile {
                 name: name.into(),
-                content: bytes,
+                content: bytes.clone(),
             });
         }
-        Ok(s)
+        Ok(bytes)
     };
     // Parse here first: a scene the server would refuse fails before it is sent, and the
     // parse names the files it needs.

@@ -65,14 +65,20 @@ pub fn default_out_dir(scene: &Path) -> PathBuf {
 
 /// Reads and parses a scene file; every problem is bad input naming the file.
 pub fn load_scene(path: &Path) -> Result<Scene, CliError> {
+    Ok(read_scene(path)??)
+}
+
+/// Reads a scene file and parses it, keeping the reading's problems apart (`surfzone check
+/// --json` lists them one by one); the outer error is a file that cannot be read.
+pub fn read_scene(path: &Path) -> Result<Result<Scene, surfzone_engine::SceneError>, CliError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| CliError::BadInput(format!("{}: cannot read the scene: {e}", path.display())))?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let files = move |name: &str| -> Result<String, String> {
+    let files = move |name: &str| -> Result<Vec<u8>, String> {
         let f = dir.join(name);
-        std::fs::read_to_string(&f).map_err(|e| format!("cannot read {}: {e}", f.display()))
+        std::fs::read(&f).map_err(|e| format!("cannot read {}: {e}", f.display()))
     };
-    Ok(Scene::from_xml_with_files(&text, &path.display().to_string(), &files)?)
+    Ok(Scene::from_xml_with_files(&text, &path.display().to_string(), &files))
 }
 
 /// Applies command-line overrides of TimeMax and TimeOut.

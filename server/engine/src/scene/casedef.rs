@@ -3,7 +3,7 @@
 use super::commands::read_geometry;
 use super::geometry::{Lattice, Material};
 use super::params::{BoundaryMethod, Parameters, read_parameters};
-use super::xml::{El, Result, unknown_element};
+use super::xml::{Ctx, El, Result, unknown_element};
 use super::{BackendRequest, Scene, gauges_xml, motion_xml, normals, wavepaddles_xml};
 use crate::error::SceneError;
 use crate::motion::{Begin, Movement, MovementDef};
@@ -17,7 +17,7 @@ pub(crate) const MAX_LATTICE_NODES: usize = 500_000_000;
 
 /// Elements DualSPHysics defines that surfzone does not implement yet: named, so the error says
 /// "not implemented" rather than "unknown".
-const CASEDEF_UNIMPLEMENTED: &[&str] = &["initials", "floatings", "properties", "normals", "patterns"];
+const CASEDEF_UNIMPLEMENTED: &[&str] = &["initials", "floatings", "properties", "patterns"];
 
 const SPECIAL_UNIMPLEMENTED: &[&str] = &[
     "relaxationzones",
@@ -50,56 +50,115 @@ struct Constants {
     hdp: Option<f64>,
     h: Option<f64>,
     cfl: f64,
+    b: Option<f64>,
+    /// Explicit `massbound` / `massfluid`, checked against ρ0 dp^dim once dp is known.
+    masses: Vec<(String, f64)>,
 }
 
 pub fn read_case(text: &str, file: &str, files: super::inout_xml::DataFiles) -> Result<Scene> {
-    let doc = roxmltree::Document::parse(text).map_err(|e| {
+    let repaired = super::lenient::repair(text);
+    let ctx = Ctx::default();
+    for (line, col, w) in repaired.warnings {
+        ctx.warn_at(line, col, w);
+    }
+    let doc = roxmltree::Document::parse(&repaired.text).map_err(|e| {
         let p = e.pos();
-        SceneError {
-            file: file.to_string(),
-            line: p.row,
-            column: p.col,
-            message: format!("malformed XML: {e}"),
-        }
+        SceneError::new(file, p.row, p.col, format!("malformed XML: {e}"))
     })?;
-    let root = El::new(doc.root_element(), file);
+    let read = read_document(&doc, file, files, &ctx);
+    let mut errors = ctx.take_errors();
+    let warnings = ctx.take_warnings();
+    match read {
+        Ok(mut scene) if errors.is_empty() => {
+            let mut all = warnings;
+            all.append(&mut scene.warnings);
+            scene.warnings = all;
+            Ok(scene)
+        }
+        other => {
+            if let Err(e) = other {
+                errors.push(e);
+                errors.sort_by_key(|e| (e.line, e.column));
+                errors.dedup();
+            }
+            let mut first = errors.remove(0);
+            first.also = errors;
+            first.warnings = warnings;
+            Err(first)
+        }
+    }
+}
+
+/// Elements of `<casedef>` surfzone reads.
+const CASEDEF_CHILDREN: &[&str] = &["constantsdef", "mkconfig", "geometry", "motion", "normals"];
+
+fn read_document<'a>(
+    doc: &'a roxmltree::Document<'a>,
+    file: &'a str,
+    files: super::inout_xml::DataFiles,
+    ctx: &'a Ctx,
+) -> Result<Scene> {
+    let root = El::new(doc.root_element(), file, ctx);
     if root.name() != "case" {
         return Err(root.err(format!("the root element must be <case>, found <{}>", root.name())));
     }
-    root.check_attrs(&[])?;
+    // <case> carries GenCase's metadata (app, date); DualSPHysics ignores it, and so do we.
     root.check_children(&["casedef", "execution"])?;
     let casedef = root.req_child("casedef")?;
     casedef.check_attrs(&["requiredversion"])?;
     for c in casedef.children()? {
         let n = c.name();
         if CASEDEF_UNIMPLEMENTED.contains(&n) {
-            return Err(c.err(format!(
+            c.soft(c.err(format!(
                 "<casedef><{n}> is a DualSPHysics feature surfzone does not implement yet"
             )));
+        } else if !CASEDEF_CHILDREN.contains(&n) {
+            c.soft(unknown_element(&c, &casedef, CASEDEF_CHILDREN));
         }
-        if !["constantsdef", "mkconfig", "geometry", "motion"].contains(&n) {
-            return Err(unknown_element(
-                &c,
-                &casedef,
-                &["constantsdef", "mkconfig", "geometry", "motion"],
-            ));
+    }
+    // GenCase's predefined variables Gravity_x/y/z, then <predefinition>, which may feed any
+    // later value.
+    if let Some(g) = casedef
+        .node
+        .children()
+        .find(|n| n.has_tag_name("constantsdef"))
+        .and_then(|k| k.children().find(|n| n.has_tag_name("gravity")))
+    {
+        let mut vars = ctx.vars.borrow_mut();
+        for a in ["x", "y", "z"] {
+            if let Some(v) = g.attribute(a).and_then(super::xml::parse_f64) {
+                let _ = vars.set(&format!("Gravity_{a}"), v, false);
+            }
         }
+    }
+    // GenCase's variables first: <predefinition> may feed any later value.
+    if let Some(g) = casedef.child("geometry")?
+        && let Some(pre) = g.child("predefinition")?
+    {
+        super::commands::read_predefinition(&pre)?;
+    }
+    if let Some(n) = casedef.child("normals")? {
+        n.warn(
+            "<normals>: surfzone computes mDBC's wall normals from its own lattice (the boundary particles' \
+             nearest fluid-reachable nodes, docs/scenes.md), not from this section",
+        );
     }
     let mut warnings = Vec::new();
     let k = read_constants(&casedef.req_child("constantsdef")?, &mut warnings)?;
     let mkconfig = casedef.req_child("mkconfig")?;
     mkconfig.check_attrs(&["boundcount", "fluidcount"])?;
-    mkconfig.check_children(&[])?;
+    // GenCase's metadata on the lattice's orientation; it changes no particle.
+    mkconfig.check_children(&["mkorientfluid", "mkorientbound"])?;
     let fluidcount = mkconfig.i64("fluidcount")?;
     let boundcount = mkconfig.i64("boundcount")?;
     if fluidcount < 1 || boundcount < 1 || fluidcount + boundcount > 65_000 {
         return Err(mkconfig.err("<mkconfig>: fluidcount and boundcount must be >= 1 and add up to at most 65000"));
     }
     let geometry = casedef.req_child("geometry")?;
-    let (lattice, three_d, dp) = read_geometry(&geometry, fluidcount, boundcount, &mut warnings)?;
+    let (lattice, three_d, dp) = read_geometry(&geometry, fluidcount, boundcount, &mut warnings, files)?;
 
     let motions = match casedef.child("motion")? {
-        Some(m) => motion_xml::read_motion(&m, !three_d)?,
+        Some(m) => motion_xml::read_motion(&m, !three_d, files)?,
         None => Vec::new(),
     };
     let mk_of = |m: Material| -> u16 {
@@ -165,7 +224,20 @@ pub fn read_case(text: &str, file: &str, files: super::inout_xml::DataFiles) -> 
     let hswl = k.hswl.unwrap_or(zmax - zmin);
     let g = k.gravity.length();
     let speedsystem = k.speedsystem.unwrap_or((g * hswl).sqrt());
-    let c0 = k.speedsound.unwrap_or(k.coefsound * speedsystem);
+    let c0 = match (k.speedsound, k.b) {
+        (Some(c), _) => c,
+        (None, Some(b)) if b > 0.0 => (b * k.gamma / k.rho0).sqrt(),
+        _ => k.coefsound * speedsystem,
+    };
+    let dim_n = if three_d { 3 } else { 2 };
+    for (name, m) in &k.masses {
+        let own = k.rho0 * dp.powi(dim_n);
+        if ((m - own) / own).abs() > 1e-6 {
+            warnings.push(format!(
+                "<{name} value=\"{m}\">: surfzone's particles weigh rho0 dp^{dim_n} = {own} kg, as GenCase computes it; the explicit value is not used"
+            ));
+        }
+    }
     if !(c0 > 0.0 && c0.is_finite()) {
         return Err(casedef.err(format!(
             "speed of sound c0 = {c0} is not positive: give <speedsound> or a non-zero hswl and gravity"
@@ -191,6 +263,7 @@ pub fn read_case(text: &str, file: &str, files: super::inout_xml::DataFiles) -> 
     let mut damping = Vec::new();
     let mut inout_el = None;
     let mut backend = None;
+    let mut processed = None;
     if let Some(exe) = root.child("execution")? {
         exe.check_attrs(&[])?;
         for c in exe.children()? {
@@ -198,10 +271,11 @@ pub fn read_case(text: &str, file: &str, files: super::inout_xml::DataFiles) -> 
                 "parameters" => {
                     params = read_parameters(&c)?;
                     if params.shift_tfs >= dim {
-                        return Err(c.err(format!(
-                            "parameter ShiftTFS {} must be below {dim}, the position divergence inside the fluid in {}D (DualSPHysics suggests 1.5 in 2D, 2.75 in 3D)",
+                        c.warn(format!(
+                            "parameter ShiftTFS {} is not below {dim}, the position divergence inside the fluid in {}D: \
+                             every particle counts as free surface (DualSPHysics suggests 1.5 in 2D, 2.75 in 3D)",
                             params.shift_tfs, dim
-                        )));
+                        ));
                     }
                 }
                 "special" => {
@@ -217,20 +291,39 @@ pub fn read_case(text: &str, file: &str, files: super::inout_xml::DataFiles) -> 
                         } else if n == "inout" {
                             inout_el = Some(s);
                         } else if SPECIAL_UNIMPLEMENTED.contains(&n) {
-                            return Err(s.err(format!(
+                            s.soft(s.err(format!(
                                 "<special><{n}> is a DualSPHysics feature surfzone does not implement yet"
                             )));
                         } else {
-                            return Err(unknown_element(&s, &c, &["gauges", "wavepaddles", "damping", "inout"]));
+                            s.soft(unknown_element(&s, &c, &["gauges", "wavepaddles", "damping", "inout"]));
                         }
                     }
                 }
                 "surfzone" => backend = read_surfzone(&c)?,
-                _ => return Err(unknown_element(&c, &exe, &["parameters", "special", "surfzone"])),
+                // What GenCase writes into a processed case: surfzone rebuilds it all from
+                // <casedef> and checks its particle counts against <particles>.
+                "particles" => processed = Some(c),
+                "constants" | "motion" | "vtkout" => {}
+                _ => c.soft(unknown_element(
+                    &c,
+                    &exe,
+                    &[
+                        "parameters",
+                        "special",
+                        "surfzone",
+                        "particles",
+                        "constants",
+                        "motion",
+                        "vtkout",
+                    ],
+                )),
             }
         }
     } else {
         return Err(root.err("<case> has no <execution><parameters>: TimeMax and TimeOut are required"));
+    }
+    if let Some(el) = processed {
+        super::processed::check_counts(&el, &particles, fluidcount as u16)?;
     }
 
     // Open boundary zones: their initial buffers join the particles (before the domain is
@@ -275,8 +368,32 @@ pub fn read_case(text: &str, file: &str, files: super::inout_xml::DataFiles) -> 
     // Wavemakers drive the motion of their mk, which <motion> must declare (as DualSPHysics).
     let mut motions = motions;
     let mut wave_paddles = Vec::new();
+    let mut solitary = Vec::new();
     if let Some(el) = paddles_el {
-        for (piston, at) in wavepaddles_xml::read_wavepaddles(&el, k.gravity.length(), dp, !three_d)? {
+        let (paddles, solitary_pistons) = wavepaddles_xml::read_wavepaddles(&el, k.gravity.length(), dp, !three_d)?;
+        for (piston, at) in solitary_pistons {
+            let Some((body, _)) = motions.iter_mut().find(|(m, _)| m.mkbound == piston.mkbound) else {
+                return Err(at.err(format!(
+                    "<piston_solitary> drives mkbound {0}, which has no <objreal ref=\"{0}\"> in <motion> \
+                     (DualSPHysics needs one, with <mvnull>)",
+                    piston.mkbound
+                )));
+            };
+            let (times, pos) = piston.path();
+            body.begins = vec![Begin {
+                mov: 1,
+                start: piston.start(),
+                finish: None,
+            }];
+            body.movements = vec![MovementDef {
+                id: 1,
+                duration: None,
+                next: 0,
+                movement: Movement::Path { times, pos },
+            }];
+            solitary.push(piston);
+        }
+        for (piston, at) in paddles {
             let Some((body, _)) = motions.iter_mut().find(|(m, _)| m.mkbound == piston.mkbound) else {
                 return Err(at.err(format!(
                     "<{0}> drives mkbound {1}, which has no <objreal ref=\"{1}\"> in <motion> \
@@ -364,6 +481,7 @@ pub fn read_case(text: &str, file: &str, files: super::inout_xml::DataFiles) -> 
         domain_min: dmin,
         domain_max: dmax,
         wave_paddles,
+        solitary,
         damping,
         inout,
         buffer_zone,
@@ -551,6 +669,8 @@ fn read_constants(el: &El, warnings: &mut Vec<String>) -> Result<Constants> {
         hdp: None,
         h: None,
         cfl: 0.2,
+        b: None,
+        masses: Vec::new(),
     };
     for c in el.children()? {
         match c.name() {
@@ -596,12 +716,11 @@ fn read_constants(el: &El, warnings: &mut Vec<String>) -> Result<Constants> {
                     warnings.push("<eps> (XSPH) is ignored, as DualSPHysics v5 ignores it".to_string());
                 }
             }
-            "b" | "massbound" | "massfluid" => {
-                if value_or_auto(&c)?.is_some() {
-                    return Err(c.err(format!(
-                        "<{}> with auto=\"false\": explicit values are not implemented; surfzone derives it",
-                        c.name()
-                    )));
+            // Tait's B = c0² ρ0 / γ: an explicit B sets the speed of sound.
+            "b" => k.b = value_or_auto(&c)?,
+            "massbound" | "massfluid" => {
+                if let Some(v) = value_or_auto(&c)? {
+                    k.masses.push((c.name().to_string(), v));
                 }
             }
             _ => {

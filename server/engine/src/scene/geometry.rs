@@ -36,7 +36,7 @@ pub struct Lattice {
     pub materials: Vec<Material>,
 }
 
-type Idx = [i64; 3];
+pub type Idx = [i64; 3];
 
 impl Lattice {
     /// The lattice of the clip box; refuses one of more than `max_nodes` (returns the count).
@@ -223,16 +223,22 @@ impl Lattice {
     /// the nodes closer than 0.6 dp to the triangle's plane and less than 0.6 dp outside each
     /// edge. All vertices on one node mark that node; a degenerate triangle marks nothing.
     pub fn draw_triangle(&mut self, a: DVec3, b: DVec3, c: DVec3, m: Option<Material>) {
+        for i in self.triangle_nodes(a, b, c) {
+            self.set(i, m);
+        }
+    }
+
+    /// The nodes [`Lattice::draw_triangle`] marks.
+    pub fn triangle_nodes(&self, a: DVec3, b: DVec3, c: DVec3) -> Vec<Idx> {
         let (ia, ib, ic) = (self.snap(a), self.snap(b), self.snap(c));
         if ia == ib && ib == ic {
-            self.set(ia, m);
-            return;
+            return vec![ia];
         }
         let (pa, pb, pc) = (self.position(ia), self.position(ib), self.position(ic));
         let plane = plane3(pa, pb, pc);
         let nn = plane.0.length();
         if nn == 0.0 {
-            return;
+            return Vec::new();
         }
         let thr = CTE_TRIANGLE * self.dp;
         // Edge planes pushed 0.6 dp outward: normal q = e × N, N the triangle normal.
@@ -242,7 +248,7 @@ impl Lattice {
             let q = (p2 - p1).cross(nrm);
             let ql = q.length();
             if ql == 0.0 {
-                return;
+                return Vec::new();
             }
             let o = q * (thr / ql);
             edges.push(plane3(p1 + o, p2 + o, p1 + nrm + o));
@@ -257,9 +263,113 @@ impl Lattice {
                 marks.push(i);
             }
         });
+        marks
+    }
+
+    /// A segment (GenCase's `drawline`, measured against GenCase 4): the nodes closer than 0.6 dp
+    /// to the segment between the snapped end points.
+    pub fn draw_segment(&mut self, a: DVec3, b: DVec3, m: Option<Material>) {
+        let (ia, ib) = (self.snap(a), self.snap(b));
+        let (pa, pb) = (self.position(ia), self.position(ib));
+        let thr = CTE_TRIANGLE * self.dp;
+        let lo = [0, 1, 2].map(|k| ia[k].min(ib[k]) - 1);
+        let hi = [0, 1, 2].map(|k| ia[k].max(ib[k]) + 1);
+        let ab = pb - pa;
+        let l2 = ab.length_squared();
+        let mut marks = Vec::new();
+        self.each_in(lo, hi, |i| {
+            let x = self.position(i);
+            let t = if l2 > 0.0 {
+                ((x - pa).dot(ab) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            if (x - (pa + t * ab)).length() < thr {
+                marks.push(i);
+            }
+        });
         for i in marks {
             self.set(i, m);
         }
+    }
+
+    /// Sets every node of the index box [lo, hi] whose position passes `keep`.
+    pub fn draw_where(&mut self, lo: Idx, hi: Idx, m: Option<Material>, keep: impl Fn(DVec3) -> bool) {
+        let mut marks = Vec::new();
+        self.each_in(lo, hi, |i| {
+            if keep(self.position(i)) {
+                marks.push(i);
+            }
+        });
+        for i in marks {
+            self.set(i, m);
+        }
+    }
+
+    /// The index box of the nodes around a world-space box, one node wider on each side.
+    pub fn index_bounds(&self, lo: DVec3, hi: DVec3) -> (Idx, Idx) {
+        let (a, b) = (self.snap(lo), self.snap(hi));
+        (
+            [0, 1, 2].map(|k| a[k].min(b[k]) - 1),
+            [0, 1, 2].map(|k| a[k].max(b[k]) + 1),
+        )
+    }
+
+    /// Flood fill from the snapped seed through face neighbours over the nodes holding what the
+    /// seed holds (`fillpoint`); returns the number of nodes changed. A seed on a node that
+    /// already holds `m`, or outside the lattice, changes nothing.
+    pub fn fill_from(&mut self, seed: DVec3, m: Material) -> usize {
+        let s = self.snap(seed);
+        let Some(slot) = self.slot(s) else { return 0 };
+        let target = self.labels[slot];
+        let l = self.label_of(Some(m));
+        if target == l {
+            return 0;
+        }
+        let mut stack = vec![s];
+        let mut filled = 0;
+        while let Some(i) = stack.pop() {
+            let Some(slot) = self.slot(i) else { continue };
+            if self.labels[slot] != target {
+                continue;
+            }
+            self.labels[slot] = l;
+            filled += 1;
+            for ax in 0..3 {
+                for d in [-1i64, 1] {
+                    let mut nb = i;
+                    nb[ax] += d;
+                    if self.slot(nb).is_some_and(|s| self.labels[s] == target) {
+                        stack.push(nb);
+                    }
+                }
+            }
+        }
+        filled
+    }
+
+    /// `redraw`: every node holding `from` (any material when `None`) in the index box gets `to`.
+    pub fn redraw(&mut self, from: Option<Material>, to: Option<Material>, lo: Idx, hi: Idx) -> usize {
+        let l = self.label_of(to);
+        let want = from.map(|f| self.label_of(Some(f)));
+        let mut n = 0;
+        let mut marks = Vec::new();
+        self.each_in(lo, hi, |i| marks.push(i));
+        for i in marks {
+            if let Some(s) = self.slot(i) {
+                let cur = self.labels[s];
+                if cur != 0 && want.is_none_or(|w| w == cur) {
+                    self.labels[s] = l;
+                    n += 1;
+                }
+            }
+        }
+        n
+    }
+
+    /// The whole lattice's index box.
+    pub fn all(&self) -> (Idx, Idx) {
+        ([0; 3], [0, 1, 2].map(|k| self.n[k] as i64 - 1))
     }
 
     /// Every occupied node as (index, material), in GenCase's order: x slowest, z fastest.
@@ -304,8 +414,24 @@ pub struct BoxFaces {
 }
 
 impl BoxFaces {
-    /// Parses `solid`, `all` or faces joined by `|`; returns the unknown word on error.
+    /// Parses `solid`, `all` or faces joined by `|`, where `^ face` takes a face away (GenCase's
+    /// `all ^ top`: every face but the top); returns the unknown word on error.
     pub fn parse(text: &str) -> Result<BoxFaces, String> {
+        let mut parts = text.split('^');
+        let mut f = Self::parse_union(parts.next().unwrap_or(""))?;
+        for minus in parts {
+            let m = Self::parse_union(minus)?;
+            f.bottom &= !m.bottom;
+            f.top &= !m.top;
+            f.left &= !m.left;
+            f.right &= !m.right;
+            f.front &= !m.front;
+            f.back &= !m.back;
+        }
+        Ok(f)
+    }
+
+    fn parse_union(text: &str) -> Result<BoxFaces, String> {
         let mut f = BoxFaces::default();
         for w in text.split('|').map(str::trim).filter(|w| !w.is_empty()) {
             match w.to_ascii_lowercase().as_str() {

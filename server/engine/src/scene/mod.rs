@@ -6,12 +6,17 @@
 mod casedef;
 mod commands;
 mod damping_xml;
+mod dsph_names;
+pub mod expr;
 mod gauges_xml;
 pub mod geometry;
 pub mod inout_xml;
+pub mod lenient;
 mod motion_xml;
 pub mod normals;
 pub mod params;
+mod processed;
+pub mod solitary_xml;
 pub mod wavepaddles_xml;
 pub mod xml;
 
@@ -51,6 +56,8 @@ pub struct Scene {
     pub domain_max: DVec3,
     /// Wavemakers (`<special><wavepaddles>`): what they make; their motion is in `motions`.
     pub wave_paddles: Vec<wavepaddles_xml::PaddleDef>,
+    /// Solitary-wave pistons (`<wavepaddles><piston_solitary>`); their motion is in `motions`.
+    pub solitary: Vec<solitary_xml::SolitaryDef>,
     /// Damping zones (`<special><damping>`), applied to the fluid after each step.
     pub damping: Vec<crate::zones::damping::DampingZone>,
     /// Open boundary zones (`<special><inout>`), if any.

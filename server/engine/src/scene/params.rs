@@ -164,9 +164,9 @@ const OFF_ONLY: &[OffOnly] = &[
     ("YPeriodicIncZ", |_| false, "periodic boundaries"),
     ("ZPeriodicIncX", |_| false, "periodic boundaries"),
     ("ZPeriodicIncY", |_| false, "periodic boundaries"),
-    ("XYPeriodic", |_| false, "periodic boundaries"),
-    ("XZPeriodic", |_| false, "periodic boundaries"),
-    ("YZPeriodic", |_| false, "periodic boundaries"),
+    ("XYPeriodic", |v| v == 0.0, "periodic boundaries"),
+    ("XZPeriodic", |v| v == 0.0, "periodic boundaries"),
+    ("YZPeriodic", |v| v == 0.0, "periodic boundaries"),
 ];
 
 /// Keys whose value does not change what surfzone computes (they tune features that are off, or
@@ -238,20 +238,33 @@ pub fn read_parameters(el: &El) -> Result<Parameters> {
         return Err(el.err("parameter TimeOut must be > 0"));
     }
     if p.no_penetration && (p.boundary != BoundaryMethod::Mdbc || p.slip_mode == SlipMode::Vel0) {
-        return Err(el.err(
-            "parameter NoPenetration 1 corrects mDBC2 walls only: it needs Boundary 2 with SlipMode 2 or 3 (DualSPHysics reads it only there)",
-        ));
+        el.warn(
+            "parameter NoPenetration 1 is ignored: it corrects mDBC2 walls only (Boundary 2 with SlipMode 2 or 3), and DualSPHysics reads it only there",
+        );
+        p.no_penetration = false;
+    }
+    if p.boundary == BoundaryMethod::Dbc && p.slip_mode != SlipMode::Vel0 {
+        el.warn("parameter SlipMode is ignored: it applies to mDBC walls (Boundary 2) only, as in DualSPHysics");
     }
     Ok(p)
 }
 
 fn read_parameter(c: &El, p: &mut Parameters) -> Result<()> {
     c.check_attrs(&["key", "value"])?;
-    let key = c.req_attr("key")?;
+    // A key written `#Name` is switched off (DualSPHysics's convention), never an expression.
+    let key = c
+        .raw_attr("key")
+        .ok_or_else(|| c.err("<parameter>: missing required attribute 'key'"))?;
     if key.starts_with('#') {
         return Ok(()); // disabled, as in DualSPHysics
     }
     let raw = c.req_attr("value")?;
+    if raw.trim().is_empty() {
+        c.warn(format!(
+            "parameter {key} has an empty value: its default is used, as DualSPHysics does"
+        ));
+        return Ok(());
+    }
     let num = || -> Result<f64> {
         parse_f64(raw).ok_or_else(|| {
             c.attr_err(

@@ -63,7 +63,7 @@ const AWAS_CHILDREN: &[&str] = &[
 ];
 
 /// Wavemakers and options of DualSPHysics that surfzone does not have yet: refused by name.
-const UNIMPLEMENTED: &[&str] = &["piston_solitary", "piston_focused"];
+const UNIMPLEMENTED: &[&str] = &["piston_focused"];
 const KINDS: &[&str] = &["piston", "piston_spectrum", "flap", "flap_spectrum"];
 const OPTIONS_UNIMPLEMENTED: &[&str] = &["usefiledata"];
 /// The seed's spellings of DualSPHysics names (docs/scenes.md): accepted with a warning.
@@ -84,15 +84,26 @@ fn required<'a>(el: &El<'a>, name: &str) -> Result<(f64, El<'a>)> {
 }
 
 /// Reads the wavemakers; `g` is |gravity|.
-pub fn read_wavepaddles<'a>(el: &El<'a>, g: f64, dp: f64, two_d: bool) -> Result<Vec<(PaddleDef, El<'a>)>> {
+/// The wavemakers of `<wavepaddles>`: pistons and flaps, and solitary-wave pistons.
+pub type Wavemakers<'a> = (
+    Vec<(PaddleDef, El<'a>)>,
+    Vec<(super::solitary_xml::SolitaryDef, El<'a>)>,
+);
+
+pub fn read_wavepaddles<'a>(el: &El<'a>, g: f64, dp: f64, two_d: bool) -> Result<Wavemakers<'a>> {
     el.check_attrs(&[])?;
     let mut out = Vec::new();
+    let mut solitary = Vec::new();
     for c in el.children()? {
         let name = c.name();
+        if name == "piston_solitary" {
+            solitary.push((super::solitary_xml::read_solitary(&c, g, two_d)?, c));
+            continue;
+        }
         if UNIMPLEMENTED.contains(&name) {
             return Err(c.err(format!(
                 "<wavepaddles><{name}> is a DualSPHysics wavemaker surfzone does not implement yet \
-                 (implemented: piston, piston_spectrum, flap, flap_spectrum)"
+                 (implemented: piston, piston_spectrum, flap, flap_spectrum, piston_solitary)"
             )));
         }
         if !KINDS.contains(&name) {
@@ -101,7 +112,7 @@ pub fn read_wavepaddles<'a>(el: &El<'a>, g: f64, dp: f64, two_d: bool) -> Result
         let def = read_piston(&c, g, dp, two_d, name.ends_with("_spectrum"), name.starts_with("flap"))?;
         out.push((def, c));
     }
-    Ok(out)
+    Ok((out, solitary))
 }
 
 /// A number that must be > 0 and finite; `default` when the element is absent (None: required).
@@ -158,6 +169,21 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool, is_flap: b
         };
         if OPTIONS_UNIMPLEMENTED.contains(&n) {
             return Err(c.err(format!("<{tag}><{n}> is not implemented yet")));
+        }
+        // v4's elevated piston: 0 (the default) leaves it off.
+        if n == "fixeddepth" {
+            c.check_attrs(&["value"])?;
+            let v = c.f64("value")?;
+            if v != 0.0 {
+                return Err(c.attr_err(
+                    "value",
+                    format!("<{tag}><fixeddepth value=\"{v}\">: an elevated piston is a DualSPHysics feature surfzone does not implement yet"),
+                ));
+            }
+            c.warn(format!(
+                "<{tag}><fixeddepth value=\"0\">: DualSPHysics 4's elevated piston, left off"
+            ));
+            continue;
         }
         if !allowed.contains(&n) {
             return Err(unknown_element(&c, el, &allowed));
@@ -305,10 +331,20 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool, is_flap: b
         };
         match c.name() {
             "savemotion" => {
-                c.check_attrs(&["time", "timedt", "xpos", "zpos"])?;
+                // `periods` and `periodsteps` (_FmtXML_WavePaddles.xml) give the span and the
+                // step in wave periods: time = periods T, timedt = T / periodsteps.
+                c.check_attrs(&["time", "timedt", "xpos", "zpos", "periods", "periodsteps"])?;
+                let time = match positive_opt("periods")? {
+                    Some(n) => Some(n * period),
+                    None => positive_opt("time")?,
+                };
+                let dt = match positive_opt("periodsteps")? {
+                    Some(n) => Some(period / n),
+                    None => positive_opt("timedt")?,
+                };
                 save_motion.push(SaveMotion {
-                    time: positive_opt("time")?,
-                    dt: positive_opt("timedt")?,
+                    time,
+                    dt,
                     xpos: opt("xpos")?.unwrap_or(0.0),
                     zpos: opt("zpos")?.unwrap_or(0.0),
                 });

@@ -1,7 +1,8 @@
 //! Wavemakers: a boundary mk driven as a piston or a flap to make a regular wave or an irregular
-//! sea (`paddle`), with active absorption at the paddle (`awas`). Their motion is carried out by
+//! sea (`paddle`), with active absorption at the paddle (`awas`), or solitary waves (`solitary`). Their motion is carried out by
 //! `motion` (the bodies' timelines); the wave theories they follow are in `waves`.
 
 pub mod awas;
 pub mod paddle;
+pub mod solitary;
 pub mod stroke;

@@ -182,7 +182,7 @@ impl GpuSimulation {
             let applied = body.applied();
             for k in 0..samples {
                 let t = self.time + k as f64 * tau;
-                // A flap's samples carry its angle still to turn and its angular velocity.
+                // A turning body's samples carry its angle still to turn and its angular velocity.
                 let (d, v) = match body.angle_at(t) {
                     Some((theta, omega)) => (
                         Vec3::new((theta - body.applied_angle()) as f32, 0.0, 0.0),
@@ -199,13 +199,13 @@ impl GpuSimulation {
                 });
             }
         }
-        // Then two entries per body: a flap's hinge point (relative to the grid origin; w 1)
+        // Then two entries per body: a turning body's axis point (relative to the grid origin; w 1)
         // and axis, or zeros (w 0) for a translating body.
         for body in &self.motions {
-            match &body.flap {
-                Some(f) => {
-                    let p = (f.point - self.grid.origin).as_vec3();
-                    let a = f.axis.as_vec3();
+            match body.rotation_axis() {
+                Some((point, axis)) => {
+                    let p = (point - self.grid.origin).as_vec3();
+                    let a = axis.as_vec3();
                     table.push(Motion {
                         delta: [p.x, p.y, p.z, 1.0],
                         vel: [0.0; 4],

@@ -43,13 +43,13 @@ impl CouplingService {
 }
 
 /// The files sent with a scene, as the scene reader asks for them by name.
-pub fn file_resolver(files: &[pb::DataFile]) -> impl Fn(&str) -> Result<String, String> + '_ {
+pub fn file_resolver(files: &[pb::DataFile]) -> impl Fn(&str) -> Result<Vec<u8>, String> + '_ {
     move |name: &str| {
         let f = files
             .iter()
             .find(|f| f.name == name)
             .ok_or_else(|| format!("the file {name} was not sent with the scene"))?;
-        String::from_utf8(f.content.clone()).map_err(|_| format!("{name}: not UTF-8 text"))
+        Ok(f.content.clone())
     }
 }
 

@@ -31,8 +31,14 @@ use glam::DVec3;
 mod velocity;
 use velocity::{read_velocity, read_zsurf};
 
-/// Reads a data file a scene names (relative to the scene), for the reader.
-pub type DataFiles<'f> = &'f dyn Fn(&str) -> std::result::Result<String, String>;
+/// Reads a data file a scene names (relative to the scene), for the reader: its bytes (text
+/// series, or meshes that may be binary).
+pub type DataFiles<'f> = &'f dyn Fn(&str) -> std::result::Result<Vec<u8>, String>;
+
+/// A data file as text.
+pub(crate) fn text_file(files: DataFiles, name: &str) -> std::result::Result<String, String> {
+    String::from_utf8(files(name)?).map_err(|_| "not UTF-8 text".to_string())
+}
 
 /// The zones, and the determinant limit of the extrapolation.
 #[derive(Debug, Clone, PartialEq)]

@@ -68,7 +68,8 @@ fn check_times<T>(c: &El, samples: &[(f64, T)]) -> Result<()> {
 fn read_csv(c: &El, files: DataFiles, columns: usize, what: &str) -> Result<Vec<Vec<f64>>> {
     c.check_attrs(&["file"])?;
     let name = c.req_attr("file")?;
-    let text = files(name).map_err(|e| c.attr_err("file", format!("<{}> file \"{name}\": {e}", c.name())))?;
+    let text = super::text_file(files, name)
+        .map_err(|e| c.attr_err("file", format!("<{}> file \"{name}\": {e}", c.name())))?;
     let mut rows = Vec::new();
     for (k, line) in text.lines().enumerate() {
         let line = line.trim();
@@ -362,7 +363,8 @@ fn read_grid(v: &El, files: DataFiles) -> Result<CoupledInput> {
     let c = v.req_child("gridveldata")?;
     c.check_attrs(&["file"])?;
     let name = c.req_attr("file")?;
-    let text = files(name).map_err(|e| c.attr_err("file", format!("<gridveldata> file \"{name}\": {e}")))?;
+    let text =
+        super::text_file(files, name).map_err(|e| c.attr_err("file", format!("<gridveldata> file \"{name}\": {e}")))?;
     let (x0, z0) = match v.child("gridposzero")? {
         None => (0.0, 0.0),
         Some(p) => {

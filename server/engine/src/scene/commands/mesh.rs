@@ -1,0 +1,151 @@
+//! `drawfilestl`: a structure or a bathymetry from an STL mesh (ASCII or binary, read with the
+//! `stl_io` crate), drawn as GenCase draws it.
+//!
+//! Measured against GenCase 4: every triangle is drawn by the triangle rule (the nodes within
+//! 0.6 dp of it) whatever the draw mode, so a closed mesh gives its surface; the mesh's own
+//! transform maps a vertex p to `drawmove + Rz Ry Rx (drawscale · p)`, the rotations
+//! right-handed by `angx`, `angy`, `angz` degrees, x first; the current matrix (`move`,
+//! `rotate`…) then applies as to any shape. GenCase 4 ignores `drawcenter` (accepted with a
+//! warning). `autofill="true"` (GenCase 5) also fills the nodes inside the closed mesh, found by
+//! the parity of a ray's crossings along +x.
+
+use super::DrawState;
+use crate::scene::geometry::{Lattice, Material};
+use crate::scene::xml::{El, Result};
+use glam::{DAffine3, DQuat, DVec3, EulerRot};
+
+pub(super) fn draw_stl(c: &El, lat: &mut Lattice, st: &DrawState, m: Option<Material>) -> Result<()> {
+    c.check_attrs(&["file", "autofill", "advanced", "reverse"])?;
+    c.check_children(&[
+        "drawmove",
+        "drawrotate",
+        "drawscale",
+        "drawcenter",
+        "depth",
+        "clipdomain",
+        "layers",
+    ])?;
+    if c.opt_bool("advanced")?.unwrap_or(false) || c.child("depth")?.is_some() {
+        c.soft(c.err(
+            "<drawfilestl advanced=\"true\"> (GenCase 5's mesh drawing by depth) is a DualSPHysics feature surfzone does not implement yet",
+        ));
+    }
+    if c.child("clipdomain")?.is_some() {
+        c.soft(c.err("<drawfilestl><clipdomain> is a DualSPHysics feature surfzone does not implement yet"));
+    }
+    if c.child("drawcenter")?.is_some() {
+        c.warn("<drawcenter> is ignored, as GenCase 4 ignores it");
+    }
+    let name = c.req_attr("file")?;
+    let bytes = (st.files)(name).map_err(|e| c.attr_err("file", format!("<drawfilestl> file \"{name}\": {e}")))?;
+    let mut cursor = std::io::Cursor::new(bytes);
+    let reader = stl_io::create_stl_reader(&mut cursor)
+        .map_err(|e| c.attr_err("file", format!("<drawfilestl> file \"{name}\": not an STL mesh ({e})")))?;
+    let mut tris = Vec::new();
+    for t in reader {
+        let t = t.map_err(|e| c.attr_err("file", format!("<drawfilestl> file \"{name}\": {e}")))?;
+        tris.push(t.vertices.map(|v| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64)));
+    }
+    if tris.is_empty() {
+        return Err(c.attr_err("file", format!("<drawfilestl> file \"{name}\" holds no triangles")));
+    }
+    let own = own_transform(c)?;
+    let world = |p: DVec3| st.tp(own.transform_point3(p));
+    let tris: Vec<[DVec3; 3]> = tris.iter().map(|t| t.map(world)).collect();
+    for t in &tris {
+        lat.draw_triangle(t[0], t[1], t[2], m);
+    }
+    if c.opt_bool("autofill")?.unwrap_or(false) {
+        fill_inside(lat, &tris, m);
+    }
+    Ok(())
+}
+
+/// `drawmove`, `drawrotate`, `drawscale` as one transform: scale, then rotate (x, y, z), then move.
+fn own_transform(c: &El) -> Result<DAffine3> {
+    let mut mv = DVec3::ZERO;
+    let mut scale = DVec3::ONE;
+    let mut ang = DVec3::ZERO;
+    for k in c.children()? {
+        match k.name() {
+            "drawmove" => mv = k.xyz()?,
+            "drawscale" => scale = k.xyz()?,
+            "drawrotate" => {
+                k.check_attrs(&["angx", "angy", "angz", "anglesunits"])?;
+                ang = DVec3::new(
+                    k.opt_f64("angx")?.unwrap_or(0.0),
+                    k.opt_f64("angy")?.unwrap_or(0.0),
+                    k.opt_f64("angz")?.unwrap_or(0.0),
+                );
+                if k.attr("anglesunits") == Some("radians") {
+                    ang = ang.map(f64::to_degrees);
+                }
+            }
+            _ => {}
+        }
+    }
+    let q = DQuat::from_euler(
+        EulerRot::ZYX,
+        ang.z.to_radians(),
+        ang.y.to_radians(),
+        ang.x.to_radians(),
+    );
+    Ok(DAffine3::from_scale_rotation_translation(scale, q, mv))
+}
+
+/// Sets the empty-or-any nodes strictly inside a closed mesh: a node is inside when a ray from
+/// it along +x crosses the mesh an odd number of times.
+fn fill_inside(lat: &mut Lattice, tris: &[[DVec3; 3]], m: Option<Material>) {
+    let (mut lo, mut hi) = (tris[0][0], tris[0][0]);
+    for t in tris {
+        for v in t {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
+        }
+    }
+    let (ilo, ihi) = lat.index_bounds(lo, hi);
+    let surface: std::collections::HashSet<[i64; 3]> =
+        tris.iter().flat_map(|t| lat.triangle_nodes(t[0], t[1], t[2])).collect();
+    let mut inside = Vec::new();
+    for k in ilo[2]..=ihi[2] {
+        for j in ilo[1]..=ihi[1] {
+            for i in ilo[0]..=ihi[0] {
+                let idx = [i, j, k];
+                if surface.contains(&idx) || lat.slot(idx).is_none() {
+                    continue;
+                }
+                let x = lat.position(idx);
+                let crossings = tris.iter().filter(|t| ray_crosses(x, t)).count();
+                if crossings % 2 == 1 {
+                    inside.push(idx);
+                }
+            }
+        }
+    }
+    for i in inside {
+        lat.set(i, m);
+    }
+}
+
+/// Whether the ray from `o` along +x crosses triangle `t` (Möller–Trumbore, the ray nudged off
+/// the lattice's planes so it does not run along shared edges).
+fn ray_crosses(o: DVec3, t: &[DVec3; 3]) -> bool {
+    let d = DVec3::new(1.0, 1.3e-7, 2.9e-7).normalize();
+    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-14 {
+        return false;
+    }
+    let s = o - t[0];
+    let u = s.dot(p) / det;
+    if !(0.0..=1.0).contains(&u) {
+        return false;
+    }
+    let q = s.cross(e1);
+    let v = d.dot(q) / det;
+    if v < 0.0 || u + v > 1.0 {
+        return false;
+    }
+    e2.dot(q) / det > 0.0
+}

@@ -1,0 +1,580 @@
+//! DualSPHysics's case files as users have them: what TinyXML and GenCase accept, every problem
+//! in one reading, GenCase's variables and expressions, and GenCase's geometry commands with the
+//! particle counts GenCase 4 (DualSPHysics 4.2's, commit cc3956a) gives on the same commands.
+//! The scenes are our own; `cargo run --release -p surfzone-validation --example gencase_parity
+//! -- GENCASE4` reruns the counts against the binary.
+
+use surfzone_engine::Scene;
+
+/// A 2D case at dp 0.05 over [-0.5, 2] × [-0.5, 1.5] with `commands` and one fluid particle at
+/// (1.9, 1.4) (a case needs fluid), and `execution` extra inside <execution>.
+fn case_with(commands: &str, execution: &str) -> String {
+    format!(
+        r##"<?xml version="1.0" encoding="UTF-8" ?>
+<case>
+  <casedef>
+    <constantsdef>
+      <lattice bound="1" fluid="1" />
+      <gravity x="0" y="0" z="-9.81" />
+      <rhop0 value="1000" />
+      <hswl value="0.5" auto="false" />
+      <gamma value="7" />
+      <speedsystem value="0" auto="true" />
+      <coefsound value="20" />
+      <speedsound value="0" auto="true" />
+      <coefh value="1.2" />
+      <cflnumber value="0.2" />
+    </constantsdef>
+    <mkconfig boundcount="240" fluidcount="9" />
+    <geometry>
+      <definition dp="0.05">
+        <pointmin x="-0.5" y="0" z="-0.5" />
+        <pointmax x="2" y="0" z="1.5" />
+      </definition>
+      <commands>
+        <mainlist>
+{commands}
+          <matrixreset />
+          <setmkfluid mk="0" />
+          <drawpoint x="1.9" y="0" z="1.4" />
+        </mainlist>
+      </commands>
+    </geometry>
+  </casedef>
+  <execution>
+{execution}
+    <parameters>
+      <parameter key="TimeMax" value="0.1" />
+      <parameter key="TimeOut" value="0.05" />
+    </parameters>
+  </execution>
+</case>
+"##
+    )
+}
+
+fn case(commands: &str) -> String {
+    case_with(commands, "")
+}
+
+fn scene(xml: &str) -> Scene {
+    match Scene::from_xml(xml, "case.xml") {
+        Ok(s) => s,
+        Err(e) => panic!("the scene should read:\n{e}"),
+    }
+}
+
+fn err(xml: &str) -> String {
+    match Scene::from_xml(xml, "case.xml") {
+        Ok(_) => panic!("the scene should be refused"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// Particles of output mk `mk` (fluid mkfluid k is k + 1, boundary mkbound k is k + 10 here).
+fn count_mk(s: &Scene, mk: u16) -> usize {
+    (0..s.particles.len()).filter(|&i| s.particles.mk[i] == mk).count()
+}
+
+fn bound_count(commands: &str) -> usize {
+    let s = scene(&case(commands));
+    assert_eq!(s.n_fluid(), 1, "the fluid particle is drawn");
+    s.n_boundary()
+}
+
+const TANK: &str = r##"<setdrawmode mode="full" /><setmkbound mk="0" />
+<drawbox><boxfill>bottom | left | right</boxfill><point x="0" y="-1" z="0" /><size x="1" y="2" z="0.6" /></drawbox>"##;
+
+const PROFILE: [(f64, f64); 4] = [(-0.2, 0.0), (0.8, 0.0), (1.0, 0.4), (1.0, 0.45)];
+
+fn profile_at(y: f64) -> String {
+    PROFILE
+        .iter()
+        .map(|(x, z)| format!(r##"<point x="{x}" y="{y}" z="{z}" />"##))
+        .collect()
+}
+
+// ---- 1. What TinyXML and GenCase accept ----
+
+#[test]
+fn gencase_metadata_and_tinyxml_leniency_are_accepted_with_warnings() {
+    let xml = case(&format!("<!-- the tank -- and its walls -->\n{TANK}"))
+        .replace("<?xml version=\"1.0\" encoding=\"UTF-8\" ?>", "<!-- written by hand -->\n<?xml version=\"1.0\" encoding=\"UTF-8\" ?>")
+        .replace("<case>", r##"<case app="GenCase v5.4.354.01 (07-04-2025)" date="08-04-2025 01:58:27">"##)
+        .replace(
+            r##"<mkconfig boundcount="240" fluidcount="9" />"##,
+            r##"<mkconfig boundcount="240" fluidcount="9"><mkorientfluid mk="0" orient="Xyz" /><mkorientbound mk="0" orient="Xyz" /></mkconfig>"##,
+        )
+        .replace(r##"<rhop0 value="1000" />"##, r##"<rhop0 value="1000" cmt="water, a &lt; in a comment attribute is fine" />"##)
+        .replace(
+            r##"<parameter key="TimeMax" value="0.1" />"##,
+            r##"<parameter key="TimeMax" value="0.1" comment="TimeMax < 1 s" />"##,
+        );
+    let s = scene(&xml);
+    assert_eq!(s.n_boundary(), 45);
+    let w = s.warnings.join("\n");
+    assert!(w.contains("'--' inside a comment"), "{w}");
+    assert!(w.contains("declaration is not the first thing"), "{w}");
+    assert!(w.contains("'<' inside a quoted attribute value"), "{w}");
+}
+
+#[test]
+fn every_independent_problem_is_reported_at_once_with_its_line() {
+    let xml = case_with(
+        &format!(
+            r##"{TANK}<drawbox zz="1"><boxfill>solid</boxfill><point x="0" y="0" z="0" /><size x="0.1" y="0" z="0.1" /></drawbox>
+<drawellipsoid radius="1"><point x="0" y="0" z="0" /></drawellipsoid>"##
+        ),
+        r##"<special><relaxationzones /></special>"##,
+    );
+    let e = err(&xml);
+    let lines: Vec<&str> = e.lines().collect();
+    assert_eq!(lines.len(), 3, "{e}");
+    assert!(lines[0].contains("unknown attribute 'zz'"), "{e}");
+    assert!(
+        lines[1]
+            .contains("<drawellipsoid> inside <mainlist> is a DualSPHysics feature surfzone does not implement yet")
+            && !lines[1].contains("did you mean"),
+        "{e}"
+    );
+    assert!(
+        lines[2].contains("<special><relaxationzones> is a DualSPHysics feature"),
+        "{e}"
+    );
+    for l in lines {
+        assert!(l.starts_with("case.xml:"), "{l}");
+    }
+}
+
+#[test]
+fn a_typo_still_names_the_closest_key_and_values_stay_checked() {
+    let e = err(&case_with("", "").replace(r##"key="TimeOut""##, r##"key="TimeOutt""##));
+    assert!(
+        e.contains("unknown parameter key 'TimeOutt'") && e.contains("did you mean TimeOut?"),
+        "{e}"
+    );
+    let e = err(&case(
+        r##"<setmkbound mk="0" /><drawbox><boxfil>solid</boxfil></drawbox>"##,
+    ));
+    assert!(e.contains("did you mean <boxfill>"), "{e}");
+}
+
+#[test]
+fn parameters_dualsphysics_reads_leniently_are_warnings() {
+    let params = r##"<parameter key="Visco" value="" />
+      <parameter key="Shifting" value="3" /><parameter key="ShiftTFS" value="2.5" />
+      <parameter key="NoPenetration" value="1" /><parameter key="SlipMode" value="2" />
+      <parameter key="XZPeriodic" value="0" />
+      <parameter key="TimeMax""##;
+    let s = scene(&case(TANK).replace(r##"<parameter key="TimeMax""##, params));
+    let w = s.warnings.join("\n");
+    assert!(w.contains("parameter Visco has an empty value"), "{w}");
+    assert!(w.contains("ShiftTFS 2.5 is not below 2"), "{w}");
+    assert!(w.contains("NoPenetration 1 is ignored"), "{w}");
+    assert!(w.contains("SlipMode is ignored"), "{w}");
+    assert!(!s.params.no_penetration);
+    assert_eq!(s.params.shift_tfs, 2.5);
+}
+
+#[test]
+fn a_gencase_processed_case_is_rebuilt_and_its_counts_checked() {
+    // GenCase 4 on this tank (45 boundary particles of mkbound 0, mk 10; 1 fluid of mk 1).
+    let particles = r##"<particles np="46" nb="45" nbf="45" mkboundfirst="10" mkfluidfirst="1">
+        <fixed mkbound="0" mk="10" begin="0" count="45" />
+        <fluid mkfluid="0" mk="1" begin="45" count="1" />
+      </particles>
+      <constants><dp value="0.05" /></constants>
+      <vtkout mkboundfirst="10" mkfluidfirst="1" />"##;
+    scene(&case_with(TANK, particles));
+    let wrong = particles
+        .replace(r##"count="45""##, r##"count="44""##)
+        .replace(r##"np="46""##, r##"np="47""##);
+    let e = err(&case_with(TANK, &wrong));
+    assert!(
+        e.contains("<particles np=\"47\">: GenCase made 47 particles, surfzone builds 46"),
+        "{e}"
+    );
+    assert!(
+        e.contains("GenCase made 44 particles of mkbound 0, surfzone builds 45"),
+        "{e}"
+    );
+}
+
+// ---- 3. GenCase's language ----
+
+#[test]
+fn variables_and_expressions_build_the_same_tank() {
+    let with_vars = r##"<newvarcte L="1" H="L*0.6" _rem="tank" />
+<newvar x0="0" />
+<setvar X0="x0" />
+<setdrawmode mode="full" /><setmkbound mk="0" />
+<drawbox><boxfill>bottom | left | right</boxfill><point x="#X0" y="-1" z="#eval(h>0.5, 0, 1)" /><size x="#l" y="2" z="#H" /></drawbox>
+<setmkbound mk="1" if="#H<0.5" />
+<drawpoint x="1.5" y="0" z="1" if="L @@ H>1" />"##;
+    assert_eq!(bound_count(with_vars), 45);
+    // <predefinition> feeds values everywhere, execution included.
+    let xml = case_with(TANK, "")
+        .replace(
+            "<definition dp=\"0.05\">",
+            "<predefinition><newvarcte tmax=\"0.2\" /></predefinition><definition dp=\"0.05\">",
+        )
+        .replace(
+            r##"key="TimeMax" value="0.1""##,
+            r##"key="TimeMax" value="#tmax*Dp*10""##,
+        );
+    assert!((scene(&xml).params.time_max - 0.1).abs() < 1e-12);
+}
+
+#[test]
+fn expression_errors_are_named_as_gencase_expressions() {
+    let e = err(&case(
+        r##"<newvar L="1" /><setmkbound mk="0" /><drawpoint x="#LL*2" y="0" z="0" />"##,
+    ));
+    assert!(
+        e.contains("GenCase expression: no variable 'LL' (did you mean 'l'?)"),
+        "{e}"
+    );
+    let e = err(&case(r##"<newvarcte L="1" /><setvar L="2" />"##));
+    assert!(e.contains("'l' is a constant"), "{e}");
+    let e = err(&case(r##"<newvar a="1" /><abort if="a>0" text="a is #a#" />"##));
+    assert!(e.contains("<abort>: a is 1"), "{e}");
+}
+
+#[test]
+fn lists_run_with_times_from_expressions_and_resetdraw_resets() {
+    let list = r##"<list name="post"><drawpoint x="0.1" y="0" z="1" /><move x="0.1" y="0" z="0" /></list>"##;
+    let xml = case(
+        r##"<newvar n="3" /><setmkbound mk="0" /><runlist name="post" times="#n" />
+<resetdraw /><setmkbound mk="0" /><drawpoint x="0.1" y="0" z="1.2" />"##,
+    )
+    .replace("<mainlist>", &format!("{list}<mainlist>"));
+    assert_eq!(scene(&xml).n_boundary(), 4);
+}
+
+// ---- 4. GenCase's geometry, against GenCase 4's counts on the same commands ----
+
+#[test]
+fn lines_and_points_equal_gencase4() {
+    let line =
+        r##"<setmkbound mk="0" /><drawline><point x="0" y="0" z="0" /><point x="1" y="0" z="0.37" /></drawline>"##;
+    assert_eq!(bound_count(line), 26);
+    let polyline = r##"<setmkbound mk="0" /><setlinebegin x="0" y="0" z="0" /><drawlineto x="0.5" y="0" z="0.2" /><drawlineto x="1.2" y="0" z="0.25" />"##;
+    assert_eq!(bound_count(polyline), 32);
+    let scaled = r##"<setmkbound mk="0" /><scale x="2" y="1" z="0.5" /><drawline><point x="0" y="0" z="0" /><point x="0.5" y="0" z="1" /></drawline>"##;
+    assert_eq!(bound_count(scaled), 31);
+}
+
+#[test]
+fn prism_masks_and_beaches_equal_gencase4() {
+    let list = format!(
+        r##"<setdrawmode mode="full" /><setmkbound mk="0" /><drawprism mask="1 | 2 | 6">{}{}</drawprism>"##,
+        profile_at(-1.0),
+        profile_at(1.0)
+    );
+    assert_eq!(bound_count(&list), 34);
+    // One number is a bit mask: 35 = faces 1, 2 and 6.
+    assert_eq!(bound_count(&list.replace("1 | 2 | 6", "35")), 34);
+    let beach = format!(
+        r##"<setdrawmode mode="full" /><setmkbound mk="0" /><drawbeach mask="1|2|6">{}</drawbeach>"##,
+        profile_at(1.0)
+    );
+    assert_eq!(bound_count(&beach), 34);
+    let quadri = r##"<setdrawmode mode="full" /><setmkbound mk="0" /><drawquadri><point x="0" y="-1" z="0" /><point x="1" y="-1" z="0.3" /><point x="1" y="1" z="0.3" /><point x="0" y="1" z="0" /></drawquadri>"##;
+    assert_eq!(bound_count(quadri), 27);
+}
+
+#[test]
+fn turned_boxes_equal_gencase4() {
+    let turned = |fill: &str| {
+        format!(
+            r##"<setdrawmode mode="full" /><setmkbound mk="0" /><move x="0.3" y="0" z="0.1" /><rotate ang="30" x="0" y="1" z="0" />
+<drawbox><boxfill>{fill}</boxfill><point x="0" y="-1" z="0" /><size x="1" y="2" z="0.6" /></drawbox>"##
+        )
+    };
+    assert_eq!(bound_count(&turned("bottom | left | right")), 52);
+    assert_eq!(bound_count(&turned("solid")), 268);
+}
+
+#[test]
+fn fills_and_redraws_equal_gencase4() {
+    let fill = format!(
+        r##"{TANK}<setmkfluid mk="1" /><fillpoint x="0.5" y="0" z="0.3"><modefill>void</modefill></fillpoint>"##
+    );
+    let s = scene(&case(&fill));
+    assert_eq!((count_mk(&s, 2), s.n_boundary()), (1954, 45));
+    let redraw = format!(r##"{TANK}<setmkbound mk="1" /><redraw mkbound="0" />"##);
+    let s = scene(&case(&redraw));
+    assert_eq!((count_mk(&s, 10), count_mk(&s, 11)), (0, 45));
+}
+
+#[test]
+fn box_layers_thicken_the_walls_outward() {
+    // DualSPHysics 5's <layers>: the box drawn again vdp·dp further out (GenCase 4 has none).
+    let one = bound_count(TANK);
+    let three = bound_count(&TANK.replace("<point x=\"0\"", "<layers vdp=\"0,1,2\" /><point x=\"0\""));
+    // Each outer copy of the open box is longer by 2 dp along the bottom and by 2 dp (one below,
+    // one above) up each side: 45, 51, 57 nodes.
+    assert_eq!(one, 45);
+    assert_eq!(three, 45 + (45 + 6) + (45 + 12));
+}
+
+#[test]
+fn spheres_and_cylinders_hold_their_volume() {
+    // Exact surfaces and interiors (GenCase 4 draws triangulated ones; docs/scenes.md): the
+    // interior nodes of a solid disc of radius 0.5 at dp 0.05 number π r²/dp² within the
+    // lattice's discreteness (one ring of nodes, 2π r/dp).
+    let disc = r##"<setdrawmode mode="solid" /><setmkbound mk="0" /><drawcylinder radius="0.5"><point x="0.7" y="-1" z="0.6" /><point x="0.7" y="1" z="0.6" /></drawcylinder>"##;
+    let n = bound_count(disc) as f64;
+    let area = std::f64::consts::PI * 100.0;
+    assert!((n - area).abs() < 2.0 * std::f64::consts::PI * 10.0, "{n} vs {area}");
+    let ring = bound_count(&disc.replace("solid", "face").replace(
+        r##"<drawcylinder radius="0.5""##,
+        r##"<drawcylinder radius="0.5" mask="3""##,
+    ));
+    assert!(
+        (ring as f64 - 2.0 * std::f64::consts::PI * 10.0).abs() < 15.0,
+        "ring {ring}"
+    );
+    let sphere = r##"<setdrawmode mode="solid" /><setmkbound mk="0" /><drawsphere radius="0.5"><point x="0.7" y="0" z="0.6" /></drawsphere>"##;
+    assert_eq!(bound_count(sphere), n as usize, "a sphere's y = 0 slice is the disc");
+}
+
+/// A 3D case at dp 0.1 over [-2, 3]³ (as the GenCase 4 runs), reading `mesh.stl` from `stl`.
+fn scene_3d_with_mesh(commands: &str, stl: &str) -> Scene {
+    let xml = case(commands)
+        .replace(
+            r#"<pointmin x="-0.5" y="0" z="-0.5" />"#,
+            r#"<pointmin x="-2" y="-2" z="-2" />"#,
+        )
+        .replace(
+            r#"<pointmax x="2" y="0" z="1.5" />"#,
+            r#"<pointmax x="3" y="3" z="3" />"#,
+        )
+        .replace(r#"<definition dp="0.05">"#, r#"<definition dp="0.1">"#);
+    let files = |name: &str| -> Result<Vec<u8>, String> {
+        if name == "mesh.stl" {
+            Ok(stl.as_bytes().to_vec())
+        } else {
+            Err(format!("no file {name}"))
+        }
+    };
+    match Scene::from_xml_with_files(&xml, "case.xml", &files) {
+        Ok(s) => s,
+        Err(e) => panic!("the scene should read:\n{e}"),
+    }
+}
+
+fn ascii_stl(tris: &[[[f64; 3]; 3]]) -> String {
+    let mut s = String::from("solid test\n");
+    for t in tris {
+        s += "facet normal 0 0 0\nouter loop\n";
+        for v in t {
+            s += &format!("vertex {} {} {}\n", v[0], v[1], v[2]);
+        }
+        s += "endloop\nendfacet\n";
+    }
+    s + "endsolid test\n"
+}
+
+/// The unit-half cube [0, 0.5]³ as 12 triangles.
+fn cube_stl() -> String {
+    let v = |i: usize| {
+        [
+            0.5 * (i & 1) as f64,
+            0.5 * ((i >> 1) & 1) as f64,
+            0.5 * ((i >> 2) & 1) as f64,
+        ]
+    };
+    let quads = [
+        [0, 2, 6, 4],
+        [1, 3, 7, 5],
+        [0, 1, 5, 4],
+        [2, 3, 7, 6],
+        [0, 1, 3, 2],
+        [4, 5, 7, 6],
+    ];
+    let tris: Vec<[[f64; 3]; 3]> = quads
+        .iter()
+        .flat_map(|q| [[v(q[0]), v(q[1]), v(q[2])], [v(q[0]), v(q[2]), v(q[3])]])
+        .collect();
+    ascii_stl(&tris)
+}
+
+#[test]
+fn stl_meshes_equal_gencase4() {
+    // GenCase 4: a closed cube mesh draws its surface, 6³ − 4³ = 152 nodes, in every draw mode;
+    // autofill (GenCase 5) adds the 4³ inside.
+    for mode in ["full", "face", "solid"] {
+        let s = scene_3d_with_mesh(
+            &format!(r#"<setdrawmode mode="{mode}" /><setmkbound mk="0" /><drawfilestl file="mesh.stl" />"#),
+            &cube_stl(),
+        );
+        assert_eq!(s.n_boundary(), 152, "mode {mode}");
+    }
+    let s = scene_3d_with_mesh(
+        r#"<setmkbound mk="0" /><drawfilestl file="mesh.stl" autofill="true" />"#,
+        &cube_stl(),
+    );
+    assert_eq!(s.n_boundary(), 216);
+    // The mesh's own transform, then the current matrix (GenCase 4 puts a tiny triangle at
+    // (0.6, 0.5, 0.2) on these nodes).
+    let tiny = ascii_stl(&[[[0.6, 0.5, 0.2], [0.601, 0.5, 0.2], [0.6, 0.501, 0.2]]]);
+    let at = |commands: &str| {
+        let s = scene_3d_with_mesh(&format!(r#"<setmkbound mk="0" />{commands}"#), &tiny);
+        let i = (0..s.particles.len())
+            .find(|&i| !s.particles.kind[i].is_fluid())
+            .expect("a node");
+        let p = s.particles.pos[i];
+        [p.x, p.y, p.z].map(|c| ((c + 2.0) / 0.1).round() as i64)
+    };
+    let file = |children: &str| format!(r#"<drawfilestl file="mesh.stl">{children}</drawfilestl>"#);
+    assert_eq!(
+        at(&file(
+            r#"<drawrotate angx="0" angy="0" angz="30" /><drawscale x="2" y="1" z="3" />"#
+        )),
+        [28, 30, 26]
+    );
+    assert_eq!(
+        at(&file(r#"<drawrotate angx="30" angy="0" angz="60" />"#)),
+        [20, 27, 24]
+    );
+    assert_eq!(
+        at(&file(
+            r#"<drawmove x="0.1" y="0.2" z="0.3" /><drawrotate angx="0" angy="0" angz="30" />"#
+        )),
+        [24, 29, 25]
+    );
+    let global = format!(
+        r#"<move x="0.1" y="0" z="0" /><rotate ang="30" x="0" y="0" z="1" />{}"#,
+        file("")
+    );
+    assert_eq!(at(&global), [29, 21, 22]);
+}
+
+// ---- 7. Motions ----
+
+/// The tank (mkbound 0) with `motion` for its mkbound 0, and `files` for the data it names.
+fn moving_tank(motion: &str, files: &dyn Fn(&str) -> Result<Vec<u8>, String>) -> Scene {
+    let xml = case(TANK)
+        .replace(
+            "</geometry>",
+            &format!("</geometry>\n<motion><objreal ref=\"0\">{motion}</objreal></motion>"),
+        )
+        .replace(r#"key="TimeMax" value="0.1""#, r#"key="TimeMax" value="1""#);
+    match Scene::from_xml_with_files(&xml, "case.xml", files) {
+        Ok(s) => s,
+        Err(e) => panic!("the scene should read:\n{e}"),
+    }
+}
+
+fn no_files(name: &str) -> Result<Vec<u8>, String> {
+    Err(format!("no file {name}"))
+}
+
+/// Each tank particle against `want(initial position, t)` after a CPU run to `t_end`, and the
+/// GPU's against the CPU's within the f32 rounding of one step's motion a step.
+fn check_motion(scene: &Scene, t_end: f64, want: impl Fn(glam::DVec3, f64) -> glam::DVec3) {
+    use surfzone_engine::Backend;
+    let mk = scene.mk_of_mkbound(0).expect("tank mk");
+    let start: std::collections::HashMap<u32, glam::DVec3> = (0..scene.particles.len())
+        .filter(|&i| scene.particles.mk[i] == mk)
+        .map(|i| (scene.particles.idp[i], scene.particles.pos[i]))
+        .collect();
+    let mut c = surfzone_engine::Simulation::new(scene).expect("sim");
+    c.advance(t_end).expect("cpu");
+    let t = c.time();
+    let pc = c.particles().clone();
+    let mut moved = 0.0f64;
+    for i in (0..pc.len()).filter(|&i| pc.mk[i] == mk) {
+        let p0 = start[&pc.idp[i]];
+        let w = want(p0, t);
+        assert!(
+            (pc.pos[i] - w).length() < 1e-9,
+            "particle {} at {} not {w}",
+            pc.idp[i],
+            pc.pos[i]
+        );
+        moved = moved.max((w - p0).length());
+    }
+    assert!(moved > 1e-3, "the tank moves ({moved} m)");
+    let Some(mut g) = surfzone_tests::gpu_or_skip(scene) else {
+        return;
+    };
+    g.advance(t_end).expect("gpu");
+    let pg = g.particles().expect("download").clone();
+    let ig: std::collections::HashMap<u32, usize> = pg.idp.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+    let bound = 2.0 * c.steps() as f64 * f32::EPSILON as f64 * 1.5;
+    for i in (0..pc.len()).filter(|&i| pc.mk[i] == mk) {
+        let d = (pc.pos[i] - pg.pos[ig[&pc.idp[i]]]).length();
+        assert!(
+            d <= bound,
+            "GPU particle {} {d:.2e} m from the CPU's (bound {bound:.1e})",
+            pc.idp[i]
+        );
+    }
+}
+
+/// DualSPHysics's sense: a positive angle turns clockwise seen from axisp2.
+fn turned(p: glam::DVec3, centre: glam::DVec3, theta: f64) -> glam::DVec3 {
+    let r = p - centre;
+    let (s, c) = theta.sin_cos();
+    centre + glam::DVec3::new(r.x * c - r.z * s, r.y, r.x * s + r.z * c)
+}
+
+#[test]
+fn a_tank_rocks_as_its_rotational_sinusoid_says_on_both_backends() {
+    // The sloshing tank's motion (SPHERIC benchmark 10 rocks its tank this way), 4° at 1 Hz.
+    let motion = r##"<begin mov="1" start="0" />
+<mvrotsinu id="1" duration="10" anglesunits="degrees"><freq v="1" /><ampl v="4" /><phase v="0" />
+<axisp1 x="0.5" y="-1" z="0" /><axisp2 x="0.5" y="1" z="0" /></mvrotsinu>"##;
+    let scene = moving_tank(motion, &no_files);
+    let centre = glam::DVec3::new(0.5, 0.0, 0.0);
+    let amp = 4f64.to_radians();
+    check_motion(&scene, 0.1, |p, t| {
+        turned(p, centre, amp * (std::f64::consts::TAU * t).sin())
+    });
+}
+
+#[test]
+fn rotation_files_and_position_files_drive_bodies() {
+    // mvrotfile: angles in degrees against time; mvfile: x and z against time (column 2 unused).
+    let files = |name: &str| -> Result<Vec<u8>, String> {
+        match name {
+            "angles.dat" => Ok(b"0 0\n0.05 1.5\n0.2 3\n".to_vec()),
+            "path.csv" => Ok(b"time;x;unused;z\n0;0;9;0\n0.1;0.02;9;0.01\n0.3;0.05;9;0.01\n".to_vec()),
+            _ => Err(format!("no file {name}")),
+        }
+    };
+    let rot = r##"<begin mov="1" start="0" />
+<mvrotfile id="1" duration="10" anglesunits="degrees"><file name="angles.dat" />
+<axisp1 x="0" y="-1" z="0" /><axisp2 x="0" y="1" z="0" /></mvrotfile>"##;
+    let scene = moving_tank(rot, &files);
+    let angle = |t: f64| {
+        if t <= 0.05 {
+            1.5 * t / 0.05
+        } else {
+            1.5 + 1.5 * (t - 0.05) / 0.15
+        }
+    };
+    check_motion(&scene, 0.08, |p, t| turned(p, glam::DVec3::ZERO, angle(t).to_radians()));
+    let path = r##"<begin mov="1" start="0" />
+<mvfile id="1" duration="10"><file name="path.csv" fields="4" fieldtime="0" fieldx="1" fieldz="3" /></mvfile>"##;
+    let scene = moving_tank(path, &files);
+    check_motion(&scene, 0.15, |p, t| {
+        let d = if t <= 0.1 {
+            glam::DVec3::new(0.02, 0.0, 0.01) * (t / 0.1)
+        } else {
+            glam::DVec3::new(0.02 + 0.03 * (t - 0.1) / 0.2, 0.0, 0.01)
+        };
+        p + d
+    });
+}
+
+#[test]
+fn a_misspelt_note_is_still_a_note() {
+    let xml = surfzone_tests::small_dam_break(0.1, "").replace(
+        "<rhop0 value=\"1000\" />",
+        "<rhop0 value=\"1000\" unit_comment=\"kg/m^3\" />",
+    );
+    assert!(Scene::from_xml(&xml, "case.xml").is_ok());
+}
