@@ -281,6 +281,30 @@ fn prism_masks_and_beaches_equal_gencase4() {
     assert_eq!(bound_count(&beach), 34);
     let quadri = r##"<setdrawmode mode="full" /><setmkbound mk="0" /><drawquadri><point x="0" y="-1" z="0" /><point x="1" y="-1" z="0.3" /><point x="1" y="1" z="0.3" /><point x="0" y="1" z="0" /></drawquadri>"##;
     assert_eq!(bound_count(quadri), 27);
+    // A closed prism draws nothing in solid mode; a masked one draws its faces in every mode.
+    let closed = format!(
+        r##"<setmkbound mk="0" /><drawprism>{}{}</drawprism>"##,
+        profile_at(-1.0),
+        profile_at(1.0)
+    );
+    assert_eq!(bound_count_or_none(&closed), None);
+    assert_eq!(bound_count(&list.replace(r##"<setdrawmode mode="full" />"##, "")), 34);
+    // A pyramid: its faces (face mode), its inside (solid mode), both (full mode).
+    let pyramid = |mode: &str| {
+        format!(
+            r##"<setdrawmode mode="{mode}" /><setmkbound mk="0" /><drawpyramid mask="0"><point x="0.5" y="0" z="0.8" />
+<point x="0" y="-0.5" z="0" /><point x="1" y="-0.5" z="0" /><point x="1" y="0.5" z="0" /><point x="0" y="0.5" z="0" /></drawpyramid>"##
+        )
+    };
+    assert_eq!(bound_count(&pyramid("face")), 63);
+    assert_eq!(bound_count(&pyramid("solid")), 149);
+    assert_eq!(bound_count(&pyramid("full")), 193);
+}
+
+/// The boundary count of a scene that may draw no boundary at all (None then).
+fn bound_count_or_none(commands: &str) -> Option<usize> {
+    let s = scene(&case(commands));
+    (s.n_boundary() > 0).then_some(s.n_boundary())
 }
 
 #[test]
@@ -577,4 +601,53 @@ fn a_misspelt_note_is_still_a_note() {
         "<rhop0 value=\"1000\" unit_comment=\"kg/m^3\" />",
     );
     assert!(Scene::from_xml(&xml, "case.xml").is_ok());
+}
+
+// ---- 8. Initial conditions ----
+
+const BLOCK: &str = r##"<setdrawmode mode="full" /><setmkfluid mk="1" /><drawbox><boxfill>solid</boxfill><point x="0" y="-1" z="0" /><size x="0.5" y="2" z="0.5" /></drawbox>"##;
+
+#[test]
+fn initial_velocities_follow_their_profiles() {
+    let with = |initials: &str, execution: &str| {
+        scene(
+            &case_with(BLOCK, execution).replace("</geometry>", &format!("</geometry><initials>{initials}</initials>")),
+        )
+    };
+    // Linear from 1 m/s at z = 0 to 3 m/s at z = 0.5, along x, only for x <= 0.2.
+    let s = with(
+        r##"<velocity mkfluid="1"><direction x="2" y="0" z="0" /><velocity2 v="1" z="0" v2="3" z2="0.5" />
+<onlypos><posmax x="0.2" /></onlypos></velocity><densitydepth mkfluid="1" />"##,
+        "",
+    );
+    let mut n = 0;
+    for i in (0..s.particles.len()).filter(|&i| s.particles.mk[i] == 2) {
+        let (p, v) = (s.particles.pos[i], s.particles.vel[i]);
+        let want = if p.x <= 0.2 { 1.0 + 4.0 * p.z } else { 0.0 };
+        assert!((v.x as f64 - want).abs() < 1e-6 && v.z == 0.0, "{p}: {v}");
+        n += usize::from(p.x <= 0.2);
+    }
+    assert!(n > 10);
+    // The parabola through three points, from <special><initialize>.
+    let s = with(
+        "",
+        r##"<special><initialize><fluidvelocity mkfluid="1"><direction x="0" y="0" z="1" />
+<velocity3 v="0" z="0" v2="1" z2="0.25" v3="0" z3="0.5" /></fluidvelocity></initialize></special>"##,
+    );
+    for i in (0..s.particles.len()).filter(|&i| s.particles.mk[i] == 2) {
+        let z = s.particles.pos[i].z;
+        let want = 16.0 * z * (0.5 - z);
+        assert!((s.particles.vel[i].z as f64 - want).abs() < 1e-6);
+    }
+    // Moving and turning a mk's particles: a quarter turn about y through the block's corner.
+    let s = with(
+        r##"<move mkfluid="1" x="0.1" y="0" z="0" /><rotateaxis mkfluid="1" angle="90" anglesunits="degrees">
+<axisp1 x="0.1" y="0" z="0" /><axisp2 x="0.1" y="1" z="0" /></rotateaxis>"##,
+        "",
+    );
+    let zs: Vec<f64> = (0..s.particles.len())
+        .filter(|&i| s.particles.mk[i] == 2)
+        .map(|i| s.particles.pos[i].z)
+        .collect();
+    assert!(zs.iter().all(|z| *z <= 1e-9), "turned below the axis: {:?}", &zs[..3]);
 }

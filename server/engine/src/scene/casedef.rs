@@ -17,7 +17,7 @@ pub(crate) const MAX_LATTICE_NODES: usize = 500_000_000;
 
 /// Elements DualSPHysics defines that surfzone does not implement yet: named, so the error says
 /// "not implemented" rather than "unknown".
-const CASEDEF_UNIMPLEMENTED: &[&str] = &["initials", "floatings", "properties", "patterns"];
+const CASEDEF_UNIMPLEMENTED: &[&str] = &["floatings", "properties", "patterns"];
 
 const SPECIAL_UNIMPLEMENTED: &[&str] = &[
     "relaxationzones",
@@ -27,7 +27,6 @@ const SPECIAL_UNIMPLEMENTED: &[&str] = &[
     "moordyn",
     "moordynplus",
     "shifting",
-    "initialize",
     "outputparts",
     "savedt",
     "timeout",
@@ -90,7 +89,7 @@ pub fn read_case(text: &str, file: &str, files: super::inout_xml::DataFiles) -> 
 }
 
 /// Elements of `<casedef>` surfzone reads.
-const CASEDEF_CHILDREN: &[&str] = &["constantsdef", "mkconfig", "geometry", "motion", "normals"];
+const CASEDEF_CHILDREN: &[&str] = &["constantsdef", "mkconfig", "geometry", "motion", "normals", "initials"];
 
 fn read_document<'a>(
     doc: &'a roxmltree::Document<'a>,
@@ -208,6 +207,9 @@ fn read_document<'a>(
             }
         }
     }
+    if let Some(i) = casedef.child("initials")? {
+        super::initials_xml::apply_initials(&i, &mut particles, fluidcount as u16)?;
+    }
     let n_fluid = particles.n_fluid();
     if n_fluid == 0 {
         return Err(geometry.err("the geometry makes no fluid particles (no <setmkfluid> shape drew any lattice node)"));
@@ -290,6 +292,8 @@ fn read_document<'a>(
                             damping = super::damping_xml::read_damping(&s)?;
                         } else if n == "inout" {
                             inout_el = Some(s);
+                        } else if n == "initialize" {
+                            super::initials_xml::apply_initialize(&s, &mut particles, fluidcount as u16)?;
                         } else if SPECIAL_UNIMPLEMENTED.contains(&n) {
                             s.soft(s.err(format!(
                                 "<special><{n}> is a DualSPHysics feature surfzone does not implement yet"

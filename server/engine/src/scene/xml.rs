@@ -291,6 +291,18 @@ impl<'a> El<'a> {
         ))
     }
 
+    /// Like [`El::xyz_or_zero`], on an element that also carries the attributes `extra`.
+    pub fn xyz_or_zero_of(&self, extra: &[&str]) -> Result<DVec3> {
+        let mut allowed = vec!["x", "y", "z"];
+        allowed.extend_from_slice(extra);
+        self.check_attrs(&allowed)?;
+        Ok(DVec3::new(
+            self.opt_f64("x")?.unwrap_or(0.0),
+            self.opt_f64("y")?.unwrap_or(0.0),
+            self.opt_f64("z")?.unwrap_or(0.0),
+        ))
+    }
+
     /// The element's text content, trimmed.
     pub fn text(&self) -> &'a str {
         self.node.text().unwrap_or("").trim()

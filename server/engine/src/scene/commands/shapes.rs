@@ -126,7 +126,9 @@ pub(super) fn run(c: &El, lat: &mut Lattice, st: &mut DrawState) -> Result<bool>
             }
             let p: Vec<DVec3> = p.into_iter().map(|q| st.tp(q)).collect();
             let hidden = mask(c)?;
-            if st.mode != DrawMode::Solid {
+            // GenCase 4 draws a prism's faces in full and face mode, and in solid mode only
+            // when a mask opens it.
+            if st.mode != DrawMode::Solid || hidden != 0 {
                 draw_prism(lat, &p, n, hidden, m);
             }
         }
@@ -136,12 +138,18 @@ pub(super) fn run(c: &El, lat: &mut Lattice, st: &mut DrawState) -> Result<bool>
                 return Err(c.err("<drawpyramid> needs the apex then at least 3 base <point>s"));
             }
             let hidden = mask(c)?;
+            let b = &p[1..];
+            // GenCase 4 fills a pyramid's inside in full and solid mode.
+            if st.mode != DrawMode::Face {
+                let mut faces: Vec<[DVec3; 3]> = (0..b.len()).map(|i| [p[0], b[i], b[(i + 1) % b.len()]]).collect();
+                faces.extend((1..b.len() - 1).map(|w| [b[0], b[w + 1], b[w]]));
+                fill_convex(lat, &faces, m);
+            }
             if st.mode != DrawMode::Solid {
                 // Face 1 the base, 1 + i the side over base edge i.
                 if hidden & 1 == 0 {
-                    fan(lat, &p[1..], m);
+                    fan(lat, b, m);
                 }
-                let b = &p[1..];
                 for i in 0..b.len() {
                     if hidden & (1 << (i + 1)) == 0 {
                         lat.draw_triangle(p[0], b[i], b[(i + 1) % b.len()], m);
@@ -296,6 +304,31 @@ fn mask(c: &El) -> Result<u64> {
     } else {
         text.trim().parse::<u64>().map_err(|_| bad())
     }
+}
+
+/// The nodes strictly inside a convex solid bounded by `faces` (on the inner side of every
+/// face's plane, the side of the vertices' centroid).
+fn fill_convex(lat: &mut Lattice, faces: &[[DVec3; 3]], m: Option<Material>) {
+    let verts: Vec<DVec3> = faces.iter().flatten().copied().collect();
+    let centre = verts.iter().copied().sum::<DVec3>() / verts.len() as f64;
+    let planes: Vec<(DVec3, f64)> = faces
+        .iter()
+        .filter_map(|f| {
+            let n = (f[1] - f[0]).cross(f[2] - f[0]);
+            let len = n.length();
+            (len > 0.0).then(|| {
+                let n = n / len;
+                let n = if n.dot(centre - f[0]) > 0.0 { -n } else { n };
+                (n, n.dot(f[0]))
+            })
+        })
+        .collect();
+    let (lo, hi) = verts
+        .iter()
+        .fold((verts[0], verts[0]), |(a, b), v| (a.min(*v), b.max(*v)));
+    let (ilo, ihi) = lat.index_bounds(lo, hi);
+    let eps = 1e-9 * (hi - lo).max_element().max(1.0);
+    lat.draw_where(ilo, ihi, m, |x| planes.iter().all(|(n, d)| n.dot(x) < d - eps));
 }
 
 fn fan(lat: &mut Lattice, p: &[DVec3], m: Option<Material>) {
