@@ -289,6 +289,24 @@ fn prism_masks_and_beaches_equal_gencase4() {
     );
     assert_eq!(bound_count_or_none(&closed), None);
     assert_eq!(bound_count(&list.replace(r##"<setdrawmode mode="full" />"##, "")), 34);
+    // A closed prism given with its faces outward (the dike of DualSPHysics's AWAS example):
+    // filled in full and solid mode.
+    let dike = |mode: &str| {
+        let outline = |y: f64| -> String {
+            [(0.2, 0.0), (0.4, 0.5), (0.9, 0.5), (1.1, 0.0)]
+                .iter()
+                .map(|(x, z)| format!(r##"<point x="{x}" y="{y}" z="{z}" />"##))
+                .collect()
+        };
+        format!(
+            r##"<setdrawmode mode="{mode}" /><setmkbound mk="0" /><drawprism>{}{}</drawprism>"##,
+            outline(-1.0),
+            outline(1.0)
+        )
+    };
+    assert_eq!(bound_count(&dike("full")), 169);
+    assert_eq!(bound_count(&dike("solid")), 125);
+    assert_eq!(bound_count(&dike("face")), 56);
     // A pyramid: its faces (face mode), its inside (solid mode), both (full mode).
     let pyramid = |mode: &str| {
         format!(

@@ -126,8 +126,13 @@ pub(super) fn run(c: &El, lat: &mut Lattice, st: &mut DrawState) -> Result<bool>
             }
             let p: Vec<DVec3> = p.into_iter().map(|q| st.tp(q)).collect();
             let hidden = mask(c)?;
-            // GenCase 4 draws a prism's faces in full and face mode, and in solid mode only
-            // when a mask opens it.
+            // GenCase 4 fills a closed prism in full and solid mode: the nodes behind all its
+            // faces, whose outward sides its points' order gives (a prism given the other way
+            // round has no inside); it draws the faces in full and face mode, and in every mode
+            // once a mask opens it.
+            if hidden == 0 && st.mode != DrawMode::Face {
+                fill_behind(lat, &prism_planes(&p, n), &p, m);
+            }
             if st.mode != DrawMode::Solid || hidden != 0 {
                 draw_prism(lat, &p, n, hidden, m);
             }
@@ -329,6 +334,35 @@ fn fill_convex(lat: &mut Lattice, faces: &[[DVec3; 3]], m: Option<Material>) {
     let (ilo, ihi) = lat.index_bounds(lo, hi);
     let eps = 1e-9 * (hi - lo).max_element().max(1.0);
     lat.draw_where(ilo, ihi, m, |x| planes.iter().all(|(n, d)| n.dot(x) < d - eps));
+}
+
+/// A prism's face planes as (point, outward normal) by GenCase's orientation: side i's normal
+/// (p[i+1] − p[i]) × (q[i+1] − p[i]), q the second outline; the first outline's −(p1 − p0) ×
+/// (p2 − p0), the second's (q1 − q0) × (q2 − q0).
+fn prism_planes(p: &[DVec3], n: usize) -> Vec<(DVec3, DVec3)> {
+    let (a, b) = (&p[..n], &p[n..]);
+    let mut planes: Vec<(DVec3, DVec3)> = (0..n)
+        .map(|i| {
+            let j = (i + 1) % n;
+            (a[i], (a[j] - a[i]).cross(b[j] - a[i]))
+        })
+        .collect();
+    planes.push((a[0], -(a[1] - a[0]).cross(a[2] - a[0])));
+    planes.push((b[0], (b[1] - b[0]).cross(b[2] - b[0])));
+    planes.retain(|(_, nrm)| nrm.length_squared() > 0.0);
+    planes
+}
+
+/// The nodes strictly behind every plane (point, outward normal).
+fn fill_behind(lat: &mut Lattice, planes: &[(DVec3, DVec3)], pts: &[DVec3], m: Option<Material>) {
+    let (lo, hi) = pts.iter().fold((pts[0], pts[0]), |(a, b), v| (a.min(*v), b.max(*v)));
+    let (ilo, ihi) = lat.index_bounds(lo, hi);
+    let planes: Vec<(DVec3, f64)> = planes
+        .iter()
+        .map(|(q, nrm)| (nrm.normalize(), nrm.normalize().dot(*q)))
+        .collect();
+    let eps = 1e-9 * (hi - lo).max_element().max(1.0);
+    lat.draw_where(ilo, ihi, m, |x| planes.iter().all(|(nrm, d)| nrm.dot(x) < d - eps));
 }
 
 fn fan(lat: &mut Lattice, p: &[DVec3], m: Option<Material>) {
