@@ -41,6 +41,13 @@ fn waves_regular_height_and_reflection() {
     check("waves_regular");
 }
 
+/// A solitary wave from `piston_solitary` at H/dp = 3, coefsound 10: crest height within 25 % at
+/// 1 and 2 m, celerity within 6 % of sqrt(g (d + H)) (`surfzone_validation::solitary` says why).
+#[test]
+fn solitary_wave_keeps_its_height_and_celerity() {
+    check("solitary");
+}
+
 /// A JONSWAP sea from a piston with AWAS at Hs/dp = 3, coefsound 10, 10 Tp: the gauge's Hm0 and correlation
 /// with the components' linear series.
 #[test]

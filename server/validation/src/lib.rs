@@ -15,6 +15,7 @@ pub mod inout_waves;
 pub mod reference;
 pub mod registry;
 pub mod report;
+pub mod solitary;
 pub mod waves_decay;
 pub mod waves_irregular;
 pub mod waves_regular;

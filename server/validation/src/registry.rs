@@ -54,6 +54,12 @@ pub const ALL: &[Validation] = &[
         scene: crate::waves_irregular::irregular_scene_xml,
     },
     Validation {
+        name: "solitary",
+        about: "piston_solitary (Boussinesq), H/d 0.3: crest within 10 % of H at 1-4 m, celerity within 3 % of sqrt(g (d + H))",
+        run: crate::solitary::solitary,
+        scene: crate::solitary::solitary_scene_xml,
+    },
+    Validation {
         name: "waves_decay",
         about: "piston flume, regular waves: with mDBC the height at 5 L within 5 % (H/dp 10), and less loss than DBC",
         run: crate::waves_decay::waves_decay,
