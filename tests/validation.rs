@@ -48,6 +48,14 @@ fn solitary_wave_keeps_its_height_and_celerity() {
     check("solitary");
 }
 
+/// A focused group from `piston_focused` at dp 0.02 m, coefsound 10: it focuses within one
+/// gauge (0.3 m) of xf, within 0.3 Tp of the linear focus time, its crest within 40 % of the
+/// linear sum (`surfzone_validation::focused` says why).
+#[test]
+fn focused_group_focuses_where_and_when_linear_theory_says() {
+    check("focused");
+}
+
 /// A JONSWAP sea from a piston with AWAS at Hs/dp = 3, coefsound 10, 10 Tp: the gauge's Hm0 and correlation
 /// with the components' linear series.
 #[test]

@@ -731,3 +731,42 @@ fn fixeddepth_zero_is_accepted_with_a_warning() {
         .to_string();
     assert!(e.contains("elevated piston"), "{e}");
 }
+
+/// `piston_focused`: the components crest together at xf (their linear sum there peaks at
+/// Σ a, half the most probable highest of 1000 waves, Hs √(ln 1000 / 2) / 2), and nowhere
+/// else along the flume as high.
+#[test]
+fn focused_components_crest_together_at_xf() {
+    let focused = r#"                    <mkbound value="1" />
+                    <depth value="0.266" />
+                    <spectrum value="jonswap" />
+                    <discretization value="regular" />
+                    <waves value="40" />
+                    <waveheight value="0.04" />
+                    <waveperiod value="1.2" />
+                    <xf value="2.5" />
+                    <fphase value="0" />
+                    <maxwaveh nwaves="1000" />
+                    <fmovtime value="20" />"#;
+    let s = Scene::from_xml(&flume_with("piston_focused", focused), "flume.xml").expect("scene");
+    let surfzone_engine::wavemakers::paddle::PaddleSea::Irregular { sea, .. } = &s.wave_paddles[0].sea else {
+        panic!("an irregular sea");
+    };
+    let crest = 0.5 * 0.04 * (1000f64.ln() / 2.0).sqrt();
+    let sum: f64 = sea.components.iter().map(|c| c.amplitude).sum();
+    assert!((sum - crest).abs() < 1e-12, "{sum} vs {crest}");
+    let (mut best, mut at) = (f64::NEG_INFINITY, (0.0, 0.0));
+    for i in 0..=60 {
+        let x = 0.1 * i as f64;
+        for j in 0..=3000 {
+            let t = 0.01 * j as f64;
+            let e = sea.eta(x, t);
+            if e > best {
+                (best, at) = (e, (x, t));
+            }
+        }
+    }
+    assert!((at.0 - 2.5).abs() < 0.05, "the highest crest at x = {} m", at.0);
+    assert!((best - crest).abs() < 1e-3 * crest, "{best} vs {crest}");
+    assert_eq!(s.wave_paddles[0].finish, Some(20.0));
+}

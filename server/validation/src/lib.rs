@@ -8,6 +8,7 @@ pub mod awas_long;
 pub mod coupled;
 pub mod dambreak2d;
 pub mod flume;
+pub mod focused;
 pub mod hydrostatic;
 pub mod inout_box;
 pub mod inout_jonswap;

@@ -60,6 +60,12 @@ pub const ALL: &[Validation] = &[
         scene: crate::solitary::solitary_scene_xml,
     },
     Validation {
+        name: "focused",
+        about: "piston_focused, JONSWAP Hs 0.04 m: the group focuses at xf's gauge, within 0.15 Tp of the linear focus time, crest within 15 % of the linear sum",
+        run: crate::focused::focused,
+        scene: crate::focused::focused_scene_xml,
+    },
+    Validation {
         name: "waves_decay",
         about: "piston flume, regular waves: with mDBC the height at 5 L within 5 % (H/dp 10), and less loss than DBC",
         run: crate::waves_decay::waves_decay,

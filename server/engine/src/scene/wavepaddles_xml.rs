@@ -8,6 +8,13 @@
 //!   the bound long waves, pistons only),
 //!   waveheight (Hs), waveperiod (Tp), gainstroke, peakcoef (γ, default 3.3), waves (components,
 //!   default 50), randomseed, serieini (value, autofit), ramptime (seconds);
+//! - `<piston_focused>`: a `piston_spectrum` whose components all crest together at `xf` from
+//!   the paddle (`fphase` the phase there, degrees). The focus time and the group's size are
+//!   surfzone's reading (DualSPHysics's generator is a closed library): the components' phases
+//!   φ = k xf − ω t_f + fphase, t_f = ramptime + fpretime + xf / c_g(f_max), so the slowest
+//!   component of the band reaches xf after the ramp; their amplitudes scaled so the crest at
+//!   focus, Σ a, is half the most probable highest of `maxwaveh nwaves` waves of the sea
+//!   (Rayleigh: H_max = Hs √(ln N / 2), N 1000 by default); `fmovtime` stops the paddle;
 //! - `<awas_zsurf>` inside either (`_FmtXML_WavePaddlesAwas.xml`): active absorption.
 
 use super::xml::{El, Result, unknown_element};
@@ -63,8 +70,9 @@ const AWAS_CHILDREN: &[&str] = &[
 ];
 
 /// Wavemakers and options of DualSPHysics that surfzone does not have yet: refused by name.
-const UNIMPLEMENTED: &[&str] = &["piston_focused"];
-const KINDS: &[&str] = &["piston", "piston_spectrum", "flap", "flap_spectrum"];
+const UNIMPLEMENTED: &[&str] = &[];
+const KINDS: &[&str] = &["piston", "piston_spectrum", "flap", "flap_spectrum", "piston_focused"];
+const FOCUSED_CHILDREN: &[&str] = &["xf", "fphase", "maxwaveh", "fpretime", "fmovtime", "fmovramp"];
 const OPTIONS_UNIMPLEMENTED: &[&str] = &["usefiledata"];
 /// The seed's spellings of DualSPHysics names (docs/scenes.md): accepted with a warning.
 const ALIASES: &[(&str, &str)] = &[("saveseriwaves", "saveseriewaves")];
@@ -109,7 +117,8 @@ pub fn read_wavepaddles<'a>(el: &El<'a>, g: f64, dp: f64, two_d: bool) -> Result
         if !KINDS.contains(&name) {
             return Err(unknown_element(&c, el, KINDS));
         }
-        let def = read_piston(&c, g, dp, two_d, name.ends_with("_spectrum"), name.starts_with("flap"))?;
+        let spectrum = name.ends_with("_spectrum") || name == "piston_focused";
+        let def = read_piston(&c, g, dp, two_d, spectrum, name.starts_with("flap"))?;
         out.push((def, c));
     }
     Ok((out, solitary))
@@ -151,6 +160,10 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool, is_flap: b
     let tag = el.name();
     let own = if spectrum { SPECTRUM_CHILDREN } else { PISTON_CHILDREN };
     let mut allowed: Vec<&str> = COMMON_CHILDREN.iter().chain(own).copied().collect();
+    let focused = tag == "piston_focused";
+    if focused {
+        allowed.extend(FOCUSED_CHILDREN);
+    }
     if is_flap {
         // A flap has a hinge instead of a direction.
         allowed.retain(|n| *n != "pistondir");
@@ -207,7 +220,15 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool, is_flap: b
     let period = positive(el, "waveperiod", None)?;
     let gain = positive(el, "gainstroke", Some(1.0))?;
     let start = non_negative(el, "start")?;
-    let duration = non_negative(el, "duration")?;
+    let mut duration = non_negative(el, "duration")?;
+    if focused && duration == 0.0 {
+        duration = non_negative(el, "fmovtime")?;
+        if duration > 0.0 && non_negative(el, "fmovramp")? > 0.0 {
+            warnings.push(format!(
+                "<piston_focused><fmovramp>: the paddle stops at fmovtime = {duration} s without the ramp down"
+            ));
+        }
+    }
     let order = match value(el, "waveorder")? {
         None => 1,
         Some((v, _)) if v == 1.0 || v == 2.0 => v as u8,
@@ -238,7 +259,7 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool, is_flap: b
                  waveorder 1, or a piston_spectrum",
             ));
         }
-        let (mut sea, amplitudes) = read_sea(el, g, depth, height, period, paddle)?;
+        let (mut sea, amplitudes) = read_sea(el, g, depth, height, period, paddle, focused)?;
         let mut harmonics: Vec<Harmonic> = sea
             .components
             .iter()
@@ -591,7 +612,15 @@ fn read_awas(el: &El, dp: f64, height: f64, ramp_end: f64, spectrum: bool, wave_
 
 /// The spectrum, its components and the series start of a `<piston_spectrum>`; returns the sea
 /// (phases shifted to the series start) and each component's stroke amplitude.
-fn read_sea(el: &El, g: f64, depth: f64, hs: f64, tp: f64, paddle: Paddle) -> Result<(IrregularSea, Vec<f64>)> {
+fn read_sea(
+    el: &El,
+    g: f64,
+    depth: f64,
+    hs: f64,
+    tp: f64,
+    paddle: Paddle,
+    focused: bool,
+) -> Result<(IrregularSea, Vec<f64>)> {
     let kind_el = el.req_child("spectrum")?;
     kind_el.check_attrs(&["value"])?;
     let kind = match kind_el.req_attr("value")? {
@@ -642,6 +671,9 @@ fn read_sea(el: &El, g: f64, depth: f64, hs: f64, tp: f64, paddle: Paddle) -> Re
     };
     let spectrum = Spectrum { kind, hs, tp };
     let mut sea = IrregularSea::new(spectrum, depth, g, waves, disc, seed);
+    if focused {
+        focus(el, &mut sea, hs)?;
+    }
     let amplitudes = sea.paddle_amplitudes(paddle, g);
     if let Some(c) = el.child("serieini")? {
         c.check_attrs(&["value", "autofit"])?;
@@ -659,4 +691,45 @@ fn read_sea(el: &El, g: f64, depth: f64, hs: f64, tp: f64, paddle: Paddle) -> Re
         sea.shift(start);
     }
     Ok((sea, amplitudes))
+}
+
+/// `piston_focused`: the components' amplitudes and phases for a focus at `xf` (the module's
+/// doc gives the rule).
+fn focus(el: &El, sea: &mut IrregularSea, hs: f64) -> Result<()> {
+    let (xf, _) = required(el, "xf")?;
+    if !(xf > 0.0 && xf.is_finite()) {
+        return Err(el.err(format!("<piston_focused><xf> must be > 0 (from the paddle), got {xf}")));
+    }
+    let fphase = value(el, "fphase")?.map_or(0.0, |v| v.0).to_radians();
+    let pretime = value(el, "fpretime")?.map_or(0.0, |v| v.0).max(0.0);
+    let ramp = value(el, "ramptime")?.map_or(0.0, |v| v.0).max(0.0);
+    let mut nwaves = 1000.0;
+    for c in el.children()?.into_iter().filter(|c| c.name() == "maxwaveh") {
+        c.check_attrs(&["nwaves", "time"])?;
+        if let Some(n) = c.opt_f64("nwaves")? {
+            if n < 2.0 {
+                return Err(c.attr_err("nwaves", format!("<maxwaveh nwaves> must be >= 2, got {n}")));
+            }
+            nwaves = n;
+        }
+    }
+    let sum: f64 = sea.components.iter().map(|c| c.amplitude).sum();
+    if sum <= 0.0 {
+        return Err(el.err("<piston_focused>: the spectrum's band carries no energy"));
+    }
+    let crest = 0.5 * hs * (nwaves.ln() / 2.0).sqrt();
+    let slowest = sea
+        .components
+        .iter()
+        .map(|c| {
+            let kd = c.k * sea.depth;
+            0.5 * (c.omega / c.k) * (1.0 + 2.0 * kd / (2.0 * kd).sinh())
+        })
+        .fold(f64::INFINITY, f64::min);
+    let tf = ramp + pretime + xf / slowest;
+    for c in &mut sea.components {
+        c.amplitude *= crest / sum;
+        c.phase = (c.k * xf - c.omega * tf + fphase).rem_euclid(std::f64::consts::TAU);
+    }
+    Ok(())
 }
