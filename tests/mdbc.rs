@@ -278,13 +278,23 @@ fn bad_boundary_parameters_are_refused_with_their_line() {
         r#"<parameter key="Boundary" value="2" /><parameter key="SlipMode" value="4" />"#,
     ));
     assert!(e.contains("SlipMode") && e.contains("3 (mDBC2 free slip)"), "{e}");
-    let e = error_of(&edited(
-        r#"<parameter key="Boundary" value="1" />"#,
-        r#"<parameter key="Boundary" value="2" /><parameter key="NoPenetration" value="1" />"#,
-    ));
+    // NoPenetration on walls it does not correct (SlipMode 1 here): ignored with a warning
+    // naming its line, as DualSPHysics's reader ignores it.
+    let s = Scene::from_xml(
+        &edited(
+            r#"<parameter key="Boundary" value="1" />"#,
+            r#"<parameter key="Boundary" value="2" /><parameter key="NoPenetration" value="1" />"#,
+        ),
+        "tank.xml",
+    )
+    .expect("read");
+    assert!(!s.params.no_penetration);
     assert!(
-        e.contains("tank.xml:") && e.contains("NoPenetration") && e.contains("SlipMode 2 or 3"),
-        "{e}"
+        s.warnings
+            .iter()
+            .any(|w| w.starts_with("line ") && w.contains("NoPenetration") && w.contains("SlipMode 2 or 3")),
+        "{:?}",
+        s.warnings
     );
 }
 

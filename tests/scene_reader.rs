@@ -89,8 +89,10 @@ fn parameters_that_switch_on_unimplemented_features_are_errors() {
         "<parameter key=\"XPeriodicIncZ\" value=\"0\" />\n<parameter key=\"CoefDtMin\"",
     );
     assert!(err(&periodic).contains("periodic"));
-    let focused = base().replace("<special>", "<special>\n<wavepaddles><piston_focused /></wavepaddles>");
-    assert!(err(&focused).contains("<piston_focused> is a DualSPHysics wavemaker surfzone does not implement yet"));
+    let mlayer = base().replace("<special>", "<special>\n<mlayerpistons />");
+    assert!(
+        err(&mlayer).contains("<special><mlayerpistons> is a DualSPHysics feature surfzone does not implement yet")
+    );
     let relax = base().replace("<special>", "<special>\n<relaxationzones />");
     assert!(err(&relax).contains("not implement"));
 }

@@ -128,18 +128,23 @@ fn bad_wavemakers_are_errors() {
         "{PISTON}\n<savemotion xpos=\"0\" zpos=\"-0.1\" timedt=\"-1\" />"
     )));
     assert!(e.contains("timedt must be > 0"), "{e}");
+    // A solitary piston takes no period: a regular piston's elements are named, each.
     let e = err(flume(PISTON)
         .replace("<piston>", "<piston_solitary>")
         .replace("</piston>", "</piston_solitary>"));
     assert!(
-        e.contains("<piston_solitary>") && e.contains("does not implement yet"),
+        e.contains("<waveperiod> is not supported inside <piston_solitary>")
+            && e.contains("<ramp> is not supported inside <piston_solitary>"),
         "{e}"
     );
     // A flap turns about its hinge: no pistondir, and a hinge axis is required.
     let e = err(flume(PISTON)
         .replace("<piston>", "<flap>")
         .replace("</piston>", "</flap>"));
-    assert!(e.contains("<pistondir> is not supported inside <flap>"), "{e}");
+    assert!(
+        e.contains("<pistondir> inside <flap> is a DualSPHysics feature surfzone does not implement yet"),
+        "{e}"
+    );
     let e = err(flume_with(
         "flap",
         &FLAP.replace("<flapaxis1 x=\"0.06\" y=\"1\" z=\"0.01\" />", ""),

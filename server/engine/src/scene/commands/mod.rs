@@ -191,7 +191,6 @@ const COMMANDS: &[&str] = &[
     "fillpoint",
     "fillvoidpoint",
     "redraw",
-    "redrawbox",
     "runlist",
     "newvar",
     "newvarcte",

@@ -46,7 +46,6 @@ pub(super) fn run(c: &El, lat: &mut Lattice, st: &mut DrawState) -> Result<bool>
             | "fillpoint"
             | "fillvoidpoint"
             | "redraw"
-            | "redrawbox"
     );
     if name == "setlinebegin" {
         st.line_at = Some(st.tp(c.xyz()?));
@@ -231,22 +230,15 @@ pub(super) fn run(c: &El, lat: &mut Lattice, st: &mut DrawState) -> Result<bool>
                 lat.fill_from(seed, m);
             }
         }
-        "redraw" | "redrawbox" => {
+        "redraw" => {
             c.check_attrs(&["mkfluid", "mkbound"])?;
             let from = match (c.opt_i64("mkfluid")?, c.opt_i64("mkbound")?) {
                 (Some(f), None) => Some(Material::Fluid(f as u16)),
                 (None, Some(b)) => Some(Material::Bound(b as u16)),
                 (None, None) => None,
-                _ => return Err(c.err(format!("<{name}>: give mkfluid or mkbound, not both"))),
+                _ => return Err(c.err("<redraw>: give mkfluid or mkbound, not both")),
             };
-            let (lo, hi) = if name == "redrawbox" {
-                let p = c.req_child("point")?.xyz()?;
-                let size = super_box_size(c, p)?;
-                let (a, b) = (st.tp(p), st.tp(p + size));
-                (lat.snap(a.min(b)), lat.snap(a.max(b)))
-            } else {
-                lat.all()
-            };
+            let (lo, hi) = lat.all();
             lat.redraw(from, m, lo, hi);
         }
         _ => unreachable!("{name} is listed above"),
