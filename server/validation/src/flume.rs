@@ -132,6 +132,39 @@ pub(crate) struct FlumeRun {
     pub(crate) mass: (f64, f64),
 }
 
+/// Each gauge's (t, z) samples.
+pub type Records = Vec<Vec<(f64, f64)>>;
+
+/// The scene on the CPU to `tmax`: each SWL gauge's (t, z) every `every` seconds, and the steps.
+pub fn swl_records(scene: &Scene, tmax: f64, every: f64) -> Result<(Records, u64), CliError> {
+    let mut sim = Simulation::new(scene).map_err(CliError::Other)?;
+    let mut records = vec![Vec::new(); scene.gauges.len()];
+    let mut next = 0.0;
+    while sim.time() < tmax {
+        sim.step().map_err(|e| CliError::Numerical(e.to_string()))?;
+        if sim.time() >= next {
+            next += every;
+            for (k, v) in sim.measure(&scene.gauges).into_iter().enumerate() {
+                if let GaugeValue::Swl(p) = v {
+                    records[k].push((sim.time(), p.z));
+                }
+            }
+        }
+    }
+    Ok((records, sim.steps()))
+}
+
+/// A `scenes::piston_flume` scene with its `<piston>` element replaced by `wavemaker` (another
+/// wavemaker on the same mkbound).
+pub(crate) fn with_wavemaker(xml: String, wavemaker: &str) -> String {
+    let (Some(i), Some(j)) = (xml.find("<piston>"), xml.find("</piston>")) else {
+        return xml;
+    };
+    let mut xml = xml;
+    xml.replace_range(i..j + "</piston>".len(), wavemaker);
+    xml
+}
+
 pub(crate) fn run_flume(scene: &Scene, window: (f64, f64)) -> Result<FlumeRun, CliError> {
     let mut sim = Simulation::new(scene).map_err(CliError::Other)?;
     let m0 = sim.fluid_mass();

@@ -15,10 +15,8 @@
 //! focus, which moves downstream (+0.34 Lp at xf = 3 m); the full resolution holds 0.2 Lp. The
 //! run ends a period after the linear focus.
 
-use crate::flume::{base_flume, physics};
+use crate::flume::{base_flume, physics, swl_records, with_wavemaker};
 use crate::report::{Mode, Report, finish, in_pool, metric, parse};
-use surfzone_engine::Simulation;
-use surfzone_engine::gauges::GaugeValue;
 use surfzone_engine::wavemakers::paddle::PaddleSea;
 use surfzone_service::error::CliError;
 use surfzone_service::scenes::piston_flume;
@@ -48,10 +46,6 @@ fn setup(mode: Mode) -> (String, Vec<f64>, f64) {
     f.time_max = 14.0;
     f.time_out = f.time_max;
     let xml = piston_flume(&f, &physics(mode));
-    let (i, j) = (
-        xml.find("<piston>").unwrap_or(0),
-        xml.find("</piston>").map_or(0, |j| j + 9),
-    );
     let focused = format!(
         r#"<piston_focused>
                     <mkbound value="1" />
@@ -68,11 +62,11 @@ fn setup(mode: Mode) -> (String, Vec<f64>, f64) {
                     <maxwaveh nwaves="1000" />
                 </piston_focused>"#
     );
-    let mut xml = xml;
-    if j > i {
-        xml.replace_range(i..j, &focused);
-    }
-    (xml, OFFSETS.iter().map(|o| xf + o).collect(), face)
+    (
+        with_wavemaker(xml, &focused),
+        OFFSETS.iter().map(|o| xf + o).collect(),
+        face,
+    )
 }
 
 pub fn focused_scene_xml(mode: Mode) -> String {
@@ -99,7 +93,7 @@ pub fn focused(mode: Mode, threads: usize) -> Result<Report, CliError> {
     // Until the group has passed the last gauge: a period after the focus.
     let tmax = tf + TP;
     scene.params.time_max = tmax;
-    let (records, steps) = in_pool(threads, || run(&scene, tmax))??;
+    let (records, steps) = in_pool(threads, || swl_records(&scene, tmax, 0.01))??;
     // Each gauge's crest above its still level (the mean over the first second).
     let crests: Vec<(f64, f64)> = records
         .iter()
@@ -153,25 +147,4 @@ pub fn focused(mode: Mode, threads: usize) -> Result<Report, CliError> {
         scene.particles.len(),
         steps,
     ))
-}
-
-/// Each gauge's (t, z) samples.
-type Records = Vec<Vec<(f64, f64)>>;
-
-fn run(scene: &surfzone_engine::Scene, tmax: f64) -> Result<(Records, u64), CliError> {
-    let mut sim = Simulation::new(scene).map_err(CliError::Other)?;
-    let mut records = vec![Vec::new(); scene.gauges.len()];
-    let mut next = 0.0;
-    while sim.time() < tmax {
-        sim.step().map_err(|e| CliError::Numerical(e.to_string()))?;
-        if sim.time() >= next {
-            next += 0.01;
-            for (k, v) in sim.measure(&scene.gauges).into_iter().enumerate() {
-                if let GaugeValue::Swl(p) = v {
-                    records[k].push((sim.time(), p.z));
-                }
-            }
-        }
-    }
-    Ok((records, sim.steps()))
 }

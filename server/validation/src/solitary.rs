@@ -13,11 +13,9 @@
 //! studies) and the celerity within 6 % (its arrival times, one sample every 0.01 s over a
 //! crossing of 0.6 s, carry the coarse surface's wobble).
 
-use crate::flume::{G, base_flume, physics};
+use crate::flume::{G, base_flume, physics, swl_records, with_wavemaker};
 use crate::report::{Mode, Report, finish, in_pool, metric, parse};
-use surfzone_engine::gauges::GaugeValue;
 use surfzone_engine::wavemakers::solitary::{SolitaryTheory, SolitaryWave};
-use surfzone_engine::{Scene, Simulation};
 use surfzone_service::error::CliError;
 use surfzone_service::scenes::piston_flume;
 
@@ -47,10 +45,6 @@ fn setup(mode: Mode) -> (String, Vec<f64>, f64) {
     f.gauge_dt = 0.01;
     let xml = piston_flume(&f, &physics(mode));
     // The flume's regular piston, replaced by the solitary one on the same mkbound.
-    let (i, j) = (
-        xml.find("<piston>").unwrap_or(0),
-        xml.find("</piston>").map_or(0, |j| j + 9),
-    );
     let solitary = format!(
         r#"<piston_solitary>
                     <mkbound value="1" />
@@ -61,11 +55,11 @@ fn setup(mode: Mode) -> (String, Vec<f64>, f64) {
                     <waveheight value="{HEIGHT}" />
                 </piston_solitary>"#
     );
-    let mut xml = xml;
-    if j > i {
-        xml.replace_range(i..j, &solitary);
-    }
-    (xml, f.gauges_x.iter().map(|x| x - face).collect(), f.time_max)
+    (
+        with_wavemaker(xml, &solitary),
+        f.gauges_x.iter().map(|x| x - face).collect(),
+        f.time_max,
+    )
 }
 
 pub fn solitary_scene_xml(mode: Mode) -> String {
@@ -95,7 +89,7 @@ pub fn solitary(mode: Mode, threads: usize) -> Result<Report, CliError> {
     let wall = std::time::Instant::now();
     let (xml, xs, tmax) = setup(mode);
     let scene = parse(&xml, "solitary.xml")?;
-    let (records, steps) = in_pool(threads, || run(&scene, tmax))??;
+    let (records, steps) = in_pool(threads, || swl_records(&scene, tmax, 0.01))??;
     let crests: Vec<(f64, f64)> = records.iter().map(|r| crest(r)).collect();
     // Celerity: the least-squares slope of gauge distance against crest time.
     let n = xs.len() as f64;
@@ -142,25 +136,4 @@ pub fn solitary(mode: Mode, threads: usize) -> Result<Report, CliError> {
         scene.particles.len(),
         steps,
     ))
-}
-
-/// Each gauge's (t, z) samples.
-type Records = Vec<Vec<(f64, f64)>>;
-
-fn run(scene: &Scene, tmax: f64) -> Result<(Records, u64), CliError> {
-    let mut sim = Simulation::new(scene).map_err(CliError::Other)?;
-    let mut records = vec![Vec::new(); scene.gauges.len()];
-    let mut next = 0.0;
-    while sim.time() < tmax {
-        sim.step().map_err(|e| CliError::Numerical(e.to_string()))?;
-        if sim.time() >= next {
-            next += 0.01;
-            for (k, v) in sim.measure(&scene.gauges).into_iter().enumerate() {
-                if let GaugeValue::Swl(p) = v {
-                    records[k].push((sim.time(), p.z));
-                }
-            }
-        }
-    }
-    Ok((records, sim.steps()))
 }

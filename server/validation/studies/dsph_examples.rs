@@ -17,12 +17,10 @@
 //! trough by zero up-crossing, or with `--irregular` Hm0 = 4 σ(η).
 
 use std::path::PathBuf;
-use surfzone_engine::gauges::GaugeValue;
-use surfzone_engine::{Scene, Simulation};
+use surfzone_engine::Scene;
 use surfzone_service::dualsphysics as dsph;
 use surfzone_service::signal::zero_crossing_heights;
-
-type Records = Vec<Vec<(f64, f64)>>;
+use surfzone_validation::flume::{Records, swl_records};
 
 /// The example with Molteni's diffusion, `tmax` and `tout`.
 fn common(text: &str, tmax: f64, tout: f64) -> String {
@@ -180,7 +178,9 @@ fn main() -> Result<(), String> {
             .build()
             .map_err(|e| e.to_string())?;
         let wall = std::time::Instant::now();
-        let (records, steps) = pool.install(|| run_surfzone(&scene, tmax))?;
+        let (records, steps) = pool
+            .install(|| swl_records(&scene, tmax, 0.02))
+            .map_err(|e| e.to_string())?;
         println!("surfzone: {steps} steps, {:.0} s wall", wall.elapsed().as_secs_f64());
         rows.push(("surfzone".into(), heights(&records, window, irregular, swl)));
     }
@@ -232,23 +232,4 @@ fn main() -> Result<(), String> {
     }
     let _ = std::fs::remove_dir_all(&work);
     Ok(())
-}
-
-/// surfzone on the scene to `tmax`: each gauge's (t, z) every 0.02 s, and the steps.
-fn run_surfzone(scene: &Scene, tmax: f64) -> Result<(Records, u64), String> {
-    let mut sim = Simulation::new(scene)?;
-    let mut records = vec![Vec::new(); scene.gauges.len()];
-    let mut next = 0.0;
-    while sim.time() < tmax {
-        sim.step().map_err(|e| e.to_string())?;
-        if sim.time() >= next {
-            next += 0.02;
-            for (k, v) in sim.measure(&scene.gauges).into_iter().enumerate() {
-                if let GaugeValue::Swl(q) = v {
-                    records[k].push((sim.time(), q.z));
-                }
-            }
-        }
-    }
-    Ok((records, sim.steps()))
 }

@@ -348,28 +348,18 @@ impl Lattice {
         filled
     }
 
-    /// `redraw`: every node holding `from` (any material when `None`) in the index box gets `to`.
-    pub fn redraw(&mut self, from: Option<Material>, to: Option<Material>, lo: Idx, hi: Idx) -> usize {
+    /// `redraw`: every node holding `from` (any material when `None`) gets `to`; returns how many.
+    pub fn redraw(&mut self, from: Option<Material>, to: Option<Material>) -> usize {
         let l = self.label_of(to);
         let want = from.map(|f| self.label_of(Some(f)));
         let mut n = 0;
-        let mut marks = Vec::new();
-        self.each_in(lo, hi, |i| marks.push(i));
-        for i in marks {
-            if let Some(s) = self.slot(i) {
-                let cur = self.labels[s];
-                if cur != 0 && want.is_none_or(|w| w == cur) {
-                    self.labels[s] = l;
-                    n += 1;
-                }
+        for cur in self.labels.iter_mut() {
+            if *cur != 0 && want.is_none_or(|w| w == *cur) {
+                *cur = l;
+                n += 1;
             }
         }
         n
-    }
-
-    /// The whole lattice's index box.
-    pub fn all(&self) -> (Idx, Idx) {
-        ([0; 3], [0, 1, 2].map(|k| self.n[k] as i64 - 1))
     }
 
     /// Every occupied node as (index, material), in GenCase's order: x slowest, z fastest.

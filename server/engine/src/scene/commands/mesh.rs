@@ -7,7 +7,7 @@
 //! right-handed by `angx`, `angy`, `angz` degrees, x first; the current matrix (`move`,
 //! `rotate`…) then applies as to any shape. GenCase 4 ignores `drawcenter` (accepted with a
 //! warning). `autofill="true"` (GenCase 5) also fills the nodes inside the closed mesh, found by
-//! the parity of a ray's crossings along +x.
+//! the parity of the mesh's crossings of each lattice row along +x.
 
 use super::DrawState;
 use crate::scene::geometry::{Lattice, Material};
@@ -93,8 +93,9 @@ fn own_transform(c: &El) -> Result<DAffine3> {
     Ok(DAffine3::from_scale_rotation_translation(scale, q, mv))
 }
 
-/// Sets the empty-or-any nodes strictly inside a closed mesh: a node is inside when a ray from
-/// it along +x crosses the mesh an odd number of times.
+/// Sets the nodes strictly inside a closed mesh (off its surface): a node is inside when the
+/// mesh crosses the lattice row through it an odd number of times beyond it along +x. Each
+/// row's crossings are found once, so the cost is rows × triangles, not nodes × triangles.
 fn fill_inside(lat: &mut Lattice, tris: &[[DVec3; 3]], m: Option<Material>) {
     let (mut lo, mut hi) = (tris[0][0], tris[0][0]);
     for t in tris {
@@ -106,17 +107,25 @@ fn fill_inside(lat: &mut Lattice, tris: &[[DVec3; 3]], m: Option<Material>) {
     let (ilo, ihi) = lat.index_bounds(lo, hi);
     let surface: std::collections::HashSet<[i64; 3]> =
         tris.iter().flat_map(|t| lat.triangle_nodes(t[0], t[1], t[2])).collect();
+    // The rows are nudged off the lattice's planes so they do not run along shared edges.
+    let (ny, nz) = (1.7e-6 * lat.dp, 3.1e-6 * lat.dp);
     let mut inside = Vec::new();
+    let mut xs = Vec::new();
     for k in ilo[2]..=ihi[2] {
         for j in ilo[1]..=ihi[1] {
+            let p = lat.position([ilo[0], j, k]);
+            xs.clear();
+            xs.extend(tris.iter().filter_map(|t| row_crossing(p.y + ny, p.z + nz, t)));
+            if xs.is_empty() {
+                continue;
+            }
             for i in ilo[0]..=ihi[0] {
                 let idx = [i, j, k];
                 if surface.contains(&idx) || lat.slot(idx).is_none() {
                     continue;
                 }
-                let x = lat.position(idx);
-                let crossings = tris.iter().filter(|t| ray_crosses(x, t)).count();
-                if crossings % 2 == 1 {
+                let x = lat.position(idx).x;
+                if xs.iter().filter(|&&c| c > x).count() % 2 == 1 {
                     inside.push(idx);
                 }
             }
@@ -127,25 +136,15 @@ fn fill_inside(lat: &mut Lattice, tris: &[[DVec3; 3]], m: Option<Material>) {
     }
 }
 
-/// Whether the ray from `o` along +x crosses triangle `t` (Möller–Trumbore, the ray nudged off
-/// the lattice's planes so it does not run along shared edges).
-fn ray_crosses(o: DVec3, t: &[DVec3; 3]) -> bool {
-    let d = DVec3::new(1.0, 1.3e-7, 2.9e-7).normalize();
-    let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
-    let p = d.cross(e2);
-    let det = e1.dot(p);
-    if det.abs() < 1e-14 {
-        return false;
+/// Where the line {y, z} along x crosses triangle `t`, if it does (barycentric coordinates of
+/// (y, z) in the triangle's projection on the y–z plane).
+fn row_crossing(y: f64, z: f64, t: &[DVec3; 3]) -> Option<f64> {
+    let (a, b, c) = (t[0], t[1], t[2]);
+    let det = (b.y - a.y) * (c.z - a.z) - (c.y - a.y) * (b.z - a.z);
+    if det.abs() < 1e-300 {
+        return None;
     }
-    let s = o - t[0];
-    let u = s.dot(p) / det;
-    if !(0.0..=1.0).contains(&u) {
-        return false;
-    }
-    let q = s.cross(e1);
-    let v = d.dot(q) / det;
-    if v < 0.0 || u + v > 1.0 {
-        return false;
-    }
-    e2.dot(q) / det > 0.0
+    let u = ((y - a.y) * (c.z - a.z) - (c.y - a.y) * (z - a.z)) / det;
+    let v = ((b.y - a.y) * (z - a.z) - (y - a.y) * (b.z - a.z)) / det;
+    (u >= 0.0 && v >= 0.0 && u + v <= 1.0).then_some(a.x + u * (b.x - a.x) + v * (c.x - a.x))
 }

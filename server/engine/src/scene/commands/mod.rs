@@ -139,7 +139,8 @@ pub(super) fn read_geometry(
     Ok((lattice, three_d, dp))
 }
 
-/// The commands surfzone runs (the rest of GenCase's are named as not implemented yet).
+/// The drawing commands surfzone runs, beside the variable commands (`vars`); the rest of
+/// GenCase's are named as not implemented yet.
 const COMMANDS: &[&str] = &[
     "setmkfluid",
     "setmkbound",
@@ -192,14 +193,6 @@ const COMMANDS: &[&str] = &[
     "fillvoidpoint",
     "redraw",
     "runlist",
-    "newvar",
-    "newvarcte",
-    "setvar",
-    "delvar",
-    "exportvar",
-    "newvarstr",
-    "newvarstrcte",
-    "setvarstr",
 ];
 
 fn run_commands(list: &El, lists: &[El], lat: &mut Lattice, st: &mut DrawState<'_>, depth: u32) -> Result<()> {
@@ -373,7 +366,10 @@ fn run_commands(list: &El, lists: &[El], lat: &mut Lattice, st: &mut DrawState<'
                     run_commands(l, lists, lat, st, depth + 1)?;
                 }
             }
-            _ => c.soft(unknown_element(&c, list, COMMANDS)),
+            _ => {
+                let known: Vec<&str> = COMMANDS.iter().chain(vars::VARIABLE_COMMANDS).copied().collect();
+                c.soft(unknown_element(&c, list, &known));
+            }
         }
     }
     Ok(())

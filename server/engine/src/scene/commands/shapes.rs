@@ -238,8 +238,7 @@ pub(super) fn run(c: &El, lat: &mut Lattice, st: &mut DrawState) -> Result<bool>
                 (None, None) => None,
                 _ => return Err(c.err("<redraw>: give mkfluid or mkbound, not both")),
             };
-            let (lo, hi) = lat.all();
-            lat.redraw(from, m, lo, hi);
+            lat.redraw(from, m);
         }
         _ => unreachable!("{name} is listed above"),
     }
@@ -401,7 +400,7 @@ fn draw_indexed(c: &El, lat: &mut Lattice, st: &DrawState, m: Option<Material>) 
     Ok(())
 }
 
-fn super_box_size(c: &El, p: DVec3) -> Result<DVec3> {
+fn box_size(c: &El, p: DVec3) -> Result<DVec3> {
     match (c.child("size")?, c.child("endpoint")?) {
         (Some(s), None) => s.xyz(),
         (None, Some(e)) => Ok(e.xyz()? - p),
@@ -420,7 +419,7 @@ fn draw_box(c: &El, lat: &mut Lattice, st: &DrawState, m: Option<Material>, laye
         ))
     })?;
     let p0 = c.req_child("point")?.xyz()?;
-    let size0 = super_box_size(c, p0)?;
+    let size0 = box_size(c, p0)?;
     for &v in layers {
         let grow = DVec3::splat(v * lat.dp);
         let (p, size) = (p0 - grow, size0 + 2.0 * grow);
@@ -540,7 +539,7 @@ fn fill_box(c: &El, lat: &mut Lattice, st: &DrawState, m: Option<Material>) -> R
         c.soft(c.err("<fillbox> after a rotation or a scale is not implemented yet"));
     }
     let p = c.req_child("point")?.xyz()?;
-    let size = super_box_size(c, p)?;
+    let size = box_size(c, p)?;
     lat.fill_box(seed, st.tp(p), size, m);
     Ok(())
 }

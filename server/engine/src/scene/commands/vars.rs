@@ -5,25 +5,24 @@
 
 use crate::scene::xml::{El, Result};
 
+/// The variable commands, in `<predefinition>` and among the drawing commands.
+pub(super) const VARIABLE_COMMANDS: &[&str] = &[
+    "newvar",
+    "newvarcte",
+    "setvar",
+    "delvar",
+    "exportvar",
+    "newvarstr",
+    "newvarstrcte",
+    "setvarstr",
+];
+
 /// Runs `<predefinition>`: variable commands only.
 pub fn read_predefinition(el: &El) -> Result<()> {
     el.check_attrs(&[])?;
     for c in el.children()? {
         if !run(&c)? {
-            c.soft(crate::scene::xml::unknown_element(
-                &c,
-                el,
-                &[
-                    "newvar",
-                    "newvarcte",
-                    "setvar",
-                    "delvar",
-                    "exportvar",
-                    "newvarstr",
-                    "newvarstrcte",
-                    "setvarstr",
-                ],
-            ));
+            c.soft(crate::scene::xml::unknown_element(&c, el, VARIABLE_COMMANDS));
         }
     }
     Ok(())
