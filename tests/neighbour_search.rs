@@ -1,9 +1,10 @@
 //! The cell-linked list finds exactly the pairs a brute-force search finds, on random clouds and
 //! on particles lying on cell faces, in 2D and 3D, and far from the origin: through whole rows
-//! of cells, and through the windows of x slabs the CPU's force loop screens.
+//! of cells, and through the windows of x slabs the CPU's force loop screens; and on periodic
+//! grids, where the pairs across an end are those of the nearest image.
 
 use glam::DVec3;
-use surfzone_engine::nsearch::brute::pairs_within;
+use surfzone_engine::nsearch::brute::{pairs_within, pairs_within_periodic};
 use surfzone_engine::nsearch::{CellGrid, CellSort, SortClass, for_each_neighbour_row, for_each_neighbour_window};
 
 /// Deterministic pseudo-random numbers in [0, 1) (SplitMix64).
@@ -26,6 +27,12 @@ fn grid_pairs(pos: &[DVec3], radius: f64, three_d: bool, origin: Option<DVec3>, 
         hi = hi.max(*p);
     }
     let grid = CellGrid::covering(origin.unwrap_or(lo), hi, radius, !three_d);
+    pairs_on(&grid, pos, radius, three_d, slabs)
+}
+
+/// The pairs of `pos` found through `grid` (cells of side ≥ `radius`), as `grid_pairs`.
+fn pairs_on(grid: &CellGrid, pos: &[DVec3], radius: f64, three_d: bool, slabs: u32) -> Vec<(u32, u32)> {
+    let grid = *grid;
     let cells: Vec<u32> = pos
         .iter()
         .map(|p| grid.linear(grid.cell_of(*p).expect("inside")))
@@ -44,7 +51,7 @@ fn grid_pairs(pos: &[DVec3], radius: f64, three_d: bool, origin: Option<DVec3>, 
             [o.x, o.y, o.z, c[0] as f32]
         })
         .collect();
-    let cs = radius as f32;
+    let cs = grid.cell as f32;
     let r2 = (radius * radius) as f32;
     let mut out = Vec::new();
     for i in 0..sorted.len() {
@@ -55,8 +62,9 @@ fn grid_pairs(pos: &[DVec3], radius: f64, three_d: bool, origin: Option<DVec3>, 
                 sort.fluid_window(first, last)
             };
             for j in range {
-                let mut d = [0, 1, 2].map(|k| off[i][k] + sh[k] - off[j][k]);
-                d[0] += (off[i][3] - off[j][3]) * cs;
+                // y, z shifted into the row's frame; x by cell indices, the row's x shift in cells.
+                let mut d = [0, 1, 2].map(|k| off[i][k] + if k > 0 { sh[k] } else { 0.0 } - off[j][k]);
+                d[0] += (off[i][3] + sh[0] - off[j][3]) * cs;
                 let dy = if three_d { d[1] } else { 0.0 };
                 if i != j && d[0] * d[0] + dy * dy + d[2] * d[2] < r2 {
                     out.push((sort.order[i], sort.order[j]));
@@ -149,4 +157,55 @@ fn far_from_origin_keeps_precision() {
         .map(|_| DVec3::new(10_000.0 + rng(&mut s) * 0.5, 0.0, 3.0 + rng(&mut s) * 0.5))
         .collect();
     check(&pos, 0.04, false, Some(DVec3::ZERO));
+}
+
+/// On a grid periodic along some axes, the grid finds the pairs of the nearest images: random
+/// clouds in 2D (x periodic; x and z) and 3D (y; x and y; all three), through rows and through
+/// windows of slabs, with periods whole numbers of cells a little larger than the radius.
+#[test]
+fn periodic_grids_find_the_nearest_images() {
+    let mut s = 23u64;
+    let radius = 0.08;
+    let cases: [(bool, [bool; 3]); 5] = [
+        (false, [true, false, false]),
+        (false, [true, false, true]),
+        (true, [false, true, false]),
+        (true, [true, true, false]),
+        (true, [true, true, true]),
+    ];
+    for (three_d, periodic) in cases {
+        // Periods of 4 and 5 cells of 0.09 (the cell must divide both).
+        let size = DVec3::new(0.45, if three_d { 0.36 } else { 0.0 }, 0.36);
+        let n = if three_d { 1500 } else { 700 };
+        let pos: Vec<DVec3> = (0..n)
+            .map(|_| DVec3::new(rng(&mut s), rng(&mut s), rng(&mut s)) * size)
+            .collect();
+        let grid = CellGrid::covering_periodic(DVec3::ZERO, size, 0.09, !three_d, periodic);
+        let periods = [0, 1, 2].map(|a| periodic[a].then(|| size[a]));
+        let expect = pairs_within_periodic(&pos, radius, periods);
+        let across = expect
+            .iter()
+            .filter(|&&(a, b)| (pos[a as usize] - pos[b as usize]).length() >= radius)
+            .count();
+        assert!(across > 50, "{periodic:?}: {across} pairs across an end");
+        let drop = |pairs: Vec<(u32, u32)>| -> Vec<(u32, u32)> {
+            pairs
+                .into_iter()
+                .filter(|&(a, b)| {
+                    let mut d = pos[a as usize] - pos[b as usize];
+                    for (k, p) in periods.iter().enumerate() {
+                        if let Some(p) = p {
+                            d[k] -= p * (d[k] / p).round();
+                        }
+                    }
+                    (d.length() - radius).abs() > 1e-5 * radius
+                })
+                .collect()
+        };
+        let expect = drop(expect);
+        for slabs in [0, 1, 3, 4] {
+            let got = drop(pairs_on(&grid, &pos, radius, three_d, slabs));
+            assert_eq!(got, expect, "{periodic:?}, {slabs} slabs");
+        }
+    }
 }

@@ -19,28 +19,33 @@ pub struct Probe<'a> {
 }
 
 impl Probe<'_> {
-    /// Σ_b f(b, W(|x − x_b|)) over fluid particles within 2h of x.
+    /// Σ_b f(b, W(|x − x_b|)) over fluid particles within 2h of x (across a periodic end of the
+    /// grid too: the nearest image of each particle).
     fn sum_fluid(&self, x: DVec3, mut f: impl FnMut(usize, f64)) {
         let k = Wendland::new(self.h, self.three_d);
         let r2max = 4.0 * self.h * self.h;
-        let Some(c) = self.grid.cell_of(x) else { return };
-        let [nx, ny, nz] = self.grid.dims;
-        let ys = if self.three_d {
-            c[1].saturating_sub(1)..=(c[1] + 1).min(ny - 1)
-        } else {
-            0..=0
-        };
-        for z in c[2].saturating_sub(1)..=(c[2] + 1).min(nz - 1) {
-            for y in ys.clone() {
-                for xx in c[0].saturating_sub(1)..=(c[0] + 1).min(nx - 1) {
-                    for b in self.sort.fluid_range(self.grid.linear([xx, y, z])) {
-                        let r2 = (x - self.particles.pos[b]).length_squared();
-                        if r2 < r2max && r2 >= 1e-18 {
-                            f(b, k.w(r2 as f32) as f64);
-                        }
+        let g = self.grid;
+        let x = g.wrap(x);
+        let Some(c) = g.cell_of(x) else { return };
+        let mut visit = |first: u32, last: u32, _: [f32; 3]| {
+            for b in self.sort.fluid_run(first, last) {
+                let mut d = x - self.particles.pos[b];
+                for a in 0..3 {
+                    if g.periodic[a] {
+                        let len = g.period(a);
+                        d[a] -= len * (d[a] / len).round();
                     }
                 }
+                let r2 = d.length_squared();
+                if r2 < r2max && r2 >= 1e-18 {
+                    f(b, k.w(r2 as f32) as f64);
+                }
             }
+        };
+        if self.three_d {
+            crate::nsearch::for_each_neighbour_row::<true>(g, c, g.cell as f32, &mut visit);
+        } else {
+            crate::nsearch::for_each_neighbour_row::<false>(g, c, g.cell as f32, &mut visit);
         }
     }
 

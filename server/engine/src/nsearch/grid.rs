@@ -2,13 +2,37 @@
 
 use glam::{DVec3, Vec3};
 
-/// A regular grid of cubic cells of side `cell` (2h) covering the domain from `origin`.
+/// A regular grid of cubic cells of side `cell` (2h, or a little more on a periodic grid)
+/// covering the domain from `origin`.
+///
+/// Along a periodic axis the grid is exactly `dims` cells long (the period is a whole number of
+/// cells: [`periodic_cell`]) and its ends are neighbours: the cells before 0 are the last cells,
+/// seen shifted by the period (`for_each_neighbour_row`). Such an axis has at least 3 cells, so
+/// that no cell is its own neighbour twice.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CellGrid {
     pub origin: DVec3,
     pub cell: f64,
     /// Number of cells along x, y, z (y is 1 in 2D).
     pub dims: [u32; 3],
+    /// Which axes are periodic (DualSPHysics's `XPeriodicIncY` … `YZPeriodic`).
+    pub periodic: [bool; 3],
+}
+
+/// The cell side for a grid whose periodic axes have lengths `periods`: the smallest side of at
+/// least `min_cell` (2h) that makes every period a whole number of cells, at most 1.5·`min_cell`
+/// and at least 3 cells a period; `None` when there is none. One periodic axis always has one
+/// (P / ⌊P / 2h⌋) when P ≥ 6h; two must be commensurate.
+pub fn periodic_cell(periods: &[f64], min_cell: f64) -> Option<f64> {
+    let first = *periods.first()?;
+    let n_max = (first / min_cell * (1.0 + 1e-12)).floor() as u64;
+    let n_min = (first / (1.5 * min_cell)).ceil().max(3.0) as u64;
+    (n_min..=n_max).rev().map(|n| first / n as f64).find(|&cell| {
+        periods.iter().all(|&p| {
+            let k = (p / cell).round();
+            k >= 3.0 && (p / cell - k).abs() < 1e-9 * k
+        })
+    })
 }
 
 impl CellGrid {
@@ -23,14 +47,56 @@ impl CellGrid {
                 if two_d { 1 } else { n(min.y, max.y) },
                 n(min.z, max.z),
             ],
+            periodic: [false; 3],
         }
+    }
+
+    /// As [`CellGrid::covering`], with the axes `periodic` says periodic: each spans
+    /// `[min, max)` exactly, its length a whole number of `cell` ([`periodic_cell`]).
+    pub fn covering_periodic(min: DVec3, max: DVec3, cell: f64, two_d: bool, periodic: [bool; 3]) -> CellGrid {
+        let mut g = Self::covering(min, max, cell, two_d);
+        for a in 0..3 {
+            if periodic[a] {
+                g.dims[a] = ((max[a] - min[a]) / cell).round().max(1.0) as u32;
+            }
+        }
+        g.periodic = periodic;
+        g
+    }
+
+    /// Whether any axis is periodic.
+    pub fn any_periodic(&self) -> bool {
+        self.periodic.iter().any(|&p| p)
+    }
+
+    /// The length of periodic axis `a` (its whole grid).
+    pub fn period(&self, a: usize) -> f64 {
+        self.dims[a] as f64 * self.cell
+    }
+
+    /// `p` with each periodic coordinate brought into the grid, `[origin, origin + period)`
+    /// (DualSPHysics's `UpdatePeriodicPos`); the other coordinates as they are.
+    pub fn wrap(&self, mut p: DVec3) -> DVec3 {
+        for a in 0..3 {
+            if self.periodic[a] {
+                let len = self.period(a);
+                let r = p[a] - self.origin[a];
+                if !(0.0..len).contains(&r) && r.is_finite() {
+                    let w = r.rem_euclid(len);
+                    // rem_euclid can round up to len itself for a tiny negative r.
+                    p[a] = self.origin[a] + if w >= len { 0.0 } else { w };
+                }
+            }
+        }
+        p
     }
 
     pub fn n_cells(&self) -> usize {
         self.dims.iter().map(|&d| d as usize).product()
     }
 
-    /// Integer cell coordinates of a position, or `None` outside the grid.
+    /// Integer cell coordinates of a position, or `None` outside the grid (on a periodic axis
+    /// too: [`CellGrid::wrap`] the position first).
     pub fn cell_of(&self, p: DVec3) -> Option<[u32; 3]> {
         let r = (p - self.origin) / self.cell;
         let c = [
@@ -76,11 +142,66 @@ impl CellGrid {
     }
 }
 
+/// The neighbouring rows of cell index `c` along an axis of `n` cells: virtual indices
+/// `c − 1 ..= c + 1`, clamped to the grid, or all three on a periodic axis (where virtual −1 is
+/// cell n − 1 and virtual n is cell 0). Returns (first, last) virtual indices.
+#[inline(always)]
+fn row_span(c: u32, n: u32, periodic: bool) -> (i64, i64) {
+    if periodic {
+        (c as i64 - 1, c as i64 + 1)
+    } else {
+        (c.saturating_sub(1) as i64, (c + 1).min(n - 1) as i64)
+    }
+}
+
+/// The real cell of virtual index `v` along an axis of `n` cells (`v` is within one of the grid).
+#[inline(always)]
+fn real_index(v: i64, n: u32) -> u32 {
+    if v < 0 {
+        (v + n as i64) as u32
+    } else if v >= n as i64 {
+        (v - n as i64) as u32
+    } else {
+        v as u32
+    }
+}
+
+/// Splits the run of virtual bins `lo..=hi` along a row of `n` bins into the runs of real bins
+/// it covers, each with the x shift, in whole periods (cells·`per`), that takes a neighbour's
+/// cell x index into the particle's frame: one run clamped to the row, or on a periodic row up to
+/// three (the bins before the row's start are its last, seen one period back).
+#[inline(always)]
+fn x_runs(lo: i64, hi: i64, n: i64, periodic: bool, per: f32, mut f: impl FnMut(u32, u32, f32)) {
+    if !periodic {
+        let (a, b) = (lo.max(0), hi.min(n - 1));
+        if a <= b {
+            f(a as u32, b as u32, 0.0);
+        }
+        return;
+    }
+    if lo < 0 {
+        f((lo + n) as u32, (hi.min(-1) + n) as u32, per);
+    }
+    let (a, b) = (lo.max(0), hi.min(n - 1));
+    if a <= b {
+        f(a as u32, b as u32, 0.0);
+    }
+    if hi >= n {
+        f((lo.max(n) - n) as u32, (hi - n) as u32, -per);
+    }
+}
+
 /// Visits the rows of cells around cell `own`: for each neighbouring (y, z) row (3 in 2D, 9 in
 /// 3D) the first and last linear cell of the x-run [cx − 1, cx + 1] (consecutive in the sorted
-/// order), and the y, z shift that takes an offset in `own`'s frame into that row's frame. The x
-/// shift differs per cell of the run, so kernels add (cx_a − cx_b)·cell per pair; a particle's
-/// cell x index travels in the w lane of its offset.
+/// order), and the shift that takes the row's frame into `own`'s: y, z in length, x in cells
+/// (added to the cell x index a particle's offset carries). The x shift differs per cell of the
+/// run, so kernels add (cx_a + shift_x − cx_b)·cell per pair; a particle's cell x index travels
+/// in the w lane of its offset.
+///
+/// On a periodic axis the rows wrap: a run across the end of x is visited as two (the cells at
+/// the row's other end with an x shift of ± the row's cells), and rows across the end of y or z
+/// carry the period in their shift. Without periodic axes the rows, their order and their
+/// shifts are those of a plain grid.
 #[inline(always)]
 pub fn for_each_neighbour_row<const D3: bool>(
     grid: &CellGrid,
@@ -90,17 +211,23 @@ pub fn for_each_neighbour_row<const D3: bool>(
 ) {
     let [nx, ny, nz] = grid.dims;
     let [cx, cy, cz] = own;
-    let (ylo, yhi) = if D3 {
-        (cy.saturating_sub(1), (cy + 1).min(ny - 1))
-    } else {
-        (0, 0)
-    };
-    let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
-    for z in cz.saturating_sub(1)..=(cz + 1).min(nz - 1) {
-        for y in ylo..=yhi {
-            let shift = [0.0, (cy as f32 - y as f32) * cell, (cz as f32 - z as f32) * cell];
+    let per = grid.periodic;
+    let (ylo, yhi) = if D3 { row_span(cy, ny, per[1]) } else { (0, 0) };
+    let (zlo, zhi) = row_span(cz, nz, per[2]);
+    for zv in zlo..=zhi {
+        let z = real_index(zv, nz);
+        for yv in ylo..=yhi {
+            let y = real_index(yv, ny);
+            let (sy, sz) = ((cy as i64 - yv) as f32 * cell, (cz as i64 - zv) as f32 * cell);
             let row = nx * (y + ny * z);
-            f(row + x0, row + x1, shift);
+            x_runs(
+                cx as i64 - 1,
+                cx as i64 + 1,
+                nx as i64,
+                per[0],
+                nx as f32,
+                |a, b, sx| f(row + a, row + b, [sx, sy, sz]),
+            );
         }
     }
 }
@@ -108,11 +235,12 @@ pub fn for_each_neighbour_row<const D3: bool>(
 /// Visits the windows of candidate neighbours of a particle at offset `off` in cell `own`, when
 /// cells are cut into `slabs` slabs along x (see `CellSort`). For each neighbouring (y, z) row
 /// (3 in 2D, 9 in 3D) it passes the first and last linear bin (`cell·slabs + slab`, consecutive
-/// in the sorted order) and the row's y, z shift as in `for_each_neighbour_row`.
+/// in the sorted order) and the row's shift as in `for_each_neighbour_row` (periodic axes
+/// included).
 ///
-/// The window is cut to the sphere of radius `cell` (2h): a row whose nearest point lies at
-/// distance d across y and z can only hold neighbours within √(cell² − d²) in x, and a row with
-/// d ≥ cell none. The bounds are widened by a hundredth of a slab, far more than the f32
+/// The window is cut to the sphere of radius `cell` (2h or more): a row whose nearest point lies
+/// at distance d across y and z can only hold neighbours within √(cell² − d²) in x, and a row
+/// with d ≥ cell none. The bounds are widened by a hundredth of a slab, far more than the f32
 /// rounding of the offsets, so no neighbour is ever cut.
 #[inline(always)]
 pub fn for_each_neighbour_window<const D3: bool>(
@@ -125,38 +253,40 @@ pub fn for_each_neighbour_window<const D3: bool>(
 ) {
     let [nx, ny, nz] = grid.dims;
     let [cx, cy, cz] = own;
-    let (ylo, yhi) = if D3 {
-        (cy.saturating_sub(1), (cy + 1).min(ny - 1))
-    } else {
-        (0, 0)
-    };
+    let per = grid.periodic;
+    let (ylo, yhi) = if D3 { row_span(cy, ny, per[1]) } else { (0, 0) };
+    let (zlo, zhi) = row_span(cz, nz, per[2]);
     let per_slab = slabs as f32 / cell;
     // The particle's x in slab units from its cell's corner (kept small: f32 is exact there
-    // even in a long flume), its cell's first slab along the row, and the row's last slab.
+    // even in a long flume), its cell's first slab along the row, and the row's slabs.
     let local = off[0] * per_slab;
     let base = (cx * slabs) as i64;
-    let last = (nx * slabs - 1) as i64;
+    let row_bins = (nx * slabs) as i64;
     let cell2 = cell * cell;
     // Distance across one axis from the particle to a neighbouring row of cells.
-    let gap = |row: u32, own: u32, o: f32| match row.cmp(&own) {
+    let gap = |row: i64, own: u32, o: f32| match row.cmp(&(own as i64)) {
         std::cmp::Ordering::Less => o,
         std::cmp::Ordering::Equal => 0.0,
         std::cmp::Ordering::Greater => cell - o,
     };
-    for z in cz.saturating_sub(1)..=(cz + 1).min(nz - 1) {
-        let dz = gap(z, cz, off[2]);
-        for y in ylo..=yhi {
-            let dy = if D3 { gap(y, cy, off[1]) } else { 0.0 };
+    for zv in zlo..=zhi {
+        let z = real_index(zv, nz);
+        let dz = gap(zv, cz, off[2]);
+        for yv in ylo..=yhi {
+            let y = real_index(yv, ny);
+            let dy = if D3 { gap(yv, cy, off[1]) } else { 0.0 };
             let rest = cell2 - (dy * dy + dz * dz);
             if rest < -1e-4 * cell2 {
                 continue;
             }
             let half = rest.max(0.0).sqrt() * per_slab + 0.01;
-            let x0 = (base + (local - half).floor() as i64).max(0) as u32;
-            let x1 = (base + (local + half).floor() as i64).min(last) as u32;
-            let shift = [0.0, (cy as f32 - y as f32) * cell, (cz as f32 - z as f32) * cell];
+            let x0 = base + (local - half).floor() as i64;
+            let x1 = base + (local + half).floor() as i64;
+            let (sy, sz) = ((cy as i64 - yv) as f32 * cell, (cz as i64 - zv) as f32 * cell);
             let row = nx * (y + ny * z) * slabs;
-            f(row + x0, row + x1, shift);
+            x_runs(x0, x1, row_bins, per[0], nx as f32, |a, b, sx| {
+                f(row + a, row + b, [sx, sy, sz])
+            });
         }
     }
 }

@@ -253,9 +253,12 @@ fn read_document<'a>(
         (None, None, None) => return Err(casedef.err("<constantsdef>: give <coefh> or <hdp>")),
     };
     let eos = Tait::new(k.rho0, c0, k.gamma);
-    initial_density(&mut particles, &lattice, k.rhopgradient, &eos, g.abs(), zmax);
+    // The hydrostatic column is along z: its weight is gravity's z component (the whole of g in
+    // every flume; a body force along the bed, as in a periodic channel, loads no column).
+    let gz = k.gravity.z.abs();
+    initial_density(&mut particles, &lattice, k.rhopgradient, &eos, gz, zmax);
     if k.rhopgradient != 1 {
-        boundary_density_from_fluid(&mut particles, &eos, g.abs(), h, three_d);
+        boundary_density_from_fluid(&mut particles, &eos, gz, h, three_d);
     }
 
     // Execution.
@@ -357,6 +360,41 @@ fn read_document<'a>(
     if !three_d {
         dmin.y = lo.y;
         dmax.y = hi.y;
+    }
+    // A periodic axis spans the particles and half a dp beyond each (DualSPHysics's
+    // MapRealPos: the period is the particles' extent plus dp), whatever <simulationdomain> says.
+    let periodic = params.periodic.axes;
+    if periodic[1] && !three_d {
+        return Err(casedef.err(
+            "periodic boundaries in y (YPeriodicInc*, XYPeriodic, YZPeriodic) need a 3D case: this one is 2D (DualSPHysics refuses it too)",
+        ));
+    }
+    for a in 0..3 {
+        if periodic[a] {
+            dmin[a] = lo[a] - 0.5 * dp;
+            dmax[a] = hi[a] + 0.5 * dp;
+        }
+    }
+    if params.periodic.any() {
+        let periods: Vec<f64> = (0..3).filter(|&a| periodic[a]).map(|a| dmax[a] - dmin[a]).collect();
+        if crate::nsearch::grid::periodic_cell(&periods, 2.0 * h).is_none() {
+            let axes: Vec<String> = (0..3)
+                .filter(|&a| periodic[a])
+                .map(|a| format!("{} {:.6} m", ["x", "y", "z"][a], dmax[a] - dmin[a]))
+                .collect();
+            return Err(casedef.err(format!(
+                "periodic boundaries: the period along {} (the particles' extent plus dp) must span at least 3 \
+                 kernel supports 2h = {:.6} m{}",
+                axes.join(" and "),
+                2.0 * h,
+                if periods.len() > 1 {
+                    ", and two periodic periods must share a cell of 2h to 3h that divides both (surfzone's grid \
+                     rule; not yet implemented otherwise)"
+                } else {
+                    ""
+                }
+            )));
+        }
     }
     for a in 0..3 {
         if dmin[a] > lo[a] + 1e-9 || dmax[a] < hi[a] - 1e-9 {
@@ -484,6 +522,7 @@ fn read_document<'a>(
         gauges,
         domain_min: dmin,
         domain_max: dmax,
+        periodic,
         wave_paddles,
         solitary,
         damping,

@@ -55,6 +55,8 @@ pub struct Scene {
     pub gauges: Vec<GaugeDef>,
     pub domain_min: DVec3,
     pub domain_max: DVec3,
+    /// The periodic axes (`Parameters::periodic`); along each the domain is the period.
+    pub periodic: [bool; 3],
     /// Wavemakers (`<special><wavepaddles>`): what they make; their motion is in `motions`.
     pub wave_paddles: Vec<wavepaddles_xml::PaddleDef>,
     /// Solitary-wave pistons (`<wavepaddles><piston_solitary>`); their motion is in `motions`.
@@ -107,9 +109,20 @@ impl Scene {
         self.particles.n_boundary()
     }
 
-    /// The cell grid (cells of 2h) over the simulation domain.
+    /// The cell grid (cells of 2h) over the simulation domain; with periodic axes, cells of the
+    /// side that makes each period whole (`nsearch::grid::periodic_cell`, checked when read).
     pub fn grid(&self) -> crate::nsearch::CellGrid {
-        crate::nsearch::CellGrid::covering(self.domain_min, self.domain_max, 2.0 * self.h, !self.three_d)
+        use crate::nsearch::{CellGrid, grid::periodic_cell};
+        let two_h = 2.0 * self.h;
+        if !self.periodic.iter().any(|&p| p) {
+            return CellGrid::covering(self.domain_min, self.domain_max, two_h, !self.three_d);
+        }
+        let periods: Vec<f64> = (0..3)
+            .filter(|&a| self.periodic[a])
+            .map(|a| self.domain_max[a] - self.domain_min[a])
+            .collect();
+        let cell = periodic_cell(&periods, two_h).unwrap_or(two_h);
+        CellGrid::covering_periodic(self.domain_min, self.domain_max, cell, !self.three_d, self.periodic)
     }
 
     /// The first time step: DtFixed, else DtIni, else DualSPHysics's h / c0.

@@ -69,6 +69,40 @@ impl Default for DomainSpec {
     }
 }
 
+/// Periodic boundaries as DualSPHysics's parameters define them: `XPeriodicIncY`/`IncZ` make x
+/// periodic (a particle leaving through one end enters through the other, moved by the
+/// increments across), `YPeriodicInc*` y, `ZPeriodicInc*` z; `XYPeriodic`, `XZPeriodic`,
+/// `YZPeriodic` make two axes periodic with no increments, whatever their value (DualSPHysics
+/// reads them by presence: `JSph::LoadCaseConfig`). The later of those three overrides the
+/// increments, in DualSPHysics's order XY, XZ, YZ.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Periodicity {
+    pub axes: [bool; 3],
+    /// `inc[a][b]`: the increment along b of a particle crossing periodic axis a.
+    pub inc: [[f64; 3]; 3],
+    /// Which of `XYPeriodic`, `XZPeriodic`, `YZPeriodic` the file has (resolved after reading).
+    pairs: [bool; 3],
+}
+
+impl Periodicity {
+    pub fn any(&self) -> bool {
+        self.axes.iter().any(|&a| a)
+    }
+
+    /// Applies the pair keys as DualSPHysics does, after every parameter is read.
+    fn resolve(&mut self) {
+        for (k, axes) in [[true, true, false], [true, false, true], [false, true, true]]
+            .into_iter()
+            .enumerate()
+        {
+            if self.pairs[k] {
+                self.axes = axes;
+                self.inc = [[0.0; 3]; 3];
+            }
+        }
+    }
+}
+
 /// The execution parameters with DualSPHysics's defaults.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parameters {
@@ -109,6 +143,8 @@ pub struct Parameters {
     /// Deprecated `IncZ`: increase of the domain's top, as a share of its height.
     pub inc_z: f64,
     pub domain: DomainSpec,
+    /// Periodic boundaries (`XPeriodicIncY` … `YZPeriodic`).
+    pub periodic: Periodicity,
 }
 
 impl Default for Parameters {
@@ -142,6 +178,7 @@ impl Default for Parameters {
             save_pos_double: false,
             inc_z: 0.0,
             domain: DomainSpec::default(),
+            periodic: Periodicity::default(),
         }
     }
 }
@@ -158,15 +195,6 @@ const OFF_ONLY: &[OffOnly] = &[
         |v| v == 0.0,
         "non-conservative pressure for advanced shifting",
     ),
-    ("XPeriodicIncY", |_| false, "periodic boundaries"),
-    ("XPeriodicIncZ", |_| false, "periodic boundaries"),
-    ("YPeriodicIncX", |_| false, "periodic boundaries"),
-    ("YPeriodicIncZ", |_| false, "periodic boundaries"),
-    ("ZPeriodicIncX", |_| false, "periodic boundaries"),
-    ("ZPeriodicIncY", |_| false, "periodic boundaries"),
-    ("XYPeriodic", |v| v == 0.0, "periodic boundaries"),
-    ("XZPeriodic", |v| v == 0.0, "periodic boundaries"),
-    ("YZPeriodic", |v| v == 0.0, "periodic boundaries"),
 ];
 
 /// Keys whose value does not change what surfzone computes (they tune features that are off, or
@@ -214,6 +242,15 @@ const IMPLEMENTED: &[&str] = &[
     "SavePosDouble",
     "PosDouble",
     "IncZ",
+    "XPeriodicIncY",
+    "XPeriodicIncZ",
+    "YPeriodicIncX",
+    "YPeriodicIncZ",
+    "ZPeriodicIncX",
+    "ZPeriodicIncY",
+    "XYPeriodic",
+    "XZPeriodic",
+    "YZPeriodic",
 ];
 
 fn all_keys() -> Vec<&'static str> {
@@ -234,6 +271,7 @@ pub fn read_parameters(el: &El) -> Result<Parameters> {
             _ => return Err(super::xml::unknown_element(&c, el, &["parameter", "simulationdomain"])),
         }
     }
+    p.periodic.resolve();
     if p.dt_fixed.is_none() && p.time_out <= 0.0 {
         return Err(el.err("parameter TimeOut must be > 0"));
     }
@@ -442,6 +480,25 @@ fn read_parameter(c: &El, p: &mut Parameters) -> Result<()> {
         }
         "SavePosDouble" | "PosDouble" => p.save_pos_double = num()? != 0.0,
         "IncZ" => p.inc_z = non_negative()?,
+        "XPeriodicIncY" | "XPeriodicIncZ" | "YPeriodicIncX" | "YPeriodicIncZ" | "ZPeriodicIncX" | "ZPeriodicIncY" => {
+            let axis_of = |ch: u8| (ch - b'X') as usize;
+            let (a, b) = (axis_of(key.as_bytes()[0]), axis_of(key.as_bytes()[key.len() - 1]));
+            let v = num()?;
+            if v != 0.0 {
+                return Err(c.attr_err(
+                    "value",
+                    format!(
+                        "parameter {key}={raw}: periodic boundaries with an increment across the axis are a \
+                         DualSPHysics feature surfzone does not implement yet (an increment of 0 is)"
+                    ),
+                ));
+            }
+            p.periodic.axes[a] = true;
+            p.periodic.inc[a][b] = v;
+        }
+        "XYPeriodic" => p.periodic.pairs[0] = true,
+        "XZPeriodic" => p.periodic.pairs[1] = true,
+        "YZPeriodic" => p.periodic.pairs[2] = true,
         k if INERT.contains(&k) => {}
         k => {
             if let Some((_, off, what)) = OFF_ONLY.iter().find(|(n, _, _)| *n == k) {

@@ -196,6 +196,18 @@ impl Simulation {
             })
             .collect();
         let grid = self.grid;
+        if grid.any_periodic() {
+            // Fluid that left through a periodic end enters through the other (DualSPHysics's
+            // UpdatePeriodicPos); boundaries stay where their motion puts them.
+            let kind = &self.particles.kind;
+            self.particles
+                .pos
+                .par_iter_mut()
+                .zip(kind.par_iter())
+                .with_min_len(4096)
+                .filter(|(_, k)| k.in_fluid_section())
+                .for_each(|(p, _)| *p = grid.wrap(*p));
+        }
         let slabs = if self.consts.three_d { X_SLABS_3D } else { 1 };
         // u32::MAX marks a particle outside the grid (handled below, serially: they are few).
         let (mut cell, slab): (Vec<u32>, Vec<u8>) = self
@@ -546,6 +558,7 @@ impl Simulation {
     /// exclusion past the scene's limits.
     fn check_particles(&mut self) -> Result<(), NumericalError> {
         let (lo, hi) = self.domain;
+        let periodic = self.grid.periodic;
         let (rmin, rmax) = (self.params.rhop_out_min as f32, self.params.rhop_out_max as f32);
         let p = &self.particles;
         let verdicts: Vec<(usize, Option<ExclusionReason>, bool)> = (0..p.len())
@@ -560,7 +573,8 @@ impl Simulation {
                     return None;
                 }
                 let x = p.pos[i];
-                if x.cmplt(lo).any() || x.cmpgt(hi).any() {
+                let out = (0..3).any(|a| !periodic[a] && (x[a] < lo[a] || x[a] > hi[a]));
+                if out {
                     Some((i, Some(ExclusionReason::Position), true))
                 } else if p.rho[i] < rmin || p.rho[i] > rmax {
                     Some((i, Some(ExclusionReason::Density), true))

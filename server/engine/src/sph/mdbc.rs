@@ -64,7 +64,8 @@ pub enum BoundaryMethod {
 pub const DETERMINANT_LIMIT: f32 = 1e-3;
 
 /// The ghost node of a particle at offset `off` in cell `c`, moved by `g`: its cell (clamped into
-/// the grid) and its offset in that cell, in the f32 arithmetic a device kernel uses.
+/// the grid, or on a periodic axis wrapped round it) and its offset in that cell, in the f32
+/// arithmetic a device kernel uses.
 #[inline]
 pub fn ghost_cell(grid: &CellGrid, c: [u32; 3], off: [f32; 3], g: Vec3) -> ([u32; 3], [f32; 3]) {
     let cell = grid.cell as f32;
@@ -72,8 +73,13 @@ pub fn ghost_cell(grid: &CellGrid, c: [u32; 3], off: [f32; 3], g: Vec3) -> ([u32
     let mut go = [0f32; 3];
     for a in 0..3 {
         let rel = c[a] as f32 * cell + off[a] + g[a];
-        let k = (rel / cell).floor().clamp(0.0, (grid.dims[a] - 1) as f32);
-        gc[a] = k as u32;
+        let n = grid.dims[a] as f32;
+        let k = if grid.periodic[a] {
+            (rel / cell).floor()
+        } else {
+            (rel / cell).floor().clamp(0.0, n - 1.0)
+        };
+        gc[a] = if grid.periodic[a] { k.rem_euclid(n) } else { k } as u32;
         go[a] = rel - k * cell;
     }
     (gc, go)
@@ -115,7 +121,7 @@ fn density_at_ghost<K: Kernel, const D3: bool>(
         for j in sort.fluid_run(first, last) {
             let pj = inp.posc(j);
             let dr = [
-                (go[0] - pj[0]) + (gc[0] as f32 - pj[3]) * cell,
+                (go[0] - pj[0]) + (gc[0] as f32 + sh[0] - pj[3]) * cell,
                 if D3 { py - pj[1] } else { 0.0 },
                 pz - pj[2],
             ];
@@ -410,7 +416,7 @@ pub fn no_penetration(
                 for b in sort.boundary_run(first, last) {
                     let pb = inp.posc(b);
                     let dr = [
-                        (pa[0] - pb[0]) + (pa[3] - pb[3]) * cell,
+                        (pa[0] - pb[0]) + (pa[3] + sh[0] - pb[3]) * cell,
                         if three_d { pa[1] + sh[1] - pb[1] } else { 0.0 },
                         pa[2] + sh[2] - pb[2],
                     ];

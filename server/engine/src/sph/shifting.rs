@@ -117,7 +117,7 @@ fn gather_with<K: Kernel>(
                 let sep = |b: usize| {
                     let pb = inp.posc(b);
                     let dr = [
-                        (pa[0] - pb[0]) + (pa[3] - pb[3]) * cell,
+                        (pa[0] - pb[0]) + (pa[3] + sh[0] - pb[3]) * cell,
                         if three_d { pa[1] + sh[1] - pb[1] } else { 0.0 },
                         pa[2] + sh[2] - pb[2],
                     ];

@@ -159,7 +159,8 @@ impl<'a, K: Kernel> Ctx<'a, K> {
         };
         let mut acc = Acc::default();
         // The windows once, for the fluid and the boundary neighbours.
-        let mut rows = [(0u32, 0u32, [0f32; 3]); 9];
+        // 9 rows in 3D, each one window or, across a periodic end of x, two.
+        let mut rows = [(0u32, 0u32, [0f32; 3]); 18];
         let mut n_rows = 0;
         self.windows::<D3>(i, |first, last, sh| {
             rows[n_rows] = (first, last, sh);
@@ -210,7 +211,7 @@ impl<'a, K: Kernel> Ctx<'a, K> {
         acc: &mut Acc,
     ) {
         let c = &self.c;
-        let (px, py, pz, pw) = (a.p[0], a.p[1] + sh[1], a.p[2] + sh[2], a.p[3]);
+        let (px, py, pz, pw) = (a.p[0], a.p[1] + sh[1], a.p[2] + sh[2], a.p[3] + sh[0]);
         let lo = 1e-18f32.to_bits();
         let span = c.four_h2.to_bits() - lo;
         let [xs, ys, zs, ws] = &self.inp.posc;
@@ -406,10 +407,10 @@ impl<'a, K: Kernel> Ctx<'a, K> {
         let [vax, vay, vaz, _] = self.inp.velrho[i];
         let mut arho = 0f32;
         self.windows::<D3>(i, |first, last, sh| {
-            let (py, pz) = (pa[1] + sh[1], pa[2] + sh[2]);
+            let (py, pz, pw) = (pa[1] + sh[1], pa[2] + sh[2], pa[3] + sh[0]);
             for b in self.sort.fluid_window(first, last) {
                 let pb = self.inp.posc(b);
-                let drx = (pa[0] - pb[0]) + (pa[3] - pb[3]) * c.cell;
+                let drx = (pa[0] - pb[0]) + (pw - pb[3]) * c.cell;
                 let dry = if D3 { py - pb[1] } else { 0.0 };
                 let drz = pz - pb[2];
                 let rr2 = drx * drx + dry * dry + drz * drz;
@@ -440,11 +441,11 @@ impl<'a, K: Kernel> Ctx<'a, K> {
         }
         let mut a = [0f32; 3];
         self.windows::<D3>(i, |first, last, sh| {
-            let (py, pz) = (pa[1] + sh[1], pa[2] + sh[2]);
+            let (py, pz, pw) = (pa[1] + sh[1], pa[2] + sh[2], pa[3] + sh[0]);
             for b in self.sort.fluid_window(first, last) {
                 let pb = self.inp.posc(b);
                 let dr = [
-                    (pa[0] - pb[0]) + (pa[3] - pb[3]) * c.cell,
+                    (pa[0] - pb[0]) + (pw - pb[3]) * c.cell,
                     if D3 { py - pb[1] } else { 0.0 },
                     pz - pb[2],
                 ];
