@@ -40,6 +40,8 @@ pub struct Params {
     /// Damping zones in the `damping` buffer.
     pub n_damping: u32,
     pub dom_hi: [f32; 4],
+    /// Which axes are periodic (x, y, z: 1; w unused).
+    pub periodic: [u32; 4],
 }
 
 #[repr(C)]

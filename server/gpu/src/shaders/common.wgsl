@@ -38,6 +38,8 @@ struct Params {
     n_damping: u32,
     // The simulation domain relative to the grid origin (fluid outside is excluded).
     dom_hi: vec4<f32>,
+    // Which axes are periodic (x, y, z: 1), the grid a whole number of cells along each.
+    periodic: vec4<u32>,
 }
 
 // The device-side state of a run, read back after each batch of steps.

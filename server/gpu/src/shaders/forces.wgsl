@@ -68,28 +68,66 @@ fn separation(pa: vec4<f32>, pb: vec4<f32>) -> vec4<f32> {
     return vec4<f32>(drx, dry, drz, drx * drx + dry * dry + drz * drz);
 }
 
-// The cells whose particles can lie within 2h of a point in cell `c`: x0..=x1, ylo..=yhi (0..=0
-// in 2D) and zlo..=zhi, clamped to the grid (as nsearch::for_each_neighbour_row).
+// The rows of cells whose particles can lie within 2h of a point in cell `c`: virtual y and z
+// indices ylo..=yhi (0..=0 in 2D) and zlo..=zhi, clamped to the grid or, along a periodic axis,
+// one past each end (`real_index` maps them into the grid); along x the runs of `x_run`
+// (as nsearch::for_each_neighbour_row).
 struct Rows {
-    x0: u32,
-    x1: u32,
-    ylo: u32,
-    yhi: u32,
-    zlo: u32,
-    zhi: u32,
+    ylo: i32,
+    yhi: i32,
+    zlo: i32,
+    zhi: i32,
+}
+
+fn axis_span(c: u32, n: u32, periodic: bool) -> vec2<i32> {
+    if (periodic) {
+        return vec2<i32>(i32(c) - 1, i32(c) + 1);
+    }
+    return vec2<i32>(select(i32(c) - 1, 0, c == 0u), min(i32(c) + 1, i32(n) - 1));
 }
 
 fn neighbour_rows(c: vec3<u32>) -> Rows {
-    var r = Rows(0u, 0u, 0u, 0u, 0u, 0u);
-    r.x0 = select(c.x - 1u, 0u, c.x == 0u);
-    r.x1 = min(c.x + 1u, P.dims_x - 1u);
+    var r = Rows(0, 0, 0, 0);
     if (D3) {
-        r.ylo = select(c.y - 1u, 0u, c.y == 0u);
-        r.yhi = min(c.y + 1u, P.dims_y - 1u);
+        let y = axis_span(c.y, P.dims_y, P.periodic.y != 0u);
+        r.ylo = y.x;
+        r.yhi = y.y;
     }
-    r.zlo = select(c.z - 1u, 0u, c.z == 0u);
-    r.zhi = min(c.z + 1u, P.dims_z - 1u);
+    let z = axis_span(c.z, P.dims_z, P.periodic.z != 0u);
+    r.zlo = z.x;
+    r.zhi = z.y;
     return r;
+}
+
+// The cell of virtual index v (within one of the grid) along an axis of n cells.
+fn real_index(v: i32, n: u32) -> u32 {
+    return u32((v + i32(n)) % i32(n));
+}
+
+// A run of cells along a row, and the x shift (in cells) into the particle's frame.
+struct XRun {
+    ok: bool,
+    x0: u32,
+    x1: u32,
+    sx: f32,
+}
+
+// Run k of the row around cell x index cx: 0 the cells before a periodic start (the row's last,
+// one period back), 1 the cells inside the grid, 2 those past a periodic end.
+fn x_run(cx: u32, k: u32) -> XRun {
+    let n = i32(P.dims_x);
+    let lo = i32(cx) - 1;
+    let hi = i32(cx) + 1;
+    let per = P.periodic.x != 0u;
+    if (k == 0u) {
+        return XRun(per && lo < 0, u32(lo + n), u32(min(hi, -1) + n), f32(n));
+    }
+    if (k == 1u) {
+        let a = max(lo, 0);
+        let b = min(hi, n - 1);
+        return XRun(a <= b, u32(a), u32(b), 0.0);
+    }
+    return XRun(per && hi >= n, u32(max(lo, n) - n), u32(hi - n), -f32(n));
 }
 
 struct Acc {
@@ -223,19 +261,27 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
         qa = pressure(va.w) / va.w;
     }
     let rows = neighbour_rows(own);
-    for (var z = rows.zlo; z <= rows.zhi; z++) {
-        for (var y = rows.ylo; y <= rows.yhi; y++) {
-            let sh_y = (f32(own.y) - f32(y)) * P.cell;
-            let sh_z = (f32(own.z) - f32(z)) * P.cell;
-            let pa = vec4<f32>(pa0.x, pa0.y + sh_y, pa0.z + sh_z, pa0.w);
+    for (var zv = rows.zlo; zv <= rows.zhi; zv++) {
+        let z = real_index(zv, P.dims_z);
+        for (var yv = rows.ylo; yv <= rows.yhi; yv++) {
+            let y = real_index(yv, P.dims_y);
+            let sh_y = f32(i32(own.y) - yv) * P.cell;
+            let sh_z = f32(i32(own.z) - zv) * P.cell;
             let row = P.dims_x * (y + P.dims_y * z);
-            let first = row + rows.x0;
-            let last = row + rows.x1;
-            if (fluid) {
-                acc = fluid_pairs(pa, va, qa, inva, begin[nc + first], begin[nc + last + 1u], true, acc);
-                acc = fluid_pairs(pa, va, qa, inva, begin[first], begin[last + 1u], false, acc);
-            } else if (!MDBC) {
-                arho_b = boundary_pairs(pa, va, begin[nc + first], begin[nc + last + 1u], arho_b);
+            for (var k = 0u; k < 3u; k++) {
+                let xr = x_run(own.x, k);
+                if (!xr.ok) {
+                    continue;
+                }
+                let pa = vec4<f32>(pa0.x, pa0.y + sh_y, pa0.z + sh_z, pa0.w + xr.sx);
+                let first = row + xr.x0;
+                let last = row + xr.x1;
+                if (fluid) {
+                    acc = fluid_pairs(pa, va, qa, inva, begin[nc + first], begin[nc + last + 1u], true, acc);
+                    acc = fluid_pairs(pa, va, qa, inva, begin[first], begin[last + 1u], false, acc);
+                } else if (!MDBC) {
+                    arho_b = boundary_pairs(pa, va, begin[nc + first], begin[nc + last + 1u], arho_b);
+                }
             }
         }
     }
@@ -444,9 +490,17 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
     var go = vec3<f32>(0.0);
     for (var a = 0u; a < 3u; a++) {
         let rel = f32(own[a]) * P.cell + pi[a] + g[a];
-        let k = clamp(floor(rel / P.cell), 0.0, f32(dims[a] - 1u));
-        gc[a] = u32(k);
-        go[a] = rel - k * P.cell;
+        let n = f32(dims[a]);
+        if (P.periodic[a] != 0u) {
+            // Wrapped round a periodic axis, its offset kept (the period is whole cells).
+            let k = floor(rel / P.cell);
+            gc[a] = u32(k - n * floor(k / n));
+            go[a] = rel - k * P.cell;
+        } else {
+            let k = clamp(floor(rel / P.cell), 0.0, n - 1.0);
+            gc[a] = u32(k);
+            go[a] = rel - k * P.cell;
+        }
     }
     let na = select(2u, 3u, D3);
     let h = P.h;
@@ -456,36 +510,44 @@ fn mdbc(@builtin(global_invocation_id) gid: vec3<u32>) {
     var vel = vec3<f32>(0.0);
     let nc = P.n_cells;
     let rows = neighbour_rows(gc);
-    for (var z = rows.zlo; z <= rows.zhi; z++) {
-        for (var y = rows.ylo; y <= rows.yhi; y++) {
-            let sh_y = (f32(gc.y) - f32(y)) * P.cell;
-            let sh_z = (f32(gc.z) - f32(z)) * P.cell;
-            let pa = vec4<f32>(go.x, go.y + sh_y, go.z + sh_z, f32(gc.x));
+    for (var zv = rows.zlo; zv <= rows.zhi; zv++) {
+        let z = real_index(zv, P.dims_z);
+        for (var yv = rows.ylo; yv <= rows.yhi; yv++) {
+            let y = real_index(yv, P.dims_y);
+            let sh_y = f32(i32(gc.y) - yv) * P.cell;
+            let sh_z = f32(i32(gc.z) - zv) * P.cell;
             let row = P.dims_x * (y + P.dims_y * z);
-            let lo = begin[nc + row + rows.x0];
-            let hi = begin[nc + row + rows.x1 + 1u];
-            for (var j = lo; j < hi; j++) {
-                let dr4 = separation(pa, posc[j]);
-                if (dr4.w >= P.four_h2) {
+            for (var k = 0u; k < 3u; k++) {
+                let xr = x_run(gc.x, k);
+                if (!xr.ok) {
                     continue;
                 }
-                let dr = array<f32, 3>(dr4.x, dr4.y, dr4.z);
-                let w = kernel_w(dr4.w);
-                let fac = kernel_fac(dr4.w);
-                let vol = mass / velrho[j].w;
-                let vw = vol * w;
-                m[0][0] += vw;
-                rhs[0] += mass * w;
-                vel += vw * velrho[j].xyz;
-                for (var col = 0u; col < na; col++) {
-                    m[0][col + 1u] -= vw * dr[mdbc_axis(col)] / h;
-                }
-                for (var r = 0u; r < na; r++) {
-                    let gh = fac * dr[mdbc_axis(r)] * h;
-                    m[r + 1u][0] += vol * gh;
-                    rhs[r + 1u] += mass * gh;
+                let pa = vec4<f32>(go.x, go.y + sh_y, go.z + sh_z, f32(gc.x) + xr.sx);
+                let lo = begin[nc + row + xr.x0];
+                let hi = begin[nc + row + xr.x1 + 1u];
+                for (var j = lo; j < hi; j++) {
+                    let dr4 = separation(pa, posc[j]);
+                    if (dr4.w >= P.four_h2) {
+                        continue;
+                    }
+                    let dr = array<f32, 3>(dr4.x, dr4.y, dr4.z);
+                    let w = kernel_w(dr4.w);
+                    let fac = kernel_fac(dr4.w);
+                    let vol = mass / velrho[j].w;
+                    let vw = vol * w;
+                    m[0][0] += vw;
+                    rhs[0] += mass * w;
+                    vel += vw * velrho[j].xyz;
                     for (var col = 0u; col < na; col++) {
-                        m[r + 1u][col + 1u] -= vol * gh * dr[mdbc_axis(col)] / h;
+                        m[0][col + 1u] -= vw * dr[mdbc_axis(col)] / h;
+                    }
+                    for (var r = 0u; r < na; r++) {
+                        let gh = fac * dr[mdbc_axis(r)] * h;
+                        m[r + 1u][0] += vol * gh;
+                        rhs[r + 1u] += mass * gh;
+                        for (var col = 0u; col < na; col++) {
+                            m[r + 1u][col + 1u] -= vol * gh * dr[mdbc_axis(col)] / h;
+                        }
                     }
                 }
             }
@@ -538,38 +600,46 @@ fn shifting(@builtin(global_invocation_id) gid: vec3<u32>) {
     var divr = 0.0;
     var blocked = false;
     let rows = neighbour_rows(own);
-    for (var z = rows.zlo; z <= rows.zhi; z++) {
-        for (var y = rows.ylo; y <= rows.yhi; y++) {
-            let sh_y = (f32(own.y) - f32(y)) * P.cell;
-            let sh_z = (f32(own.z) - f32(z)) * P.cell;
-            let pa = vec4<f32>(pa0.x, pa0.y + sh_y, pa0.z + sh_z, pa0.w);
+    for (var zv = rows.zlo; zv <= rows.zhi; zv++) {
+        let z = real_index(zv, P.dims_z);
+        for (var yv = rows.ylo; yv <= rows.yhi; yv++) {
+            let y = real_index(yv, P.dims_y);
+            let sh_y = f32(i32(own.y) - yv) * P.cell;
+            let sh_z = f32(i32(own.z) - zv) * P.cell;
             let row = P.dims_x * (y + P.dims_y * z);
-            let first = row + rows.x0;
-            let last = row + rows.x1;
-            for (var b = begin[first]; b < begin[last + 1u]; b++) {
-                let dr = separation(pa, posc[b]);
-                if (dr.w >= P.four_h2) {
+            for (var k = 0u; k < 3u; k++) {
+                let xr = x_run(own.x, k);
+                if (!xr.ok) {
                     continue;
                 }
-                if (SHIFT == 1u || (SHIFT == 2u && kind_of(ident[b].y) == KIND_FIXED)) {
-                    blocked = true;
-                    continue;
+                let pa = vec4<f32>(pa0.x, pa0.y + sh_y, pa0.z + sh_z, pa0.w + xr.sx);
+                let first = row + xr.x0;
+                let last = row + xr.x1;
+                for (var b = begin[first]; b < begin[last + 1u]; b++) {
+                    let dr = separation(pa, posc[b]);
+                    if (dr.w >= P.four_h2) {
+                        continue;
+                    }
+                    if (SHIFT == 1u || (SHIFT == 2u && kind_of(ident[b].y) == KIND_FIXED)) {
+                        blocked = true;
+                        continue;
+                    }
+                    if (dr.w < 1e-18) {
+                        continue;
+                    }
+                    let f = kernel_fac(dr.w) * P.mass_b / velrho[b].w;
+                    grad += f * dr.xyz;
+                    divr -= f * dr.w;
                 }
-                if (dr.w < 1e-18) {
-                    continue;
+                for (var b = begin[nc + first]; b < begin[nc + last + 1u]; b++) {
+                    let dr = separation(pa, posc[b]);
+                    if (dr.w >= P.four_h2 || dr.w < 1e-18) {
+                        continue;
+                    }
+                    let f = kernel_fac(dr.w) * P.mass_f / velrho[b].w;
+                    grad += f * dr.xyz;
+                    divr -= f * dr.w;
                 }
-                let f = kernel_fac(dr.w) * P.mass_b / velrho[b].w;
-                grad += f * dr.xyz;
-                divr -= f * dr.w;
-            }
-            for (var b = begin[nc + first]; b < begin[nc + last + 1u]; b++) {
-                let dr = separation(pa, posc[b]);
-                if (dr.w >= P.four_h2 || dr.w < 1e-18) {
-                    continue;
-                }
-                let f = kernel_fac(dr.w) * P.mass_f / velrho[b].w;
-                grad += f * dr.xyz;
-                divr -= f * dr.w;
             }
         }
     }
@@ -604,36 +674,44 @@ fn no_penetration(@builtin(global_invocation_id) gid: vec3<u32>) {
     var sum = vec3<f32>(0.0);
     var count = vec3<f32>(0.0);
     let rows = neighbour_rows(own);
-    for (var z = rows.zlo; z <= rows.zhi; z++) {
-        for (var y = rows.ylo; y <= rows.yhi; y++) {
-            let sh_y = (f32(own.y) - f32(y)) * P.cell;
-            let sh_z = (f32(own.z) - f32(z)) * P.cell;
-            let pa = vec4<f32>(pa0.x, pa0.y + sh_y, pa0.z + sh_z, pa0.w);
+    for (var zv = rows.zlo; zv <= rows.zhi; zv++) {
+        let z = real_index(zv, P.dims_z);
+        for (var yv = rows.ylo; yv <= rows.yhi; yv++) {
+            let y = real_index(yv, P.dims_y);
+            let sh_y = f32(i32(own.y) - yv) * P.cell;
+            let sh_z = f32(i32(own.z) - zv) * P.cell;
             let row = P.dims_x * (y + P.dims_y * z);
-            let lo = begin[row + rows.x0];
-            let hi = begin[row + rows.x1 + 1u];
-            for (var b = lo; b < hi; b++) {
-                let dr = separation(pa, posc[b]);
-                if (dr.w >= reach2) {
+            for (var k = 0u; k < 3u; k++) {
+                let xr = x_run(own.x, k);
+                if (!xr.ok) {
                     continue;
                 }
-                let g = ghost[ident[b].x].xyz;
-                let len = sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
-                if (len == 0.0 || len >= first_layer) {
-                    continue;
-                }
-                let nh = g / len;
-                let d = nh.x * dr.x + nh.y * dr.y + nh.z * dr.z;
-                if (d >= 0.75 * len) {
-                    continue;
-                }
-                let f = 3.0 - 4.0 * max(d / len, 0.25);
-                let vb = velrho[b];
-                for (var a = 0u; a < 3u; a++) {
-                    let dv = va[a] - vb[a];
-                    if (abs(nh[a]) > 1e-3 && dv * nh[a] < 0.0) {
-                        count[a] += 1.0;
-                        sum[a] -= f * dv * nh[a] * nh[a];
+                let pa = vec4<f32>(pa0.x, pa0.y + sh_y, pa0.z + sh_z, pa0.w + xr.sx);
+                let lo = begin[row + xr.x0];
+                let hi = begin[row + xr.x1 + 1u];
+                for (var b = lo; b < hi; b++) {
+                    let dr = separation(pa, posc[b]);
+                    if (dr.w >= reach2) {
+                        continue;
+                    }
+                    let g = ghost[ident[b].x].xyz;
+                    let len = sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
+                    if (len == 0.0 || len >= first_layer) {
+                        continue;
+                    }
+                    let nh = g / len;
+                    let d = nh.x * dr.x + nh.y * dr.y + nh.z * dr.z;
+                    if (d >= 0.75 * len) {
+                        continue;
+                    }
+                    let f = 3.0 - 4.0 * max(d / len, 0.25);
+                    let vb = velrho[b];
+                    for (var a = 0u; a < 3u; a++) {
+                        let dv = va[a] - vb[a];
+                        if (abs(nh[a]) > 1e-3 && dv * nh[a] < 0.0) {
+                            count[a] += 1.0;
+                            sum[a] -= f * dv * nh[a] * nh[a];
+                        }
                     }
                 }
             }

@@ -55,22 +55,26 @@ fn probe_points(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (lin != 0xffffffffu) {
         let own = cell_coords(lin);
         let nc = P.n_cells;
-        let xs = span(own.x, 1u, P.dims_x);
-        var ys = vec2<u32>(0u, 0u);
-        if (D3) {
-            ys = span(own.y, 1u, P.dims_y);
-        }
-        let zs = span(own.z, 1u, P.dims_z);
-        for (var z = zs.x; z <= zs.y; z++) {
-            for (var y = ys.x; y <= ys.y; y++) {
-                let pa = vec4<f32>(pt.x, pt.y + (f32(own.y) - f32(y)) * P.cell, pt.z + (f32(own.z) - f32(z)) * P.cell, f32(own.x));
+        // The rows around the point, across periodic ends too (forces.wgsl's neighbour_rows).
+        let rows = neighbour_rows(own);
+        for (var zv = rows.zlo; zv <= rows.zhi; zv++) {
+            let z = real_index(zv, P.dims_z);
+            for (var yv = rows.ylo; yv <= rows.yhi; yv++) {
+                let y = real_index(yv, P.dims_y);
                 let row = P.dims_x * (y + P.dims_y * z);
-                for (var b = begin[nc + row + xs.x]; b < begin[nc + row + xs.y + 1u]; b++) {
-                    let d = separation(pa, posc[b]);
-                    if (d.w < P.four_h2 && d.w >= 1e-18) {
-                        let vr = velrho[b];
-                        let f = wendland_w(d.w) * P.mass_f / vr.w;
-                        s += vec4<f32>(f * P.mass_f, f * vr.xyz);
+                for (var k = 0u; k < 3u; k++) {
+                    let xr = x_run(own.x, k);
+                    if (!xr.ok) {
+                        continue;
+                    }
+                    let pa = vec4<f32>(pt.x, pt.y + f32(i32(own.y) - yv) * P.cell, pt.z + f32(i32(own.z) - zv) * P.cell, f32(own.x) + xr.sx);
+                    for (var b = begin[nc + row + xr.x0]; b < begin[nc + row + xr.x1 + 1u]; b++) {
+                        let d = separation(pa, posc[b]);
+                        if (d.w < P.four_h2 && d.w >= 1e-18) {
+                            let vr = velrho[b];
+                            let f = wendland_w(d.w) * P.mass_f / vr.w;
+                            s += vec4<f32>(f * P.mass_f, f * vr.xyz);
+                        }
                     }
                 }
             }
@@ -135,45 +139,48 @@ fn boundary_ace(i: u32) -> vec3<f32> {
     let pra = pressure(va.w);
     let own = cell_coords(cell[i]);
     let nc = P.n_cells;
-    let xs = span(own.x, 1u, P.dims_x);
-    var ys = vec2<u32>(0u, 0u);
-    if (D3) {
-        ys = span(own.y, 1u, P.dims_y);
-    }
-    let zs = span(own.z, 1u, P.dims_z);
+    let rows = neighbour_rows(own);
     // An mDBC2 wall's viscous velocity, as the fluid sees it (forces.wgsl).
     var vv = va.xyz;
     if (WALL_VEL) {
         vv = mdbc2_vel[i].xyz;
     }
     var a = vec3<f32>(0.0);
-    for (var z = zs.x; z <= zs.y; z++) {
-        for (var y = ys.x; y <= ys.y; y++) {
-            let pa = vec4<f32>(pa0.x, pa0.y + (f32(own.y) - f32(y)) * P.cell, pa0.z + (f32(own.z) - f32(z)) * P.cell, pa0.w);
+    for (var zv = rows.zlo; zv <= rows.zhi; zv++) {
+        let z = real_index(zv, P.dims_z);
+        for (var yv = rows.ylo; yv <= rows.yhi; yv++) {
+            let y = real_index(yv, P.dims_y);
             let row = P.dims_x * (y + P.dims_y * z);
-            for (var b = begin[nc + row + xs.x]; b < begin[nc + row + xs.y + 1u]; b++) {
-                let d = separation(pa, posc[b]);
-                if (d.w >= P.four_h2 || d.w < 1e-18) {
+            for (var k = 0u; k < 3u; k++) {
+                let xr = x_run(own.x, k);
+                if (!xr.ok) {
                     continue;
                 }
-                let fr = kernel_fac(d.w) * d.xyz;
-                let vb = velrho[b];
-                var dv = vv - vb.xyz;
-                if (!D3) {
-                    dv.y = 0.0;
+                let pa = vec4<f32>(pa0.x, pa0.y + f32(i32(own.y) - yv) * P.cell, pa0.z + f32(i32(own.z) - zv) * P.cell, pa0.w + xr.sx);
+                for (var b = begin[nc + row + xr.x0]; b < begin[nc + row + xr.x1 + 1u]; b++) {
+                    let d = separation(pa, posc[b]);
+                    if (d.w >= P.four_h2 || d.w < 1e-18) {
+                        continue;
+                    }
+                    let fr = kernel_fac(d.w) * d.xyz;
+                    let vb = velrho[b];
+                    var dv = vv - vb.xyz;
+                    if (!D3) {
+                        dv.y = 0.0;
+                    }
+                    let p_vpm = -(pra + pressure(vb.w)) / (va.w * vb.w) * P.mass_f;
+                    let dotp = dot(dv, d.xyz);
+                    var visc = vec3<f32>(0.0);
+                    if (LAM) {
+                        let lam = P.mass_f * 4.0 * P.visco_b * dot(d.xyz, fr) / ((va.w + vb.w) * (d.w + P.eta2));
+                        visc = lam * dv;
+                    } else if (dotp < 0.0) {
+                        let amubar = P.h * dotp / (d.w + P.eta2);
+                        let pi = (-P.visco_b * P.c0 * amubar / ((va.w + vb.w) * 0.5)) * P.mass_f;
+                        visc = -pi * fr;
+                    }
+                    a += p_vpm * fr + visc;
                 }
-                let p_vpm = -(pra + pressure(vb.w)) / (va.w * vb.w) * P.mass_f;
-                let dotp = dot(dv, d.xyz);
-                var visc = vec3<f32>(0.0);
-                if (LAM) {
-                    let lam = P.mass_f * 4.0 * P.visco_b * dot(d.xyz, fr) / ((va.w + vb.w) * (d.w + P.eta2));
-                    visc = lam * dv;
-                } else if (dotp < 0.0) {
-                    let amubar = P.h * dotp / (d.w + P.eta2);
-                    let pi = (-P.visco_b * P.c0 * amubar / ((va.w + vb.w) * 0.5)) * P.mass_f;
-                    visc = -pi * fr;
-                }
-                a += p_vpm * fr + visc;
             }
         }
     }

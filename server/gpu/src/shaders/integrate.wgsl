@@ -237,7 +237,8 @@ fn check(@builtin(global_invocation_id) gid: vec3<u32>) {
     let c = vec3<f32>(cell_coords(cell[i]));
     let r = c * P.cell + o.xyz;
     var reason = 2u;
-    if (any(r < vec3<f32>(0.0)) || any(r > P.dom_hi.xyz)) {
+    let free = P.periodic.xyz == vec3<u32>(0u);
+    if (any(((r < vec3<f32>(0.0)) | (r > P.dom_hi.xyz)) & free)) {
         reason = 0u;
     } else if (v.w < P.rhop_min || v.w > P.rhop_max) {
         reason = 1u;

@@ -18,7 +18,12 @@ fn bin_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
     let c = vec3<i32>(cell_coords(cell[i]));
     let shift = vec3<i32>(floor(o.xyz / P.cell));
     var nc3 = c + shift;
+    var d = shift;
     let dims = vec3<i32>(i32(P.dims_x), i32(P.dims_y), i32(P.dims_z));
+    // Fluid leaving through a periodic end enters through the other: the period is whole cells,
+    // so its offset stays (boundaries stay where their motion puts them, as on the CPU).
+    let wrap = (P.periodic.xyz != vec3<u32>(0u)) & vec3<bool>(in_fluid_section(code));
+    nc3 = select(nc3, ((nc3 % dims) + dims) % dims, wrap);
     let outside = any(nc3 < vec3<i32>(0)) || any(nc3 >= dims);
     if (outside) {
         if (is_buffer(code)) {
@@ -37,8 +42,8 @@ fn bin_keys(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         // Boundaries never leave: clamped into the edge cell.
         nc3 = clamp(nc3, vec3<i32>(0), dims - vec3<i32>(1));
+        d = nc3 - c;
     }
-    let d = nc3 - c;
     o = vec4<f32>(o.xyz - vec3<f32>(d) * P.cell, f32(nc3.x));
     posc[i] = o;
     let lin = u32(nc3.x) + P.dims_x * (u32(nc3.y) + P.dims_y * u32(nc3.z));

@@ -25,6 +25,7 @@ impl GpuSimulation {
 
     /// A point as (offset from its cell's corner, cell index bits), or u32::MAX outside the grid.
     pub(super) fn gauge_point(&self, p: DVec3) -> ([f32; 4], Option<[u32; 3]>) {
+        let p = self.grid.wrap(p);
         match self.grid.cell_of(p) {
             Some(c) => {
                 let o = self.grid.offset_in(c, p);

@@ -128,5 +128,11 @@ pub(super) fn params_of(
         kernel_bwen: bwen,
         n_damping: scene.damping.len() as u32,
         dom_hi: [hi.x as f32, hi.y as f32, hi.z as f32, 0.0],
+        periodic: [
+            grid.periodic[0] as u32,
+            grid.periodic[1] as u32,
+            grid.periodic[2] as u32,
+            0,
+        ],
     }
 }
