@@ -164,7 +164,6 @@ fn parameters_dualsphysics_reads_leniently_are_warnings() {
     let params = r##"<parameter key="Visco" value="" />
       <parameter key="Shifting" value="3" /><parameter key="ShiftTFS" value="2.5" />
       <parameter key="NoPenetration" value="1" /><parameter key="SlipMode" value="2" />
-      <parameter key="XZPeriodic" value="0" />
       <parameter key="TimeMax""##;
     let s = scene(&case(TANK).replace(r##"<parameter key="TimeMax""##, params));
     let w = s.warnings.join("\n");

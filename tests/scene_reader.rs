@@ -86,9 +86,10 @@ fn parameters_that_switch_on_unimplemented_features_are_errors() {
     assert!(err(&sps).contains("SPS"));
     let periodic = base().replace(
         "<parameter key=\"CoefDtMin\"",
-        "<parameter key=\"XPeriodicIncZ\" value=\"0\" />\n<parameter key=\"CoefDtMin\"",
+        "<parameter key=\"XPeriodicIncZ\" value=\"0.3\" />\n<parameter key=\"CoefDtMin\"",
     );
-    assert!(err(&periodic).contains("periodic"));
+    let e = err(&periodic);
+    assert!(e.contains("XPeriodicIncZ") && e.contains("not implement"), "{e}");
     let mlayer = base().replace("<special>", "<special>\n<mlayerpistons />");
     assert!(
         err(&mlayer).contains("<special><mlayerpistons> is a DualSPHysics feature surfzone does not implement yet")

@@ -15,6 +15,7 @@ mod mdbc;
 mod neighbour_search;
 mod outputs;
 mod particle_accounting;
+mod periodic;
 mod scene_reader;
 mod thread_count_determinism;
 mod validation;

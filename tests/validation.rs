@@ -21,6 +21,12 @@ fn dambreak2d_front_matches_koshizuka_oka() {
     check("dambreak2d");
 }
 
+/// A periodic channel: the start-up of plane Poiseuille flow (mDBC plates, H/dp 20, 1 s).
+#[test]
+fn poiseuille_channel_follows_the_start_up_series() {
+    check("poiseuille");
+}
+
 #[test]
 fn hydrostatic2d_settles() {
     check("hydrostatic2d");

@@ -104,6 +104,19 @@ pub fn check(scene: &Scene) -> CheckReport {
             }
         ));
     }
+    if scene.periodic.iter().any(|&b| b) {
+        let axes: Vec<String> = (0..3)
+            .filter(|&a| scene.periodic[a])
+            .map(|a| {
+                format!(
+                    "{} (period {:.6} m)",
+                    ["x", "y", "z"][a],
+                    scene.domain_max[a] - scene.domain_min[a]
+                )
+            })
+            .collect();
+        modules.push(format!("periodic: {}", axes.join(", ")));
+    }
     if !scene.motions.is_empty() {
         modules.push(format!("motion: {} moving bodies", scene.motions.len()));
     }

@@ -13,6 +13,7 @@ pub mod hydrostatic;
 pub mod inout_box;
 pub mod inout_jonswap;
 pub mod inout_waves;
+pub mod poiseuille;
 pub mod reference;
 pub mod registry;
 pub mod report;

@@ -36,6 +36,12 @@ pub const ALL: &[Validation] = &[
         scene: |m| hydrostatic_case(m, true).xml,
     },
     Validation {
+        name: "poiseuille",
+        about: "periodic channel, start-up of plane Poiseuille flow: mDBC plates, layer velocities within 3 % of u_max of Morris et al.'s series (H/dp 40), uniform along x, no fluid lost",
+        run: crate::poiseuille::poiseuille,
+        scene: crate::poiseuille::poiseuille_scene_xml,
+    },
+    Validation {
         name: "waves_regular",
         about: "piston flume, regular waves: incident H within 3 % (H/dp 10), Kr < 5 % with AWAS + damping, >= 3x without",
         run: crate::waves_regular::waves_regular,
