@@ -32,7 +32,7 @@ fn hydrostatic2d_settles() {
     check("hydrostatic2d");
 }
 
-/// The 3D tank (10 layers, mDBC walls; see `hydrostatic_case` for why not DBC), 35 sqrt(d/g):
+/// The 3D tank (10 layers, mDBC walls; see `hydrostatic_case` for why not DBC), 32.5 sqrt(d/g):
 /// bed pressure, residual speed and mass.
 #[test]
 fn hydrostatic3d_settles() {
@@ -124,7 +124,7 @@ fn check_box(name: &str) {
 /// the mean level drift and the box's mass hold the figures (height and RMSE within 8 %
 /// at this resolution, drift below dp/2, mass within 1 %: the linear absorbing correction lost
 /// 1.2 % here, the flux form of `Absorbing::flux_factor` 0.3 %).
-/// The reflection coefficient does not reliably meet the 4 % here (measured over 5 periods
+/// The reflection coefficient does not reliably meet the 4 % here (measured over 4 periods
 /// by three gauges at H/dp 4, where their fundamentals scatter by ±5 %): the test holds it below
 /// 10 %,
 /// the evidence that the zones absorb (the same outlet without its correction reflected 98 %).
@@ -134,8 +134,8 @@ fn inout_waves_rmse_drift_and_absorption() {
     check_box("inout_waves");
 }
 
-/// Airy waves (H 0.0225 m, T 1 s, d 0.3 m: kd 1.37) through the same box at H/dp = 2.25,
-/// 7 periods, η judged against linear theory: the same figures and bounds as the Stokes box
+/// Airy waves (H 0.0225 m, T 1 s, d 0.3 m: kd 1.37) through the same box at the same dp (H/dp
+/// 1.5), 6 periods, η judged against linear theory: the same figures and bounds as the Stokes box
 /// (height and RMSE within 8 % at this resolution, drift below dp/2, mass within 1 %, Kr below
 /// 10 %).
 /// `surfzone_validation::inout_waves` says why this wave.

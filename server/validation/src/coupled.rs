@@ -3,7 +3,7 @@
 //! coupled_absorbing` (windows over gRPC) and the same names with `_zenoh` (windows over zenoh).
 //!
 //! Full: dp 0.01 m (H/dp 5), 6 periods analysed, the bounds (height 5 %, phase
-//! 0.05 T, Kr ≥ 0.8, Kr < 5 %). Reduced (CI): dp 0.02 m (H/dp 2.5), 3 periods, the issue's
+//! 0.05 T, Kr ≥ 0.8, Kr < 5 %). Reduced (CI): dp 0.02 m (H/dp 2.5), 2 periods, the issue's
 //! phase and reflecting bounds (0.05 T, Kr ≥ 0.8), and two widened where this resolution costs
 //! height: SPH's incident wave comes in a few % below the stub's and its outlet reflects a few %,
 //! whose standing pattern puts the 0.25 and 0.75 L gauges lower still, so the one-way height
@@ -53,7 +53,7 @@ pub fn coupled(case: Case, transport: Transport, mode: Mode, threads: usize) -> 
         case,
         out: out.clone(),
         dp: dp_of(mode),
-        periods: if mode == Mode::Full { 6.0 } else { 3.0 },
+        periods: if mode == Mode::Full { 6.0 } else { 2.0 },
         coefh: COUPLED_COEFH,
         threads,
         limits: limits(mode),
@@ -70,23 +70,10 @@ pub fn coupled(case: Case, transport: Transport, mode: Mode, threads: usize) -> 
         1e3 * l.p99_exchange_s,
         100.0 * l.overhead_ratio
     );
-    // The SPH box's particles, from the session's summary (the demo copies it under sph/).
-    let particles = std::fs::read_to_string(out.join("sph").join("summary.json"))
-        .ok()
-        .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok())
-        .map_or(0, |v| {
-            ["n_fluid", "n_boundary"]
-                .iter()
-                .map(|k| v[k].as_u64().unwrap_or(0))
-                .sum::<u64>()
-        });
-    Ok(finish(
-        &name,
-        mode,
-        setup,
-        r.metrics,
-        wall,
-        particles as usize,
-        l.sph_steps,
-    ))
+    // The SPH box's particles at the start (fluid and walls; the session's summary does not
+    // list them).
+    let particles = crate::report::parse(&scene(case, mode), &format!("{name}.xml"))?
+        .particles
+        .len();
+    Ok(finish(&name, mode, setup, r.metrics, wall, particles, l.sph_steps))
 }

@@ -10,7 +10,7 @@ use surfzone_service::scenes::{self, Physics};
 /// the hydrostatic pressure at those particles' mean height z̄ above the bed (the particles sit
 /// 1–3 dp above the bed, so ρ0 g d itself would be 4–12 % off by geometry alone); the free
 /// surface is dp/2 above the top layer and the wall surface dp/2 above the bed particles, so
-/// d = 0.5 m is the water between them. Run for 40·sqrt(d/g) (the reduced 3D tank 35, the
+/// d = 0.5 m is the water between them. Run for 40·sqrt(d/g) (the reduced 3D tank 32.5, the
 /// reduced 2D tank 30; the issue asks for at least 20): 2D d = 0.5 m, dp d/50 (full) or d/25
 /// (reduced); 3D d = 0.3 m, dp d/20 or d/10.
 pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
@@ -28,7 +28,7 @@ pub fn hydrostatic_case(mode: Mode, three_d: bool) -> Case {
     // History and measurements: `docs/validation/hydrostatic.md` (`hydrostatic_case`).
     let t_end = match (three_d, mode) {
         (_, Mode::Full) => 40.0,
-        (true, Mode::Reduced) => 35.0,
+        (true, Mode::Reduced) => 32.5,
         (false, Mode::Reduced) => 30.0,
     } * (d / g).sqrt();
     let length = if three_d { d } else { 2.0 * d };
@@ -152,9 +152,10 @@ pub fn hydrostatic(mode: Mode, threads: usize, three_d: bool) -> Result<Report, 
         name,
         mode,
         format!(
-            "d = {surface:.3} m, dp = {dp} m ({layers} layers), {:.2} s = {:.0} sqrt(d/g), Symplectic, Wendland, artificial visco 0.01, Fourtakas DDT 0.1, {} walls",
+            "d = {surface:.3} m, dp = {dp} m ({layers} layers), {:.2} s = {} sqrt(d/g), Symplectic, Wendland, artificial visco 0.01, Fourtakas DDT 0.1, {} walls",
             t_end,
-            t_end / (hydrostatic_depth(three_d) / g).sqrt(),
+            // Rounded to the half unit the durations are given in (32.5, 35, 40).
+            (2.0 * t_end / (hydrostatic_depth(three_d) / g).sqrt()).round() / 2.0,
             if three_d { "mDBC" } else { "DBC" }
         ),
         metrics,

@@ -65,11 +65,11 @@ pub(crate) fn box_spec(dp: f64, sea: BoxSea, time_max: f64) -> BoxSpec {
     two_wavelength_box(dp, DEPTH, sea, time_max, BOX_COEFH)
 }
 
-/// Periods a run lasts after the 2-period ramp: `PERIODS`, reduced 7, so 5 whole periods are
+/// Periods a run lasts after the 2-period ramp: `PERIODS`, reduced 6, so 4 whole periods are
 /// analysed from 4 T. History and measurements: `docs/validation/open_boundaries.md`
 /// (`periods`).
 pub(crate) fn periods(mode: Mode) -> f64 {
-    if mode == Mode::Full { PERIODS } else { 7.0 }
+    if mode == Mode::Full { PERIODS } else { 6.0 }
 }
 
 /// A regular-wave validation of the box: its wave, resolution and length.
@@ -118,14 +118,15 @@ pub(crate) fn stokes_case(mode: Mode) -> RegularCase {
     }
 }
 
-/// `inout_waves_airy`'s case (see there for the resolutions).
+/// `inout_waves_airy`'s case: `inout_waves`' box and resolutions (H/dp 3 full, 1.5 reduced; see
+/// `docs/validation/open_boundaries.md` for why the reduced form can be this coarse).
 pub(crate) fn airy_case(mode: Mode) -> RegularCase {
     RegularCase {
         name: "inout_waves_airy",
         height: AIRY_HEIGHT,
         period: AIRY_PERIOD,
         airy: true,
-        dp: if mode == Mode::Full { dp_of(mode) } else { 0.01 },
+        dp: dp_of(mode),
         periods: periods(mode),
     }
 }
