@@ -94,6 +94,34 @@ fn run_succeeds_into_the_default_folder_and_check_describes_the_scene() {
     assert!(list.contains("dambreak2d") && list.contains("hydrostatic2d") && list.contains("hydrostatic3d"));
 }
 
+/// A scene whose inlet takes its data from a coupling peer: `run` refuses it (exit 2) naming
+/// the zone and `surfzone serve`, where a peer can attach; `check` accepts it and says what grid
+/// the zone expects.
+#[test]
+fn a_coupled_scene_is_refused_by_run_and_described_by_check() {
+    use surfzone_service::demo::Case;
+    let d = scratch("coupled");
+    let p = d.join("coupled.xml");
+    std::fs::write(
+        &p,
+        surfzone_service::scenes::coupled_box::scene_xml(Case::Oneway, 0.05, 1.5),
+    )
+    .expect("write");
+    let o = surfzone().arg("run").arg(&p).output().expect("run");
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("zone 0 (<inoutzone> 1)") && err.contains("coupling peer") && err.contains("surfzone serve"),
+        "{err}"
+    );
+    assert!(!d.join("coupled_out").exists(), "a refused run writes nothing");
+    let o = surfzone().arg("check").arg(&p).output().expect("check");
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("coupled: zone 0 expects u, w on"), "{text}");
+    assert!(!text.contains("coupled: zone 1"), "only the inlet is coupled: {text}");
+}
+
 /// An SWL gauge CSV (DualSPHysics v5 layout) of a regular incident wave (H 0.1 m, T 1.25 s,
 /// depth 0.5 m) and its reflection (Kr 0.25) at x, over 16 periods at 50 samples per period,
 /// on a still water level of 0.5 m.

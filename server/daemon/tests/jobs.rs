@@ -205,6 +205,20 @@ fn jobs_survive_a_killed_server_and_match_a_local_run() {
     let o = surfzone().args(["watch", &id, "--server", &u]).output().expect("watch");
     assert!(!o.status.success());
     assert_eq!(json(&["status", &id, "--json", "--server", &u])["state"], "cancelled");
+    // A scene with a coupled zone has no peer as a job: refused at submission, naming the zone.
+    let coupled = d.join("coupled.xml");
+    std::fs::write(
+        &coupled,
+        surfzone_service::scenes::coupled_box::scene_xml(surfzone_service::demo::Case::Oneway, 0.05, 1.5),
+    )
+    .expect("write");
+    let o = surfzone()
+        .args(["submit", coupled.to_str().expect("path"), "--server", &u])
+        .output()
+        .expect("submit");
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("zone 0") && err.contains("coupling peer"), "{err}");
     // An unknown job is bad input, named.
     let o = surfzone()
         .args(["status", "nope", "--server", &u])

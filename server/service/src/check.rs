@@ -144,6 +144,9 @@ pub fn check(scene: &Scene) -> CheckReport {
             io.zones.len(),
             scene.buffer_zone.len()
         ));
+        for (i, c) in crate::coupled_zones::coupled_zones(scene) {
+            modules.push(crate::coupled_zones::describe(i, c));
+        }
     }
     if let Some(b) = &scene.backend {
         let adapter = b.adapter.as_ref().map(|a| format!(", adapter {a}")).unwrap_or_default();

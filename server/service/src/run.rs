@@ -116,6 +116,9 @@ pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError
 /// Runs a scene file as `surfzone run` does and returns its summary.
 pub fn run(opts: &RunOptions) -> Result<Summary, CliError> {
     let mut scene = load_scene(&opts.scene)?;
+    if let Some(why) = crate::coupled_zones::refusal(&scene, "`surfzone run`") {
+        return Err(CliError::BadInput(why));
+    }
     apply_overrides(&mut scene, opts.tmax, opts.tout)?;
     let out = opts.out.clone().unwrap_or_else(|| default_out_dir(&opts.scene));
     run_scene(&scene, &out, opts)

@@ -190,6 +190,9 @@ impl Store {
             .unwrap_or_else(|| "scene.xml".into());
         let scene = parse(&name, &req.scene_xml, &req.files)
             .map_err(|e| Status::invalid_argument(format!("scene_xml: {e}")))?;
+        if let Some(why) = crate::coupled_zones::refusal(&scene, "a job") {
+            return Err(Status::invalid_argument(format!("scene_xml: {why}")));
+        }
         for (i, f) in req.files.iter().enumerate() {
             let p = Path::new(&f.name);
             if f.name.is_empty() || p.components().count() != 1 || p.file_name().is_none() || f.name == name {
