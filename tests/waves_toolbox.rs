@@ -136,6 +136,17 @@ fn the_example_scenes_read() {
             Err(e) => panic!("{name}: {e}"),
         };
         match name.as_str() {
+            "coupled_box.xml" | "coupled_wall.xml" => {
+                let coupled = surfzone_service::coupled_zones::coupled_zones(&scene);
+                assert_eq!(coupled.len(), 1, "{name}: one coupled inlet");
+                assert_eq!(coupled[0].0, 0, "{name}: the inlet is zone 0");
+                let zones = scene.inout.as_ref().map_or(0, |io| io.zones.len());
+                assert_eq!(
+                    zones,
+                    if name == "coupled_box.xml" { 2 } else { 1 },
+                    "{name}: an outlet or a wall"
+                );
+            }
             "damping_flume.xml" => {
                 assert!(
                     scene.wave_paddles[0].awas.is_some() && scene.damping.len() == 1,

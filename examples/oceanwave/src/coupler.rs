@@ -23,9 +23,10 @@ pub struct CoupleOptions {
     pub substeps: u32,
     /// Seconds per tick.
     pub tick: f64,
-    /// The constants the stub runs with (checked by the server).
-    pub rho0: f64,
-    pub swl: f64,
+    /// The constants the stub runs with (checked by the server); `None`: the scene's, from the
+    /// session's opening reply.
+    pub rho0: Option<f64>,
+    pub swl: Option<f64>,
     /// Where SPH reports back, m from the inlet plane into the box.
     pub feedback_xi: Vec<f64>,
     /// Every call's timeout, and the session's idle timeout on the server.
@@ -56,12 +57,30 @@ pub struct CoupledRun {
 
 /// Runs the stub against a server until the run's end.
 pub fn run_coupled(opts: &CoupleOptions, config: FlumeConfig) -> Result<CoupledRun, Error> {
-    let mut flume = Flume::new(config);
+    run_coupled_with(opts, |_| Ok((config, opts.feedback_xi.clone())))
+}
+
+/// [`run_coupled`] with the stub's flume and its feedback points (m from the inlet plane into
+/// the box; used two-way, in place of `opts.feedback_xi`) made from the server's constants (g,
+/// ρ0, depth, swl of the scene, as the session's opening reply gives them): the form a model
+/// that takes its water from the scene uses (`surfzone-oceanwave --scene`). An `Err` from
+/// `make` ends the run before the handshake.
+pub fn run_coupled_with(
+    opts: &CoupleOptions,
+    make: impl FnOnce(&proto::Constants) -> Result<(FlumeConfig, Vec<f64>), Error>,
+) -> Result<CoupledRun, Error> {
     let mut p = match &opts.zenoh {
         Some(z) => Participant::connect_zenoh(&opts.url, z, opts.timeout)?,
         None => Participant::connect(&opts.url, opts.timeout)?,
     };
     let opened = p.open_session(&opts.scene_xml, vec![], &opts.name, opts.session_timeout)?;
+    let constants = opened
+        .constants
+        .ok_or_else(|| Error::Protocol("the session's reply has no constants".into()))?;
+    let rho0 = opts.rho0.unwrap_or(constants.rho0);
+    let swl = opts.swl.unwrap_or(constants.swl);
+    let (config, feedback_xi) = make(&constants)?;
+    let mut flume = Flume::new(config);
     if let Some(path) = &opts.record {
         p.record_to(path)?;
     }
@@ -79,9 +98,9 @@ pub fn run_coupled(opts: &CoupleOptions, config: FlumeConfig) -> Result<CoupledR
         session: String::new(),
         constants: Some(proto::Constants {
             g: cfg.g,
-            rho0: opts.rho0,
+            rho0,
             depth: cfg.depth,
-            swl: opts.swl,
+            swl,
             frame: Some(proto::Frame {
                 x_offset,
                 datum: proto::VerticalDatum::Swl as i32,
@@ -93,7 +112,7 @@ pub fn run_coupled(opts: &CoupleOptions, config: FlumeConfig) -> Result<CoupledR
         feedback: if opts.two_way {
             vec![proto::FeedbackPoints {
                 zone: zone.zone,
-                xi: opts.feedback_xi.clone(),
+                xi: feedback_xi,
             }]
         } else {
             vec![]
@@ -105,7 +124,7 @@ pub fn run_coupled(opts: &CoupleOptions, config: FlumeConfig) -> Result<CoupledR
         .first()
         .cloned()
         .ok_or_else(|| Error::Protocol("handshake: no zones".into()))?;
-    let z_rel: Vec<f64> = zone.z.iter().map(|z| z - opts.swl).collect();
+    let z_rel: Vec<f64> = zone.z.iter().map(|z| z - swl).collect();
     let mut timings = Vec::new();
     let mut last_output = None;
     let mut pending_feedback: Option<Feedback> = None;
