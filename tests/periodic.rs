@@ -1,5 +1,6 @@
 //! Periodic boundaries as DualSPHysics's parameters define them (`XPeriodicIncY` … `YZPeriodic`):
-//! how they are read, a uniform flow through a box periodic along both axes (CPU), and the GPU
+//! how they are read, a uniform flow through a box periodic along both axes and a still layer
+//! periodic in x (CPU), and the GPU
 //! against the CPU on a periodic channel and a 3D tank periodic in y. The channel's physics is
 //! the `poiseuille` validation (`tests/validation.rs`).
 
@@ -177,6 +178,139 @@ fn a_uniform_flow_crosses_the_ends_unchanged() {
         assert!((x.z - x0.z).abs() < 1e-6);
     }
     assert!(crossed > 20, "{crossed} particles crossed the x end");
+}
+
+/// A still layer of water over a DBC bed, periodic in x with no side walls: the periodic still
+/// tank. d = 0.2 m, 20 layers, 0.4 m long, run for 20 sqrt(d/g).
+fn still_layer() -> String {
+    let dp = 0.01;
+    format!(
+        r#"<?xml version="1.0" encoding="UTF-8" ?>
+<case>
+  <casedef>
+    <constantsdef>
+      <lattice bound="1" fluid="1" />
+      <gravity x="0" y="0" z="-9.81" />
+      <rhop0 value="1000" />
+      <hswl value="0.2" auto="false" />
+      <gamma value="7" />
+      <speedsystem value="0" auto="true" />
+      <coefsound value="10" />
+      <speedsound value="0" auto="true" />
+      <coefh value="1.0" />
+      <cflnumber value="0.2" />
+    </constantsdef>
+    <mkconfig boundcount="240" fluidcount="9" />
+    <geometry>
+      <definition dp="{dp}">
+        <pointmin x="0" y="0" z="-0.05" />
+        <pointmax x="0.5" y="0" z="0.4" />
+      </definition>
+      <commands>
+        <mainlist>
+          <setdrawmode mode="full" />
+          <setmkbound mk="0" />
+          <drawbox>
+            <boxfill>solid</boxfill>
+            <point x="0" y="0" z="-0.02" />
+            <size x="0.395" y="0" z="0.02" />
+          </drawbox>
+          <setmkfluid mk="0" />
+          <drawbox>
+            <boxfill>solid</boxfill>
+            <point x="0" y="0" z="0.01" />
+            <size x="0.395" y="0" z="0.19" />
+          </drawbox>
+        </mainlist>
+      </commands>
+    </geometry>
+  </casedef>
+  <execution>
+    <parameters>
+      <parameter key="StepAlgorithm" value="2" />
+      <parameter key="Kernel" value="2" />
+      <parameter key="ViscoTreatment" value="1" />
+      <parameter key="Visco" value="0.01" />
+      <parameter key="ViscoBoundFactor" value="1" />
+      <parameter key="DensityDT" value="1" />
+      <parameter key="DensityDTvalue" value="0.1" />
+      <parameter key="XPeriodicIncZ" value="0" />
+      <parameter key="TimeMax" value="2.86" />
+      <parameter key="TimeOut" value="2.86" />
+      <simulationdomain>
+        <posmin x="default" y="default" z="default" />
+        <posmax x="default" y="default" z="default + 50%" />
+      </simulationdomain>
+    </parameters>
+  </execution>
+</case>
+"#
+    )
+}
+
+/// The periodic still tank: a layer with no side walls keeps every particle, and the columns
+/// next to the ends settle as the middle's: the mean bed pressure of the 4 columns at each end
+/// within 1 % of rho0 g d of the middle third's. An image missed or doubled across an end
+/// changes a particle's density by a neighbour's share, several per cent, which at c0 = 10
+/// sqrt(g d) is a pressure error of the order of rho0 g d itself. The layer as a whole is still
+/// settling at 20 sqrt(d/g) (its bed pressure and largest speed are printed, not held: they are
+/// the lattice start's and DBC's, `hydrostatic2d`'s subject, not the ends').
+#[test]
+fn a_still_layer_periodic_in_x_settles_alike_at_its_ends() {
+    let s = scene(&still_layer());
+    assert_eq!(s.periodic, [true, false, false]);
+    let (d, g, dp) = (0.2_f64, 9.81_f64, 0.01_f64);
+    let mut sim = Simulation::new(&s).expect("sim");
+    while Backend::time(&sim) < s.params.time_max {
+        sim.step().expect("step");
+    }
+    let eos = sim.consts.eos;
+    let p = sim.particles();
+    assert_eq!(p.len(), s.particles.len(), "no particle lost");
+    let grid = s.grid();
+    let (x0, period) = (grid.origin.x, grid.period(0));
+    // Fluid within 3 dp of the bed's surface (dp/2 above its top row at z = 0): its pressure
+    // against rho0 g (surface − z), the surface dp/2 above the top row.
+    let surface = d + 0.5 * dp;
+    let (mut vmax, mut all, mut ends, mut middle) = (0f64, (0.0, 0.0, 0), (0.0, 0usize), (0.0, 0usize));
+    for i in 0..p.len() {
+        if !p.kind[i].is_fluid() {
+            continue;
+        }
+        vmax = vmax.max(p.vel[i].length() as f64);
+        let x = p.pos[i];
+        if x.z > 3.0 * dp {
+            continue;
+        }
+        let pr = eos.pressure(p.rho[i]) as f64;
+        all.0 += pr;
+        all.1 += 1000.0 * g * (surface - x.z);
+        all.2 += 1;
+        let xi = (x.x - x0).rem_euclid(period);
+        if xi < 4.0 * dp || xi > period - 4.0 * dp {
+            ends.0 += pr;
+            ends.1 += 1;
+        } else if xi > period / 3.0 && xi < 2.0 * period / 3.0 {
+            middle.0 += pr;
+            middle.1 += 1;
+        }
+    }
+    let bed = (all.0 - all.1) / all.1;
+    let vref = (g * d).sqrt();
+    let rho_gd = 1000.0 * g * d;
+    let (pe, pm) = (ends.0 / ends.1 as f64, middle.0 / middle.1 as f64);
+    eprintln!(
+        "periodic still layer: bed pressure {:+.2} %, max speed {:.2e} sqrt(g d), ends against middle {:+.3} % of rho0 g d ({} and {} particles)",
+        100.0 * bed,
+        vmax / vref,
+        100.0 * (pe - pm) / rho_gd,
+        ends.1,
+        middle.1
+    );
+    assert!(
+        ((pe - pm) / rho_gd).abs() < 0.01,
+        "the ends' bed pressure {pe:.1} Pa against the middle's {pm:.1} Pa"
+    );
 }
 
 // ---- the GPU against the CPU ----
