@@ -11,6 +11,7 @@ mod docker;
 mod dualsphysics_cases;
 mod gpu_parity;
 mod inout;
+mod jobs_wire;
 mod mdbc;
 mod neighbour_search;
 mod outputs;

@@ -29,7 +29,9 @@ impl JobsClient {
         let ch = channel(&rt, url, timeout)?;
         Ok(JobsClient {
             rt,
-            client: Grpc::new(ch).max_decoding_message_size(64 << 20),
+            client: Grpc::new(ch)
+                .max_decoding_message_size(64 << 20)
+                .accept_compressed(tonic::codec::CompressionEncoding::Gzip),
             timeout,
         })
     }

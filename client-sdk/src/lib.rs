@@ -86,12 +86,24 @@ pub(crate) fn runtime() -> Result<Runtime, Error> {
         .map_err(|e| Error::Runtime(e.to_string()))
 }
 
+/// A server address as users write it: `http://host:port`, `https://…`, or a bare `host:port`
+/// (read as `http://host:port`), with or without a trailing slash. Every command and the SDKs
+/// take the same forms.
+pub fn server_url(url: &str) -> String {
+    let u = url.trim().trim_end_matches('/');
+    if u.contains("://") {
+        u.to_string()
+    } else {
+        format!("http://{u}")
+    }
+}
+
 pub(crate) fn channel(rt: &Runtime, url: &str, timeout: Duration) -> Result<Channel, Error> {
     let connect = |message: String| Error::Connect {
         url: url.into(),
         message,
     };
-    let ep = Endpoint::from_shared(url.to_string())
+    let ep = Endpoint::from_shared(server_url(url))
         .map_err(|e| connect(e.to_string()))?
         .connect_timeout(timeout)
         .tcp_nodelay(true);

@@ -169,7 +169,14 @@ async fn serve_ready(
         .add_service(health)
         .add_service(reflection)
         .add_service(pb::coupling_server::CouplingServer::new(coupling).max_decoding_message_size(64 << 20))
-        .add_service(pb::jobs_server::JobsServer::new(jobs).max_decoding_message_size(256 << 20))
+        .add_service(
+            pb::jobs_server::JobsServer::new(jobs)
+                .max_decoding_message_size(256 << 20)
+                // A job's outputs (VTU, CSV: text and f32 arrays) compress 3–10×; tonic
+                // compresses only for clients that ask for it.
+                .send_compressed(tonic::codec::CompressionEncoding::Gzip)
+                .accept_compressed(tonic::codec::CompressionEncoding::Gzip),
+        )
         .serve_with_incoming_shutdown(tokio_stream::wrappers::TcpListenerStream::new(listener), stop)
         .await
         .map_err(|e| format!("gRPC server: {e}"))
