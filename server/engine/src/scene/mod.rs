@@ -10,6 +10,7 @@ mod dsph_names;
 pub mod expr;
 mod gauges_xml;
 pub mod geometry;
+mod initial_density;
 mod initials_xml;
 pub mod inout_xml;
 pub mod lenient;
