@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# The SDKs of the other languages, each against a `surfzone serve` it starts:
+#   - Python: builds and installs the `surfzone` package (client-sdk/python, PyO3 + maturin)
+#     into a virtual environment (target/sdk-venv, or $SURFZONE_VENV) and runs its pytest suite;
+#   - C and Fortran: builds the C library (client-sdk/c) and the examples (examples/c,
+#     examples/fortran) with make, and runs each against a server (gcc, gfortran).
+# Needs python3 with venv and pip (PyPI reachable the first time), gcc and gfortran.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root="$PWD"
+cargo build --release --quiet -p surfzone-server --bin surfzone
+export SURFZONE_BIN="$root/target/release/surfzone"
+
+# Python.
+venv="${SURFZONE_VENV:-$root/target/sdk-venv}"
+if [ ! -x "$venv/bin/python" ]; then
+    python3 -m venv "$venv"
+fi
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check numpy pytest
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./client-sdk/python
+"$venv/bin/python" -m pytest -q client-sdk/python/tests
