@@ -18,4 +18,4 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check numpy pytest
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./client-sdk/python
-"$venv/bin/python" -m pytest -q client-sdk/python/tests
+"$venv/bin/python" -m pytest -q client-sdk/tests

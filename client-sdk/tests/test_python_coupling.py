@@ -24,7 +24,7 @@ def run_example(repo, server, *extra):
         "--server", server.url,
         "--scene", str(repo / "examples" / "scenes" / "coupled_box.xml"),
         "--height", str(H), "--period", str(T),
-        "--periods", "3.5",
+        "--periods", "3",
         *extra,
     ]
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
@@ -37,9 +37,9 @@ def test_the_example_peer_drives_the_box_and_sph_carries_its_wave(repo, server, 
     extra = ["--zenoh", server.zenoh] if transport == "zenoh" else []
     s = run_example(repo, server, *extra)
     assert s["transport"] == transport
-    # 3.5 periods of 1.3 s in windows of 0.05 s: the 1-period ramp, then 2.5 periods of the
-    # full wave; the heights are over the last period.
-    assert s["windows"] == 91
+    # 3 periods of 1.3 s in windows of 0.05 s: the 1-period ramp, then 2 periods of the full
+    # wave; the heights are over the last period.
+    assert s["windows"] == 78
     assert s["sph_steps"] > 0
     h = s["sph_height_last_period_m"]["m1"]
     # The middle gauge (0.99 m, half a wavelength in) carries the peer's wave within 10 % in

@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-REPO = pathlib.Path(__file__).resolve().parents[3]
+REPO = pathlib.Path(__file__).resolve().parents[2]
 
 
 def surfzone_bin() -> str:
