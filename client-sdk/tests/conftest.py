@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import os
 import pathlib
-import shutil
 import socket
 import subprocess
 import time
@@ -103,5 +102,11 @@ def repo() -> pathlib.Path:
     return REPO
 
 
-def which_python() -> str:
-    return shutil.which("python3") or "python3"
+@pytest.fixture(scope="session")
+def built(repo):
+    """The examples, built with make against the release libsurfzone."""
+    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "surfzone-c"], cwd=repo, check=True)
+    for lang in ("c", "fortran"):
+        out = subprocess.run(["make", "-s", "-C", str(repo / "examples" / lang)], capture_output=True, text=True)
+        assert out.returncode == 0, f"make -C examples/{lang}:\n{out.stdout}\n{out.stderr}"
+    return {lang: repo / "examples" / lang for lang in ("c", "fortran")}

@@ -15,16 +15,6 @@ H = 0.05
 LANGUAGES = ["c", "fortran"]
 
 
-@pytest.fixture(scope="session")
-def built(repo):
-    """The examples, built with make against the release libsurfzone."""
-    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "surfzone-c"], cwd=repo, check=True)
-    for lang in LANGUAGES:
-        out = subprocess.run(["make", "-s", "-C", str(repo / "examples" / lang)], capture_output=True, text=True)
-        assert out.returncode == 0, f"make -C examples/{lang}:\n{out.stdout}\n{out.stderr}"
-    return {lang: repo / "examples" / lang for lang in LANGUAGES}
-
-
 @pytest.mark.parametrize("lang", LANGUAGES)
 def test_the_example_peer_drives_the_box_and_sph_carries_its_wave(built, repo, server, lang):
     out = subprocess.run(

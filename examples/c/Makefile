@@ -8,7 +8,7 @@ CFLAGS  ?= -O2 -Wall -Wextra -std=c11
 CPPFLAGS += -D_DEFAULT_SOURCE -I$(ROOT)/client-sdk/c/include
 LDLIBS  += -L$(LIBDIR) -lsurfzone -lm -Wl,-rpath,$(abspath $(LIBDIR))
 
-all: airy_peer errors
+all: airy_peer errors minimal_peer
 
 airy_peer: airy_peer.c $(ROOT)/client-sdk/c/include/surfzone.h
 	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LDLIBS)
@@ -19,7 +19,10 @@ errors: errors.c $(ROOT)/client-sdk/c/include/surfzone.h
 lib:
 	cargo build --release -p surfzone-c --manifest-path $(ROOT)/Cargo.toml
 
+minimal_peer: minimal_peer.c $(ROOT)/client-sdk/c/include/surfzone.h
+	$(CC) $(CPPFLAGS) $(CFLAGS) -o $@ $< $(LDLIBS)
+
 clean:
-	rm -f airy_peer errors
+	rm -f airy_peer errors minimal_peer
 
 .PHONY: all lib clean

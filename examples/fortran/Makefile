@@ -9,7 +9,7 @@ endif
 FFLAGS  ?= -O2 -Wall -std=f2008
 LDLIBS  += -L$(LIBDIR) -lsurfzone -Wl,-rpath,$(abspath $(LIBDIR))
 
-all: airy_peer errors
+all: airy_peer errors minimal_peer
 
 surfzone.o surfzone.mod: $(ROOT)/client-sdk/fortran/surfzone.f90
 	$(FC) $(FFLAGS) -c $< -o surfzone.o
@@ -20,7 +20,10 @@ airy_peer: airy_peer.f90 surfzone.o
 errors: errors.f90 surfzone.o
 	$(FC) $(FFLAGS) -o $@ $< surfzone.o $(LDLIBS)
 
+minimal_peer: minimal_peer.f90 surfzone.o
+	$(FC) $(FFLAGS) -o $@ $< surfzone.o $(LDLIBS)
+
 clean:
-	rm -f airy_peer errors surfzone.o surfzone.mod
+	rm -f airy_peer errors minimal_peer surfzone.o surfzone.mod
 
 .PHONY: all clean

@@ -22,8 +22,11 @@ use crate::relax::{Incident, Zone};
 pub struct FlumeConfig {
     pub g: f64,
     pub depth: f64,
+    /// The regular wave's height and period; with `jonswap`, the sea's Hs and Tp.
     pub height: f64,
     pub period: f64,
+    /// An irregular sea in place of the regular wave.
+    pub jonswap: Option<Jonswap>,
     /// The incident wave's ramp, in periods.
     pub ramp_periods: f64,
     /// Lengths in wavelengths: the generation zone, the free domain between it and the
@@ -37,6 +40,15 @@ pub struct FlumeConfig {
     pub points_per_wavelength: usize,
     /// Free-surface gauges: name and position relative to the interface (m, negative seaward).
     pub gauges: Vec<(String, f64)>,
+}
+
+/// A JONSWAP sea's shape: peak enhancement, component count, phases' seed (Hs and Tp are the
+/// config's `height` and `period`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Jonswap {
+    pub gamma: f64,
+    pub components: usize,
+    pub seed: u64,
 }
 
 impl FlumeConfig {
@@ -59,6 +71,7 @@ impl FlumeConfig {
             depth,
             height,
             period,
+            jonswap: None,
             ramp_periods: 2.0,
             generation: 2.0,
             free: 1.0,
@@ -116,13 +129,20 @@ impl Flume {
         let end = interface_x + (config.footprint + config.absorption) * l;
         let n = (end / l * config.points_per_wavelength as f64).round() as usize;
         let model = Model::new(n, end, config.depth, config.g);
-        let incident = Incident::new(
-            config.height,
-            config.period,
-            config.depth,
-            config.g,
-            config.ramp_periods * config.period,
-        );
+        let ramp = config.ramp_periods * config.period;
+        let incident = match config.jonswap {
+            None => Incident::new(config.height, config.period, config.depth, config.g, ramp),
+            Some(j) => Incident::jonswap(
+                config.height,
+                config.period,
+                j.gamma,
+                config.depth,
+                config.g,
+                ramp,
+                j.components,
+                j.seed,
+            ),
+        };
         let gauges = config
             .gauges
             .iter()
@@ -158,7 +178,7 @@ impl Flume {
     pub fn step(&mut self, dt: f64) {
         self.model.step(dt);
         let t = self.model.t;
-        let inc = self.incident;
+        let inc = &self.incident;
         self.generation.relax(&mut self.model, 1.0, |x| inc.at(x, t));
         self.absorption.relax(&mut self.model, 1.0, |_| (0.0, 0.0));
     }

@@ -1,6 +1,6 @@
 //! `surfzone-oceanwave`: the stub wave model as a client of a running server. It opens a
 //! session on `surfzone serve` (or the container) from a scene whose inlet is coupled, drives
-//! it with a regular wave window by window over gRPC or zenoh, assimilates SPH's feedback
+//! it with a regular wave (or a JONSWAP sea, `--jonswap`) window by window over gRPC or zenoh, assimilates SPH's feedback
 //! (unless `--one-way`), and writes its gauges and a summary to `--out`.
 //!
 //! ```text
@@ -13,7 +13,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 use surfzone_oceanwave::coupler::{CoupleOptions, CoupledRun, run_coupled_with};
-use surfzone_oceanwave::flume::FlumeConfig;
+use surfzone_oceanwave::flume::{FlumeConfig, Jonswap};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum TransportArg {
@@ -37,11 +37,21 @@ struct Args {
     /// The SPH scene (DualSPHysics XML) whose first coupled zone the stub drives.
     #[arg(long)]
     scene: PathBuf,
-    /// The regular wave: height (m) and period (s).
+    /// The regular wave: height (m) and period (s); with --jonswap, the sea's Hs and Tp.
     #[arg(long, default_value_t = 0.05)]
     height: f64,
     #[arg(long, default_value_t = 1.3)]
     period: f64,
+    /// A JONSWAP sea (Hs --height, Tp --period) in place of the regular wave.
+    #[arg(long)]
+    jonswap: bool,
+    /// The JONSWAP sea's peak enhancement, its number of components and its phases' seed.
+    #[arg(long, default_value_t = 3.3)]
+    gamma: f64,
+    #[arg(long, default_value_t = 64)]
+    components: usize,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// The stub's water depth (m); default: the scene's (the server checks it against the scene).
     #[arg(long)]
     depth: Option<f64>,
@@ -103,6 +113,24 @@ fn main() {
 fn run(a: &Args) -> Result<(), Failure> {
     let (height, period) = (positive(a.height, "--height")?, positive(a.period, "--period")?);
     let periods = positive(a.periods, "--periods")?;
+    let jonswap = if a.jonswap {
+        if !(1.0..=20.0).contains(&a.gamma) {
+            return Err(Failure::Usage(format!(
+                "--gamma must be in [1, 20] (JONSWAP's range), got {}",
+                a.gamma
+            )));
+        }
+        if a.components == 0 {
+            return Err(Failure::Usage("--components must be at least 1".into()));
+        }
+        Some(Jonswap {
+            gamma: a.gamma,
+            components: a.components,
+            seed: a.seed,
+        })
+    } else {
+        None
+    };
     let window = positive(a.window, "--window")?;
     let timeout = Duration::from_secs_f64(positive(a.timeout, "--timeout")?);
     if let Some(d) = a.depth {
@@ -143,7 +171,8 @@ fn run(a: &Args) -> Result<(), Failure> {
     };
     let (depth, reach) = (a.depth, a.feedback_reach);
     let run = run_coupled_with(&opts, |c| {
-        let cfg = FlumeConfig::standard(c.g, depth.unwrap_or(c.depth), height, period);
+        let mut cfg = FlumeConfig::standard(c.g, depth.unwrap_or(c.depth), height, period);
+        cfg.jonswap = jonswap;
         // Feedback every L/32 from L/32 to `reach` (default: the footprint, less L/32).
         let l = cfg.wavelength();
         let reach = reach.unwrap_or((cfg.footprint - 1.0 / 32.0) * l);
@@ -195,8 +224,10 @@ fn write_outputs(out: &Path, run: &CoupledRun, a: &Args) -> std::io::Result<()> 
         "server": a.server,
         "scene": a.scene.display().to_string(),
         "two_way": !a.one_way,
+        "sea": if a.jonswap { "jonswap" } else { "regular" },
         "height_m": a.height,
         "period_s": a.period,
+        "jonswap": run.flume.config.jonswap.map(|j| serde_json::json!({"hs_m": a.height, "tp_s": a.period, "gamma": j.gamma, "components": j.components, "seed": j.seed})),
         "depth_m": run.flume.config.depth,
         "windows": run.timings.len(),
         "sph_steps": run.timings.iter().map(|t| t.sph_steps).sum::<u64>(),

@@ -40,24 +40,66 @@ impl Zone {
     }
 }
 
-/// A regular Airy wave travelling toward +x, ramped in over `ramp` seconds
-/// (R = ½(1 − cos(π t/ramp))): η = R a cos(kx − ωt), φ̃ = R (g a/ω) sin(kx − ωt).
+/// One linear component of the incident sea: η = a cos(kx − ωt − φ).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Incident {
+pub struct Component {
     pub amplitude: f64,
     pub k: f64,
     pub omega: f64,
+    pub phase: f64,
+}
+
+/// The incident sea travelling toward +x, a sum of linear components (one for a regular Airy
+/// wave, many for an irregular sea), ramped in over `ramp` seconds (R = ½(1 − cos(π t/ramp))):
+/// η = R Σ a cos(kx − ωt − φ), φ̃ = R Σ (g a/ω) sin(kx − ωt − φ).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Incident {
+    pub components: Vec<Component>,
     pub g: f64,
     pub ramp: f64,
 }
 
 impl Incident {
+    /// A regular Airy wave of height `height` and period `period`.
     pub fn new(height: f64, period: f64, depth: f64, g: f64, ramp: f64) -> Incident {
-        let k = crate::model::wavenumber(period, depth, g);
         Incident {
-            amplitude: 0.5 * height,
-            k,
-            omega: std::f64::consts::TAU / period,
+            components: vec![Component {
+                amplitude: 0.5 * height,
+                k: crate::model::wavenumber(period, depth, g),
+                omega: std::f64::consts::TAU / period,
+                phase: 0.0,
+            }],
+            g,
+            ramp,
+        }
+    }
+
+    /// A JONSWAP sea (significant height `hs`, peak period `tp`, peak enhancement `gamma`) in
+    /// `n` components over the spectrum's 1 % band (stretched: dense at the peak), phases from
+    /// `seed`: the engine's discretisation (`surfzone_engine::waves::irregular`, as a scene's
+    /// `<piston_spectrum>` makes it), so the stub's sea is the one `surfzone waves spectrum`
+    /// describes.
+    #[allow(clippy::too_many_arguments)] // the sea's parameters, as the command line gives them
+    pub fn jonswap(hs: f64, tp: f64, gamma: f64, depth: f64, g: f64, ramp: f64, n: usize, seed: u64) -> Incident {
+        use surfzone_engine::waves::irregular::{Discretisation, IrregularSea};
+        use surfzone_engine::waves::spectrum::{Spectrum, SpectrumKind};
+        let spectrum = Spectrum {
+            kind: SpectrumKind::Jonswap { gamma },
+            hs,
+            tp,
+        };
+        let sea = IrregularSea::new(spectrum, depth, g, n, Discretisation::Stretched, seed);
+        Incident {
+            components: sea
+                .components
+                .iter()
+                .map(|c| Component {
+                    amplitude: c.amplitude,
+                    k: c.k,
+                    omega: c.omega,
+                    phase: c.phase,
+                })
+                .collect(),
             g,
             ramp,
         }
@@ -75,15 +117,54 @@ impl Incident {
 
     /// (η, φ̃) at x, t.
     pub fn at(&self, x: f64, t: f64) -> (f64, f64) {
-        let r = self.ramp_at(t) * self.amplitude;
-        let th = self.k * x - self.omega * t;
-        (r * th.cos(), r * self.g / self.omega * th.sin())
+        let r = self.ramp_at(t);
+        self.components.iter().fold((0.0, 0.0), |(e, p), c| {
+            let th = c.k * x - c.omega * t - c.phase;
+            (
+                e + r * c.amplitude * th.cos(),
+                p + r * c.amplitude * self.g / c.omega * th.sin(),
+            )
+        })
     }
 
-    /// The depth-mean return current that carries the wave's Stokes transport back:
-    /// g H² / (8 c d) = g a² k / (2 ω d), ramped as the wave.
+    /// The depth-mean return current that carries the sea's Stokes transport back:
+    /// Σ g a² k / (2 ω d) (g H² / (8 c d) for one wave), ramped as the sea.
     pub fn return_current(&self, t: f64, depth: f64) -> f64 {
-        let a = self.ramp_at(t) * self.amplitude;
-        self.g * a * a * self.k / (2.0 * self.omega * depth)
+        let r = self.ramp_at(t);
+        self.components
+            .iter()
+            .map(|c| self.g * (r * c.amplitude).powi(2) * c.k / (2.0 * c.omega * depth))
+            .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_jonswap_sea_carries_its_hs_and_a_regular_wave_is_one_component() {
+        // The engine normalises the discretised band to 4 sqrt(m0) = Hs: the stub's components
+        // carry it to rounding.
+        let sea = Incident::jonswap(0.04, 1.3, 3.3, 0.3, 9.81, 2.6, 64, 7);
+        assert_eq!(sea.components.len(), 64);
+        let m0: f64 = sea.components.iter().map(|c| 0.5 * c.amplitude * c.amplitude).sum();
+        assert!((4.0 * m0.sqrt() - 0.04).abs() < 1e-9, "Hm0 {}", 4.0 * m0.sqrt());
+        // After the ramp, η is the sum of the components.
+        let (x, t) = (0.7, 5.0);
+        let direct: f64 = sea
+            .components
+            .iter()
+            .map(|c| c.amplitude * (c.k * x - c.omega * t - c.phase).cos())
+            .sum();
+        assert!((sea.at(x, t).0 - direct).abs() < 1e-15);
+        let regular = Incident::new(0.05, 1.3, 0.3, 9.81, 2.6);
+        let c = regular.components[0];
+        let th = c.k * x - c.omega * t;
+        assert_eq!(regular.at(x, t).0, 0.025 * th.cos());
+        // The return current: g H² / (8 c d) for the regular wave.
+        let celerity = c.omega / c.k;
+        let want = 9.81 * 0.05 * 0.05 / (8.0 * celerity * 0.3);
+        assert!((regular.return_current(t, 0.3) - want).abs() < 1e-15 * want.max(1.0));
     }
 }

@@ -56,6 +56,45 @@ fn the_stub_couples_to_a_running_server_over_grpc_and_zenoh() {
         assert!(csv.starts_with("time_s,stub0_eta_m"), "{csv}");
         assert!(csv.lines().count() > 100, "a row per stub step");
     }
+    // A JONSWAP sea in place of the regular wave.
+    let out = d.join("jonswap");
+    let o = stub()
+        .args([
+            "--server",
+            &server.url(),
+            "--jonswap",
+            "--height",
+            "0.04",
+            "--periods",
+            "2",
+        ])
+        .arg("--scene")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("stub");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "jonswap: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("json");
+    assert_eq!(s["sea"], "jonswap", "{s}");
+    assert_eq!(s["jonswap"]["components"], 64, "{s}");
+    assert_eq!(s["windows"], 52, "{s}");
+    let csv = std::fs::read_to_string(out.join("stub_gauges.csv")).expect("gauges");
+    // Two periods into the 2-period ramp the sea (Hs 0.04 m: a standard deviation of 0.01 m
+    // once ramped) has reached the first gauge, 0.1 L past the generation zone: 4.5 mm with
+    // seed 1, where one period in (the ramp at a quarter) it is still under 0.1 mm.
+    let moved = csv
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(1)?.parse::<f64>().ok())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(moved > 1e-3, "the sea reaches the stub's first gauge: {moved}");
     server.stop().expect("stop");
     // The server gone: a clear error, exit 1.
     let o = stub()
@@ -91,6 +130,11 @@ fn bad_arguments_exit_2_naming_the_argument() {
         (vec!["--transport", "zenoh"], "--zenoh ENDPOINT"),
         (vec!["--height=-1"], "--height must be > 0"),
         (vec!["--periods", "NaN"], "--periods must be > 0"),
+        (vec!["--jonswap", "--gamma", "0.5"], "--gamma must be in [1, 20]"),
+        (
+            vec!["--jonswap", "--components", "0"],
+            "--components must be at least 1",
+        ),
     ] {
         let o = stub().args(&args).arg("--scene").arg(&scene).output().expect("stub");
         assert_eq!(o.status.code(), Some(2), "{args:?}");
