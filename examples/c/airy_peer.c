@@ -100,6 +100,9 @@ int main(int argc, char **argv) {
     check(p, sz_server_constants(p, &c), "constants");
     double tick = window / substeps;
     int64_t end_tick = (int64_t)llround(periods * period / tick);
+    /* SPH reports its surface back at 0.5 m and 1.0 m into the box (the zone's plane at 0). */
+    const double feedback_xi[2] = {0.5, 1.0};
+    check(p, sz_set_feedback(p, 0, feedback_xi, 2), "feedback points");
     check(p, sz_handshake(p, &c, tick, substeps, end_tick), "handshake");
 
     double omega = 2.0 * M_PI / period;
@@ -154,13 +157,17 @@ int main(int argc, char **argv) {
             }
         }
     }
+    /* SPH's feedback at the last window's end. */
+    double fb_eta[2], fb_u[2], fb_w[2];
+    check(p, sz_feedback(p, z.zone, fb_eta, fb_u, fb_w, 2), "feedback");
     sz_session_state st;
     check(p, sz_finalize(p, &st), "finalize");
     printf("{\n  \"transport\": \"%s\",\n  \"windows\": %lld,\n  \"sph_steps\": %lld,\n  \"height_m\": %g,\n  \"depth_m\": %g,\n",
            zenoh ? "zenoh" : "grpc", (long long)st.windows_done, (long long)st.sph_steps, height, c.depth);
     printf("  \"sph_height_last_period_m\": {");
     for (int g = 0; g < ng; g++) printf("%s\"%s\": %.6f", g ? ", " : "", names[g], hi[g] - lo[g]);
-    printf("}\n}\n");
+    printf("},\n  \"sph_feedback_last\": {\"%d\": {\"xi_m\": [%g, %g], \"eta_m\": [%.6e, %.6e], \"u_surface_m_s\": [%.6e, %.6e]}}\n}\n",
+           z.zone, feedback_xi[0], feedback_xi[1], fb_eta[0], fb_eta[1], fb_u[0], fb_u[1]);
     sz_participant_free(p);
     free(eta_xi); free(vel_xi); free(zz); free(eta); free(u); free(w);
     return 0;

@@ -27,7 +27,7 @@ program airy_peer
    type(sz_session_state) :: st
    real(c_double), allocatable :: eta_xi(:), vel_xi(:), zz(:), eta(:), u(:), w(:)
    character(len=64) :: names(16)
-   real(c_double) :: lo(16), hi(16), v
+   real(c_double) :: lo(16), hi(16), v, fb_eta(2), fb_u(2), fb_w(2)
 
    server = "http://127.0.0.1:50051"; scene = ""; zenoh = ""
    height = 0.05d0; period = 1.3d0; periods = 4d0; window = 0.05d0; timeout = 120d0; substeps = 5
@@ -65,6 +65,8 @@ program airy_peer
    call check(sz_server_constants(p, c), "constants")
    tick = window/substeps
    end_tick = nint(periods*period/tick, c_int64_t)
+   ! SPH reports its surface back at 0.5 m and 1.0 m into the box (the zone's plane at 0).
+   call check(sz_set_feedback(p, 0, [0.5d0, 1.0d0]), "feedback points")
    call check(sz_handshake(p, c, tick, substeps, end_tick), "handshake")
 
    omega = 2*pi/period
@@ -114,6 +116,7 @@ program airy_peer
          end if
       end do
    end do
+   call check(sz_feedback(p, z%zone, fb_eta, fb_u, fb_w), "feedback")   ! at the last window's end
    call check(sz_finalize(p, st), "finalize")
    call sz_participant_free(p)
 
@@ -132,7 +135,9 @@ program airy_peer
       if (g > 1) write (*, '(a)', advance='no') ', '
       write (*, '(a,a,a,es23.15e3)', advance='no') '"', trim(names(g)), '": ', hi(g) - lo(g)
    end do
-   write (*, '(a)') "}"
+   write (*, '(a)') "},"
+   write (*, '(a,i0,a,2(es23.15e3,a),2(es23.15e3,a))') '  "sph_feedback_last": {"', z%zone, &
+      '": {"xi_m": [0.5, 1.0], "eta_m": [', fb_eta(1), ',', fb_eta(2), '], "u_surface_m_s": [', fb_u(1), ',', fb_u(2), ']}}'
    write (*, '(a)') "}"
 
 contains

@@ -105,14 +105,19 @@ def run(args: argparse.Namespace) -> dict:
     c = opened.constants
     tick = args.window / args.substeps
     end_tick = round(args.periods * args.period / tick)
-    p.handshake(constants=c, tick_seconds=tick, window_ticks=args.substeps, end_tick=end_tick, participant="airy-peer")
+    # SPH reports its surface back at 0.5 m and 1.0 m into the box (the zone's plane at 0).
+    feedback_xi = [0.5, 1.0]
+    p.handshake(constants=c, tick_seconds=tick, window_ticks=args.substeps, end_tick=end_tick,
+                feedback={z.zone: feedback_xi for z in opened.zones}, participant="airy-peer")
     wave = AiryWave(args.height, args.period, c.depth, c.g, ramp=args.period)
     gauges: dict[str, list[tuple[float, float]]] = {}
+    feedback = None
     while p.is_coupling_ongoing():
         t0, t1 = p.window_span()
         for z in p.zones():
             p.write_zone(z.zone, [sample(wave, z, c.swl, t, t * tick) for t in range(t0, t1 + 1)])
         out = p.advance()
+        feedback = out.feedback
         for name, value in out.gauges.items():
             gauges.setdefault(name, []).append((out.end_tick * tick, value))
     state = p.finalize()
@@ -130,6 +135,11 @@ def run(args: argparse.Namespace) -> dict:
         "period_s": args.period,
         "depth_m": c.depth,
         "sph_height_last_period_m": heights,
+        # SPH's feedback at the last window's end: eta (m from the still level) at feedback_xi.
+        "sph_feedback_last": {
+            str(zone): {"xi_m": list(f.xi), "eta_m": list(f.eta), "u_surface_m_s": list(f.u_surface)}
+            for zone, f in (feedback or {}).items()
+        },
     }
 
 
