@@ -361,3 +361,123 @@ fn gpu_session_answers_as_the_cpu(url: &str, rec: &surfzone_client::replay::Reco
         assert!(de <= 1e-5 && du <= 1e-4 && dw <= 1e-4, "window {k}: {de} {du} {dw}");
     }
 }
+
+/// Samples pushing a uniform inflow `u` through the zone over `span`.
+fn pushing(p: &Participant, (t0, t1): (i64, i64), u: f64) -> Vec<proto::ZoneSample> {
+    let z = &p.zones()[0];
+    let nu = z.velocity_xi.len().max(1) * z.section.len().max(1) * z.z.len();
+    [t0, t1]
+        .iter()
+        .map(|&tick| proto::ZoneSample {
+            tick,
+            eta: vec![0.0; z.eta_xi.len()],
+            u: vec![u; nu],
+            w: vec![0.0; nu],
+        })
+        .collect()
+}
+
+/// The window's answer with every float as its exact bits (Debug prints the shortest
+/// round-trip form; NaN compares equal to NaN).
+fn exact(o: &proto::WindowOutput) -> String {
+    format!(
+        "{:?} {:?} {:?} {} {}",
+        o.feedback, o.gauges, o.diagnostics, o.sph_steps, o.end_tick
+    )
+}
+
+#[test]
+fn an_iterated_window_runs_again_from_its_checkpoint_bit_for_bit() {
+    let dir = surfzone_tests::scratch("coupling-implicit");
+    let srv = start(ServeOptions::loopback(dir.clone(), 1).expect("options")).expect("server starts");
+    let open = |name: &str| {
+        let mut p = Participant::connect(&srv.url(), Duration::from_secs(60)).expect("connect");
+        let o = p
+            .open_session(&scene(), vec![], name, Duration::from_secs(30))
+            .expect("open");
+        handshake(&mut p, constants(&o)).expect("handshake");
+        p
+    };
+    // Implicit: window 0 kept at its start and run with u = 0.02, then again with 0.05 and
+    // 0.04 m/s; window 1 accepts the last iteration.
+    let mut a = open("implicit");
+    let span0 = a.window_span();
+    a.write_zone(0, pushing(&a, span0, 0.02));
+    let first = a.advance_checkpointed().expect("window 0, iteration 0");
+    a.write_zone(0, pushing(&a, span0, 0.05));
+    let second = a.iterate().expect("iteration 1");
+    assert_eq!((second.window, second.iteration), (0, 1));
+    assert_ne!(exact(&first), exact(&second), "other samples, another answer");
+    a.write_zone(0, pushing(&a, span0, 0.04));
+    let last = a.iterate().expect("iteration 2");
+    assert_eq!(a.last_span(), Some(span0));
+    // A re-send of iteration 2 is answered from the record, not run a fourth time.
+    a.reconnect().expect("reconnect");
+    let again = a.resend().expect("re-sent iteration 2");
+    assert!(again.replayed && again.iteration == 2);
+    assert_eq!(exact(&again), exact(&last));
+    // An iteration out of turn, and a new window claiming an iteration, are refused.
+    let mut skip = window(&a, 0);
+    skip.iteration = 4;
+    skip.zones[0].samples = pushing(&a, span0, 0.04);
+    let m = refused_message(a.send_window(skip));
+    assert!(m.contains("the next is 3"), "{m}");
+    let mut new = window(&a, 1);
+    new.iteration = 1;
+    let m = refused_message(a.send_window(new));
+    assert!(m.contains("window 1 is new"), "{m}");
+    let span1 = a.window_span();
+    a.write_zone(0, pushing(&a, span1, 0.03));
+    let next = a.advance().expect("window 1 accepts iteration 2");
+    // Window 1 went without a checkpoint: it cannot be iterated.
+    a.write_zone(0, pushing(&a, span1, 0.01));
+    let m = refused_message(a.iterate());
+    assert!(m.contains("without a checkpoint"), "{m}");
+
+    // Explicit, with the accepted samples only: the same run, bit for bit.
+    let mut b = open("explicit");
+    b.write_zone(0, pushing(&b, span0, 0.04));
+    let b0 = b.advance().expect("window 0");
+    b.write_zone(0, pushing(&b, span1, 0.03));
+    let b1 = b.advance().expect("window 1");
+    assert_eq!(exact(&last), exact(&b0));
+    assert_eq!(exact(&next), exact(&b1));
+    assert!(
+        b1.feedback[0].u_surface.iter().any(|u| u.abs() > 1e-4),
+        "the inflow moved SPH's surface: {:?}",
+        b1.feedback[0].u_surface
+    );
+    let (sa, sb) = (a.session().to_string(), b.session().to_string());
+    a.finalize().expect("close a");
+    b.finalize().expect("close b");
+    // The gauges' records keep the accepted iterations only: the two sessions' CSVs are equal.
+    let csvs = |s: &str| -> Vec<(String, String)> {
+        let d = dir.join("sessions").join(s);
+        let mut v: Vec<(String, String)> = std::fs::read_dir(&d)
+            .expect("session folder")
+            .filter_map(|e| e.ok())
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "csv"))
+            .map(|p| {
+                let name = p
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                (name, std::fs::read_to_string(&p).expect("csv"))
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let (ca, cb) = (csvs(&sa), csvs(&sb));
+    assert!(!ca.is_empty(), "the sessions wrote their gauges");
+    assert_eq!(ca, cb);
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("sessions").join(&sa).join("summary.json")).expect("summary"),
+    )
+    .expect("json");
+    assert_eq!(
+        (summary["windows"].as_u64(), summary["iterations"].as_u64()),
+        (Some(2), Some(2))
+    );
+}

@@ -171,6 +171,22 @@ module surfzone
          type(c_ptr), value :: p
          integer(c_int32_t) :: rc
       end function
+      function sz_advance_checkpointed(p) bind(c, name="sz_advance_checkpointed") result(rc)
+         import :: c_ptr, c_int32_t
+         type(c_ptr), value :: p
+         integer(c_int32_t) :: rc
+      end function
+      function sz_iterate(p) bind(c, name="sz_iterate") result(rc)
+         import :: c_ptr, c_int32_t
+         type(c_ptr), value :: p
+         integer(c_int32_t) :: rc
+      end function
+      function sz_last_window_span(p, t0, t1) bind(c, name="sz_last_window_span") result(rc)
+         import :: c_ptr, c_int32_t, c_int64_t
+         type(c_ptr), value :: p
+         integer(c_int64_t), intent(out) :: t0, t1
+         integer(c_int32_t) :: rc
+      end function
       function sz_resend(p) bind(c, name="sz_resend") result(rc)
          import :: c_ptr, c_int32_t
          type(c_ptr), value :: p
@@ -241,7 +257,8 @@ module surfzone
    public :: sz_participant_new, sz_participant_free, sz_last_error, sz_last_code, sz_connect, &
       sz_connect_zenoh, sz_open_session, sz_server_constants, sz_set_feedback, sz_handshake, &
       sz_zone_count, sz_zone_info, sz_zone_grid, sz_window_span, sz_is_coupling_ongoing, &
-      sz_write_sample, sz_advance, sz_resend, sz_reconnect, sz_output_info, sz_feedback_count, &
+      sz_write_sample, sz_advance, sz_advance_checkpointed, sz_iterate, sz_last_window_span, &
+      sz_resend, sz_reconnect, sz_output_info, sz_feedback_count, &
       sz_feedback, sz_gauge_count, sz_gauge_name, sz_gauge_value, sz_state, sz_finalize
 
 contains

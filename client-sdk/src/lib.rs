@@ -494,6 +494,17 @@ impl Participant {
     /// Sends the next window (the zones written since the last advance) and returns SPH's
     /// answer: feedback at the window's end, diagnostics, gauges.
     pub fn advance(&mut self) -> Result<proto::WindowOutput, Error> {
+        self.advance_with(false)
+    }
+
+    /// As [`Participant::advance`], asking SPH to keep the run's state at the window's start,
+    /// so that [`Participant::iterate`] can run the window again (implicit coupling; CPU
+    /// sessions). The next advance accepts the window's last iteration.
+    pub fn advance_checkpointed(&mut self) -> Result<proto::WindowOutput, Error> {
+        self.advance_with(true)
+    }
+
+    fn advance_with(&mut self, checkpoint: bool) -> Result<proto::WindowOutput, Error> {
         if !self.is_coupling_ongoing() {
             return Err(Error::Protocol("advance after the last window".into()));
         }
@@ -506,7 +517,7 @@ impl Participant {
             end_tick: end,
             r#final: self.window + 1 == self.windows,
             iteration: 0,
-            checkpoint: false,
+            checkpoint,
             interpolation: proto::Interpolation::Linear as i32,
             zones: std::mem::take(&mut self.pending),
         };
@@ -517,6 +528,32 @@ impl Participant {
         }
         self.window += 1;
         Ok(out)
+    }
+
+    /// Runs the window sent last again, from the state SPH kept at its start (it was sent with
+    /// [`Participant::advance_checkpointed`]), with the zones written since: the next iteration
+    /// of an implicit coupling. Its span is [`Participant::last_span`].
+    pub fn iterate(&mut self) -> Result<proto::WindowOutput, Error> {
+        let Some(prev) = self.last_sent.as_ref() else {
+            return Err(Error::Protocol("iterate before any window was sent".into()));
+        };
+        let input = proto::WindowInput {
+            attempt: 0,
+            iteration: prev.iteration + 1,
+            zones: std::mem::take(&mut self.pending),
+            ..prev.clone()
+        };
+        self.last_sent = Some(input.clone());
+        let out = self.exchange(input.clone())?;
+        if let Some(r) = self.recorder.as_mut() {
+            r.write(&input)?;
+        }
+        Ok(out)
+    }
+
+    /// The [start, end] ticks of the window sent last (the one `iterate` runs again).
+    pub fn last_span(&self) -> Option<(i64, i64)> {
+        self.last_sent.as_ref().map(|w| (w.start_tick, w.end_tick))
     }
 
     /// Re-sends the last window after a failure (a new stream, the next attempt): the server

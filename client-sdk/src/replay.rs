@@ -61,7 +61,8 @@ impl Recording {
 }
 
 /// Plays a recording against a server: opens a session from `scene_xml`, repeats the recorded
-/// handshake and sends every recorded window (its samples as recorded); returns SPH's answers.
+/// handshake and sends every recorded window (its samples as recorded; an implicit coupling's
+/// iterations as iterations); returns SPH's answers.
 pub fn replay(
     url: &str,
     scene_xml: &str,
@@ -73,6 +74,14 @@ pub fn replay(
     p.handshake(recording.handshake.clone())?;
     let mut out = Vec::with_capacity(recording.windows.len());
     for w in &recording.windows {
+        // A further iteration of the window before (implicit coupling): run it again.
+        if w.iteration > 0 {
+            for z in &w.zones {
+                p.write_zone(z.zone, z.samples.clone());
+            }
+            out.push(p.iterate()?);
+            continue;
+        }
         if !p.is_coupling_ongoing() {
             return Err(Error::Protocol(format!(
                 "the recording has more windows than its handshake's run ({})",
@@ -89,7 +98,11 @@ pub fn replay(
         for z in &w.zones {
             p.write_zone(z.zone, z.samples.clone());
         }
-        out.push(p.advance()?);
+        out.push(if w.checkpoint {
+            p.advance_checkpointed()?
+        } else {
+            p.advance()?
+        });
     }
     p.finalize()?;
     Ok(out)

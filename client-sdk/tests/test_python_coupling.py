@@ -205,3 +205,38 @@ def test_samples_take_lists_other_dtypes_and_any_shape():
     assert s.w.size == 0
     f = np.arange(12.0).reshape(3, 4)[:, ::2]  # not contiguous
     assert list(surfzone.ZoneSample(0, [], f).u) == [0.0, 2.0, 4.0, 6.0, 8.0, 10.0]
+
+
+def test_an_iterated_window_gives_the_run_of_its_accepted_samples(server, coupled_box):
+    """Implicit coupling from Python: window 0 kept at its start (advance(checkpoint=True)),
+    run still, then again with a wave (iterate); window 1 accepts. A session sent only the
+    accepted samples answers the same, bit for bit."""
+    a = surfzone.Participant.connect(server.url, 60.0)
+    open_box(a, coupled_box, end_tick=20)
+    z = a.zones()[0]
+    s0 = a.window_span()
+    a.write_zone(0, [blank(z, t) for t in range(s0[0], s0[1] + 1)])
+    first = a.advance(checkpoint=True)
+    a.write_zone(0, [wave_sample(z, t, 0.01) for t in range(s0[0], s0[1] + 1)])
+    second = a.iterate()
+    assert (second.window, second.iteration) == (0, 1) and a.last_span() == s0
+    s1 = a.window_span()
+    a.write_zone(0, [wave_sample(z, t, 0.01) for t in range(s1[0], s1[1] + 1)])
+    third = a.advance()
+    a.finalize()
+
+    b = surfzone.Participant.connect(server.url, 60.0)
+    open_box(b, coupled_box, end_tick=20)
+    b.write_zone(0, [wave_sample(z, t, 0.01) for t in range(s0[0], s0[1] + 1)])
+    b0 = b.advance()
+    b.write_zone(0, [wave_sample(z, t, 0.01) for t in range(s1[0], s1[1] + 1)])
+    b1 = b.advance()
+    b.finalize()
+
+    def bits(o):
+        f = o.feedback[0]
+        return (f.eta.tobytes(), f.u_surface.tobytes(), f.w_surface.tobytes(), sorted(o.gauges.items()), o.sph_steps)
+
+    assert bits(first) != bits(second), "the iteration's samples changed the answer"
+    assert bits(second) == bits(b0)
+    assert bits(third) == bits(b1)

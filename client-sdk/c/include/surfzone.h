@@ -278,6 +278,28 @@ int32_t sz_write_sample(struct sz_participant *p,
 // `p` a live handle.
 int32_t sz_advance(struct sz_participant *p);
 
+// As `sz_advance`, asking SPH to keep the run's state at the window's start, so that
+// `sz_iterate` can run the window again (implicit coupling; CPU sessions). The next advance
+// accepts the window's last iteration.
+//
+// # Safety
+// `p` a live handle.
+int32_t sz_advance_checkpointed(struct sz_participant *p);
+
+// Runs the window sent last again from the state SPH kept at its start (sent with
+// `sz_advance_checkpointed`), with the samples written since: the next iteration of an
+// implicit coupling. Its span is `sz_last_window_span`.
+//
+// # Safety
+// `p` a live handle.
+int32_t sz_iterate(struct sz_participant *p);
+
+// The first and last ticks of the window sent last (the one `sz_iterate` runs again).
+//
+// # Safety
+// `p` a live handle, `t0` and `t1` writable.
+int32_t sz_last_window_span(struct sz_participant *p, int64_t *t0, int64_t *t1);
+
 // Re-sends the last window after a failure (the server answers it once).
 //
 // # Safety

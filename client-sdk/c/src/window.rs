@@ -165,6 +165,66 @@ pub unsafe extern "C" fn sz_advance(p: *mut Participant) -> i32 {
     })
 }
 
+/// As `sz_advance`, asking SPH to keep the run's state at the window's start, so that
+/// `sz_iterate` can run the window again (implicit coupling; CPU sessions). The next advance
+/// accepts the window's last iteration.
+///
+/// # Safety
+/// `p` a live handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sz_advance_checkpointed(p: *mut Participant) -> i32 {
+    call(p, |h| {
+        let pending = std::mem::take(&mut h.pending);
+        let s = h.sdk()?;
+        for z in pending {
+            s.write_zone(z.zone, z.samples);
+        }
+        let out = s.advance_checkpointed()?;
+        h.took(out);
+        Ok(())
+    })
+}
+
+/// Runs the window sent last again from the state SPH kept at its start (sent with
+/// `sz_advance_checkpointed`), with the samples written since: the next iteration of an
+/// implicit coupling. Its span is `sz_last_window_span`.
+///
+/// # Safety
+/// `p` a live handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sz_iterate(p: *mut Participant) -> i32 {
+    call(p, |h| {
+        let pending = std::mem::take(&mut h.pending);
+        let s = h.sdk()?;
+        for z in pending {
+            s.write_zone(z.zone, z.samples);
+        }
+        let out = s.iterate()?;
+        h.took(out);
+        Ok(())
+    })
+}
+
+/// The first and last ticks of the window sent last (the one `sz_iterate` runs again).
+///
+/// # Safety
+/// `p` a live handle, `t0` and `t1` writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sz_last_window_span(p: *mut Participant, t0: *mut i64, t1: *mut i64) -> i32 {
+    call(p, |h| {
+        let (a, b) = h
+            .sdk()?
+            .last_span()
+            .ok_or_else(|| fail(crate::SZ_ERR_PROTOCOL, "no window sent yet"))?;
+        // SAFETY: the caller's integers.
+        unsafe {
+            *args::out(t0, "t0")? = a;
+            *args::out(t1, "t1")? = b;
+        }
+        Ok(())
+    })
+}
+
 /// Re-sends the last window after a failure (the server answers it once).
 ///
 /// # Safety

@@ -228,9 +228,30 @@ impl Participant {
     }
 
     /// Sends the next window (the zones written since the last advance) and returns SPH's
-    /// answer.
-    fn advance(&self, py: Python<'_>) -> PyResult<WindowOutput> {
-        self.with(py, |p| p.advance()).map(WindowOutput)
+    /// answer. With `checkpoint=True` SPH keeps the run's state at the window's start, so that
+    /// `iterate()` can run the window again (implicit coupling; CPU sessions).
+    #[pyo3(signature = (checkpoint = false))]
+    fn advance(&self, py: Python<'_>, checkpoint: bool) -> PyResult<WindowOutput> {
+        self.with(py, |p| {
+            if checkpoint {
+                p.advance_checkpointed()
+            } else {
+                p.advance()
+            }
+        })
+        .map(WindowOutput)
+    }
+
+    /// Runs the window sent last again from the state SPH kept at its start (it was sent with
+    /// `advance(checkpoint=True)`), with the zones written since: the next iteration of an
+    /// implicit coupling. Its span is `last_span()`; the next `advance` accepts it.
+    fn iterate(&self, py: Python<'_>) -> PyResult<WindowOutput> {
+        self.with(py, |p| p.iterate()).map(WindowOutput)
+    }
+
+    /// The (start, end) ticks of the window sent last (the one `iterate` runs again), or None.
+    fn last_span(&self) -> PyResult<Option<(i64, i64)>> {
+        self.peek(|p| p.last_span())
     }
 
     /// Re-sends the last window after a failure; the server answers it once, from its record

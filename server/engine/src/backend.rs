@@ -103,4 +103,19 @@ pub trait Backend {
     fn device_memory_bytes(&self) -> Option<u64> {
         None
     }
+
+    /// A copy of the whole run as it is now (particles, integrator, motions, zones and their
+    /// coupled inputs, counters), to come back to with [`Backend::restore_state`]: the start of
+    /// a coupling window that an implicit coupling may run again. None where the backend keeps
+    /// no such copy.
+    fn save_state(&self) -> Option<Box<dyn std::any::Any + Send>> {
+        None
+    }
+
+    /// Returns the run to a state [`Backend::save_state`] gave, exactly: the steps that follow
+    /// are those that followed it then.
+    fn restore_state(&mut self, state: &(dyn std::any::Any + Send)) -> Result<(), String> {
+        let _ = state;
+        Err(format!("the {} backend keeps no saved states", self.backend_name()))
+    }
 }

@@ -48,6 +48,7 @@ pub struct StepReport {
     pub dt_raised: bool,
 }
 
+#[derive(Clone)]
 pub struct Simulation {
     pub consts: SphConstants,
     pub params: Parameters,
@@ -679,6 +680,23 @@ impl Simulation {
 impl crate::backend::Backend for Simulation {
     fn backend_name(&self) -> &'static str {
         "cpu"
+    }
+
+    /// The whole `Simulation`, cloned: every array, the integrator's saved state, motions,
+    /// zones with their coupled inputs, counters.
+    fn save_state(&self) -> Option<Box<dyn std::any::Any + Send>> {
+        Some(Box::new(self.clone()))
+    }
+
+    /// Back to the clone; only the wall-time counters keep running.
+    fn restore_state(&mut self, state: &(dyn std::any::Any + Send)) -> Result<(), String> {
+        let saved = state
+            .downcast_ref::<Simulation>()
+            .ok_or("the saved state is not a CPU run's")?;
+        let timings = self.timings;
+        *self = saved.clone();
+        self.timings = timings;
+        Ok(())
     }
 
     fn device_name(&self) -> String {

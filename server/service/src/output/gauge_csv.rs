@@ -77,6 +77,7 @@ pub fn row(def: &GaugeDef, time: f64, value: &GaugeValue) -> String {
 }
 
 /// The CSV of one gauge, created with its header at the first row.
+#[derive(Debug, Clone)]
 pub struct GaugeFile {
     path: PathBuf,
     rows: Vec<String>,

@@ -144,6 +144,7 @@ fn check_constants(ours: &pb::Constants, theirs: Option<&pb::Constants>) -> Resu
 
 /// The session's gauge records: the scene's gauges in `surfzone run`'s CSV layout, a row at
 /// every computed value.
+#[derive(Clone)]
 struct Recorder {
     files: Vec<GaugeFile>,
     clocks: Vec<GaugeClock>,
@@ -188,6 +189,40 @@ impl Recorder {
 struct Last {
     window: u64,
     output: pb::WindowOutput,
+}
+
+/// An implicit coupling's checkpoint (a window sent with `checkpoint = true`): the run and its
+/// gauge records as they were at the window's start, and the iteration run from it last. A
+/// further iteration of the window returns to it; the next window accepts the last iteration
+/// and drops it.
+struct WindowCheckpoint {
+    window: u64,
+    state: Box<dyn std::any::Any + Send>,
+    rec: Recorder,
+    iteration: u32,
+}
+
+/// Checks that `w` may run as the next iteration of the checkpointed window.
+fn check_iteration(cp: Option<&WindowCheckpoint>, w: &pb::WindowInput) -> Result<(), Status> {
+    match cp {
+        Some(c) if c.window == w.window => {
+            if w.iteration == c.iteration + 1 {
+                Ok(())
+            } else {
+                Err(Status::failed_precondition(format!(
+                    "iteration: window {} has run iteration {}; the next is {} (or a re-send of {})",
+                    w.window,
+                    c.iteration,
+                    c.iteration + 1,
+                    c.iteration
+                )))
+            }
+        }
+        _ => Err(Status::failed_precondition(format!(
+            "iteration: window {} was run without a checkpoint, so it cannot be iterated (send it with checkpoint = true)",
+            w.window
+        ))),
+    }
 }
 
 /// Changes the shared state (a poisoned lock leaves it as it was).
@@ -267,6 +302,8 @@ fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::Se
     let mut last: Option<Last> = None;
     let mut sph_seconds = 0.0;
     let mut exchange_windows = 0u64;
+    let mut iterations = 0u64;
+    let mut checkpoint: Option<WindowCheckpoint> = None;
     let outcome = loop {
         let cmd = match rx.recv_timeout(cfg.timeout) {
             Ok(c) => c,
@@ -290,6 +327,7 @@ fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::Se
                         feedback: req.feedback.clone(),
                     });
                     last = None;
+                    checkpoint = None;
                     update(state, |s| s.status = pb::SessionStatus::Ready as i32);
                 }
                 let _ = reply.send(r);
@@ -299,8 +337,10 @@ fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::Se
                     let _ = reply.send(Err(Status::failed_precondition("window before the handshake")));
                     continue;
                 };
+                // A re-send of the window (and iteration) answered last: from the record.
                 if let Some(l) = &last
                     && l.window == w.window
+                    && l.output.iteration == w.iteration
                 {
                     let mut out = l.output.clone();
                     out.attempt = w.attempt;
@@ -308,16 +348,71 @@ fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::Se
                     let _ = reply.send(Ok(out));
                     continue;
                 }
-                let expected = last.as_ref().map_or(0, |l| l.window + 1);
+                let iterating = last.as_ref().is_some_and(|l| l.window == w.window);
+                let expected = if iterating {
+                    w.window
+                } else {
+                    last.as_ref().map_or(0, |l| l.window + 1)
+                };
                 if let Err(s) = check_window(cfg, ck, &w, expected) {
                     let _ = reply.send(Err(s));
                     continue;
+                }
+                if iterating {
+                    // Implicit coupling: back to the window's start, to run it with new samples.
+                    if let Err(s) = check_iteration(checkpoint.as_ref(), &w) {
+                        let _ = reply.send(Err(s));
+                        continue;
+                    }
+                    if let Some(cp) = &checkpoint {
+                        if let Err(e) = sim.restore_state(cp.state.as_ref()) {
+                            let _ = reply.send(Err(Status::internal(e.clone())));
+                            break Err(e);
+                        }
+                        rec = cp.rec.clone();
+                    }
+                } else {
+                    if w.iteration != 0 {
+                        let _ = reply.send(Err(invalid(format!(
+                            "iteration: window {} is new, so its first run is iteration 0, got {}",
+                            w.window, w.iteration
+                        ))));
+                        continue;
+                    }
+                    // The next window accepts the last iteration of the one before.
+                    checkpoint = None;
+                    if w.checkpoint {
+                        match sim.save_state() {
+                            Some(state) => {
+                                checkpoint = Some(WindowCheckpoint {
+                                    window: w.window,
+                                    state,
+                                    rec: rec.clone(),
+                                    iteration: 0,
+                                })
+                            }
+                            None => {
+                                let _ = reply.send(Err(Status::failed_precondition(format!(
+                                    "checkpoint: the session runs on the {} backend, which keeps no window checkpoints yet: implicit coupling (iterated windows) runs on the CPU",
+                                    sim.backend_name()
+                                ))));
+                                continue;
+                            }
+                        }
+                    }
                 }
                 update(state, |s| s.status = pb::SessionStatus::Running as i32);
                 match run_window(cfg, ck, &w, sim.as_mut(), &mut rec) {
                     Ok(out) => {
                         sph_seconds += out.sph_seconds;
-                        exchange_windows += 1;
+                        if iterating {
+                            iterations += 1;
+                            if let Some(cp) = checkpoint.as_mut() {
+                                cp.iteration = w.iteration;
+                            }
+                        } else {
+                            exchange_windows += 1;
+                        }
                         let (done, tick, time, steps) = (w.window + 1, w.end_tick, sim.time(), sim.steps());
                         update(state, |s| {
                             s.windows_done = done;
@@ -347,21 +442,27 @@ fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::Se
                     }
                 });
                 rec.flush(scene)?;
-                write_summary(cfg, sim.as_ref(), exchange_windows, sph_seconds, None)?;
+                write_summary(cfg, sim.as_ref(), (exchange_windows, iterations), sph_seconds, None)?;
                 let _ = reply.send(state.lock().map(|s| s.clone()).unwrap_or_default());
                 return Ok(());
             }
         }
     };
     rec.flush(scene)?;
-    write_summary(cfg, sim.as_ref(), exchange_windows, sph_seconds, outcome.as_ref().err())?;
+    write_summary(
+        cfg,
+        sim.as_ref(),
+        (exchange_windows, iterations),
+        sph_seconds,
+        outcome.as_ref().err(),
+    )?;
     outcome
 }
 
 fn write_summary(
     cfg: &SessionConfig,
     sim: &dyn Backend,
-    windows: u64,
+    (windows, iterations): (u64, u64),
     sph_seconds: f64,
     error: Option<&String>,
 ) -> Result<(), String> {
@@ -386,6 +487,7 @@ fn write_summary(
         "status": if error.is_some() { "failed" } else { "completed" },
         "error": error,
         "windows": windows,
+        "iterations": iterations,
         "steps": sim.steps(),
         "time_simulated_s": sim.time(),
         "sph_seconds": sph_seconds,
@@ -480,11 +582,6 @@ fn check_window(cfg: &SessionConfig, ck: &Clock, w: &pb::WindowInput, expected: 
             ck.windows,
             if w.window + 1 == ck.windows { "" } else { " not" }
         )));
-    }
-    if w.iteration != 0 || w.checkpoint {
-        return Err(invalid(
-            "iteration/checkpoint: implicit coupling is not supported (send iteration 0, no checkpoint)",
-        ));
     }
     for z in &cfg.zones {
         if !w.zones.iter().any(|i| i.zone == z.zone) {
