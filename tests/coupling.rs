@@ -279,6 +279,7 @@ fn grpc_and_zenoh_windows_give_identical_runs() {
             timeout: Duration::from_secs(60),
             session_timeout: Duration::from_secs(30),
             record,
+            implicit: None,
         };
         // The wave made next to the interface and ramped in over half a period, so that it is
         // in the box within the 2 s.

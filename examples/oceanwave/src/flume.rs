@@ -110,6 +110,7 @@ pub struct Feedback {
     pub u_surface: Vec<f64>,
 }
 
+#[derive(Clone)]
 pub struct Flume {
     pub config: FlumeConfig,
     pub model: Model,

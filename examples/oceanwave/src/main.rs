@@ -12,7 +12,7 @@ use clap::{Parser, ValueEnum};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
-use surfzone_oceanwave::coupler::{CoupleOptions, CoupledRun, run_coupled_with};
+use surfzone_oceanwave::coupler::{CoupleOptions, CoupledRun, Implicit, run_coupled_with};
 use surfzone_oceanwave::flume::{FlumeConfig, Jonswap};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -61,6 +61,18 @@ struct Args {
     /// Only drive the inlet; default: two-way, assimilating SPH's feedback over the footprint.
     #[arg(long)]
     one_way: bool,
+    /// Two-way, iterate each window until SPH's feedback η changes by less than --tolerance
+    /// (implicit coupling with Aitken relaxation; CPU sessions) instead of lagging it a window.
+    #[arg(long)]
+    implicit: bool,
+    /// The implicit iterations' convergence on η (m), their most per window, and Aitken's
+    /// first relaxation factor.
+    #[arg(long, default_value_t = 1e-4)]
+    tolerance: f64,
+    #[arg(long, default_value_t = 10)]
+    max_iterations: u32,
+    #[arg(long, default_value_t = 0.5)]
+    relaxation: f64,
     /// How far into the SPH box (m from the inlet plane) SPH reports back, two-way; default the
     /// stub's footprint (1 L) less L/32. Keep it inside the box's fluid.
     #[arg(long)]
@@ -113,6 +125,30 @@ fn main() {
 fn run(a: &Args) -> Result<(), Failure> {
     let (height, period) = (positive(a.height, "--height")?, positive(a.period, "--period")?);
     let periods = positive(a.periods, "--periods")?;
+    if a.implicit && a.one_way {
+        return Err(Failure::Usage(
+            "--implicit iterates the two-way feedback: it cannot go with --one-way".into(),
+        ));
+    }
+    let implicit = if a.implicit {
+        positive(a.tolerance, "--tolerance")?;
+        if a.max_iterations == 0 {
+            return Err(Failure::Usage("--max-iterations must be at least 1".into()));
+        }
+        if !(a.relaxation > 0.0 && a.relaxation <= 1.0) {
+            return Err(Failure::Usage(format!(
+                "--relaxation must be in (0, 1], got {}",
+                a.relaxation
+            )));
+        }
+        Some(Implicit {
+            tolerance: a.tolerance,
+            max_iterations: a.max_iterations,
+            initial_relaxation: a.relaxation,
+        })
+    } else {
+        None
+    };
     let jonswap = if a.jonswap {
         if !(1.0..=20.0).contains(&a.gamma) {
             return Err(Failure::Usage(format!(
@@ -168,6 +204,7 @@ fn run(a: &Args) -> Result<(), Failure> {
         timeout,
         session_timeout: timeout,
         record: None,
+        implicit,
     };
     let (depth, reach) = (a.depth, a.feedback_reach);
     let run = run_coupled_with(&opts, |c| {
@@ -183,6 +220,16 @@ fn run(a: &Args) -> Result<(), Failure> {
     let run = run.map_err(|e| Failure::Run(format!("the coupling failed: {e}")))?;
     write_outputs(&a.out, &run, a).map_err(|e| Failure::Run(format!("{}: {e}", a.out.display())))?;
     Ok(())
+}
+
+/// The root mean square of the finite values (None if none).
+fn rms(v: impl Iterator<Item = f64>) -> Option<f64> {
+    let (mut s, mut n) = (0.0, 0usize);
+    for x in v.filter(|x| x.is_finite()) {
+        s += x * x;
+        n += 1;
+    }
+    (n > 0).then(|| (s / n as f64).sqrt())
 }
 
 fn write_outputs(out: &Path, run: &CoupledRun, a: &Args) -> std::io::Result<()> {
@@ -230,6 +277,10 @@ fn write_outputs(out: &Path, run: &CoupledRun, a: &Args) -> std::io::Result<()> 
         "jonswap": run.flume.config.jonswap.map(|j| serde_json::json!({"hs_m": a.height, "tp_s": a.period, "gamma": j.gamma, "components": j.components, "seed": j.seed})),
         "depth_m": run.flume.config.depth,
         "windows": run.timings.len(),
+        "coupling": if a.one_way { "one-way" } else if a.implicit { "implicit" } else { "explicit" },
+        "iterations_mean": run.timings.iter().map(|t| t.iterations as f64).sum::<f64>() / run.timings.len().max(1) as f64,
+        "iterations_max": run.timings.iter().map(|t| t.iterations).max().unwrap_or(0),
+        "interface_mismatch_rms_m": rms(run.timings.iter().map(|t| t.interface_mismatch)),
         "sph_steps": run.timings.iter().map(|t| t.sph_steps).sum::<u64>(),
         "sph_seconds": run.timings.iter().map(|t| t.sph).sum::<f64>(),
         "round_trip_p50_s": pct(0.5),

@@ -20,6 +20,7 @@ use std::f64::consts::TAU;
 use std::sync::Arc;
 
 /// The model's state and its spectral operators.
+#[derive(Clone)]
 pub struct Model {
     pub g: f64,
     pub depth: f64,

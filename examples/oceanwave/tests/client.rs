@@ -95,6 +95,33 @@ fn the_stub_couples_to_a_running_server_over_grpc_and_zenoh() {
         .filter_map(|l| l.split(',').nth(1)?.parse::<f64>().ok())
         .fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(moved > 1e-3, "the sea reaches the stub's first gauge: {moved}");
+    // Implicit two-way coupling: each window iterated from SPH's checkpoint.
+    let out = d.join("implicit");
+    let o = stub()
+        .args(["--server", &server.url(), "--implicit", "--periods", "0.5"])
+        .arg("--scene")
+        .arg(&scene)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("stub");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "implicit: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("json");
+    assert_eq!(s["coupling"], "implicit", "{s}");
+    assert_eq!(s["windows"], 13, "{s}");
+    let (mean, max) = (
+        s["iterations_mean"].as_f64().unwrap_or(0.0),
+        s["iterations_max"].as_u64().unwrap_or(0),
+    );
+    // Every window after the first runs at least twice (an estimate, then its check), at most
+    // --max-iterations (10) times.
+    assert!(mean > 1.5 && (2..=10).contains(&max), "{s}");
     server.stop().expect("stop");
     // The server gone: a clear error, exit 1.
     let o = stub()

@@ -228,6 +228,7 @@ pub fn demo_coupled(opts: &DemoOptions) -> Result<DemoReport, CliError> {
             timeout: Duration::from_secs(120),
             session_timeout: Duration::from_secs(60),
             record: Some(out.join("stub").join("windows.pbs")),
+            implicit: None,
         },
         stub_cfg,
     )
