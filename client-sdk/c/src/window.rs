@@ -6,7 +6,7 @@ use crate::{
     ZoneInfo, args, call, fail,
 };
 use std::ffi::c_char;
-use surfzone_client::proto;
+use surfzone_client::{self as sdk, proto};
 
 /// How many coupled zones the session has (-1 on a bad handle).
 ///
@@ -146,6 +146,21 @@ pub unsafe extern "C" fn sz_write_sample(
     })
 }
 
+/// Hands the samples written since the last send to the SDK and sends a window with `how`
+/// (advance, advance checkpointed, iterate); keeps SPH's answer.
+fn send(p: *mut Participant, how: fn(&mut sdk::Participant) -> Result<proto::WindowOutput, sdk::Error>) -> i32 {
+    call(p, |h| {
+        let pending = std::mem::take(&mut h.pending);
+        let s = h.sdk()?;
+        for z in pending {
+            s.write_zone(z.zone, z.samples);
+        }
+        let out = how(s)?;
+        h.took(out);
+        Ok(())
+    })
+}
+
 /// Sends the next window (the samples written since the last advance) and waits for SPH's
 /// answer.
 ///
@@ -153,16 +168,7 @@ pub unsafe extern "C" fn sz_write_sample(
 /// `p` a live handle.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sz_advance(p: *mut Participant) -> i32 {
-    call(p, |h| {
-        let pending = std::mem::take(&mut h.pending);
-        let s = h.sdk()?;
-        for z in pending {
-            s.write_zone(z.zone, z.samples);
-        }
-        let out = s.advance()?;
-        h.took(out);
-        Ok(())
-    })
+    send(p, sdk::Participant::advance)
 }
 
 /// As `sz_advance`, asking SPH to keep the run's state at the window's start, so that
@@ -173,16 +179,7 @@ pub unsafe extern "C" fn sz_advance(p: *mut Participant) -> i32 {
 /// `p` a live handle.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sz_advance_checkpointed(p: *mut Participant) -> i32 {
-    call(p, |h| {
-        let pending = std::mem::take(&mut h.pending);
-        let s = h.sdk()?;
-        for z in pending {
-            s.write_zone(z.zone, z.samples);
-        }
-        let out = s.advance_checkpointed()?;
-        h.took(out);
-        Ok(())
-    })
+    send(p, sdk::Participant::advance_checkpointed)
 }
 
 /// Runs the window sent last again from the state SPH kept at its start (sent with
@@ -193,16 +190,7 @@ pub unsafe extern "C" fn sz_advance_checkpointed(p: *mut Participant) -> i32 {
 /// `p` a live handle.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sz_iterate(p: *mut Participant) -> i32 {
-    call(p, |h| {
-        let pending = std::mem::take(&mut h.pending);
-        let s = h.sdk()?;
-        for z in pending {
-            s.write_zone(z.zone, z.samples);
-        }
-        let out = s.iterate()?;
-        h.took(out);
-        Ok(())
-    })
+    send(p, sdk::Participant::iterate)
 }
 
 /// The first and last ticks of the window sent last (the one `sz_iterate` runs again).

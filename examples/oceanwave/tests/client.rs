@@ -57,31 +57,12 @@ fn the_stub_couples_to_a_running_server_over_grpc_and_zenoh() {
         assert!(csv.lines().count() > 100, "a row per stub step");
     }
     // A JONSWAP sea in place of the regular wave.
-    let out = d.join("jonswap");
-    let o = stub()
-        .args([
-            "--server",
-            &server.url(),
-            "--jonswap",
-            "--height",
-            "0.04",
-            "--periods",
-            "2",
-        ])
-        .arg("--scene")
-        .arg(&scene)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .expect("stub");
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "jonswap: {}",
-        String::from_utf8_lossy(&o.stderr)
+    let (s, out) = couple(
+        &server.url(),
+        &scene,
+        &d.join("jonswap"),
+        &["--jonswap", "--height", "0.04", "--periods", "2"],
     );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("json");
     assert_eq!(s["sea"], "jonswap", "{s}");
     assert_eq!(s["jonswap"]["components"], 64, "{s}");
     assert_eq!(s["windows"], 52, "{s}");
@@ -96,23 +77,12 @@ fn the_stub_couples_to_a_running_server_over_grpc_and_zenoh() {
         .fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(moved > 1e-3, "the sea reaches the stub's first gauge: {moved}");
     // Implicit two-way coupling: each window iterated from SPH's checkpoint.
-    let out = d.join("implicit");
-    let o = stub()
-        .args(["--server", &server.url(), "--implicit", "--periods", "0.5"])
-        .arg("--scene")
-        .arg(&scene)
-        .arg("--out")
-        .arg(&out)
-        .output()
-        .expect("stub");
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "implicit: {}",
-        String::from_utf8_lossy(&o.stderr)
+    let (s, _) = couple(
+        &server.url(),
+        &scene,
+        &d.join("implicit"),
+        &["--implicit", "--periods", "0.5"],
     );
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("json");
     assert_eq!(s["coupling"], "implicit", "{s}");
     assert_eq!(s["windows"], 13, "{s}");
     let (mean, max) = (
@@ -138,6 +108,27 @@ fn the_stub_couples_to_a_running_server_over_grpc_and_zenoh() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+}
+
+/// Runs the stub against `url` with `args` into `out`; its summary (exit 0 asserted).
+fn couple(url: &str, scene: &std::path::Path, out: &std::path::Path, args: &[&str]) -> (serde_json::Value, PathBuf) {
+    let o = stub()
+        .args(["--server", url])
+        .args(args)
+        .arg("--scene")
+        .arg(scene)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("stub");
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).expect("summary")).expect("json");
+    (s, out.to_path_buf())
 }
 
 /// A loopback address nothing listens on.
