@@ -482,3 +482,23 @@ fn an_iterated_window_runs_again_from_its_checkpoint_bit_for_bit() {
         (Some(2), Some(2))
     );
 }
+
+#[test]
+fn a_server_stops_within_its_grace_while_a_peer_holds_its_stream_open() {
+    let srv = server("coupling-grace");
+    let mut p = Participant::connect(&srv.url(), Duration::from_secs(10)).expect("connect");
+    let open = p
+        .open_session(&scene(), vec![], "grace", Duration::from_secs(30))
+        .expect("open");
+    handshake(&mut p, constants(&open)).expect("handshake");
+    p.write_zone(0, still(&p));
+    p.advance().expect("a window: the exchange stream is open");
+    // The peer keeps its stream; the stop waits the grace (2 s for a loopback server), not
+    // for the peer.
+    let t = std::time::Instant::now();
+    srv.stop().expect("stop");
+    let took = t.elapsed();
+    assert!(took < Duration::from_secs(2 + 5), "the stop took {took:?}");
+    p.write_zone(0, still(&p));
+    assert!(p.advance().is_err(), "the server is gone");
+}

@@ -41,6 +41,9 @@ enum Cmd {
         /// zenoh endpoint to connect to (repeatable).
         #[arg(long)]
         zenoh_connect: Vec<String>,
+        /// Seconds open requests and streams may go on after SIGTERM or Ctrl-C.
+        #[arg(long, default_value_t = 10.0)]
+        shutdown_grace: f64,
     },
     /// Submit a scene (with the data files it names) to a server as a job.
     Submit {
@@ -362,7 +365,13 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             threads,
             zenoh_listen,
             zenoh_connect,
+            shutdown_grace,
         } => {
+            if !(shutdown_grace.is_finite() && (0.0..=3600.0).contains(&shutdown_grace)) {
+                return Err(CliError::BadInput(format!(
+                    "--shutdown-grace must be 0 to 3600 seconds, got {shutdown_grace}"
+                )));
+            }
             tracing_subscriber::fmt()
                 .with_ansi(false)
                 .with_writer(std::io::stderr)
@@ -378,6 +387,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                     vec![zenoh_listen]
                 },
                 zenoh_connect,
+                shutdown_grace: std::time::Duration::from_secs_f64(shutdown_grace),
             })
         }
         Cmd::Submit {

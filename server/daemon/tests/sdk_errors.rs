@@ -98,3 +98,78 @@ fn a_missing_and_a_vanished_server_are_errors_within_the_timeout() {
     assert!(!e.to_string().is_empty());
     let _ = std::fs::remove_dir_all(&data);
 }
+
+#[test]
+fn sigterm_stops_the_server_within_its_grace_while_a_peer_holds_its_stream() {
+    let data = std::env::temp_dir().join(format!("surfzone-sdk-grace-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&data);
+    let (port, zenoh) = (free_port(), free_port());
+    let mut server = Command::new(env!("CARGO_BIN_EXE_surfzone"))
+        .args(["serve", "--grpc", &format!("127.0.0.1:{port}"), "--shutdown-grace", "1"])
+        .args([
+            "--zenoh-listen",
+            &format!("tcp/127.0.0.1:{zenoh}"),
+            "--threads",
+            "1",
+            "--data",
+        ])
+        .arg(&data)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("surfzone serve");
+    let start = Instant::now();
+    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
+        assert!(start.elapsed() < Duration::from_secs(30), "the server did not listen");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let scene = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/scenes/coupled_box.xml"
+    ))
+    .expect("the bundled coupled scene");
+    let mut p = Participant::connect(&format!("127.0.0.1:{port}"), Duration::from_secs(10)).expect("connect");
+    let open = p
+        .open_session(&scene, vec![], "grace", Duration::from_secs(30))
+        .expect("open");
+    p.handshake(proto::HandshakeRequest {
+        constants: open.constants,
+        tick_seconds: 0.01,
+        window_ticks: 5,
+        end_tick: 50,
+        ..Default::default()
+    })
+    .expect("handshake");
+    let zone = p.zones()[0].clone();
+    p.write_zone(zone.zone, vec![still(&zone, 0), still(&zone, 5)]);
+    p.advance().expect("a window: the peer's stream is open");
+    let t = Instant::now();
+    let kill = Command::new("kill")
+        .args(["-TERM", &server.id().to_string()])
+        .status()
+        .expect("kill");
+    assert!(kill.success());
+    loop {
+        if let Some(status) = server.try_wait().expect("wait") {
+            assert!(status.success(), "a stop is a clean exit: {status}");
+            break;
+        }
+        assert!(
+            t.elapsed() < Duration::from_secs(1 + 9),
+            "still running after {:?}",
+            t.elapsed()
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let _ = std::fs::remove_dir_all(&data);
+}
+
+#[test]
+fn a_bad_shutdown_grace_is_refused() {
+    let o = Command::new(env!("CARGO_BIN_EXE_surfzone"))
+        .args(["serve", "--shutdown-grace=-1", "--zenoh-listen", "none"])
+        .output()
+        .expect("surfzone");
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--shutdown-grace must be 0 to 3600"));
+}

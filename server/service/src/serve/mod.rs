@@ -25,6 +25,9 @@ pub struct ServeOptions {
     /// zenoh endpoints to listen on and to connect to; no zenoh when both are empty.
     pub zenoh_listen: Vec<String>,
     pub zenoh_connect: Vec<String>,
+    /// After a stop (SIGTERM, Ctrl-C, [`ServerHandle::stop`]), how long open requests and
+    /// streams (a peer's window exchange, a watch) may go on before they are closed.
+    pub shutdown_grace: std::time::Duration,
 }
 
 impl ServeOptions {
@@ -37,6 +40,7 @@ impl ServeOptions {
             threads,
             zenoh_listen: vec![format!("tcp/127.0.0.1:{}", free_port()?)],
             zenoh_connect: vec![],
+            shutdown_grace: std::time::Duration::from_secs(2),
         })
     }
 
@@ -164,7 +168,15 @@ async fn serve_ready(
         .build_v1()
         .map_err(|e| format!("reflection: {e}"))?;
     tracing::info!(addr = %listener.local_addr().map(|a| a.to_string()).unwrap_or_default(), data = %opts.data.display(), "serving gRPC");
-    tonic::transport::Server::builder()
+    // The stop, passed on to tonic, and the grace after it: a client that keeps a stream open
+    // (a peer between windows, a watch) does not hold the server up past it.
+    let (stopped_tx, stopped_rx) = tokio::sync::oneshot::channel::<()>();
+    let stop = async move {
+        stop.await;
+        let _ = stopped_tx.send(());
+    };
+    let grace = opts.shutdown_grace;
+    let server = tonic::transport::Server::builder()
         .tcp_nodelay(true)
         .add_service(health)
         .add_service(reflection)
@@ -177,9 +189,20 @@ async fn serve_ready(
                 .send_compressed(tonic::codec::CompressionEncoding::Gzip)
                 .accept_compressed(tonic::codec::CompressionEncoding::Gzip),
         )
-        .serve_with_incoming_shutdown(tokio_stream::wrappers::TcpListenerStream::new(listener), stop)
-        .await
-        .map_err(|e| format!("gRPC server: {e}"))
+        .serve_with_incoming_shutdown(tokio_stream::wrappers::TcpListenerStream::new(listener), stop);
+    tokio::select! {
+        r = server => r.map_err(|e| format!("gRPC server: {e}")),
+        () = async {
+            if stopped_rx.await.is_ok() {
+                tokio::time::sleep(grace).await;
+            } else {
+                std::future::pending::<()>().await;
+            }
+        } => {
+            tracing::warn!(grace_s = grace.as_secs_f64(), "connections still open after the stop's grace: closed");
+            Ok(())
+        }
+    }
 }
 
 fn runtime() -> Result<tokio::runtime::Runtime, String> {
