@@ -484,6 +484,8 @@ fn write_summary(
     let summary = serde_json::json!({
         "session": cfg.id,
         "scene": cfg.scene.file,
+        "n_fluid": cfg.scene.n_fluid(),
+        "n_boundary": cfg.scene.n_boundary(),
         "status": if error.is_some() { "failed" } else { "completed" },
         "error": error,
         "windows": windows,
