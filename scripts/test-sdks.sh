@@ -8,7 +8,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$PWD"
-cargo build --release --quiet -p surfzone-server --bin surfzone
+# The workspace as `cargo test --workspace --release` builds it (the surfzone binary, libsurfzone,
+# the examples): a no-op after it, where building one package would resolve other features and
+# rebuild much of the tree.
+cargo test --workspace --release --no-run --quiet
 export SURFZONE_BIN="$root/target/release/surfzone"
 
 # Python.

@@ -7,6 +7,7 @@ import os
 import pathlib
 import socket
 import subprocess
+import sys
 import time
 
 import pytest
@@ -102,11 +103,40 @@ def repo() -> pathlib.Path:
     return REPO
 
 
+def cargo_built(repo) -> None:
+    """The workspace's binaries, libraries and examples, as `cargo test --workspace --release`
+    builds them: a no-op after it (the same command resolves the same features, so nothing
+    is rebuilt), a build on a fresh checkout."""
+    subprocess.run(["cargo", "test", "--workspace", "--release", "--no-run", "--quiet"], cwd=repo, check=True)
+
+
 @pytest.fixture(scope="session")
 def built(repo):
-    """The examples, built with make against the release libsurfzone."""
-    subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "surfzone-c"], cwd=repo, check=True)
+    """The C and Fortran examples, built with make against the release libsurfzone."""
+    cargo_built(repo)
     for lang in ("c", "fortran"):
         out = subprocess.run(["make", "-s", "-C", str(repo / "examples" / lang)], capture_output=True, text=True)
         assert out.returncode == 0, f"make -C examples/{lang}:\n{out.stdout}\n{out.stderr}"
     return {lang: repo / "examples" / lang for lang in ("c", "fortran")}
+
+
+@pytest.fixture(scope="session")
+def airy_runs(repo, server, built):
+    """The Airy example peers of every language driving the bundled box for 3 periods (the
+    1-period ramp, then 2), all at once against the session's server (one SPH thread each):
+    language/transport -> their JSON summaries."""
+    scene = str(repo / "examples" / "scenes" / "coupled_box.xml")
+    common = ["--server", server.url, "--scene", scene, "--periods", "3"]
+    python = [sys.executable, str(repo / "examples" / "python" / "airy_peer.py")]
+    commands = {
+        "python-grpc": python + common,
+        "python-zenoh": python + common + ["--zenoh", server.zenoh],
+        "c": [str(built["c"] / "airy_peer")] + common,
+        "fortran": [str(built["fortran"] / "airy_peer")] + common,
+    }
+    procs = {k: subprocess.Popen(c, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for k, c in commands.items()}
+    results = {}
+    for k, proc in procs.items():
+        out, err = proc.communicate(timeout=600)
+        results[k] = (proc.returncode, out, err)
+    return results

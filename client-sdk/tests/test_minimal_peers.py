@@ -14,10 +14,7 @@ import pytest
 
 @pytest.fixture(scope="session")
 def peers(repo, built):
-    subprocess.run(
-        ["cargo", "build", "--release", "--quiet", "-p", "surfzone-client", "--example", "minimal_peer"],
-        cwd=repo, check=True,
-    )
+    # `built` ran cargo's test build, which builds the crates' examples.
     return {
         "rust": [str(repo / "target" / "release" / "examples" / "minimal_peer")],
         "python": [sys.executable, str(repo / "examples" / "python" / "minimal_peer.py")],

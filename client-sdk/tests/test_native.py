@@ -16,14 +16,10 @@ LANGUAGES = ["c", "fortran"]
 
 
 @pytest.mark.parametrize("lang", LANGUAGES)
-def test_the_example_peer_drives_the_box_and_sph_carries_its_wave(built, repo, server, lang):
-    out = subprocess.run(
-        [str(built[lang] / "airy_peer"), "--server", server.url,
-         "--scene", str(repo / "examples" / "scenes" / "coupled_box.xml"), "--periods", "3"],
-        capture_output=True, text=True, timeout=600,
-    )
-    assert out.returncode == 0, out.stderr
-    s = json.loads(out.stdout)
+def test_the_example_peer_drives_the_box_and_sph_carries_its_wave(airy_runs, lang):
+    code, out, err = airy_runs[lang]
+    assert code == 0, err
+    s = json.loads(out)
     # 3 periods of 1.3 s in windows of 0.05 s: the 1-period ramp, then 2 of the full wave.
     assert s["windows"] == 78 and s["sph_steps"] > 0, s
     h = s["sph_height_last_period_m"]["m1"]

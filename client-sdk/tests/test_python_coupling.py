@@ -6,8 +6,6 @@ each give a clear exception within the call's timeout."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 import time
 
 import numpy as np
@@ -18,24 +16,11 @@ import surfzone
 H, T = 0.05, 1.3
 
 
-def run_example(repo, server, *extra):
-    cmd = [
-        sys.executable, str(repo / "examples" / "python" / "airy_peer.py"),
-        "--server", server.url,
-        "--scene", str(repo / "examples" / "scenes" / "coupled_box.xml"),
-        "--height", str(H), "--period", str(T),
-        "--periods", "3",
-        *extra,
-    ]
-    out = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
-    assert out.returncode == 0, out.stderr
-    return json.loads(out.stdout)
-
-
 @pytest.mark.parametrize("transport", ["grpc", "zenoh"])
-def test_the_example_peer_drives_the_box_and_sph_carries_its_wave(repo, server, transport):
-    extra = ["--zenoh", server.zenoh] if transport == "zenoh" else []
-    s = run_example(repo, server, *extra)
+def test_the_example_peer_drives_the_box_and_sph_carries_its_wave(airy_runs, transport):
+    code, out, err = airy_runs[f"python-{transport}"]
+    assert code == 0, err
+    s = json.loads(out)
     assert s["transport"] == transport
     # 3 periods of 1.3 s in windows of 0.05 s: the 1-period ramp, then 2 periods of the full
     # wave; the heights are over the last period.
