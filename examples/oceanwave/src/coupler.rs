@@ -162,7 +162,7 @@ pub fn run_coupled_with(
         let (mut iterations, mut round_trip, mut sph, mut sph_steps) = (0u32, 0.0, 0.0, 0u64);
         let mut aitken = Aitken::default();
         let out = loop {
-            if let Some(s) = &start {
+            if let Some(s) = start.as_ref().filter(|_| iterations > 0) {
                 flume = s.clone();
             }
             if let Some(fb) = &guess {

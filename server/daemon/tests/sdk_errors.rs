@@ -15,11 +15,12 @@ fn free_port() -> u16 {
         .expect("a free port")
 }
 
-/// `surfzone serve` on free loopback ports, listening when this returns.
-fn serve(data: &std::path::Path) -> (Child, String) {
+/// `surfzone serve` on free loopback ports with `extra` arguments, listening when this returns.
+fn serve(data: &std::path::Path, extra: &[&str]) -> (Child, String) {
     let (port, zenoh) = (free_port(), free_port());
     let child = Command::new(env!("CARGO_BIN_EXE_surfzone"))
         .args(["serve", "--grpc", &format!("127.0.0.1:{port}")])
+        .args(extra)
         .args([
             "--zenoh-listen",
             &format!("tcp/127.0.0.1:{zenoh}"),
@@ -63,7 +64,7 @@ fn a_missing_and_a_vanished_server_are_errors_within_the_timeout() {
 
     let data = std::env::temp_dir().join(format!("surfzone-sdk-errors-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&data);
-    let (mut server, url) = serve(&data);
+    let (mut server, url) = serve(&data, &[]);
     let scene = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../examples/scenes/coupled_box.xml"
@@ -103,32 +104,13 @@ fn a_missing_and_a_vanished_server_are_errors_within_the_timeout() {
 fn sigterm_stops_the_server_within_its_grace_while_a_peer_holds_its_stream() {
     let data = std::env::temp_dir().join(format!("surfzone-sdk-grace-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&data);
-    let (port, zenoh) = (free_port(), free_port());
-    let mut server = Command::new(env!("CARGO_BIN_EXE_surfzone"))
-        .args(["serve", "--grpc", &format!("127.0.0.1:{port}"), "--shutdown-grace", "1"])
-        .args([
-            "--zenoh-listen",
-            &format!("tcp/127.0.0.1:{zenoh}"),
-            "--threads",
-            "1",
-            "--data",
-        ])
-        .arg(&data)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("surfzone serve");
-    let start = Instant::now();
-    while std::net::TcpStream::connect(("127.0.0.1", port)).is_err() {
-        assert!(start.elapsed() < Duration::from_secs(30), "the server did not listen");
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    let (mut server, url) = serve(&data, &["--shutdown-grace", "1"]);
     let scene = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../examples/scenes/coupled_box.xml"
     ))
     .expect("the bundled coupled scene");
-    let mut p = Participant::connect(&format!("127.0.0.1:{port}"), Duration::from_secs(10)).expect("connect");
+    let mut p = Participant::connect(&url, Duration::from_secs(10)).expect("connect");
     let open = p
         .open_session(&scene, vec![], "grace", Duration::from_secs(30))
         .expect("open");

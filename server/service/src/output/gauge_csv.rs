@@ -77,7 +77,7 @@ pub fn row(def: &GaugeDef, time: f64, value: &GaugeValue) -> String {
 }
 
 /// The CSV of one gauge, created with its header at the first row.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct GaugeFile {
     path: PathBuf,
     rows: Vec<String>,
@@ -95,6 +95,16 @@ impl GaugeFile {
 
     pub fn push(&mut self, row: String) {
         self.rows.push(row);
+    }
+
+    /// Rows buffered and not yet flushed.
+    pub fn buffered(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Drops the buffered rows past the first `n` (a re-run's rollback).
+    pub fn truncate(&mut self, n: usize) {
+        self.rows.truncate(n);
     }
 
     /// Appends buffered rows (creating the file with its header the first time).

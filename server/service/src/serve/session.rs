@@ -144,7 +144,6 @@ fn check_constants(ours: &pb::Constants, theirs: Option<&pb::Constants>) -> Resu
 
 /// The session's gauge records: the scene's gauges in `surfzone run`'s CSV layout, a row at
 /// every computed value.
-#[derive(Clone)]
 struct Recorder {
     files: Vec<GaugeFile>,
     clocks: Vec<GaugeClock>,
@@ -177,6 +176,22 @@ impl Recorder {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// Where the records stand (rows buffered, clocks), to come back to with `rewind`; rows are
+    /// flushed only when the session ends, so a mark stays valid until then.
+    fn mark(&self) -> (Vec<usize>, Vec<GaugeClock>) {
+        (
+            self.files.iter().map(GaugeFile::buffered).collect(),
+            self.clocks.clone(),
+        )
+    }
+
+    fn rewind(&mut self, (rows, clocks): &(Vec<usize>, Vec<GaugeClock>)) {
+        for (f, &n) in self.files.iter_mut().zip(rows) {
+            f.truncate(n);
+        }
+        self.clocks.clone_from(clocks);
+    }
+
     fn flush(&mut self, scene: &Scene) -> Result<(), String> {
         for (f, g) in self.files.iter_mut().zip(&scene.gauges) {
             f.flush(g).map_err(|e| format!("gauge {}: {e}", g.name))?;
@@ -198,7 +213,7 @@ struct Last {
 struct WindowCheckpoint {
     window: u64,
     state: Box<dyn std::any::Any + Send>,
-    rec: Recorder,
+    rec: (Vec<usize>, Vec<GaugeClock>),
     iteration: u32,
 }
 
@@ -369,7 +384,7 @@ fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::Se
                             let _ = reply.send(Err(Status::internal(e.clone())));
                             break Err(e);
                         }
-                        rec = cp.rec.clone();
+                        rec.rewind(&cp.rec);
                     }
                 } else {
                     if w.iteration != 0 {
@@ -387,7 +402,7 @@ fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::Se
                                 checkpoint = Some(WindowCheckpoint {
                                     window: w.window,
                                     state,
-                                    rec: rec.clone(),
+                                    rec: rec.mark(),
                                     iteration: 0,
                                 })
                             }
