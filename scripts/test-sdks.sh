@@ -9,9 +9,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$PWD"
 # The workspace as `cargo test --workspace --release` builds it (the surfzone binary, libsurfzone,
-# the examples): a no-op after it, where building one package would resolve other features and
-# rebuild much of the tree.
-cargo test --workspace --release --no-run --quiet
+# the examples), with the same targets so the same features resolve: next to nothing after it,
+# where building one package would resolve other features and rebuild much of the tree. `cargo
+# test --no-run` alone is not enough: it builds libsurfzone.so/.a only as a dependency, in
+# target/release/deps, and does not put them in target/release where the Makefiles link.
+cargo build --workspace --release --lib --bins --tests --examples --quiet
 export SURFZONE_BIN="$root/target/release/surfzone"
 
 # Python.

@@ -104,10 +104,15 @@ def repo() -> pathlib.Path:
 
 
 def cargo_built(repo) -> None:
-    """The workspace's binaries, libraries and examples, as `cargo test --workspace --release`
-    builds them: a no-op after it (the same command resolves the same features, so nothing
-    is rebuilt), a build on a fresh checkout."""
-    subprocess.run(["cargo", "test", "--workspace", "--release", "--no-run", "--quiet"], cwd=repo, check=True)
+    """The workspace's binaries, libraries and examples, with the targets `cargo test --workspace
+    --release` builds (so the same features resolve and next to nothing is rebuilt after it), a
+    build on a fresh checkout. `cargo build`, not `cargo test --no-run`: only a build puts
+    libsurfzone.so/.a in target/release, where the Makefiles link."""
+    subprocess.run(
+        ["cargo", "build", "--workspace", "--release", "--lib", "--bins", "--tests", "--examples", "--quiet"],
+        cwd=repo,
+        check=True,
+    )
 
 
 @pytest.fixture(scope="session")
