@@ -5,6 +5,7 @@
 //! `cargo test --release -p surfzone-tests --test suite mdbc::`.
 
 mod architecture;
+mod checkpoints;
 mod coupling;
 mod damping;
 mod docker;

@@ -70,10 +70,15 @@ impl Job {
     fn finished_at(&self) -> f64 {
         self.0.finished_at
     }
-    /// How many times a server restart re-ran it.
+    /// How many times the job was interrupted (a server stopped or killed) and run on.
     #[getter]
     fn restarts(&self) -> u32 {
         self.0.restarts
+    }
+    /// The simulated time its last resumption started from (None: it never resumed).
+    #[getter]
+    fn resumed_from_s(&self) -> Option<f64> {
+        self.0.resumed_from_s
     }
     fn __repr__(&self) -> String {
         format!(

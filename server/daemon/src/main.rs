@@ -41,9 +41,14 @@ enum Cmd {
         /// zenoh endpoint to connect to (repeatable).
         #[arg(long)]
         zenoh_connect: Vec<String>,
-        /// Seconds open requests and streams may go on after SIGTERM or Ctrl-C.
+        /// Seconds open requests and streams may go on after SIGTERM or Ctrl-C; running jobs
+        /// write a checkpoint within them and run on from it at the next start.
         #[arg(long, default_value_t = 10.0)]
         shutdown_grace: f64,
+        /// Minutes of wall-clock time between a running job's checkpoints; 0 for none but a
+        /// stop's.
+        #[arg(long, default_value_t = 10.0, value_name = "MINUTES")]
+        checkpoint_minutes: f64,
     },
     /// Submit a scene (with the data files it names) to a server as a job.
     Submit {
@@ -122,6 +127,23 @@ enum Cmd {
         /// GPU adapter, by index or part of its name (see `surfzone adapters`).
         #[arg(long)]
         adapter: Option<String>,
+        /// Write a checkpoint (OUT/checkpoints/ckpt_<step>.szc) every this many simulated
+        /// seconds, at the first output event after each multiple, and at the end.
+        #[arg(long, value_name = "SECONDS_SIMULATED")]
+        checkpoint_every: Option<f64>,
+        /// Write a checkpoint every this many minutes of wall-clock time.
+        #[arg(long, value_name = "MINUTES")]
+        checkpoint_wall: Option<f64>,
+        /// Checkpoints kept, the newest [default: 2].
+        #[arg(long, value_name = "N")]
+        keep_checkpoints: Option<usize>,
+        /// Continue from a checkpoint into the same output folder: `latest` (the newest in
+        /// OUT/checkpoints) or a checkpoint file.
+        #[arg(long, value_name = "latest|FILE", num_args = 0..=1, default_missing_value = "latest")]
+        restart: Option<run::RestartFrom>,
+        /// Test hook: abort the process halfway through writing the N-th checkpoint.
+        #[arg(long, value_name = "N", hide = true)]
+        abort_in_checkpoint: Option<u64>,
     },
     /// List the GPU adapters this machine offers (for --adapter).
     Adapters,
@@ -366,10 +388,16 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             zenoh_listen,
             zenoh_connect,
             shutdown_grace,
+            checkpoint_minutes,
         } => {
             if !(shutdown_grace.is_finite() && (0.0..=3600.0).contains(&shutdown_grace)) {
                 return Err(CliError::BadInput(format!(
                     "--shutdown-grace must be 0 to 3600 seconds, got {shutdown_grace}"
+                )));
+            }
+            if !(checkpoint_minutes.is_finite() && checkpoint_minutes >= 0.0) {
+                return Err(CliError::BadInput(format!(
+                    "--checkpoint-minutes must be 0 or more, got {checkpoint_minutes}"
                 )));
             }
             tracing_subscriber::fmt()
@@ -388,6 +416,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 },
                 zenoh_connect,
                 shutdown_grace: std::time::Duration::from_secs_f64(shutdown_grace),
+                checkpoint_minutes: (checkpoint_minutes > 0.0).then_some(checkpoint_minutes),
             })
         }
         Cmd::Submit {
@@ -463,6 +492,11 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
             quiet,
             backend,
             adapter,
+            checkpoint_every,
+            checkpoint_wall,
+            keep_checkpoints,
+            restart,
+            abort_in_checkpoint,
         } => {
             let s = run::run(&run::RunOptions {
                 scene,
@@ -475,7 +509,26 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 backend,
                 adapter,
                 control: None,
+                checkpoints: run::CheckpointOptions {
+                    every_s: checkpoint_every,
+                    wall_min: checkpoint_wall,
+                    keep: keep_checkpoints,
+                    restart,
+                    abort_in: abort_in_checkpoint.map(|nth| surfzone_service::checkpoint::AbortInWrite {
+                        nth,
+                        after_bytes: usize::MAX,
+                    }),
+                    optional: false,
+                },
             })?;
+            if let Some(r) = s.resumed.last() {
+                outln!(
+                    "resumed at t = {:.4} s (step {}) from {}",
+                    r.time_s,
+                    r.step,
+                    r.checkpoint
+                );
+            }
             outln!(
                 "completed {} steps to t = {:.4} s: {} particles, {:.3e} particle-steps/s on {}, {:.1} s",
                 s.steps,

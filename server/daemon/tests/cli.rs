@@ -263,3 +263,80 @@ fn check_lists_every_problem_and_json_gives_each_its_place() {
     );
     assert_eq!(v["ok"], false);
 }
+
+/// `kill -9` in the middle of writing a checkpoint loses nothing: the process aborts halfway
+/// through its third checkpoint's temporary file, `--restart` (latest) goes on from the second,
+/// and the run's gauge rows and final state are those of a run never interrupted.
+#[test]
+fn a_run_killed_while_writing_a_checkpoint_restarts_from_the_one_before() {
+    let d = scratch("ckpt-abort");
+    let gauges = r#"<swl name="wl"><computedt value="0.005" /><output value="true" /><outputdt value="0.005" />
+        <pointdp coefdp="0.5" /><point0 x="0.3" y="0" z="0" /><point2 x="0.3" y="0" z="0.5" /></swl>"#;
+    let xml = surfzone_service::scenes::dam_break(0.2, 0.8, 0.02, None, &Default::default(), 0.25, 0.05, gauges);
+    let p = d.join("dam.xml");
+    std::fs::write(&p, xml).expect("write");
+    let (a, b) = (d.join("a"), d.join("b"));
+    let run = |out: &PathBuf, extra: &[&str]| {
+        surfzone()
+            .arg("run")
+            .arg(&p)
+            .arg("--quiet")
+            .arg("--out")
+            .arg(out)
+            .args(["--checkpoint-every", "0.05"])
+            .args(extra)
+            .output()
+            .expect("run")
+    };
+    let o = run(&a, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run(&b, &["--abort-in-checkpoint", "3"]);
+    assert!(!o.status.success(), "the run was to abort");
+    let ckpts = b.join("checkpoints");
+    let names: Vec<String> = std::fs::read_dir(&ckpts)
+        .expect("checkpoints")
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.iter().filter(|n| n.ends_with(".szc")).count(), 2, "{names:?}");
+    assert_eq!(names.iter().filter(|n| n.ends_with(".szc.tmp")).count(), 1, "{names:?}");
+    let o = run(&b, &["--restart"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let said = String::from_utf8_lossy(&o.stdout);
+    assert!(said.contains("resumed at t = 0.10"), "{said}");
+    let read = |dir: &PathBuf, f: &str| std::fs::read(dir.join(f)).expect(f);
+    assert!(
+        read(&a, "GaugesSWL_wl.csv") == read(&b, "GaugesSWL_wl.csv"),
+        "gauge rows differ"
+    );
+    assert!(
+        read(&a, "parts/PartFluid_0005.vtu") == read(&b, "parts/PartFluid_0005.vtu"),
+        "final snapshots differ"
+    );
+    let newest = |dir: &PathBuf| {
+        let mut v: Vec<_> = std::fs::read_dir(dir.join("checkpoints"))
+            .expect("checkpoints")
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "szc"))
+            .collect();
+        v.sort();
+        v.pop().expect("a checkpoint")
+    };
+    let (ca, cb) = (newest(&a), newest(&b));
+    assert_eq!(ca.file_name(), cb.file_name(), "the runs ended at different steps");
+    let engine = |p: &PathBuf| surfzone_service::checkpoint::read(p).expect("reads").engine;
+    assert!(engine(&ca) == engine(&cb), "the final states differ");
+    let s: serde_json::Value =
+        serde_json::from_str(&String::from_utf8_lossy(&read(&b, "summary.json"))).expect("summary");
+    assert_eq!(s["restarts"], 1);
+    let left: Vec<_> = std::fs::read_dir(&ckpts)
+        .expect("checkpoints")
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(
+        left.is_empty(),
+        "the interrupted write's temporary file is cleared: {left:?}"
+    );
+}

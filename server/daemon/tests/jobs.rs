@@ -1,6 +1,7 @@
 //! Jobs that are not lost (issue 6): `surfzone serve` as a real process, the command-line client
 //! against it, the server killed (SIGKILL) mid-job and restarted on the same data folder, and
-//! the fetched results compared with a local `surfzone run` of the same scene.
+//! the fetched results compared with a local `surfzone run` of the same scene; jobs that run on
+//! from their checkpoints after a `kill -9` or a SIGTERM (issue 42).
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
@@ -36,6 +37,11 @@ fn free_port() -> u16 {
 
 /// Starts `surfzone serve` and waits until it answers.
 fn serve(port: u16, data: &Path) -> Child {
+    serve_with(port, data, &[])
+}
+
+/// `surfzone serve` with more flags.
+fn serve_with(port: u16, data: &Path, extra: &[&str]) -> Child {
     let mut child = surfzone()
         .args([
             "serve",
@@ -48,6 +54,8 @@ fn serve(port: u16, data: &Path) -> Child {
             "--data",
         ])
         .arg(data)
+        .args(extra)
+        .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
         .spawn()
         .expect("serve starts");
@@ -77,9 +85,21 @@ fn json(args: &[&str]) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).expect("json")
 }
 
-/// A dam break of about 1100 particles (dp 1 cm) over `time_max` seconds.
+/// A dam break of about 1100 particles (dp 1 cm) over `time_max` seconds, with a gauge (its
+/// rows must continue across a restart).
 fn scene(time_max: f64) -> String {
-    surfzone_service::scenes::dam_break(0.2, 0.8, 0.01, None, &Default::default(), time_max, time_max / 2.0, "")
+    let gauges = r#"<swl name="wl"><computedt value="0.002" /><output value="true" /><outputdt value="0.002" />
+        <pointdp coefdp="0.5" /><point0 x="0.3" y="0" z="0" /><point2 x="0.3" y="0" z="0.5" /></swl>"#;
+    surfzone_service::scenes::dam_break(
+        0.2,
+        0.8,
+        0.01,
+        None,
+        &Default::default(),
+        time_max,
+        time_max / 2.0,
+        gauges,
+    )
 }
 
 fn files_under(root: &Path) -> Vec<PathBuf> {
@@ -240,4 +260,153 @@ fn a_vanished_server_is_a_clear_error() {
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("cannot connect"), "{err}");
+}
+
+/// Waits until job `id` has reached `t` seconds of simulated time.
+fn wait_until(u: &str, id: &str, t: f64) -> serde_json::Value {
+    let start = Instant::now();
+    loop {
+        let j = json(&["status", id, "--json", "--server", u]);
+        if j["state"] == "running" && j["time_s"].as_f64().unwrap_or(0.0) >= t {
+            return j;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(300),
+            "the job never got to t = {t}: {j}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// A finished job's outputs against a local `surfzone run` of its scene, byte for byte (but
+/// the log and summary, which hold wall times), and its summary.
+fn fetched_matches_local(u: &str, id: &str, scene: &Path, d: &Path) -> serde_json::Value {
+    let fetched = d.join(format!("fetched-{id}"));
+    let o = surfzone()
+        .args(["fetch", id, "--server", u, "--out"])
+        .arg(&fetched)
+        .output()
+        .expect("fetch");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let local = d.join(format!("local-{id}"));
+    let o = surfzone()
+        .args(["run", "--quiet", "--threads", "1", "--out"])
+        .arg(&local)
+        .arg(scene)
+        .output()
+        .expect("run");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (a, b) = (files_under(&fetched), files_under(&local));
+    assert_eq!(a, b, "the same files (a completed job keeps no checkpoints)");
+    for f in a
+        .iter()
+        .filter(|f| !["run.log", "summary.json"].contains(&f.to_string_lossy().as_ref()))
+    {
+        assert!(
+            std::fs::read(fetched.join(f)).expect("fetched") == std::fs::read(local.join(f)).expect("local"),
+            "{} differs",
+            f.display()
+        );
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fetched.join("summary.json")).expect("summary")).expect("json");
+    let l: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(local.join("summary.json")).expect("summary")).expect("json");
+    assert_eq!(s["steps"], l["steps"]);
+    s
+}
+
+/// `kill -9` of the server at 70 % of a job that checkpoints every 0.6 s of wall time: the
+/// restarted server runs it on from its newest checkpoint (not from zero), to the same outputs.
+#[test]
+fn a_job_killed_at_70_percent_runs_on_from_its_checkpoint() {
+    let d = scratch("resume");
+    let data = d.join("data");
+    let port = free_port();
+    let path = d.join("dam.xml");
+    let tmax = 0.3;
+    std::fs::write(&path, scene(tmax)).expect("write");
+    let flags = ["--checkpoint-minutes", "0.01"];
+    let mut server = serve_with(port, &data, &flags);
+    let u = url(port);
+    let id = json(&["submit", path.to_str().expect("path"), "--json", "--server", &u])["id"]
+        .as_str()
+        .expect("id")
+        .to_string();
+    wait_until(&u, &id, 0.7 * tmax);
+    let ckpts = data.join("jobs").join(&id).join("out").join("checkpoints");
+    assert!(
+        std::fs::read_dir(&ckpts).is_ok_and(|mut r| r.next().is_some()),
+        "no checkpoint by 70 %"
+    );
+    server.kill().expect("kill");
+    let _ = server.wait();
+
+    let mut server = serve_with(port, &data, &flags);
+    let o = surfzone().args(["watch", &id, "--server", &u]).output().expect("watch");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = json(&["status", &id, "--json", "--server", &u]);
+    assert_eq!(
+        (j["state"].as_str(), j["restarts"].as_u64()),
+        (Some("completed"), Some(1)),
+        "{j}"
+    );
+    let from = j["resumed_from_s"].as_f64().expect("resumed_from_s");
+    assert!(from > 0.2 * tmax, "ran on from t = {from}, not from a late checkpoint");
+    let s = fetched_matches_local(&u, &id, &path, &d);
+    assert_eq!(s["restarts"], 1, "{s}");
+    server.kill().expect("kill");
+    let _ = server.wait();
+}
+
+/// SIGTERM: the running job writes a checkpoint and stops; the next server runs it on from
+/// there (the job had no periodic checkpoint: `--checkpoint-minutes 0`).
+#[test]
+fn a_stopped_server_checkpoints_its_running_job_and_the_next_one_runs_it_on() {
+    let d = scratch("sigterm");
+    let data = d.join("data");
+    let port = free_port();
+    let path = d.join("dam.xml");
+    std::fs::write(&path, scene(0.25)).expect("write");
+    let flags = ["--checkpoint-minutes", "0", "--shutdown-grace", "20"];
+    let mut server = serve_with(port, &data, &flags);
+    let u = url(port);
+    let id = json(&["submit", path.to_str().expect("path"), "--json", "--server", &u])["id"]
+        .as_str()
+        .expect("id")
+        .to_string();
+    let at = wait_until(&u, &id, 0.1)["time_s"].as_f64().expect("time");
+    let o = Command::new("kill")
+        .args(["-TERM", &server.id().to_string()])
+        .output()
+        .expect("kill -TERM");
+    assert!(o.status.success());
+    let start = Instant::now();
+    let status = server.wait().expect("the server exits");
+    assert!(status.success(), "{status:?}");
+    assert!(
+        start.elapsed() < Duration::from_secs(20),
+        "the stop took {:?}",
+        start.elapsed()
+    );
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(data.join("jobs").join(&id).join("job.json")).expect("job.json"))
+            .expect("json");
+    assert_eq!(record["state"], "queued", "{record}");
+    assert!(record["error"].as_str().unwrap_or("").contains("suspended"), "{record}");
+
+    let mut server = serve_with(port, &data, &flags);
+    let o = surfzone().args(["watch", &id, "--server", &u]).output().expect("watch");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = json(&["status", &id, "--json", "--server", &u]);
+    assert_eq!(
+        (j["state"].as_str(), j["restarts"].as_u64()),
+        (Some("completed"), Some(1)),
+        "{j}"
+    );
+    let from = j["resumed_from_s"].as_f64().expect("resumed_from_s");
+    assert!(from >= at, "ran on from t = {from}, before the stop at {at}");
+    fetched_matches_local(&u, &id, &path, &d);
+    server.kill().expect("kill");
+    let _ = server.wait();
 }

@@ -118,4 +118,27 @@ pub trait Backend {
         let _ = state;
         Err(format!("the {} backend keeps no saved states", self.backend_name()))
     }
+
+    /// Whether [`Backend::checkpoint`] and [`Backend::restore_checkpoint`] work here.
+    fn writes_checkpoints(&self) -> bool {
+        false
+    }
+
+    /// The whole run's state as bytes, for a checkpoint file: what
+    /// [`Backend::restore_checkpoint`] needs, in a run built afresh from the same scene, to go
+    /// on exactly as this one would have.
+    fn checkpoint(&mut self) -> Result<Vec<u8>, String> {
+        Err(format!("the {} backend writes no checkpoints", self.backend_name()))
+    }
+
+    /// Continues from [`Backend::checkpoint`]'s bytes: called on a run just built from the
+    /// checkpoint's scene, it leaves it in the checkpointed state (the wall-time counters
+    /// excepted).
+    fn restore_checkpoint(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let _ = bytes;
+        Err(format!(
+            "the {} backend cannot restart from checkpoints",
+            self.backend_name()
+        ))
+    }
 }

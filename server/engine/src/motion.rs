@@ -77,7 +77,7 @@ pub struct BodyMotion {
 }
 
 /// A movement laid out in time, with everything needed to evaluate it at any instant.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 struct Segment {
     t0: f64,
     t1: f64,
@@ -88,7 +88,7 @@ struct Segment {
     kind: SegmentKind,
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 enum SegmentKind {
     Rest,
     Velocity(DVec3),
@@ -107,7 +107,7 @@ enum SegmentKind {
     Turn(TurnKind),
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 enum TurnKind {
     Velocity(f64),
     Acceleration(f64),
@@ -183,7 +183,7 @@ impl Segment {
 }
 
 /// A body's motion evaluated in time: displacement from the initial position and velocity.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct MotionTimeline {
     pub mkbound: u16,
     segments: Vec<Segment>,
@@ -199,13 +199,24 @@ impl MotionTimeline {
         for b in &body.begins {
             let mut id = b.mov;
             let mut t = b.start;
-            let limit = b.finish.unwrap_or(f64::INFINITY).min(t_end.max(b.start));
+            // An endless movement runs on past t_end (up to `finish`), and a looping chain is
+            // unrolled one movement past it, so that the step that overshoots the end moves the
+            // body as a longer run's would: a run's last instant does not depend on its TimeMax.
+            let cut = b.finish.unwrap_or(f64::INFINITY);
+            let end = t_end.max(b.start);
             let mut vel = DVec3::ZERO;
             let mut omega_now = 0.0;
             let mut phase_prev = DVec3::ZERO;
             let mut turn_phase_prev = 0.0;
             let mut guard = 0usize;
-            while id != 0 && t < limit {
+            let mut past_end = 0;
+            while id != 0 && t < cut {
+                if t >= end {
+                    past_end += 1;
+                    if past_end > 1 {
+                        break;
+                    }
+                }
                 guard += 1;
                 if guard > 1_000_000 {
                     return Err(format!(
@@ -218,7 +229,7 @@ impl MotionTimeline {
                     .iter()
                     .find(|m| m.id == id)
                     .ok_or_else(|| format!("motion of mkbound {}: no movement with id {id}", body.mkbound))?;
-                let t1 = m.duration.map(|d| t + d).unwrap_or(f64::INFINITY).min(limit);
+                let t1 = m.duration.map(|d| t + d).unwrap_or(f64::INFINITY).min(cut);
                 let kind = match &m.movement {
                     Movement::Rest => SegmentKind::Rest,
                     Movement::Velocity(v) => SegmentKind::Velocity(*v),
@@ -381,7 +392,7 @@ impl MotionTimeline {
 
 /// A prescribed body during a run: its timeline, the mk of its particles, the displacement
 /// already applied to them, and the active absorption correcting a wavemaker's motion.
-#[derive(Debug, Clone)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone)]
 pub struct BodyTrack {
     pub timeline: MotionTimeline,
     pub mk: u16,

@@ -4,7 +4,7 @@ use glam::{DVec3, Vec3};
 use rayon::prelude::*;
 
 /// What a particle is. Boundary particles come first in every sorted order, as in DualSPHysics.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 #[repr(u8)]
 pub enum Kind {
     /// A boundary particle that never moves (DBC wall).
@@ -40,7 +40,7 @@ impl Kind {
 }
 
 /// Particle state. Every array has the same length; index order is the current sort order.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default, PartialEq)]
 pub struct Particles {
     /// Unique particle id, fixed for the particle's life (DualSPHysics `Idp`).
     pub idp: Vec<u32>,
@@ -100,7 +100,7 @@ impl Particles {
 }
 
 /// Why a fluid particle was removed from the run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum ExclusionReason {
     /// It left the simulation domain.
     Position,
@@ -118,7 +118,7 @@ impl ExclusionReason {
 }
 
 /// A particle removed from the run, as it was when removed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct ExcludedParticle {
     pub idp: u32,
     pub time: f64,

@@ -182,6 +182,50 @@ pub struct Row {
     /// GPU only: the device memory the run's arrays take, per particle (bytes).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub device_bytes_per_particle: Option<f64>,
+    /// Where the backend writes checkpoints: one written after the timed loop (the state
+    /// serialised, the file encoded with its checksum, written and synced to the temporary
+    /// folder): its bytes per particle, its seconds, and those seconds in steps of the loop.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub checkpoint: Option<CheckpointCost>,
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct CheckpointCost {
+    pub bytes_per_particle: f64,
+    pub write_s: f64,
+    pub steps: f64,
+}
+
+/// Writes one checkpoint of `sim` as a run would (to the temporary folder, then removed).
+fn checkpoint_cost(
+    sim: &mut Box<dyn surfzone_engine::Backend>,
+    n: usize,
+    step_s: f64,
+) -> Result<CheckpointCost, CliError> {
+    let dir = std::env::temp_dir().join(format!("surfzone-bench-ckpt-{}", std::process::id()));
+    let t0 = Instant::now();
+    let engine = sim.checkpoint().map_err(CliError::Other)?;
+    let header = crate::checkpoint::Header {
+        format_version: crate::checkpoint::FORMAT_VERSION,
+        surfzone_version: env!("CARGO_PKG_VERSION").into(),
+        scene: "bench".into(),
+        scene_crc32: "00000000".into(),
+        backend: sim.backend_name().into(),
+        step: sim.steps(),
+        time: sim.time(),
+        n_particles: n as u64,
+        written_unix_s: 0,
+    };
+    let bytes = crate::checkpoint::encode(&header, &engine, &[]).map_err(CliError::Other)?;
+    let written = crate::checkpoint::write_atomically(&dir, "bench.szc", &bytes, None).map_err(CliError::Other);
+    let write_s = t0.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&dir);
+    written?;
+    Ok(CheckpointCost {
+        bytes_per_particle: bytes.len() as f64 / n as f64,
+        write_s,
+        steps: write_s / step_s,
+    })
 }
 
 /// Steps timed stage by stage on a GPU (timestamp queries) after a benchmark's timed loop.
@@ -212,6 +256,11 @@ pub fn run_surfzone(
             .into_iter()
             .map(|(k, d)| (k, d.as_secs_f64() / s))
             .collect();
+        let checkpoint = if sim.writes_checkpoints() {
+            Some(checkpoint_cost(&mut sim, n, s / steps.max(1) as f64)?)
+        } else {
+            None
+        };
         // After the timed loop, so that timing kernel by kernel does not slow the figure.
         let kernel = sim
             .kernel_times(KERNEL_TIMING_STEPS)
@@ -234,6 +283,7 @@ pub fn run_surfzone(
             phase_share,
             kernel_share,
             device_bytes_per_particle: sim.device_memory_bytes().map(|b| b as f64 / n as f64),
+            checkpoint,
         })
     })
 }
@@ -278,6 +328,7 @@ pub fn run_dualsphysics(c: &Case, bin: &Path, work: &Path, threads: usize, scale
         kernel_share: Vec::new(),
         device: format!("CPU, {threads} threads"),
         device_bytes_per_particle: None,
+        checkpoint: None,
     })
 }
 
@@ -319,6 +370,18 @@ pub fn print_table(rows: &[Row]) {
             100.0 * rest,
             r.device
         );
+    }
+    for r in rows {
+        if let Some(c) = r.checkpoint {
+            outln!(
+                "{:<18} {} checkpoint: {:.1} bytes/particle, written in {:.3} s = {:.1} steps",
+                r.case,
+                r.program,
+                c.bytes_per_particle,
+                c.write_s,
+                c.steps
+            );
+        }
     }
     for r in rows.iter().filter(|r| !r.kernel_share.is_empty()) {
         let parts: Vec<String> = r

@@ -15,7 +15,7 @@
 
 use crate::error::{CliError, io_err};
 use crate::figures::Metric;
-use crate::output::gauge_csv::{GaugeFile, row};
+use crate::output::gauge_csv::{gauge_file, row};
 pub use crate::scenes::coupled_box::Case;
 use crate::scenes::coupled_box::{DEPTH, G, HEIGHT, PERIOD, case_box, coupled_box};
 use crate::scenes::open_box::{BoxEnd, box_gauge_x, box_swl, box_with};
@@ -239,7 +239,7 @@ pub fn demo_coupled(opts: &DemoOptions) -> Result<DemoReport, CliError> {
     let mut stub_records = Vec::new();
     for g in &run.flume.gauges {
         let def = stub_gauge(&g.name, g.x + x_offset, swl - DEPTH, swl + 2.0 * HEIGHT);
-        let mut f = GaugeFile::new(&out.join("stub"), &def);
+        let mut f = gauge_file(&out.join("stub"), &def);
         for (t, e) in g.t.iter().zip(&g.eta) {
             f.push(row(
                 &def,
@@ -247,7 +247,7 @@ pub fn demo_coupled(opts: &DemoOptions) -> Result<DemoReport, CliError> {
                 &GaugeValue::Swl(DVec3::new(g.x + x_offset, 0.0, swl + e)),
             ));
         }
-        f.flush(&def).map_err(|e| io_err(&out.join("stub"), e))?;
+        f.flush().map_err(|e| io_err(&out.join("stub"), e))?;
         stub_records.push(
             g.t.iter()
                 .copied()

@@ -28,6 +28,7 @@ pub mod analyse;
 pub mod backends;
 pub mod bench;
 pub mod check;
+pub mod checkpoint;
 pub mod coupled_zones;
 pub mod demo;
 pub mod dualsphysics;

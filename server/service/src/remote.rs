@@ -46,6 +46,7 @@ pub fn job_json(j: &proto::Job) -> serde_json::Value {
         "steps": j.steps,
         "error": j.error,
         "restarts": j.restarts,
+        "resumed_from_s": j.resumed_from_s,
         "submitted_at": j.submitted_at,
         "started_at": j.started_at,
         "finished_at": j.finished_at,
@@ -64,6 +65,9 @@ fn line(j: &proto::Job) -> String {
     );
     if j.restarts > 0 {
         s.push_str(&format!(", restarted {}×", j.restarts));
+    }
+    if let Some(t) = j.resumed_from_s {
+        s.push_str(&format!(", resumed from t = {t:.3} s"));
     }
     if !j.error.is_empty() {
         s.push_str(&format!(" — {}", j.error));

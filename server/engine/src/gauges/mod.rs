@@ -89,7 +89,7 @@ pub enum GaugeValue {
 
 /// Tracks a gauge's next compute and output times, DualSPHysics's way: a sample is due at the
 /// first step time at or after the next multiple of dt inside [start, end].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct GaugeClock {
     compute_next: f64,
     output_next: f64,

@@ -9,7 +9,7 @@ use glam::{DVec3, Vec3};
 /// cells: [`periodic_cell`]) and its ends are neighbours: the cells before 0 are the last cells,
 /// seen shifted by the period (`for_each_neighbour_row`). Such an axis has at least 3 cells, so
 /// that no cell is its own neighbour twice.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct CellGrid {
     pub origin: DVec3,
     pub cell: f64,

@@ -18,7 +18,7 @@ pub enum SortClass {
 }
 
 /// The result of a sort: the permutation and where each cell's particles begin.
-#[derive(Debug, Clone)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone)]
 pub struct CellSort {
     /// `order[i]` is the old index of the particle now at `i` (excluded ones are not listed).
     pub order: Vec<u32>,

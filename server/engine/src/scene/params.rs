@@ -13,7 +13,7 @@ pub use crate::sph::shifting::Shifting;
 pub use crate::sph::viscosity::ViscoKind;
 
 /// One limit of `simulationdomain`: `default`, a number, `default ± value` or `default ± N%`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub enum DomainLimit {
     Default,
     Value(f64),
@@ -54,7 +54,7 @@ impl DomainLimit {
 }
 
 /// The simulation domain: particles leaving it are excluded.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct DomainSpec {
     pub min: [DomainLimit; 3],
     pub max: [DomainLimit; 3],
@@ -75,7 +75,7 @@ impl Default for DomainSpec {
 /// `YZPeriodic` make two axes periodic with no increments, whatever their value (DualSPHysics
 /// reads them by presence: `JSph::LoadCaseConfig`). The later of those three overrides the
 /// increments, in DualSPHysics's order XY, XZ, YZ.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Default)]
 pub struct Periodicity {
     pub axes: [bool; 3],
     /// `inc[a][b]`: the increment along b of a particle crossing periodic axis a.
@@ -104,7 +104,7 @@ impl Periodicity {
 }
 
 /// The execution parameters with DualSPHysics's defaults.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct Parameters {
     pub boundary: BoundaryMethod,
     pub slip_mode: SlipMode,

@@ -431,7 +431,8 @@ fn read_piston(el: &El, g: f64, dp: f64, two_d: bool, spectrum: bool, is_flap: b
             (false, true) => "piston_spectrum",
             (true, false) => "flap",
             (true, true) => "flap_spectrum",
-        },
+        }
+        .to_string(),
         mkbound: mk as u16,
         start,
         finish: (duration > 0.0).then_some(start + duration),

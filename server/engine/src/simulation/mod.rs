@@ -48,7 +48,7 @@ pub struct StepReport {
     pub dt_raised: bool,
 }
 
-#[derive(Clone)]
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub struct Simulation {
     pub consts: SphConstants,
     pub params: Parameters,
@@ -82,9 +82,11 @@ pub struct Simulation {
     excluded: Vec<ExcludedParticle>,
     n_fluid_initial: usize,
     dt_raised_count: u64,
+    #[serde(skip)]
     pub timings: PhaseTimes,
 }
 
+mod checkpoint;
 mod gauges;
 mod limits;
 
@@ -697,6 +699,18 @@ impl crate::backend::Backend for Simulation {
         *self = saved.clone();
         self.timings = timings;
         Ok(())
+    }
+
+    fn writes_checkpoints(&self) -> bool {
+        true
+    }
+
+    fn checkpoint(&mut self) -> Result<Vec<u8>, String> {
+        self.to_checkpoint()
+    }
+
+    fn restore_checkpoint(&mut self, bytes: &[u8]) -> Result<(), String> {
+        self.continue_from_checkpoint(bytes)
     }
 
     fn device_name(&self) -> String {

@@ -8,7 +8,7 @@ use crate::sph::viscosity::ViscoKind;
 use glam::DVec3;
 
 /// Everything the interaction loops and integrators need to know about the physics.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct SphConstants {
     pub three_d: bool,
     pub dp: f64,

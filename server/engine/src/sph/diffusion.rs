@@ -7,7 +7,7 @@
 //! `SphConstants::ddt_off_near_walls` says so (DualSPHysics's rule; `docs/physics.md`).
 
 /// Density diffusion term (`DensityDT`; v4 `DeltaSPH`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DensityDiffusion {
     None,
     /// Molteni & Colagrossi (2009), over fluid pairs; left out next to DBC walls.

@@ -2,7 +2,7 @@
 //! P = B ((ρ/ρ0)^γ − 1), B = c0² ρ0 / γ.
 
 /// The equation of state and the hydrostatic profile it implies.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct Tait {
     pub rho0: f64,
     pub gamma: f64,

@@ -9,7 +9,7 @@ use crate::particles::{Kind, Particles};
 use glam::{DVec3, Vec3};
 
 /// Time integration scheme (`StepAlgorithm`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepAlgorithm {
     /// Verlet with an Euler step every `VerletSteps` steps (DualSPHysics 1).
     Verlet,
@@ -134,7 +134,7 @@ pub fn verlet(
 }
 
 /// A copy of the fields an integrator needs from an earlier time level.
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub struct SavedState {
     pub pos: Vec<DVec3>,
     pub vel: Vec<Vec3>,

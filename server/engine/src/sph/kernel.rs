@@ -1,7 +1,7 @@
 //! Smoothing kernels. Each gives W(r) and the factor F(r) with ∇_a W_ab = F(r) · r_ab, so the
 //! interaction loops never divide by r.
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum KernelKind {
     CubicSpline,
     Wendland,

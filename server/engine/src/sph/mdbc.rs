@@ -37,7 +37,7 @@ use rayon::prelude::*;
 /// density and differ in the velocity the walls lend to the fluid–wall viscosity
 /// (`sph::mdbc::wall_viscous_velocity`); the walls' own velocity (their motion) is what the
 /// continuity term sees in every mode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SlipMode {
     /// 1: mDBC as English et al. 2021: the ghost's density carried to the wall particle by the
     /// fitted density gradient; the wall keeps its velocity.
@@ -51,7 +51,7 @@ pub enum SlipMode {
 }
 
 /// Boundary condition of the boundary particles (`Boundary`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BoundaryMethod {
     /// Dynamic boundary conditions (Crespo et al. 2007): density by continuity (DualSPHysics 1).
     Dbc,

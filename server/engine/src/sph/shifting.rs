@@ -32,7 +32,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 /// Particle shifting (`Shifting`; `sph::shifting`): which particles shift, and what walls do.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Shifting {
     /// 0: no shifting.
     Off,

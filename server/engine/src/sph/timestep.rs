@@ -3,7 +3,7 @@
 //! raised to dt_min = CoefDtMin · h / c0 when it falls below (each such step is counted).
 
 /// The inputs and limits of the time-step rule.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct TimeStepRule {
     pub h: f64,
     pub c0: f64,

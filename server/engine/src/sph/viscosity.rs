@@ -7,7 +7,7 @@
 //! Laminar (Lo & Shao 2002): m_b 4ν (r_ab·∇_a W_ab) / ((ρ_a + ρ_b)(r² + η²)) v_ab, ν = `Visco`.
 //! Walls take `ViscoBoundFactor` × the fluid's coefficient.
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ViscoKind {
     /// Monaghan (1992) artificial viscosity, coefficient α = `Visco`.
     Artificial,

@@ -19,7 +19,7 @@ use glam::DVec3;
 
 /// Active wave absorption (`<awas_zsurf>`, Schäffer & Klopman 2000 as DualSPHysics applies
 /// it): the elevation measured in front of the paddle corrects its velocity.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct AwasDef {
     /// When the correction starts (default: the end of the ramp).
     pub start: f64,
@@ -49,7 +49,7 @@ pub struct AwasDef {
 /// the elevation error over coefperiod periods is left out of the correction, and the paddle's
 /// accumulated correction is pulled back toward zero over coefperiod periods, the faster the
 /// closer it comes to coefstroke strokes.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct DriftCorrection {
     pub coef_stroke: f64,
     pub coef_period: f64,
@@ -57,7 +57,7 @@ pub struct DriftCorrection {
 }
 
 /// One AWAS update, for `savedata`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct AwasSample {
     pub time: f64,
     /// Gauge x (m).
@@ -72,7 +72,7 @@ pub struct AwasSample {
 }
 
 /// The state of one piston's absorption.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct Awas {
     pub def: AwasDef,
     paddle: PaddleDef,

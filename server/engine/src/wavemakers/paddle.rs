@@ -10,7 +10,7 @@ use crate::waves::irregular::IrregularSea;
 use glam::DVec3;
 
 /// What a wavemaker makes.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub enum PaddleSea {
     /// A regular wave, made at 1st or 2nd order.
     Regular { wave: RegularWave, order: u8 },
@@ -23,10 +23,10 @@ pub enum PaddleSea {
 /// A wavemaker read from the scene: a piston, or a flap (`flap` set). A flap's `motion` is the
 /// horizontal stroke of its face at the still water level, which it makes by rotating about its
 /// hinge axis.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct PaddleDef {
     /// The element it came from: `piston`, `piston_spectrum`, `flap` or `flap_spectrum`.
-    pub element: &'static str,
+    pub element: String,
     /// The hinge of a flap.
     pub flap: Option<FlapHinge>,
     pub mkbound: u16,
@@ -57,7 +57,7 @@ pub struct PaddleDef {
 /// hinge's height above the bed (< 0: below it), `lever` its height below the still water
 /// level (depth − variabledraft). The flap turns by θ = atan(X/lever) for a stroke X at the
 /// still water level; positive θ turns about axis0 → axis1 by the right-hand rule.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct FlapHinge {
     pub axis0: DVec3,
     pub axis1: DVec3,
@@ -68,7 +68,7 @@ pub struct FlapHinge {
 /// `<savemotion time timedt xpos zpos>`: the paddle's position and the theoretical elevation and
 /// velocity at (xpos from the paddle, zpos below the still water level: zpos = −depth of the
 /// point), from 0 to `time` every `timedt` (defaults: TimeMax, T/20; xpos 0, zpos 0).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct SaveMotion {
     pub time: Option<f64>,
     pub dt: Option<f64>,
@@ -78,7 +78,7 @@ pub struct SaveMotion {
 
 /// `<saveserie timemin timemax timedt xpos>`: the irregular series (position, elevation at
 /// xpos) over [timemin, timemax].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct SaveSerie {
     pub tmin: f64,
     pub tmax: f64,

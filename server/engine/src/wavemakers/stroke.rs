@@ -6,7 +6,7 @@ use super::paddle::PaddleDef;
 use glam::DVec3;
 
 /// One harmonic of a paddle's stroke: A sin(ωτ + φ).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct Harmonic {
     pub amplitude: f64,
     pub omega: f64,
@@ -19,7 +19,7 @@ pub struct Harmonic {
 /// has one harmonic (A = gain·S/2 from Biesel) and, at 2nd order, Madsen's at 2ω and 2φ; an
 /// irregular sea one per component. Measured from the start (−X(0)), as DualSPHysics's
 /// sinusoids, so a phase makes no jump.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct PaddleMotion {
     pub dir: DVec3,
     pub harmonics: Vec<Harmonic>,
@@ -64,7 +64,7 @@ impl PaddleMotion {
 /// A flap's rotation about its hinge: the stroke X(τ) of its face at the still water level (a
 /// [`PaddleMotion`] along x, from `start` until `finish`, then held), made by turning
 /// θ = atan(X/lever) about the axis through `point` along unit `axis`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct FlapMotion {
     pub point: DVec3,
     pub axis: DVec3,

@@ -90,7 +90,7 @@ pub fn evanescent_root(w2: f64, d: f64, g: f64, j: usize) -> f64 {
 }
 
 /// One difference-frequency pair's bound long wave: η = amplitude · cos(ψ_hi − ψ_lo).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct BoundPair {
     /// The higher and lower component's index in the sea.
     pub hi: usize,

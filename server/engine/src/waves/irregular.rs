@@ -25,7 +25,7 @@ use rand_chacha::rand_core::{RngCore, SeedableRng};
 use std::f64::consts::{FRAC_PI_2, TAU};
 
 /// How the band is split into components.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Discretisation {
     Regular,
     Random,
@@ -49,7 +49,7 @@ impl Discretisation {
 }
 
 /// One linear wave component: η_i = a cos(k x − ω t − φ).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct Component {
     pub f: f64,
     pub omega: f64,
@@ -59,7 +59,7 @@ pub struct Component {
 }
 
 /// A long-crested irregular sea of linear components in water of constant depth.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct IrregularSea {
     pub depth: f64,
     pub spectrum: Spectrum,

@@ -43,7 +43,7 @@ pub enum Paddle {
 }
 
 /// A regular wave in water of constant depth, and what a paddle must do to make it.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct RegularWave {
     pub depth: f64,
     pub period: f64,

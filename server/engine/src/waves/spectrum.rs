@@ -3,7 +3,7 @@
 //! published fits need it), and their discretisation into components.
 
 /// A one-sided variance density spectrum S(f) [m²/Hz].
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub enum SpectrumKind {
     /// Peak enhancement γ (3.3 typical); σ = 0.07 below the peak, 0.09 above.
     Jonswap {
@@ -13,7 +13,7 @@ pub enum SpectrumKind {
 }
 
 /// A spectrum of significant height `hs` and peak period `tp`, before normalisation.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct Spectrum {
     pub kind: SpectrumKind,
     pub hs: f64,

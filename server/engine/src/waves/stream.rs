@@ -13,7 +13,7 @@ use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 
 /// A solved stream-function wave.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct StreamWave {
     pub depth: f64,
     pub height: f64,

@@ -4,7 +4,7 @@
 /// buffer moving as a piston that absorbs the waves reaching it. G is sqrt(g/d) in shallow water
 /// (the form, the default) and ω/F(kd) for a design period T, F Biesel's piston transfer
 /// function (H/S; [`Absorbing::rate`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq)]
 pub struct Absorbing {
     /// Still water level z, from which η is measured.
     pub swl: f64,

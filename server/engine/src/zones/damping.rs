@@ -17,7 +17,7 @@ use rayon::prelude::*;
 pub const BOX_FACES: [&str; 6] = ["left", "right", "front", "back", "bottom", "top"];
 
 /// Where a damping zone acts and how far into it a point is.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub enum DampingShape {
     /// From the plane through `origin` (limitmin) with unit normal `normal` (toward limitmax),
     /// over `width` = |limitmax − limitmin|; `domain` limits it to a vertical prism.
@@ -44,7 +44,7 @@ pub enum DampingShape {
 }
 
 /// A vertical prism over a quadrilateral in x–y, between zmin and zmax.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct PrismDomain {
     pub zmin: f64,
     pub zmax: f64,
@@ -69,7 +69,7 @@ impl PrismDomain {
 }
 
 /// One damping zone.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct DampingZone {
     pub shape: DampingShape,
     /// Reach of full damping beyond limitmax (m).

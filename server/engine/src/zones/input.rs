@@ -4,7 +4,7 @@
 use super::*;
 
 /// A velocity profile over z: the speed along the zone's inward normal.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub enum Profile {
     /// The same speed at every z (`velocity v`).
     Uniform(f64),
@@ -47,7 +47,7 @@ impl Profile {
 }
 
 /// Samples over time, linearly interpolated and clamped at both ends (times increase strictly).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct Series<T> {
     pub samples: Vec<(f64, T)>,
 }
@@ -88,7 +88,7 @@ impl Series<Profile> {
 }
 
 /// Where a zone's velocity comes from.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub enum VelocityMode {
     /// A profile along the inward normal, over time (`imposevelocity` modes 0 and 1).
     Imposed(Series<Profile>),
@@ -107,7 +107,7 @@ pub enum VelocityMode {
 /// One time sample of a coupled zone: η at each of the grid's `eta_xi`, u (along the inward
 /// normal) and w at each (xi, section, z), xi-major then section-major (index =
 /// (i_xi · len(section) + i_section) · len(z) + i_z).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct CoupledSample {
     pub t: f64,
     pub eta: Vec<f64>,
@@ -123,7 +123,7 @@ pub struct CoupledSample {
 /// phase changes across the buffer (k · layers · dp, 0.25 rad for 8 layers at H/dp 5 and kd 1),
 /// and a profile taken at the plane and applied to the whole buffer makes the entering wave a
 /// few per cent low (`studies/box_decay.rs`).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct CoupledInput {
     /// The still water level (z) the peer's η is measured from, and the water depth there.
     pub swl: f64,

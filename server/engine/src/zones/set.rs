@@ -9,7 +9,7 @@ use crate::sph::eos::Tait;
 use glam::DVec3;
 
 /// Everything the zones need from the run's constants.
-#[derive(Debug, Clone, Copy)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy)]
 pub struct ZoneContext {
     pub dp: f64,
     pub h: f64,
@@ -25,7 +25,7 @@ pub struct ZoneContext {
 }
 
 /// The zones of a run, with their state.
-#[derive(Debug, Clone)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone)]
 pub struct ZoneSet {
     pub defs: Vec<ZoneDef>,
     pub stats: Vec<ZoneStats>,
@@ -44,8 +44,9 @@ pub struct ZoneSet {
     absorb_rate: Vec<f64>,
     absorb_celerity: Vec<f64>,
     design_k: Vec<Option<f64>>,
-    /// Each buffer particle's zone, by particle id.
-    zone_of: std::collections::HashMap<u32, usize>,
+    /// Each buffer particle's zone, by particle id (ordered, so that a checkpoint of the same
+    /// state is the same bytes).
+    zone_of: std::collections::BTreeMap<u32, usize>,
     next_id: u32,
     ctx: ZoneContext,
 }

@@ -2,7 +2,7 @@
 //! and its kinematics at a point of the buffer, with the optional return current.
 
 /// The sea a wave zone makes.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub enum WaveSea {
     /// A regular wave at order 1 (Airy) or 2 (Stokes), its crest at the plane at t = −phase/ω.
     Regular {
@@ -41,7 +41,7 @@ impl WaveSea {
 /// that carries the waves' Stokes transport back, M/(ρ d) = g H²/(8 c d) for a regular wave
 /// (Σ g a_i²/(2 c_i d) for a sea), is subtracted from the normal velocity, so the zone adds no
 /// net mass and the mean level holds (as a flume's closed end does).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct WaveZone {
     pub sea: WaveSea,
     pub g: f64,

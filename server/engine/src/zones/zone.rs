@@ -5,7 +5,7 @@ use super::*;
 use glam::DVec3;
 
 /// Where a zone's density comes from (`imposerhop` modes 0–2, and surfzone's `wave="linear"`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DensityMode {
     Fixed,
     Hydrostatic,
@@ -20,7 +20,7 @@ pub enum DensityMode {
 }
 
 /// Where a zone's free surface comes from (`imposezsurf`).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub enum ZsurfMode {
     /// None given: the zone has no free surface (refilling everywhere, no hydrostatic density).
     None,
@@ -36,7 +36,7 @@ pub enum ZsurfMode {
 }
 
 /// `refilling`: when a buffer particle that became fluid is replaced.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Refilling {
     /// Always (0, "simple full").
     Full,
@@ -45,7 +45,7 @@ pub enum Refilling {
 }
 
 /// `inputtreatment`: what happens to fluid that enters the buffer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum InputTreatment {
     /// 0: nothing (it stays fluid).
     Keep,
@@ -56,7 +56,7 @@ pub enum InputTreatment {
 }
 
 /// One zone as the scene defines it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, PartialEq)]
 pub struct ZoneDef {
     /// A corner of the zone on its plane, and the plane's inward unit normal.
     pub origin: DVec3,
@@ -218,7 +218,7 @@ impl ZoneDef {
 }
 
 /// A zone's running counts, and its last imposed and measured surface.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Copy, Default, PartialEq)]
 pub struct ZoneStats {
     /// Buffer particles created (refilling).
     pub created: u64,

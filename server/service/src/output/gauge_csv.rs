@@ -1,8 +1,8 @@
 //! Gauge CSVs byte for byte as DualSPHysics v5 writes them: `Gauges<Type>_<name>.csv`, one
 //! header line, `;` separators, LF endings, time as C's `%f` and every other value as `%g`.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use super::append_csv::AppendCsv;
+use std::path::Path;
 use surfzone_engine::gauges::{GaugeDef, GaugeKind, GaugeValue};
 
 /// C's `printf("%g", x)` (precision 6) for the f32 values DualSPHysics stores.
@@ -76,55 +76,13 @@ pub fn row(def: &GaugeDef, time: f64, value: &GaugeValue) -> String {
     }
 }
 
-/// The CSV of one gauge, created with its header at the first row.
-#[derive(Debug)]
-pub struct GaugeFile {
-    path: PathBuf,
-    rows: Vec<String>,
-    created: bool,
-}
-
-impl GaugeFile {
-    pub fn new(dir: &Path, def: &GaugeDef) -> GaugeFile {
-        GaugeFile {
-            path: dir.join(format!("Gauges{}_{}.csv", def.kind.tag(), def.name)),
-            rows: Vec::new(),
-            created: false,
-        }
-    }
-
-    pub fn push(&mut self, row: String) {
-        self.rows.push(row);
-    }
-
-    /// Rows buffered and not yet flushed.
-    pub fn buffered(&self) -> usize {
-        self.rows.len()
-    }
-
-    /// Drops the buffered rows past the first `n` (a re-run's rollback).
-    pub fn truncate(&mut self, n: usize) {
-        self.rows.truncate(n);
-    }
-
-    /// Appends buffered rows (creating the file with its header the first time).
-    pub fn flush(&mut self, def: &GaugeDef) -> std::io::Result<()> {
-        if self.rows.is_empty() && self.created {
-            return Ok(());
-        }
-        let mut f = if self.created {
-            std::fs::OpenOptions::new().append(true).open(&self.path)?
-        } else {
-            let mut f = std::fs::File::create(&self.path)?;
-            writeln!(f, "{}", header(&def.kind))?;
-            self.created = true;
-            f
-        };
-        for r in self.rows.drain(..) {
-            writeln!(f, "{r}")?;
-        }
-        Ok(())
-    }
+/// The CSV of one gauge, `Gauges<Type>_<name>.csv` in `dir`, created with its header at the
+/// first flush.
+pub fn gauge_file(dir: &Path, def: &GaugeDef) -> AppendCsv {
+    AppendCsv::new(
+        dir.join(format!("Gauges{}_{}.csv", def.kind.tag(), def.name)),
+        header(&def.kind),
+    )
 }
 
 #[cfg(test)]

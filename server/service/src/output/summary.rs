@@ -6,7 +6,8 @@ use std::collections::BTreeMap;
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
     pub scene: String,
-    /// "completed" or "failed".
+    /// "completed", "failed", "cancelled" (a job cancelled) or "suspended" (a job stopped
+    /// with a checkpoint, to be resumed).
     pub status: String,
     /// The one-line reason a failed run stopped.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -40,7 +41,24 @@ pub struct Summary {
     /// Open boundary zones (`<inout>`), in file order; absent without any.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub zones: Vec<ZoneSummary>,
+    /// How many times the run was restarted from a checkpoint, and the simulated time of the
+    /// last restart (null: never).
+    pub restarts: usize,
+    pub resumed_from_s: Option<f64>,
+    /// Each restart: where it resumed and from which file.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub resumed: Vec<Resumed>,
+    /// The newest checkpoint the run wrote (null: none).
+    pub last_checkpoint: Option<String>,
     pub warnings: Vec<String>,
+}
+
+/// One restart of a run from a checkpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct Resumed {
+    pub time_s: f64,
+    pub step: u64,
+    pub checkpoint: String,
 }
 
 /// One open boundary zone at the end of the run: particle counts (cumulative), the mass that

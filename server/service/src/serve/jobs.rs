@@ -1,10 +1,15 @@
 //! Jobs that are not lost: a submitted scene and its files are written under
 //! `<data>/jobs/<id>/input/` with the job's record `job.json` before the reply; worker threads
-//! run queued jobs as `surfzone run` would, into `<data>/jobs/<id>/out/`. A server started on
-//! the same folder lists every job again: jobs it finds running were interrupted and are run
-//! again from the start (surfzone writes no checkpoints yet), counted in `restarts`.
+//! run queued jobs as `surfzone run` would, into `<data>/jobs/<id>/out/`, writing a checkpoint
+//! every `--checkpoint-minutes` of wall time (`out/checkpoints/`, as `surfzone run
+//! --checkpoint-wall`). A graceful stop (SIGTERM, Ctrl-C) has every running job write a
+//! checkpoint at its next output event and stop there. A server started on the same folder
+//! lists every job again: a job it finds running (killed with its server) or suspended by a
+//! stop is run on from its newest valid checkpoint (from the start where it has none), counted
+//! in `restarts`, with `resumed_from_s` the simulated time it went on from.
 
-use crate::run::{RunControl, RunOptions, apply_overrides, run_scene};
+use crate::checkpoint::{self, RestartFrom};
+use crate::run::{CheckpointOptions, RunControl, RunOptions, apply_overrides, run_scene};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -33,6 +38,9 @@ pub struct JobRecord {
     pub started_at: f64,
     pub finished_at: f64,
     pub restarts: u32,
+    /// The simulated time the last resumption went on from (None: never resumed).
+    #[serde(default)]
+    pub resumed_from_s: Option<f64>,
     pub tmax: Option<f64>,
     pub tout: Option<f64>,
     /// The data files sent with the scene (under input/).
@@ -61,6 +69,7 @@ impl JobRecord {
             started_at: self.started_at,
             finished_at: self.finished_at,
             restarts: self.restarts,
+            resumed_from_s: self.resumed_from_s,
         }
     }
 
@@ -89,6 +98,8 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 struct Entry {
     record: JobRecord,
     cancel: Arc<AtomicBool>,
+    /// Set by a graceful stop: checkpoint at the next output event and stop.
+    suspend: Arc<AtomicBool>,
 }
 
 /// The jobs and the queue, shared by the service and the workers.
@@ -99,11 +110,13 @@ pub struct Store {
     wake: Condvar,
     counter: AtomicU64,
     threads: usize,
+    /// Wall-clock minutes between a running job's checkpoints (None: none but a stop's).
+    checkpoint_minutes: Option<f64>,
 }
 
 impl Store {
     /// Opens `<data>/jobs`, lists the jobs there and queues the unfinished ones again.
-    pub fn open(data: &Path, threads: usize) -> Result<Arc<Store>, String> {
+    pub fn open(data: &Path, threads: usize, checkpoint_minutes: Option<f64>) -> Result<Arc<Store>, String> {
         let root = data.join("jobs");
         std::fs::create_dir_all(&root).map_err(|e| format!("{}: {e}", root.display()))?;
         let mut records = Vec::new();
@@ -126,13 +139,14 @@ impl Store {
             wake: Condvar::new(),
             counter: AtomicU64::new(0),
             threads,
+            checkpoint_minutes,
         });
         for mut r in records {
             if r.state == "running" {
                 r.state = "queued".into();
                 r.restarts += 1;
                 r.error = format!(
-                    "the server stopped during the run; queued again (restart {})",
+                    "the server stopped during the run; queued again to run on from its newest checkpoint (restart {})",
                     r.restarts
                 );
                 tracing::info!(job = %r.id, "interrupted job queued again");
@@ -148,6 +162,7 @@ impl Store {
             store.jobs.lock().map_err(|_| "jobs poisoned")?.push(Entry {
                 record: r,
                 cancel: Arc::new(AtomicBool::new(false)),
+                suspend: Arc::new(AtomicBool::new(false)),
             });
         }
         Ok(store)
@@ -233,6 +248,7 @@ impl Store {
             started_at: 0.0,
             finished_at: 0.0,
             restarts: 0,
+            resumed_from_s: None,
             tmax,
             tout,
             files: req.files.iter().map(|f| f.name.clone()).collect(),
@@ -244,6 +260,7 @@ impl Store {
             .push(Entry {
                 record: r.clone(),
                 cancel: Arc::new(AtomicBool::new(false)),
+                suspend: Arc::new(AtomicBool::new(false)),
             });
         self.queue
             .lock()
@@ -305,27 +322,90 @@ impl Store {
         }
     }
 
+    /// A graceful stop: every running job writes a checkpoint at its next output event and
+    /// stops ("queued" again, to run on at the next start); waits up to `wait` for them.
+    pub fn suspend_running(&self, wait: Duration) {
+        let running = |jobs: &Vec<Entry>| jobs.iter().filter(|e| e.record.state == "running").count();
+        {
+            let Ok(jobs) = self.jobs.lock() else { return };
+            for e in jobs.iter().filter(|e| e.record.state == "running") {
+                e.suspend.store(true, Ordering::Relaxed);
+            }
+            if running(&jobs) == 0 {
+                return;
+            }
+            tracing::info!(jobs = running(&jobs), "stopping: running jobs write a checkpoint");
+        }
+        // No new job starts once the stop is on.
+        if let Ok(mut q) = self.queue.lock() {
+            q.clear();
+        }
+        let until = std::time::Instant::now() + wait;
+        while std::time::Instant::now() < until {
+            match self.jobs.lock() {
+                Ok(jobs) if running(&jobs) > 0 => {}
+                _ => return,
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        tracing::warn!(
+            wait_s = wait.as_secs_f64(),
+            "jobs still running after the stop's wait: they run on from their last checkpoint"
+        );
+    }
+
+    /// The newest checkpoint of a job's output that restarts its scene, if any (damaged ones
+    /// are passed over, with a warning).
+    fn resumable(id: &str, out: &Path, scene: &Path) -> Option<(PathBuf, f64)> {
+        for (_, path) in checkpoint::list(&out.join(checkpoint::DIR)).into_iter().rev() {
+            match checkpoint::find(&RestartFrom::File(path.clone()), out, scene, "cpu") {
+                Ok(c) => return Some((path, c.header.time)),
+                Err(e) => tracing::warn!(job = %id, "{e}: passed over"),
+            }
+        }
+        None
+    }
+
     fn run_job(self: &Arc<Self>, r: JobRecord) {
         let id = r.id.clone();
-        let cancel = {
+        let (cancel, suspend) = {
             let Ok(jobs) = self.jobs.lock() else { return };
             match jobs.iter().find(|e| e.record.id == id) {
-                Some(e) => e.cancel.clone(),
+                Some(e) => (e.cancel.clone(), e.suspend.clone()),
                 None => return,
             }
         };
-        self.update(&id, true, |r| {
-            r.state = "running".into();
-            r.started_at = now();
-            r.time_s = 0.0;
-            r.steps = 0;
-        });
+        if suspend.load(Ordering::Relaxed) {
+            return;
+        }
         let dir = self.dir(&id);
         let out = dir.join("out");
-        // A re-run starts from an empty output folder.
-        let _ = std::fs::remove_dir_all(&out);
+        let input = dir.join("input");
+        // An interrupted job runs on from its newest checkpoint; a first run, or one without a
+        // checkpoint, starts from an empty output folder.
+        let resume = (r.restarts > 0)
+            .then(|| Self::resumable(&id, &out, &input.join(&r.scene_name)))
+            .flatten();
+        if resume.is_none() {
+            let _ = std::fs::remove_dir_all(&out);
+        }
+        self.update(&id, true, |j| {
+            j.state = "running".into();
+            if j.started_at == 0.0 {
+                j.started_at = now();
+            }
+            j.time_s = resume.as_ref().map_or(0.0, |(_, t)| *t);
+            if j.restarts > 0 {
+                j.resumed_from_s = Some(j.time_s);
+            }
+            if resume.is_none() {
+                j.steps = 0;
+            }
+        });
+        if let Some((path, t)) = &resume {
+            tracing::info!(job = %id, checkpoint = %path.display(), time = t, "job runs on from its checkpoint");
+        }
         let result = (|| -> Result<String, String> {
-            let input = dir.join("input");
             let text = std::fs::read_to_string(input.join(&r.scene_name)).map_err(|e| e.to_string())?;
             let files: Vec<pb::DataFile> = r
                 .files
@@ -367,7 +447,15 @@ impl Store {
                 control: Some(RunControl {
                     cancel: cancel.clone(),
                     progress: Arc::new(progress),
+                    suspend: suspend.clone(),
                 }),
+                checkpoints: CheckpointOptions {
+                    wall_min: self.checkpoint_minutes,
+                    restart: resume.as_ref().map(|(p, _)| RestartFrom::File(p.clone())),
+                    // A backend without checkpoints runs the job without them.
+                    optional: true,
+                    ..Default::default()
+                },
                 ..Default::default()
             };
             let s = run_scene(&scene, &out, &opts).map_err(|e| e.to_string())?;
@@ -375,15 +463,29 @@ impl Store {
         })();
         let state = match &result {
             Ok(s) if s == "cancelled" => "cancelled",
+            Ok(s) if s == "suspended" => "queued",
             Ok(_) => "completed",
             Err(_) if cancel.load(Ordering::Relaxed) => "cancelled",
             Err(_) => "failed",
         };
         self.update(&id, true, |r| {
             r.state = state.into();
-            r.finished_at = now();
-            r.error = result.as_ref().err().cloned().unwrap_or_default();
+            if state == "queued" {
+                r.restarts += 1;
+                r.error = format!(
+                    "the server stopped during the run; suspended at t = {:.3} s with a checkpoint, to run on at its next start (restart {})",
+                    r.time_s, r.restarts
+                );
+            } else {
+                r.finished_at = now();
+                r.error = result.as_ref().err().cloned().unwrap_or_default();
+            }
         });
+        // A job that ended will not run on: its checkpoints go (a failed one's stay, to look
+        // into).
+        if matches!(state, "completed" | "cancelled") {
+            let _ = std::fs::remove_dir_all(out.join(checkpoint::DIR));
+        }
         tracing::info!(job = %id, state, "job ended");
     }
 }

@@ -28,6 +28,8 @@ pub struct ServeOptions {
     /// After a stop (SIGTERM, Ctrl-C, [`ServerHandle::stop`]), how long open requests and
     /// streams (a peer's window exchange, a watch) may go on before they are closed.
     pub shutdown_grace: std::time::Duration,
+    /// Wall-clock minutes between a running job's checkpoints (None: only at a stop).
+    pub checkpoint_minutes: Option<f64>,
 }
 
 impl ServeOptions {
@@ -41,6 +43,7 @@ impl ServeOptions {
             zenoh_listen: vec![format!("tcp/127.0.0.1:{}", free_port()?)],
             zenoh_connect: vec![],
             shutdown_grace: std::time::Duration::from_secs(2),
+            checkpoint_minutes: Some(10.0),
         })
     }
 
@@ -124,7 +127,7 @@ type Setup = (
 /// The job store (its workers started) and the zenoh session with the server's liveliness
 /// token.
 async fn setup(opts: &ServeOptions) -> Result<Setup, String> {
-    let store = jobs::Store::open(&opts.data, opts.threads)?;
+    let store = jobs::Store::open(&opts.data, opts.threads, opts.checkpoint_minutes)?;
     store.start_workers(opts.max_jobs);
     let zenoh = if opts.zenoh_listen.is_empty() && opts.zenoh_connect.is_empty() {
         None
@@ -151,6 +154,7 @@ async fn serve_ready(
     store: Arc<jobs::Store>,
     zenoh: Option<zenoh::Session>,
 ) -> Result<(), String> {
+    let grace = opts.shutdown_grace;
     let coupling = coupling::CouplingService::new(opts.data.clone(), opts.threads, zenoh);
     let jobs = jobs::JobsService {
         store: Arc::clone(&store),
@@ -170,12 +174,19 @@ async fn serve_ready(
     tracing::info!(addr = %listener.local_addr().map(|a| a.to_string()).unwrap_or_default(), data = %opts.data.display(), "serving gRPC");
     // The stop, passed on to tonic, and the grace after it: a client that keeps a stream open
     // (a peer between windows, a watch) does not hold the server up past it.
+    // Running jobs are told at the stop to write a checkpoint and stop; they get the grace too.
     let (stopped_tx, stopped_rx) = tokio::sync::oneshot::channel::<()>();
+    let (suspended_tx, suspended_rx) = tokio::sync::oneshot::channel::<()>();
+    let suspending = Arc::clone(&store);
     let stop = async move {
         stop.await;
         let _ = stopped_tx.send(());
+        // Detached: the handle is not awaited (`suspended_rx` says when it is done).
+        drop(tokio::task::spawn_blocking(move || {
+            suspending.suspend_running(grace);
+            let _ = suspended_tx.send(());
+        }));
     };
-    let grace = opts.shutdown_grace;
     let server = tonic::transport::Server::builder()
         .tcp_nodelay(true)
         .add_service(health)
@@ -190,7 +201,7 @@ async fn serve_ready(
                 .accept_compressed(tonic::codec::CompressionEncoding::Gzip),
         )
         .serve_with_incoming_shutdown(tokio_stream::wrappers::TcpListenerStream::new(listener), stop);
-    tokio::select! {
+    let served = tokio::select! {
         r = server => r.map_err(|e| format!("gRPC server: {e}")),
         () = async {
             if stopped_rx.await.is_ok() {
@@ -202,7 +213,10 @@ async fn serve_ready(
             tracing::warn!(grace_s = grace.as_secs_f64(), "connections still open after the stop's grace: closed");
             Ok(())
         }
-    }
+    };
+    // After a stop, the jobs' checkpoints (at most the grace); at once otherwise.
+    let _ = suspended_rx.await;
+    served
 }
 
 fn runtime() -> Result<tokio::runtime::Runtime, String> {

@@ -2,7 +2,8 @@
 //! peer. Network tasks send it commands ([`Command`]) and never touch its particles; between
 //! commands it waits at most the session's timeout, after which it fails and frees the run.
 
-use crate::output::gauge_csv::{GaugeFile, row};
+use crate::output::append_csv::AppendCsv;
+use crate::output::gauge_csv::{gauge_file, row};
 use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::sync::{Arc, Mutex};
@@ -145,7 +146,7 @@ fn check_constants(ours: &pb::Constants, theirs: Option<&pb::Constants>) -> Resu
 /// The session's gauge records: the scene's gauges in `surfzone run`'s CSV layout, a row at
 /// every computed value.
 struct Recorder {
-    files: Vec<GaugeFile>,
+    files: Vec<AppendCsv>,
     clocks: Vec<GaugeClock>,
 }
 
@@ -180,7 +181,7 @@ impl Recorder {
     /// flushed only when the session ends, so a mark stays valid until then.
     fn mark(&self) -> (Vec<usize>, Vec<GaugeClock>) {
         (
-            self.files.iter().map(GaugeFile::buffered).collect(),
+            self.files.iter().map(AppendCsv::buffered).collect(),
             self.clocks.clone(),
         )
     }
@@ -194,7 +195,7 @@ impl Recorder {
 
     fn flush(&mut self, scene: &Scene) -> Result<(), String> {
         for (f, g) in self.files.iter_mut().zip(&scene.gauges) {
-            f.flush(g).map_err(|e| format!("gauge {}: {e}", g.name))?;
+            f.flush().map_err(|e| format!("gauge {}: {e}", g.name))?;
         }
         Ok(())
     }
@@ -309,7 +310,7 @@ fn run_session(cfg: &SessionConfig, rx: &Receiver<Command>, state: &Mutex<pb::Se
     let (choice, adapter) = crate::backends::backend_for(scene, None, None);
     let mut sim = crate::backends::open_backend(scene, choice, adapter.as_deref()).map_err(|e| e.to_string())?;
     let mut rec = Recorder {
-        files: scene.gauges.iter().map(|g| GaugeFile::new(&cfg.out, g)).collect(),
+        files: scene.gauges.iter().map(|g| gauge_file(&cfg.out, g)).collect(),
         clocks: vec![GaugeClock::new(); scene.gauges.len()],
     };
     rec.sample(scene, sim.as_mut())?;

@@ -8,7 +8,7 @@ use crate::sph::eos::Tait;
 use rayon::prelude::*;
 
 /// The sorted particle data a force evaluation reads (the layout a GPU kernel gets too).
-#[derive(Debug, Clone, Default)]
+#[derive(serde::Serialize, serde::Deserialize, Debug, Clone, Default)]
 pub struct KernelInputs {
     /// Offset x, y, z from the corner of the particle's cell, and the cell's x index as f32:
     /// four arrays (structure of arrays, so that screening candidates reads them contiguously).
@@ -27,9 +27,12 @@ pub struct KernelInputs {
 }
 
 impl KernelInputs {
-    /// Fills the inputs from a sorted host state: cell offsets, velocity + density, pressure.
+    /// Fills the inputs from a sorted host state: cell offsets, velocity + density, pressure,
+    /// for the particles the sort placed (the first `sort.cell.len()`; particles an open
+    /// boundary zone appended since, at the end of the arrays, are not in the sort's cells until
+    /// the next step sorts them).
     pub fn fill(&mut self, grid: &CellGrid, sort: &CellSort, p: &Particles, eos: &Tait) {
-        let n = p.len();
+        let n = sort.cell.len().min(p.len());
         for a in &mut self.posc {
             a.resize(n, 0.0);
         }

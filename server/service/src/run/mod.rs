@@ -2,12 +2,13 @@
 //! CSVs, `run.log` and `summary.json` into the output folder.
 
 use crate::error::{CliError, io_err};
-use crate::output::gauge_csv::{GaugeFile, row};
+use crate::output::append_csv::AppendCsv;
+use crate::output::gauge_csv::{gauge_file, row};
 use crate::output::summary::{Summary, ZoneSummary};
 
 /// `InOut_<i>.csv`: one row per recorded time (every gauge or snapshot time), cumulative counts.
 const ZONE_CSV_HEADER: &str =
-    "time [s];created;removed;buffer_to_fluid;fluid_to_buffer;mass_in [kg];mass_out [kg];zsurf [m];eta_measured [m]\n";
+    "time [s];created;removed;buffer_to_fluid;fluid_to_buffer;mass_in [kg];mass_out [kg];zsurf [m];eta_measured [m]";
 use crate::output::vtu::{Subset, write_pvd, write_snapshot};
 use crate::progress::Progress;
 use std::collections::BTreeMap;
@@ -19,6 +20,11 @@ use surfzone_engine::scene::params::StepAlgorithm;
 use surfzone_engine::{Backend, Scene};
 
 use crate::backends::{BackendChoice, open_backend};
+use crate::checkpoint::AbortInWrite;
+pub use crate::checkpoint::RestartFrom;
+
+mod state;
+use state::{Checkpointer, LoopState};
 
 /// What `surfzone run` was asked to do.
 #[derive(Debug, Clone, Default)]
@@ -38,14 +44,67 @@ pub struct RunOptions {
     pub adapter: Option<String>,
     /// A server job's hooks: progress reports and cancellation.
     pub control: Option<RunControl>,
+    /// Checkpoints: how often, how many kept, where a restart starts.
+    pub checkpoints: CheckpointOptions,
+}
+
+/// `--checkpoint-every`, `--checkpoint-wall`, `--keep-checkpoints`, `--restart`.
+#[derive(Debug, Clone, Default)]
+pub struct CheckpointOptions {
+    /// Simulated seconds between checkpoints (written at the first output event after each
+    /// multiple, and at the end of the run).
+    pub every_s: Option<f64>,
+    /// Wall-clock minutes between checkpoints.
+    pub wall_min: Option<f64>,
+    /// Checkpoints kept (the newest; default 2).
+    pub keep: Option<usize>,
+    /// Continue from a checkpoint into the same output folder.
+    pub restart: Option<RestartFrom>,
+    /// A test's interrupted write (`--abort-in-checkpoint N`, hidden).
+    pub abort_in: Option<AbortInWrite>,
+    /// Where the backend keeps no checkpoints, run without them (a job's periodic ones)
+    /// instead of refusing.
+    pub optional: bool,
+}
+
+impl CheckpointOptions {
+    /// Whether the run writes checkpoints at all.
+    pub fn on(&self) -> bool {
+        self.every_s.is_some() || self.wall_min.is_some()
+    }
+
+    /// Bad values are bad input, named by flag.
+    pub fn check(&self) -> Result<(), CliError> {
+        if let Some(s) = self.every_s
+            && !(s > 0.0 && s.is_finite())
+        {
+            return Err(CliError::BadInput(format!(
+                "--checkpoint-every {s}: must be a positive number of simulated seconds"
+            )));
+        }
+        if let Some(m) = self.wall_min
+            && !(m > 0.0 && m.is_finite())
+        {
+            return Err(CliError::BadInput(format!(
+                "--checkpoint-wall {m}: must be a positive number of minutes"
+            )));
+        }
+        if self.keep == Some(0) {
+            return Err(CliError::BadInput("--keep-checkpoints 0: keep at least one".into()));
+        }
+        Ok(())
+    }
 }
 
 /// How a server job follows and stops a run: `progress(time, steps)` after every advance; the
-/// run stops at the next advance once `cancel` is set (its summary's status is "cancelled").
+/// run stops at the next advance once `cancel` is set (its summary's status is "cancelled"),
+/// or, once `suspend` is set, writes a checkpoint there and stops ("suspended"), to be
+/// continued with a restart.
 #[derive(Clone)]
 pub struct RunControl {
     pub cancel: Arc<std::sync::atomic::AtomicBool>,
     pub progress: Arc<dyn Fn(f64, u64) + Send + Sync>,
+    pub suspend: Arc<std::sync::atomic::AtomicBool>,
 }
 
 impl std::fmt::Debug for RunControl {
@@ -147,8 +206,15 @@ impl std::io::Write for LogFile {
 pub fn run_scene(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Summary, CliError> {
     let parts = out.join("parts");
     std::fs::create_dir_all(&parts).map_err(|e| io_err(&parts, e))?;
+    opts.checkpoints.check()?;
     let log_path = out.join("run.log");
-    let log = std::fs::File::create(&log_path).map_err(|e| io_err(&log_path, e))?;
+    // A restart continues the log.
+    let log = if opts.checkpoints.restart.is_some() {
+        std::fs::OpenOptions::new().create(true).append(true).open(&log_path)
+    } else {
+        std::fs::File::create(&log_path)
+    }
+    .map_err(|e| io_err(&log_path, e))?;
     let writer = LogFile(Arc::new(Mutex::new(log)));
     let subscriber = tracing_subscriber::fmt()
         .with_ansi(false)
@@ -156,7 +222,8 @@ pub fn run_scene(scene: &Scene, out: &Path, opts: &RunOptions) -> Result<Summary
         .finish();
     let pool = thread_pool(opts.threads)?;
     let threads = pool.current_num_threads();
-    tracing::subscriber::with_default(subscriber, || pool.install(|| run_loop(scene, out, opts, threads)))
+    // The log's subscriber is the default of the thread the loop runs on: the pool's.
+    pool.install(|| tracing::subscriber::with_default(subscriber, || run_loop(scene, out, opts, threads)))
 }
 
 fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Result<Summary, CliError> {
@@ -173,9 +240,24 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
     let mut sim = open_backend(scene, choice, adapter.as_deref())?;
     tracing::info!(backend = sim.backend_name(), device = %sim.device_name(), "backend");
     let eos = sim.constants().eos;
-    let mut files: Vec<GaugeFile> = scene.gauges.iter().map(|g| GaugeFile::new(out, g)).collect();
-    let mut clocks = vec![GaugeClock::new(); scene.gauges.len()];
-    let mut pvd: Vec<(f64, String)> = Vec::new();
+    let mut files: Vec<AppendCsv> = scene.gauges.iter().map(|g| gauge_file(out, g)).collect();
+    let mut zone_csv: Vec<AppendCsv> = (0..sim.zone_stats().len())
+        .map(|i| AppendCsv::new(out.join(format!("InOut_{i}.csv")), ZONE_CSV_HEADER))
+        .collect();
+    let asked = opts.checkpoints.on() || opts.checkpoints.restart.is_some();
+    let mut ckpt = if asked && !sim.writes_checkpoints() {
+        let why = format!(
+            "checkpoints and restarts: the {} backend keeps no checkpoints yet",
+            sim.backend_name()
+        );
+        if !opts.checkpoints.optional || opts.checkpoints.restart.is_some() {
+            return Err(CliError::BadInput(format!("{why}; run with --backend cpu")));
+        }
+        tracing::warn!("{why}: the run writes none");
+        Checkpointer::new(&CheckpointOptions::default(), &opts.scene, out)?
+    } else {
+        Checkpointer::new(&opts.checkpoints, &opts.scene, out)?
+    };
     let snapshot = |sim: &mut Box<dyn Backend>, pvd: &mut Vec<(f64, String)>| -> Result<(), CliError> {
         if opts.no_snapshots {
             return Ok(());
@@ -193,7 +275,7 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
         Ok(())
     };
     let gauges = |sim: &mut Box<dyn Backend>,
-                  files: &mut Vec<GaugeFile>,
+                  files: &mut Vec<AppendCsv>,
                   clocks: &mut Vec<GaugeClock>|
      -> Result<(), CliError> {
         let t = sim.time();
@@ -212,28 +294,23 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
         }
         Ok(())
     };
-    let flush = |files: &mut Vec<GaugeFile>| -> Result<(), CliError> {
+    let flush = |files: &mut Vec<AppendCsv>, zone_csv: &mut Vec<AppendCsv>| -> Result<(), CliError> {
         for (f, g) in files.iter_mut().zip(&scene.gauges) {
             if g.timing.output {
-                f.flush(g)
+                f.flush()
                     .map_err(|e| CliError::Other(format!("gauge {}: {e}", g.name)))?;
             }
         }
+        for f in zone_csv.iter_mut() {
+            f.flush().map_err(|e| io_err(f.path(), e))?;
+        }
         Ok(())
     };
-
-    gauges(&mut sim, &mut files, &mut clocks)?;
-    snapshot(&mut sim, &mut pvd)?;
-    flush(&mut files)?;
-    let mut next_out = p.time_out;
-    let mut progress = Progress::new(opts.quiet, p.time_max);
-    let mass0 = sim.fluid_mass();
-    let mut zone_csv: Vec<String> = sim.zone_stats().iter().map(|_| String::from(ZONE_CSV_HEADER)).collect();
-    let zone_row = |sim: &dyn Backend, csv: &mut Vec<String>| {
+    let zone_row = |sim: &dyn Backend, csv: &mut Vec<AppendCsv>| {
         let m = sim.constants().mass_fluid;
         for (c, z) in csv.iter_mut().zip(sim.zone_stats()) {
-            c.push_str(&format!(
-                "{:.6};{};{};{};{};{:.6e};{:.6e};{:.6};{:.6}\n",
+            c.push(format!(
+                "{:.6};{};{};{};{};{:.6e};{:.6e};{:.6};{:.6}",
                 sim.time(),
                 z.created,
                 z.removed,
@@ -246,38 +323,87 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
             ));
         }
     };
-    zone_row(sim.as_ref(), &mut zone_csv);
+
+    let mut st = match &opts.checkpoints.restart {
+        Some(from) => {
+            let st = ckpt.restart(from, &mut sim, &mut files, &mut zone_csv)?;
+            tracing::info!(
+                checkpoint = %st.resumed.last().map_or("", |r| r.checkpoint.as_str()),
+                time = sim.time(),
+                steps = sim.steps(),
+                "run resumes"
+            );
+            st
+        }
+        None => {
+            let mut st = LoopState::start(scene, sim.fluid_mass(), ckpt.first());
+            gauges(&mut sim, &mut files, &mut st.clocks)?;
+            snapshot(&mut sim, &mut st.pvd)?;
+            zone_row(sim.as_ref(), &mut zone_csv);
+            flush(&mut files, &mut zone_csv)?;
+            st
+        }
+    };
+    let pvd_files = |pvd: &[(f64, String)]| -> Result<(), CliError> {
+        if opts.no_snapshots {
+            return Ok(());
+        }
+        for subset in [Subset::Fluid, Subset::Bound] {
+            let entries: Vec<(f64, String)> = pvd
+                .iter()
+                .map(|(t, k)| (*t, format!("parts/{}_{k}.vtu", subset.stem())))
+                .collect();
+            let path = out.join(format!("{}.pvd", subset.stem()));
+            write_pvd(&path, &entries).map_err(|e| io_err(&path, e))?;
+        }
+        Ok(())
+    };
+    let mut progress = Progress::new(opts.quiet, p.time_max);
     let loop_start = Instant::now();
     let mut failure = None;
-    let mut cancelled = false;
+    let mut stopped: Option<&str> = None;
     while sim.time() < p.time_max {
         // Run to the next event (a gauge falling due, a snapshot, the end): a backend may then
         // record many steps at once without missing one.
         let next_gauge = scene
             .gauges
             .iter()
-            .zip(&clocks)
+            .zip(&st.clocks)
             .map(|(g, c)| c.next_compute(&g.timing))
             .fold(f64::INFINITY, f64::min);
-        let until = next_gauge.min(next_out).min(p.time_max);
+        let until = next_gauge.min(st.next_out).min(p.time_max);
         if let Err(e) = sim.advance(until) {
             failure = Some(e);
             break;
         }
-        gauges(&mut sim, &mut files, &mut clocks)?;
+        gauges(&mut sim, &mut files, &mut st.clocks)?;
         zone_row(sim.as_ref(), &mut zone_csv);
-        if sim.time() >= next_out || sim.time() >= p.time_max {
-            snapshot(&mut sim, &mut pvd)?;
-            flush(&mut files)?;
-            while next_out <= sim.time() {
-                next_out += p.time_out;
+        if sim.time() >= st.next_out || sim.time() >= p.time_max {
+            snapshot(&mut sim, &mut st.pvd)?;
+            flush(&mut files, &mut zone_csv)?;
+            while st.next_out <= sim.time() {
+                st.next_out += p.time_out;
             }
         }
         progress.update(sim.time(), p.time_max, sim.steps());
+        let suspend = opts
+            .control
+            .as_ref()
+            .is_some_and(|c| c.suspend.load(std::sync::atomic::Ordering::Relaxed));
+        if ckpt.due(&st, sim.time(), suspend) {
+            flush(&mut files, &mut zone_csv)?;
+            pvd_files(&st.pvd)?;
+            let at = (wall.elapsed().as_secs_f64(), loop_start.elapsed().as_secs_f64());
+            ckpt.write(&mut sim, &mut st, &files, &zone_csv, at)?;
+        }
         if let Some(c) = &opts.control {
             (c.progress)(sim.time(), sim.steps());
             if c.cancel.load(std::sync::atomic::Ordering::Relaxed) {
-                cancelled = true;
+                stopped = Some("cancelled");
+                break;
+            }
+            if suspend {
+                stopped = Some("suspended");
                 break;
             }
         }
@@ -286,14 +412,53 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
     progress.finish();
     if failure.is_some() {
         // Keep the state that failed for inspection.
-        snapshot(&mut sim, &mut pvd)?;
+        snapshot(&mut sim, &mut st.pvd)?;
     }
-    flush(&mut files)?;
-    for (i, csv) in zone_csv.iter().enumerate() {
-        let path = out.join(format!("InOut_{i}.csv"));
-        std::fs::write(&path, csv).map_err(|e| io_err(&path, e))?;
+    flush(&mut files, &mut zone_csv)?;
+    // The end of a run with checkpoints is one too: it can be run on (`--restart --tmax`).
+    if failure.is_none() && stopped.is_none() && ckpt.at_end() && !ckpt.written_at(sim.steps()) {
+        pvd_files(&st.pvd)?;
+        let at = (wall.elapsed().as_secs_f64(), loop_s);
+        ckpt.write(&mut sim, &mut st, &files, &zone_csv, at)?;
     }
-    // AWAS records (`<awas_zsurf><savedata>` > 0), also after a failure.
+    write_awas_logs(sim.as_ref(), out)?;
+    pvd_files(&st.pvd)?;
+
+    let status = match (&failure, stopped) {
+        (Some(_), _) => "failed",
+        (None, Some(s)) => s,
+        (None, None) => "completed",
+    };
+    let summary = summarise(
+        scene,
+        sim.as_mut(),
+        &st,
+        status,
+        failure.as_ref().map(|e| e.to_string()),
+        (st.wall_s + wall.elapsed().as_secs_f64(), st.loop_s + loop_s),
+        threads,
+        ckpt.last(),
+    );
+    let path = out.join("summary.json");
+    let json = serde_json::to_string_pretty(&summary).map_err(|e| CliError::Other(e.to_string()))?;
+    std::fs::write(&path, json + "\n").map_err(|e| io_err(&path, e))?;
+    tracing::info!(
+        steps = summary.steps,
+        time = summary.time_simulated_s,
+        particle_steps_per_s = summary.particle_steps_per_s,
+        "run ends"
+    );
+    match failure {
+        Some(e) => {
+            tracing::error!("{e}");
+            Err(CliError::Numerical(e.to_string()))
+        }
+        None => Ok(summary),
+    }
+}
+
+/// AWAS records (`<awas_zsurf><savedata>` > 0), also after a failure.
+fn write_awas_logs(sim: &dyn Backend, out: &Path) -> Result<(), CliError> {
     for (mkbound, log) in sim.awas_logs() {
         if log.is_empty() {
             continue;
@@ -315,17 +480,23 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
         let path = out.join(format!("AWAS_mkbound{mkbound}.csv"));
         std::fs::write(&path, csv).map_err(|e| io_err(&path, e))?;
     }
-    for subset in [Subset::Fluid, Subset::Bound] {
-        let entries: Vec<(f64, String)> = pvd
-            .iter()
-            .map(|(t, k)| (*t, format!("parts/{}_{k}.vtu", subset.stem())))
-            .collect();
-        let path = out.join(format!("{}.pvd", subset.stem()));
-        if !opts.no_snapshots {
-            write_pvd(&path, &entries).map_err(|e| io_err(&path, e))?;
-        }
-    }
+    Ok(())
+}
 
+/// `summary.json` of a run that ended with `status` (the whole run's wall and loop seconds,
+/// over all its parts).
+#[allow(clippy::too_many_arguments)]
+fn summarise(
+    scene: &Scene,
+    sim: &mut dyn Backend,
+    st: &LoopState,
+    status: &str,
+    error: Option<String>,
+    (wall_s, loop_s): (f64, f64),
+    threads: usize,
+    last_checkpoint: Option<String>,
+) -> Summary {
+    let p = &scene.params;
     let n_total = scene.n_fluid() + scene.n_boundary();
     let mut warnings = scene.warnings.clone();
     let counts = sim.excluded_counts();
@@ -344,16 +515,31 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
         .into_iter()
         .map(|(k, d)| (k, d.as_secs_f64()))
         .collect();
-    let summary = Summary {
+    let m = sim.constants().mass_fluid;
+    let zones = sim
+        .zone_stats()
+        .iter()
+        .enumerate()
+        .map(|(index, z)| {
+            let finite = |v: f64| v.is_finite().then_some(v);
+            ZoneSummary {
+                index,
+                created: z.created,
+                removed: z.removed,
+                buffer_to_fluid: z.to_fluid,
+                fluid_to_buffer: z.from_fluid,
+                mass_in_kg: z.to_fluid as f64 * m,
+                mass_out_kg: z.from_fluid as f64 * m,
+                zsurf_m: finite(z.zsurf),
+                eta_measured_m: finite(z.eta_measured),
+                gauge_offset_m: finite(z.gauge_offset),
+            }
+        })
+        .collect();
+    Summary {
         scene: scene.file.clone(),
-        status: if failure.is_some() {
-            "failed".into()
-        } else if cancelled {
-            "cancelled".into()
-        } else {
-            "completed".into()
-        },
-        error: failure.as_ref().map(|e| e.to_string()),
+        status: status.into(),
+        error,
         dim: if scene.three_d { 3 } else { 2 },
         dp: scene.dp,
         h: scene.h,
@@ -363,7 +549,7 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
         n_fluid_final: sim.particles().map(|p| p.n_fluid()).unwrap_or(0),
         steps: sim.steps(),
         time_simulated_s: sim.time(),
-        wall_s: wall.elapsed().as_secs_f64(),
+        wall_s,
         loop_s,
         particle_steps_per_s: n_total as f64 * sim.steps() as f64 / loop_s.max(1e-12),
         threads,
@@ -373,49 +559,17 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
             StepAlgorithm::Symplectic => "symplectic".into(),
             StepAlgorithm::Verlet => "verlet".into(),
         },
-        fluid_mass_initial_kg: mass0,
+        fluid_mass_initial_kg: st.mass0,
         fluid_mass_final_kg: sim.fluid_mass(),
         excluded: counts.into_iter().map(|(k, v)| (k.to_string(), v)).collect(),
         dt_min_raised_steps: sim.dt_raised_count(),
-        snapshots: pvd.len(),
+        snapshots: st.pvd.len(),
         phase_seconds,
-        zones: sim
-            .zone_stats()
-            .iter()
-            .enumerate()
-            .map(|(index, z)| {
-                let m = sim.constants().mass_fluid;
-                let finite = |v: f64| v.is_finite().then_some(v);
-                ZoneSummary {
-                    index,
-                    created: z.created,
-                    removed: z.removed,
-                    buffer_to_fluid: z.to_fluid,
-                    fluid_to_buffer: z.from_fluid,
-                    mass_in_kg: z.to_fluid as f64 * m,
-                    mass_out_kg: z.from_fluid as f64 * m,
-                    zsurf_m: finite(z.zsurf),
-                    eta_measured_m: finite(z.eta_measured),
-                    gauge_offset_m: finite(z.gauge_offset),
-                }
-            })
-            .collect(),
+        zones,
+        restarts: st.resumed.len(),
+        resumed_from_s: st.resumed.last().map(|r| r.time_s),
+        resumed: st.resumed.clone(),
+        last_checkpoint,
         warnings,
-    };
-    let path = out.join("summary.json");
-    let json = serde_json::to_string_pretty(&summary).map_err(|e| CliError::Other(e.to_string()))?;
-    std::fs::write(&path, json + "\n").map_err(|e| io_err(&path, e))?;
-    tracing::info!(
-        steps = summary.steps,
-        time = summary.time_simulated_s,
-        particle_steps_per_s = summary.particle_steps_per_s,
-        "run ends"
-    );
-    match failure {
-        Some(e) => {
-            tracing::error!("{e}");
-            Err(CliError::Numerical(e.to_string()))
-        }
-        None => Ok(summary),
     }
 }
