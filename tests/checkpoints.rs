@@ -408,3 +408,37 @@ fn the_cpu_state_comes_back_from_its_bytes_and_steps_on_identically() {
         "the runs parted"
     );
 }
+
+/// Run on past the scene's own end: a run to the scene's TimeMax (0.2 s) continued with
+/// `--restart --tmax 0.4` equals a run with `--tmax 0.4` from the start, gauge rows past 0.2 s
+/// included (gauges that end at TimeMax move with a later `--tmax`).
+#[test]
+fn a_restart_with_a_later_tmax_runs_on_past_the_scenes_end() {
+    let dir = surfzone_tests::scratch("ckpt-extend");
+    let scene = dir.join("flume.xml");
+    std::fs::write(
+        &scene,
+        flume(2).replace("TimeMax\" value=\"0.4", "TimeMax\" value=\"0.2"),
+    )
+    .expect("scene");
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let mut longer = options(&scene, &a, 2, 0.1);
+    longer.tmax = Some(0.4);
+    let full = run(&longer).expect("run to 0.4 s");
+    run(&options(&scene, &b, 2, 0.1)).expect("run to the scene's end");
+    let mut on = options(&scene, &b, 2, 0.1);
+    on.tmax = Some(0.4);
+    on.checkpoints.restart = Some(RestartFrom::Latest);
+    let rest = run(&on).expect("restart to 0.4 s");
+    assert_eq!(rest.steps, full.steps);
+    assert_same_outputs(&a, &b);
+    let rows = std::fs::read_to_string(b.join("GaugesSWL_eta.csv")).expect("gauge");
+    let last: f64 = rows
+        .lines()
+        .last()
+        .and_then(|l| l.split(';').next())
+        .and_then(|t| t.parse().ok())
+        .expect("a row");
+    // Rows every 0.02 s; the one due at 0.4 s falls past the end (the last step ends after it).
+    assert!(last > 0.37, "the gauge stopped at {last} s");
+}

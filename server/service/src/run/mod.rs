@@ -140,13 +140,26 @@ pub fn read_scene(path: &Path) -> Result<Result<Scene, surfzone_engine::SceneErr
     Ok(Scene::from_xml_with_files(&text, &path.display().to_string(), &files))
 }
 
-/// Applies command-line overrides of TimeMax and TimeOut.
+/// Applies command-line overrides of TimeMax and TimeOut. A later end moves the gauges that end
+/// at the scene's TimeMax (their default) to it; an earlier one leaves them, so that a run to
+/// an earlier end samples its last instant as the longer run does (and a restart past it goes
+/// on exactly).
 pub fn apply_overrides(scene: &mut Scene, tmax: Option<f64>, tout: Option<f64>) -> Result<(), CliError> {
     if let Some(t) = tmax {
         if !(t > 0.0 && t.is_finite()) {
             return Err(CliError::BadInput(format!(
                 "--tmax {t}: must be a positive number of seconds"
             )));
+        }
+        let xml_end = scene.params.time_max;
+        if t > xml_end {
+            for g in &mut scene.gauges {
+                for end in [&mut g.timing.compute_end, &mut g.timing.output_end] {
+                    if *end == xml_end {
+                        *end = t;
+                    }
+                }
+            }
         }
         scene.params.time_max = t;
     }
@@ -326,7 +339,11 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
 
     let mut st = match &opts.checkpoints.restart {
         Some(from) => {
-            let st = ckpt.restart(from, &mut sim, &mut files, &mut zone_csv)?;
+            let mut st = ckpt.restart(from, &mut sim, &mut files, &mut zone_csv)?;
+            // What falls due at the checkpoint's instant under this run's gauge ends: nothing
+            // when it ran before the checkpoint, the samples a run that ended there left for
+            // past its end when this one runs on (`--tmax`).
+            gauges(&mut sim, &mut files, &mut st.clocks)?;
             tracing::info!(
                 checkpoint = %st.resumed.last().map_or("", |r| r.checkpoint.as_str()),
                 time = sim.time(),
