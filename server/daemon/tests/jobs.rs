@@ -262,6 +262,28 @@ fn a_vanished_server_is_a_clear_error() {
     assert!(err.contains("cannot connect"), "{err}");
 }
 
+/// Submits a scene file; its job's id.
+fn submit(u: &str, scene: &Path) -> String {
+    json(&["submit", scene.to_str().expect("path"), "--json", "--server", u])["id"]
+        .as_str()
+        .expect("id")
+        .to_string()
+}
+
+/// Watches job `id` to its end, checks that it completed after one restart, and gives the
+/// simulated time it resumed from.
+fn completed_once_resumed(u: &str, id: &str) -> f64 {
+    let o = surfzone().args(["watch", id, "--server", u]).output().expect("watch");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j = json(&["status", id, "--json", "--server", u]);
+    assert_eq!(
+        (j["state"].as_str(), j["restarts"].as_u64()),
+        (Some("completed"), Some(1)),
+        "{j}"
+    );
+    j["resumed_from_s"].as_f64().expect("resumed_from_s")
+}
+
 /// Waits until job `id` has reached `t` seconds of simulated time.
 fn wait_until(u: &str, id: &str, t: f64) -> serde_json::Value {
     let start = Instant::now();
@@ -329,10 +351,7 @@ fn a_job_killed_at_70_percent_runs_on_from_its_checkpoint() {
     let flags = ["--checkpoint-minutes", "0.01"];
     let mut server = serve_with(port, &data, &flags);
     let u = url(port);
-    let id = json(&["submit", path.to_str().expect("path"), "--json", "--server", &u])["id"]
-        .as_str()
-        .expect("id")
-        .to_string();
+    let id = submit(&u, &path);
     wait_until(&u, &id, 0.7 * tmax);
     let ckpts = data.join("jobs").join(&id).join("out").join("checkpoints");
     assert!(
@@ -343,15 +362,7 @@ fn a_job_killed_at_70_percent_runs_on_from_its_checkpoint() {
     let _ = server.wait();
 
     let mut server = serve_with(port, &data, &flags);
-    let o = surfzone().args(["watch", &id, "--server", &u]).output().expect("watch");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let j = json(&["status", &id, "--json", "--server", &u]);
-    assert_eq!(
-        (j["state"].as_str(), j["restarts"].as_u64()),
-        (Some("completed"), Some(1)),
-        "{j}"
-    );
-    let from = j["resumed_from_s"].as_f64().expect("resumed_from_s");
+    let from = completed_once_resumed(&u, &id);
     assert!(from > 0.2 * tmax, "ran on from t = {from}, not from a late checkpoint");
     let s = fetched_matches_local(&u, &id, &path, &d);
     assert_eq!(s["restarts"], 1, "{s}");
@@ -371,10 +382,7 @@ fn a_stopped_server_checkpoints_its_running_job_and_the_next_one_runs_it_on() {
     let flags = ["--checkpoint-minutes", "0", "--shutdown-grace", "20"];
     let mut server = serve_with(port, &data, &flags);
     let u = url(port);
-    let id = json(&["submit", path.to_str().expect("path"), "--json", "--server", &u])["id"]
-        .as_str()
-        .expect("id")
-        .to_string();
+    let id = submit(&u, &path);
     let at = wait_until(&u, &id, 0.1)["time_s"].as_f64().expect("time");
     let o = Command::new("kill")
         .args(["-TERM", &server.id().to_string()])
@@ -396,15 +404,7 @@ fn a_stopped_server_checkpoints_its_running_job_and_the_next_one_runs_it_on() {
     assert!(record["error"].as_str().unwrap_or("").contains("suspended"), "{record}");
 
     let mut server = serve_with(port, &data, &flags);
-    let o = surfzone().args(["watch", &id, "--server", &u]).output().expect("watch");
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let j = json(&["status", &id, "--json", "--server", &u]);
-    assert_eq!(
-        (j["state"].as_str(), j["restarts"].as_u64()),
-        (Some("completed"), Some(1)),
-        "{j}"
-    );
-    let from = j["resumed_from_s"].as_f64().expect("resumed_from_s");
+    let from = completed_once_resumed(&u, &id);
     assert!(from >= at, "ran on from t = {from}, before the stop at {at}");
     fetched_matches_local(&u, &id, &path, &d);
     server.kill().expect("kill");
