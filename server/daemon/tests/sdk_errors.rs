@@ -51,6 +51,32 @@ fn still(zone: &proto::ZoneLayout, tick: i64) -> proto::ZoneSample {
     }
 }
 
+/// A participant of a session of the bundled coupled box on `url`, handshaken and one window
+/// in (its stream to the server open), and the box's zone.
+fn one_window_into(url: &str, timeout: Duration, name: &str) -> (Participant, proto::ZoneLayout) {
+    let scene = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/scenes/coupled_box.xml"
+    ))
+    .expect("the bundled coupled scene");
+    let mut p = Participant::connect(url, timeout).expect("connect");
+    let open = p
+        .open_session(&scene, vec![], name, Duration::from_secs(30))
+        .expect("open");
+    p.handshake(proto::HandshakeRequest {
+        constants: open.constants,
+        tick_seconds: 0.01,
+        window_ticks: 5,
+        end_tick: 50,
+        ..Default::default()
+    })
+    .expect("handshake");
+    let zone = p.zones()[0].clone();
+    p.write_zone(zone.zone, vec![still(&zone, 0), still(&zone, 5)]);
+    p.advance().expect("a good window");
+    (p, zone)
+}
+
 #[test]
 fn a_missing_and_a_vanished_server_are_errors_within_the_timeout() {
     let timeout = Duration::from_secs(5);
@@ -65,26 +91,7 @@ fn a_missing_and_a_vanished_server_are_errors_within_the_timeout() {
     let data = std::env::temp_dir().join(format!("surfzone-sdk-errors-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&data);
     let (mut server, url) = serve(&data, &[]);
-    let scene = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../examples/scenes/coupled_box.xml"
-    ))
-    .expect("the bundled coupled scene");
-    let mut p = Participant::connect(&url, timeout).expect("connect");
-    let open = p
-        .open_session(&scene, vec![], "sdk-errors", Duration::from_secs(30))
-        .expect("open");
-    p.handshake(proto::HandshakeRequest {
-        constants: open.constants,
-        tick_seconds: 0.01,
-        window_ticks: 5,
-        end_tick: 50,
-        ..Default::default()
-    })
-    .expect("handshake");
-    let zone = p.zones()[0].clone();
-    p.write_zone(zone.zone, vec![still(&zone, 0), still(&zone, 5)]);
-    p.advance().expect("a good window");
+    let (mut p, zone) = one_window_into(&url, timeout, "sdk-errors");
 
     server.kill().expect("kill the server");
     server.wait().expect("reap it");
@@ -105,26 +112,7 @@ fn sigterm_stops_the_server_within_its_grace_while_a_peer_holds_its_stream() {
     let data = std::env::temp_dir().join(format!("surfzone-sdk-grace-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&data);
     let (mut server, url) = serve(&data, &["--shutdown-grace", "1"]);
-    let scene = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../examples/scenes/coupled_box.xml"
-    ))
-    .expect("the bundled coupled scene");
-    let mut p = Participant::connect(&url, Duration::from_secs(10)).expect("connect");
-    let open = p
-        .open_session(&scene, vec![], "grace", Duration::from_secs(30))
-        .expect("open");
-    p.handshake(proto::HandshakeRequest {
-        constants: open.constants,
-        tick_seconds: 0.01,
-        window_ticks: 5,
-        end_tick: 50,
-        ..Default::default()
-    })
-    .expect("handshake");
-    let zone = p.zones()[0].clone();
-    p.write_zone(zone.zone, vec![still(&zone, 0), still(&zone, 5)]);
-    p.advance().expect("a window: the peer's stream is open");
+    let (_p, _zone) = one_window_into(&url, Duration::from_secs(10), "grace");
     let t = Instant::now();
     let kill = Command::new("kill")
         .args(["-TERM", &server.id().to_string()])

@@ -205,17 +205,14 @@ fn checkpoint_cost(
     let dir = std::env::temp_dir().join(format!("surfzone-bench-ckpt-{}", std::process::id()));
     let t0 = Instant::now();
     let engine = sim.checkpoint().map_err(CliError::Other)?;
-    let header = crate::checkpoint::Header {
-        format_version: crate::checkpoint::FORMAT_VERSION,
-        surfzone_version: env!("CARGO_PKG_VERSION").into(),
-        scene: "bench".into(),
-        scene_crc32: "00000000".into(),
-        backend: sim.backend_name().into(),
-        step: sim.steps(),
-        time: sim.time(),
-        n_particles: n as u64,
-        written_unix_s: 0,
-    };
+    let header = crate::checkpoint::Header::now(
+        Path::new("bench"),
+        "00000000".into(),
+        sim.backend_name(),
+        sim.steps(),
+        sim.time(),
+        n as u64,
+    );
     let bytes = crate::checkpoint::encode(&header, &engine, &[]).map_err(CliError::Other)?;
     let written = crate::checkpoint::write_atomically(&dir, "bench.szc", &bytes, None).map_err(CliError::Other);
     let write_s = t0.elapsed().as_secs_f64();

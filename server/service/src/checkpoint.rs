@@ -52,6 +52,26 @@ pub struct Header {
     pub written_unix_s: u64,
 }
 
+impl Header {
+    /// The header of a checkpoint of `backend`'s run at `step`/`time`, written now by this
+    /// surfzone.
+    pub fn now(scene: &Path, scene_crc32: String, backend: &str, step: u64, time: f64, n_particles: u64) -> Header {
+        Header {
+            format_version: FORMAT_VERSION,
+            surfzone_version: env!("CARGO_PKG_VERSION").into(),
+            scene: scene.display().to_string(),
+            scene_crc32,
+            backend: backend.into(),
+            step,
+            time,
+            n_particles,
+            written_unix_s: std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs()),
+        }
+    }
+}
+
 /// A checkpoint read back and checked.
 #[derive(Debug)]
 pub struct Checkpoint {
@@ -108,6 +128,7 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, String> {
         Ok(s)
     };
     let u32_at = |s: &[u8]| u32::from_le_bytes([s[0], s[1], s[2], s[3]]);
+    let u64_at = |s: &[u8]| u64::from_le_bytes([s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7]]);
     let version = u32_at(take(4, "format version")?);
     if version != FORMAT_VERSION {
         return Err(format!(
@@ -117,9 +138,9 @@ pub fn decode(path: &Path, bytes: &[u8]) -> Result<Checkpoint, String> {
     }
     let h = u32_at(take(4, "header length")?) as usize;
     let head = take(h, "header")?.to_vec();
-    let e = u64::from_le_bytes(take(8, "engine state length")?.try_into().unwrap_or_default()) as usize;
+    let e = u64_at(take(8, "engine state length")?) as usize;
     let engine = take(e, "engine state")?.to_vec();
-    let r = u64::from_le_bytes(take(8, "run state length")?.try_into().unwrap_or_default()) as usize;
+    let r = u64_at(take(8, "run state length")?) as usize;
     let run = take(r, "run state")?.to_vec();
     let stored = u32_at(take(4, "checksum")?);
     if at != bytes.len() {

@@ -267,9 +267,9 @@ fn run_loop(scene: &Scene, out: &Path, opts: &RunOptions, threads: usize) -> Res
             return Err(CliError::BadInput(format!("{why}; run with --backend cpu")));
         }
         tracing::warn!("{why}: the run writes none");
-        Checkpointer::new(&CheckpointOptions::default(), &opts.scene, out)?
+        Checkpointer::new(&CheckpointOptions::default(), &opts.scene, out)
     } else {
-        Checkpointer::new(&opts.checkpoints, &opts.scene, out)?
+        Checkpointer::new(&opts.checkpoints, &opts.scene, out)
     };
     let snapshot = |sim: &mut Box<dyn Backend>, pvd: &mut Vec<(f64, String)>| -> Result<(), CliError> {
         if opts.no_snapshots {

@@ -64,7 +64,9 @@ pub struct Checkpointer {
     dir: PathBuf,
     out: PathBuf,
     scene_path: PathBuf,
-    scene_crc: String,
+    /// The scene file's CRC-32, taken at the first write (a job may be asked for one at any
+    /// time).
+    scene_crc: Option<String>,
     last_wall: Instant,
     /// Checkpoints this process wrote, and the newest one (step, file).
     written: u64,
@@ -72,16 +74,8 @@ pub struct Checkpointer {
 }
 
 impl Checkpointer {
-    pub fn new(opts: &CheckpointOptions, scene_path: &Path, out: &Path) -> Result<Checkpointer, CliError> {
-        // A run that may be asked for a checkpoint at any time (a job's stop) hashes its scene
-        // at its first write.
-        let wants = opts.on() || opts.restart.is_some();
-        let scene_crc = if wants {
-            checkpoint::file_crc32(scene_path).map_err(CliError::BadInput)?
-        } else {
-            String::new()
-        };
-        Ok(Checkpointer {
+    pub fn new(opts: &CheckpointOptions, scene_path: &Path, out: &Path) -> Checkpointer {
+        Checkpointer {
             every_s: opts.every_s,
             wall: opts.wall_min.map(|m| Duration::from_secs_f64(60.0 * m)),
             keep: opts.keep.unwrap_or(2),
@@ -89,11 +83,11 @@ impl Checkpointer {
             dir: out.join(checkpoint::DIR),
             out: out.to_path_buf(),
             scene_path: scene_path.to_path_buf(),
-            scene_crc,
+            scene_crc: None,
             last_wall: Instant::now(),
             written: 0,
             last: None,
-        })
+        }
     }
 
     /// Whether the end of the run is a checkpoint too (with `--checkpoint-every`: a run that
@@ -133,9 +127,13 @@ impl Checkpointer {
         zone_csv: &[AppendCsv],
         (wall_s, loop_s): (f64, f64),
     ) -> Result<(), CliError> {
-        if self.scene_crc.is_empty() {
-            self.scene_crc = checkpoint::file_crc32(&self.scene_path).map_err(CliError::BadInput)?;
-        }
+        let crc = match &self.scene_crc {
+            Some(c) => c.clone(),
+            None => {
+                let c = checkpoint::file_crc32(&self.scene_path).map_err(CliError::BadInput)?;
+                self.scene_crc.insert(c).clone()
+            }
+        };
         let t = sim.time();
         if let Some(e) = self.every_s {
             while st.next_checkpoint <= t {
@@ -155,19 +153,8 @@ impl Checkpointer {
         let started = Instant::now();
         let engine = sim.checkpoint().map_err(CliError::BadInput)?;
         let run = postcard::to_stdvec(&saved).map_err(|e| CliError::Other(format!("checkpoint: {e}")))?;
-        let header = Header {
-            format_version: checkpoint::FORMAT_VERSION,
-            surfzone_version: env!("CARGO_PKG_VERSION").into(),
-            scene: self.scene_path.display().to_string(),
-            scene_crc32: self.scene_crc.clone(),
-            backend: sim.backend_name().into(),
-            step: sim.steps(),
-            time: t,
-            n_particles: sim.particles().map(|p| p.len() as u64).unwrap_or(0),
-            written_unix_s: std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .map_or(0, |d| d.as_secs()),
-        };
+        let n = sim.particles().map(|p| p.len() as u64).unwrap_or(0);
+        let header = Header::now(&self.scene_path, crc, sim.backend_name(), sim.steps(), t, n);
         let bytes = checkpoint::encode(&header, &engine, &run).map_err(CliError::Other)?;
         self.written += 1;
         let abort = self
