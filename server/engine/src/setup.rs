@@ -194,3 +194,29 @@ impl RunSetup {
         })
     }
 }
+
+/// The scene's multi-layer pistons over their particles (their mk's moving particles at rest).
+pub fn ml_pistons(scene: &Scene) -> Result<Vec<crate::wavemakers::mlpiston::MlPiston>, String> {
+    use crate::particles::Kind;
+    scene
+        .ml_pistons
+        .iter()
+        .map(|d| {
+            let mk = scene
+                .mk_of_mkbound(d.mkbound)
+                .ok_or_else(|| format!("<mlayerpistons>: no particles for mkbound {}", d.mkbound))?;
+            let p = &scene.particles;
+            let parts: Vec<(u32, DVec3)> = (0..p.len())
+                .filter(|&i| p.mk[i] == mk && p.kind[i] == Kind::Moving)
+                .map(|i| (p.idp[i], p.pos[i]))
+                .collect();
+            if parts.is_empty() {
+                return Err(format!(
+                    "<mlayerpistons>: mkbound {} has no moving particles",
+                    d.mkbound
+                ));
+            }
+            Ok(crate::wavemakers::mlpiston::MlPiston::new(d, mk, &parts, scene.dp))
+        })
+        .collect()
+}

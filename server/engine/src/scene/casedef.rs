@@ -21,8 +21,6 @@ pub(crate) const MAX_LATTICE_NODES: usize = 500_000_000;
 const CASEDEF_UNIMPLEMENTED: &[&str] = &["floatings", "properties", "patterns"];
 
 const SPECIAL_UNIMPLEMENTED: &[&str] = &[
-    "relaxationzones",
-    "mlayerpistons",
     "accinputs",
     "chrono",
     "moordyn",
@@ -273,6 +271,8 @@ fn read_document<'a>(
     let mut gauge_el = None;
     let mut paddles_el = None;
     let mut damping = Vec::new();
+    let mut relaxation = Vec::new();
+    let mut ml_pistons = Vec::new();
     let mut inout_el = None;
     let mut backend = None;
     let mut processed = None;
@@ -300,6 +300,12 @@ fn read_document<'a>(
                             paddles_el = Some(s);
                         } else if n == "damping" {
                             damping = super::damping_xml::read_damping(&s)?;
+                        } else if n == "mlayerpistons" {
+                            for d in super::mlpistons_xml::read_mlpistons(&s, files)? {
+                                ml_pistons.push((d, s));
+                            }
+                        } else if n == "relaxationzones" {
+                            relaxation = super::relaxation_xml::read_relaxation(&s, k.gravity.length())?;
                         } else if n == "inout" {
                             inout_el = Some(s);
                         } else if n == "initialize" {
@@ -309,7 +315,18 @@ fn read_document<'a>(
                                 "<special><{n}> is a DualSPHysics feature surfzone does not implement yet"
                             )));
                         } else {
-                            s.soft(unknown_element(&s, &c, &["gauges", "wavepaddles", "damping", "inout"]));
+                            s.soft(unknown_element(
+                                &s,
+                                &c,
+                                &[
+                                    "gauges",
+                                    "wavepaddles",
+                                    "damping",
+                                    "relaxationzones",
+                                    "mlayerpistons",
+                                    "inout",
+                                ],
+                            ));
                         }
                     }
                 }
@@ -511,6 +528,27 @@ fn read_document<'a>(
     };
 
     let mass_fluid = k.rho0 * dp.powi(if three_d { 3 } else { 2 });
+    // A multi-layer piston moves its mk's particles itself; <motion> must declare the mk (with
+    // <mvnull>, as DualSPHysics needs and pydsphtools writes).
+    for (d, at) in &ml_pistons {
+        if !motions.iter().any(|(m, _)| m.mkbound == d.mkbound) {
+            return Err(at.err(format!(
+                "<mlayerpistons> drives mkbound {0}, which has no <objreal ref=\"{0}\"> in <motion> \
+                 (DualSPHysics needs one, with <mvnull>)",
+                d.mkbound
+            )));
+        }
+        if wave_paddles
+            .iter()
+            .any(|w: &wavepaddles_xml::PaddleDef| w.mkbound == d.mkbound)
+        {
+            return Err(at.err(format!(
+                "<mlayerpistons> drives mkbound {}, which a <wavepaddles> wavemaker drives too",
+                d.mkbound
+            )));
+        }
+    }
+    let ml_pistons: Vec<_> = ml_pistons.into_iter().map(|(d, _)| d).collect();
     let gauges = match gauge_el {
         Some(el) => gauges_xml::read_gauges(
             &el,
@@ -549,6 +587,8 @@ fn read_document<'a>(
         wave_paddles,
         solitary,
         damping,
+        relaxation,
+        ml_pistons,
         inout,
         buffer_zone,
         backend,

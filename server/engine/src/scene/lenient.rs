@@ -1,9 +1,10 @@
 //! XML as DualSPHysics reads it. DualSPHysics and GenCase parse case files with TinyXML, which
 //! accepts what the XML standard refuses and users' files rely on: `<` and a bare `&` inside a
 //! quoted attribute value (GenCase expressions such as `#eval(a<b,1,2)` or `a&&b`), `--` inside a
-//! comment, and a comment or blank lines before the `<?xml … ?>` declaration. This pass rewrites
-//! exactly those into standard XML (`&lt;`, `&amp;`, a dash replaced by a space, the misplaced
-//! declaration blanked) and says where, so the strict parser reads the rest unchanged. Line
+//! comment, a comment or blank lines before the `<?xml … ?>` declaration, and two attributes
+//! with no space between them (`value="1"comment="…"`). This pass rewrites exactly those into
+//! standard XML (`&lt;`, `&amp;`, a dash replaced by a space, the misplaced declaration blanked,
+//! a space inserted) and says where, so the strict parser reads the rest unchanged. Line
 //! numbers are kept; columns move only after an escaped character on its line.
 
 /// The repaired text and one warning per repair, located by line and column.
@@ -95,7 +96,21 @@ pub fn repair(src: &str) -> Repaired {
                     None if c == b'>' => break,
                     None if c == b'"' || c == b'\'' => quote = Some(c),
                     None => {}
-                    Some(q) if c == q => quote = None,
+                    Some(q) if c == q => {
+                        quote = None;
+                        // `a="1"b="2"`: TinyXML reads two attributes; XML wants a space.
+                        if b.get(k + 1).is_some_and(|&n| n.is_ascii_alphabetic() || n == b'_') {
+                            out.push_str(&src[last..=k]);
+                            out.push(' ');
+                            last = k + 1;
+                            let (l, col) = pos(k + 1);
+                            warnings.push((
+                                l,
+                                col,
+                                "no space between two attributes (TinyXML accepts it; XML does not)".into(),
+                            ));
+                        }
+                    }
                     Some(_) if c == b'<' || (c == b'&' && !entity_at(&src[k..])) => {
                         out.push_str(&src[last..k]);
                         out.push_str(if c == b'<' { "&lt;" } else { "&amp;" });
@@ -149,7 +164,7 @@ mod tests {
 
     #[test]
     fn tinyxml_leniencies_are_repaired_and_located() {
-        let s = "<!-- made by hand -->\n<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<case>\n  <!-- old -- value -->\n  <p v=\"#eval(a<b && c,1,2)\"/>\n</case>\n";
+        let s = "<!-- made by hand -->\n<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<case>\n  <!-- old -- value -->\n  <p v=\"#eval(a<b && c,1,2)\"/>\n  <w value=\"3.5\"comment=\"x\"/>\n</case>\n";
         let r = repair(s);
         assert!(roxmltree::Document::parse(&r.text).is_ok(), "{}", r.text);
         let doc = roxmltree::Document::parse(&r.text).unwrap();
@@ -157,6 +172,8 @@ mod tests {
         assert_eq!(p.attribute("v"), Some("#eval(a<b && c,1,2)"));
         assert_eq!(doc.text_pos_at(p.range().start).row, 5, "lines are kept");
         let lines: Vec<u32> = r.warnings.iter().map(|w| w.0).collect();
-        assert_eq!(lines, vec![2, 4, 5, 5, 5]);
+        let w = doc.descendants().find(|n| n.has_tag_name("w")).unwrap();
+        assert_eq!((w.attribute("value"), w.attribute("comment")), (Some("3.5"), Some("x")));
+        assert_eq!(lines, vec![2, 4, 5, 5, 5, 6]);
     }
 }

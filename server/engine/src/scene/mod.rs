@@ -14,10 +14,12 @@ mod initial_density;
 mod initials_xml;
 pub mod inout_xml;
 pub mod lenient;
+mod mlpistons_xml;
 mod motion_xml;
 pub mod normals;
 pub mod params;
 mod processed;
+mod relaxation_xml;
 pub mod solitary_xml;
 pub mod wavepaddles_xml;
 pub mod xml;
@@ -64,6 +66,10 @@ pub struct Scene {
     pub solitary: Vec<solitary_xml::SolitaryDef>,
     /// Damping zones (`<special><damping>`), applied to the fluid after each step.
     pub damping: Vec<crate::zones::damping::DampingZone>,
+    /// Relaxation zones (`<special><relaxationzones>`), applied to the fluid after damping.
+    pub relaxation: Vec<crate::zones::relaxation::RelaxZone>,
+    /// Multi-layer pistons (`<special><mlayerpistons>`): boundaries moved layer by layer.
+    pub ml_pistons: Vec<crate::wavemakers::mlpiston::MlPistonDef>,
     /// Open boundary zones (`<special><inout>`), if any.
     pub inout: Option<inout_xml::InOutDef>,
     /// The zone of each initial buffer particle, by id (`crate::zones`).

@@ -77,7 +77,7 @@ const OPTIONS_UNIMPLEMENTED: &[&str] = &["usefiledata"];
 /// The seed's spellings of DualSPHysics names (docs/scenes.md): accepted with a warning.
 const ALIASES: &[(&str, &str)] = &[("saveseriwaves", "saveseriewaves")];
 
-fn value<'a>(el: &El<'a>, name: &str) -> Result<Option<(f64, El<'a>)>> {
+pub(super) fn value<'a>(el: &El<'a>, name: &str) -> Result<Option<(f64, El<'a>)>> {
     match el.child(name)? {
         Some(c) => {
             c.check_attrs(&["value"])?;
@@ -87,7 +87,7 @@ fn value<'a>(el: &El<'a>, name: &str) -> Result<Option<(f64, El<'a>)>> {
     }
 }
 
-fn required<'a>(el: &El<'a>, name: &str) -> Result<(f64, El<'a>)> {
+pub(super) fn required<'a>(el: &El<'a>, name: &str) -> Result<(f64, El<'a>)> {
     value(el, name)?.ok_or_else(|| el.err(format!("<{}>: missing required element <{name}>", el.name())))
 }
 
@@ -125,7 +125,7 @@ pub fn read_wavepaddles<'a>(el: &El<'a>, g: f64, dp: f64, two_d: bool) -> Result
 }
 
 /// A number that must be > 0 and finite; `default` when the element is absent (None: required).
-fn positive(el: &El, name: &str, default: Option<f64>) -> Result<f64> {
+pub(super) fn positive(el: &El, name: &str, default: Option<f64>) -> Result<f64> {
     let (v, at) = match value(el, name)? {
         Some((v, c)) => (v, Some(c)),
         None => match default {
@@ -144,7 +144,7 @@ fn positive(el: &El, name: &str, default: Option<f64>) -> Result<f64> {
 }
 
 /// A number that must be ≥ 0 and finite, 0 when absent.
-fn non_negative(el: &El, name: &str) -> Result<f64> {
+pub(super) fn non_negative(el: &El, name: &str) -> Result<f64> {
     match value(el, name)? {
         None => Ok(0.0),
         Some((v, _)) if v >= 0.0 && v.is_finite() => Ok(v),
@@ -611,17 +611,10 @@ fn read_awas(el: &El, dp: f64, height: f64, ramp_end: f64, spectrum: bool, wave_
     })
 }
 
-/// The spectrum, its components and the series start of a `<piston_spectrum>`; returns the sea
-/// (phases shifted to the series start) and each component's stroke amplitude.
-fn read_sea(
-    el: &El,
-    g: f64,
-    depth: f64,
-    hs: f64,
-    tp: f64,
-    paddle: Paddle,
-    focused: bool,
-) -> Result<(IrregularSea, Vec<f64>)> {
+/// The sea of a spectral element's `<spectrum>`, `<peakcoef>`, `<discretization>`, `<waves>` and
+/// `<randomseed>` for significant height `hs` and peak period `tp` (a `<piston_spectrum>`'s, a
+/// relaxation zone's `<rzwaves_spectrum>`).
+pub(super) fn read_spectrum_sea(el: &El, g: f64, depth: f64, hs: f64, tp: f64) -> Result<IrregularSea> {
     let kind_el = el.req_child("spectrum")?;
     kind_el.check_attrs(&["value"])?;
     let kind = match kind_el.req_attr("value")? {
@@ -671,7 +664,21 @@ fn read_sea(
         }
     };
     let spectrum = Spectrum { kind, hs, tp };
-    let mut sea = IrregularSea::new(spectrum, depth, g, waves, disc, seed);
+    Ok(IrregularSea::new(spectrum, depth, g, waves, disc, seed))
+}
+
+/// The spectrum, its components and the series start of a `<piston_spectrum>`; returns the sea
+/// (phases shifted to the series start) and each component's stroke amplitude.
+fn read_sea(
+    el: &El,
+    g: f64,
+    depth: f64,
+    hs: f64,
+    tp: f64,
+    paddle: Paddle,
+    focused: bool,
+) -> Result<(IrregularSea, Vec<f64>)> {
+    let mut sea = read_spectrum_sea(el, g, depth, hs, tp)?;
     if focused {
         focus(el, &mut sea, hs)?;
     }

@@ -67,6 +67,8 @@ pub struct Simulation {
     saved: SavedState,
     motions: Vec<BodyTrack>,
     damping: Vec<crate::zones::damping::DampingZone>,
+    relaxation: Vec<crate::zones::relaxation::RelaxZone>,
+    ml_pistons: Vec<crate::wavemakers::mlpiston::MlPiston>,
     /// mDBC ghost vectors by particle id (empty with DBC); a flap's turn with its particles.
     ghost: Vec<Vec3>,
     domain: (DVec3, DVec3),
@@ -122,6 +124,8 @@ impl Simulation {
             saved,
             motions,
             damping: scene.damping.clone(),
+            relaxation: scene.relaxation.clone(),
+            ml_pistons: crate::setup::ml_pistons(scene)?,
             ghost: scene.bound_normals.clone(),
             domain: (scene.domain_min, scene.domain_max),
             rule,
@@ -436,6 +440,10 @@ impl Simulation {
                 }
             }
         }
+        let p = &mut self.particles;
+        for piston in &self.ml_pistons {
+            piston.place(t, &p.idp, &p.mk, &mut p.pos, &mut p.vel);
+        }
     }
 
     /// Feeds each absorbing wavemaker the surface its gauge measures now, and places the
@@ -534,6 +542,7 @@ impl Simulation {
         }
         let t0 = Instant::now();
         crate::zones::damping::apply(&self.damping, &mut self.particles, dt);
+        crate::zones::relaxation::apply(&self.relaxation, &mut self.particles, self.time + dt, dt);
         self.timings.integrate += t0.elapsed();
         self.time += dt;
         self.set_moving(self.time);

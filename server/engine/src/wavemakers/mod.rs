@@ -3,6 +3,7 @@
 //! `motion` (the bodies' timelines); the wave theories they follow are in `waves`.
 
 pub mod awas;
+pub mod mlpiston;
 pub mod paddle;
 pub mod solitary;
 pub mod stroke;

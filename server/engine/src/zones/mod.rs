@@ -47,6 +47,7 @@ mod absorbing;
 pub mod damping;
 mod ghost;
 mod input;
+pub mod relaxation;
 mod set;
 #[cfg(test)]
 mod tests;
