@@ -33,6 +33,7 @@ const REDUCE: &str = include_str!("shaders/reduce.wgsl");
 const INTEGRATE: &str = include_str!("shaders/integrate.wgsl");
 const GAUGES: &str = include_str!("shaders/gauges.wgsl");
 const ZONES: &str = include_str!("shaders/zones.wgsl");
+const RELAX: &str = include_str!("shaders/relax.wgsl");
 
 /// Storage buffers declared in `common.wgsl` (bindings 1–29 of group 0): the run's arrays,
 /// each pipeline binding the ones it uses.
@@ -61,7 +62,7 @@ impl Pipe {
 }
 
 /// The WGSL of each module the kernels are built from (`common.wgsl` in front), by name.
-fn sources() -> [(&'static str, String); 7] {
+fn sources() -> [(&'static str, String); 8] {
     let with_common = |src: &str| format!("{COMMON}\n{src}");
     [
         ("sort", with_common(SORT)),
@@ -72,6 +73,7 @@ fn sources() -> [(&'static str, String); 7] {
         // The gauges reuse the pair separation, kernel gradient and EOS of the forces.
         ("gauges", with_common(&format!("{FORCES}\n{GAUGES}"))),
         ("zones", with_common(ZONES)),
+        ("relax", with_common(RELAX)),
     ]
 }
 
@@ -187,6 +189,9 @@ pub struct Kernels {
     pub zone_layout: wgpu::BindGroupLayout,
     pub zone_select: Pipe,
     pub zone_apply: Pipe,
+    /// Relaxation zones (`relax.wgsl`), with the zones' table and terms in bind group 1.
+    pub relax_layout: wgpu::BindGroupLayout,
+    pub relax: Pipe,
 }
 
 /// A read-write storage buffer at `binding`, for compute.
@@ -227,6 +232,10 @@ impl Kernels {
         let zone_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("zones"),
             entries: &[storage_entry(0), storage_entry(1), storage_entry(2)],
+        });
+        let relax_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("relaxation zones"),
+            entries: &[storage_entry(0), storage_entry(1)],
         });
         let parsed = parsed()?;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -358,8 +367,10 @@ impl Kernels {
             probe_force: pipe_in("gauges", "probe_force", &force_consts, Some(&gauge_layout)),
             zone_select: pipe_in("zones", "zone_select", &[], Some(&zone_layout)),
             zone_apply: pipe_in("zones", "zone_apply", &[], Some(&zone_layout)),
+            relax: pipe_in("relax", "relax", &[], Some(&relax_layout)),
             gauge_layout,
             zone_layout,
+            relax_layout,
         };
         debug_assert_eq!(k.pipes().len(), next_id.get(), "every pipeline is listed in `pipes`");
         if let Some(e) = pollster::block_on(scope.pop()) {
@@ -399,6 +410,7 @@ impl Kernels {
             &self.probe_force,
             &self.zone_select,
             &self.zone_apply,
+            &self.relax,
         ];
         v.extend(self.gather.iter());
         v.extend(self.copy_back.iter());

@@ -124,3 +124,36 @@ pub struct ZoneRec {
     pub id: u32,
     pub code: u32,
 }
+
+/// A relaxation zone (surfzone_engine::zones::relaxation) for `relax.wgsl`, positions relative
+/// to the grid origin. `kind` 0: waves (`a`: centre x, half width, swl z, depth; `b`: coefdir x,
+/// coefdir z); 1: a uniform current (`e`: box centre, half width along `f`: the current's
+/// unit direction; `r0`–`r2`: the inverse of the box's rotation, by rows; `pivot`, `corner`,
+/// `size`: the rotation's pivot, the unturned box's corner and size). Both: `b.z` coefdt; `c`:
+/// ψ, β, ramp (s), τ0 (the zone's time t − start at the batch's start); `d.x` duration (0: to the
+/// end). `rterm` holds from `first` the `n_wave` wave terms (K, Ω, B, Φ at the batch's start),
+/// then the `n_drift` drift terms (K, D), and from `speed_first` the `n_speed` speed entries
+/// (τ, v).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable, Default)]
+pub struct RelaxZone {
+    pub kind: u32,
+    pub first: u32,
+    pub n_wave: u32,
+    pub n_drift: u32,
+    pub speed_first: u32,
+    pub n_speed: u32,
+    pub pad: [u32; 2],
+    pub a: [f32; 4],
+    pub b: [f32; 4],
+    pub c: [f32; 4],
+    pub d: [f32; 4],
+    pub e: [f32; 4],
+    pub f: [f32; 4],
+    pub r0: [f32; 4],
+    pub r1: [f32; 4],
+    pub r2: [f32; 4],
+    pub pivot: [f32; 4],
+    pub corner: [f32; 4],
+    pub size: [f32; 4],
+}

@@ -37,6 +37,14 @@ impl GpuSimulation {
 
     fn build(scene: &Scene, source: Source, room: Option<u32>) -> Result<GpuSimulation, GpuError> {
         let p = &scene.params;
+        if !scene.ml_pistons.is_empty() {
+            return Err(GpuError::Limit(format!(
+                "{}: the scene has {} multi-layer piston(s) (<special><mlayerpistons>); the GPU backend does not \
+                 run them yet: use --backend cpu",
+                scene.file,
+                scene.ml_pistons.len()
+            )));
+        }
         let RunSetup {
             consts,
             rule,
@@ -256,8 +264,10 @@ impl GpuSimulation {
             readback_time: Duration::ZERO,
             gauge_io: None,
             zones: None,
+            relax: None,
             last_dt: 0.0,
         };
+        sim.relax = relax::DeviceRelax::new(scene, sim.grid.origin, &sim.gpu.device, &sim.k.relax_layout)?;
         if let Some(set) = zone_set {
             sim.zones = Some(zones::DeviceZones::new(
                 set,

@@ -32,6 +32,7 @@ mod build;
 mod gauges;
 mod params;
 mod readback;
+mod relax;
 mod step;
 mod zones;
 
@@ -90,6 +91,8 @@ pub struct GpuSimulation {
     gauge_io: Option<(wgpu::Buffer, wgpu::BindGroup)>,
     /// The open boundary zones (`<inout>`), if the scene has any.
     zones: Option<zones::DeviceZones>,
+    /// The relaxation zones (`<relaxationzones>`), if the scene has any.
+    relax: Option<relax::DeviceRelax>,
     /// The dt of the last step.
     last_dt: f64,
 }

@@ -126,6 +126,13 @@ impl GpuSimulation {
         let k = &self.k;
         let damping = self.n_damping > 0;
         let n = self.live();
+        // After the corrector (or Verlet's step) and the damping, as the CPU backend.
+        let relax = |p: &mut wgpu::ComputePass| {
+            if let Some(r) = &self.relax {
+                p.set_bind_group(1, &r.bind, &[]);
+                self.dispatch(p, &k.relax, n, WG);
+            }
+        };
         rec.stage(Stage::Sort, &|p| self.encode_sort(p));
         match self.params.step_algorithm {
             StepAlgorithm::Symplectic => {
@@ -143,6 +150,7 @@ impl GpuSimulation {
                     if damping {
                         self.dispatch(p, &k.damp, n, WG);
                     }
+                    relax(p);
                     if motion {
                         self.dispatch(p, &k.motion[1], n, WG);
                     }
@@ -155,6 +163,7 @@ impl GpuSimulation {
                     if damping {
                         self.dispatch(p, &k.damp, n, WG);
                     }
+                    relax(p);
                     if motion {
                         self.dispatch(p, &k.motion[3], n, WG);
                     }
@@ -309,6 +318,9 @@ impl GpuSimulation {
         let with_motion = !self.motions.is_empty();
         if with_motion {
             self.motion_table(steps);
+        }
+        if let Some(r) = &mut self.relax {
+            r.upload(&self.gpu.queue, self.time);
         }
         // Reset the batch's step counter and clock.
         self.gpu
