@@ -3,7 +3,7 @@
 //! its line.
 
 use std::collections::HashMap;
-use surfzone_engine::{Backend, Scene, Simulation};
+use surfzone_engine::{Scene, Simulation};
 use surfzone_service::scenes::{Physics, dam_break};
 
 /// One zone of each shape over the dam-break column (x ∈ [0, 0.2], z ∈ [0, 0.4]): a plane
@@ -90,24 +90,9 @@ fn the_cpu_applies_each_zones_reduction() {
 #[test]
 fn damping_matches_the_cpu() {
     let scene = Scene::from_xml(&dam(ZONES), "dam.xml").expect("scene");
-    let Some(mut g) = surfzone_tests::gpu_or_skip(&scene) else {
+    let Some((dv, vmax, dx)) = surfzone_tests::cpu_gpu_difference(&scene, 3) else {
         return;
     };
-    let mut c = Simulation::new(&scene).expect("cpu");
-    for _ in 0..3 {
-        c.step().expect("cpu step");
-        g.advance(0.0).expect("gpu step");
-    }
-    assert_eq!(Backend::steps(&c), g.steps());
-    let (pc, pg) = (c.particles().clone(), g.particles().expect("download").clone());
-    let ig: HashMap<u32, usize> = pg.idp.iter().enumerate().map(|(i, &id)| (id, i)).collect();
-    let (mut dv, mut vmax, mut dx) = (0f64, 0f64, 0f64);
-    for i in 0..pc.len() {
-        let j = ig[&pc.idp[i]];
-        dv = dv.max((pc.vel[i] - pg.vel[j]).abs().max_element() as f64);
-        vmax = vmax.max(pc.vel[i].abs().max_element() as f64);
-        dx = dx.max((pc.pos[i] - pg.pos[j]).abs().max_element());
-    }
     assert!(dv <= 1e-4 * vmax, "velocity differs by {dv:.2e} (largest {vmax:.3e})");
     assert!(dx <= 1e-4 * 0.8, "position differs by {dx:.2e} m");
 }

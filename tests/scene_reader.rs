@@ -90,11 +90,12 @@ fn parameters_that_switch_on_unimplemented_features_are_errors() {
     );
     let e = err(&periodic);
     assert!(e.contains("XPeriodicIncZ") && e.contains("not implement"), "{e}");
-    let mlayer = base().replace("<special>", "<special>\n<mlayerpistons />");
-    assert!(
-        err(&mlayer).contains("<special><mlayerpistons> is a DualSPHysics feature surfzone does not implement yet")
+    let chrono = base().replace("<special>", "<special>\n<chrono />");
+    assert!(err(&chrono).contains("<special><chrono> is a DualSPHysics feature surfzone does not implement yet"));
+    let relax = base().replace(
+        "<special>",
+        "<special>\n<relaxationzones><rzwaves_external_1d /></relaxationzones>",
     );
-    let relax = base().replace("<special>", "<special>\n<relaxationzones />");
     assert!(err(&relax).contains("not implement"));
 }
 

@@ -50,3 +50,27 @@ pub fn gpu_with_room_or_skip(scene: &surfzone_engine::Scene, room: Option<u32>) 
         Err(e) => panic!("GPU backend: {e}"),
     }
 }
+
+/// The largest differences between the CPU and the GPU backends after `steps` steps of `scene`,
+/// particle by particle (matched by id): (velocity, the largest CPU speed component, position),
+/// or None where there is no GPU (as [`gpu_or_skip`]).
+pub fn cpu_gpu_difference(scene: &surfzone_engine::Scene, steps: usize) -> Option<(f64, f64, f64)> {
+    use surfzone_engine::Backend;
+    let mut g = gpu_or_skip(scene)?;
+    let mut c = surfzone_engine::Simulation::new(scene).expect("cpu");
+    for _ in 0..steps {
+        c.step().expect("cpu step");
+        g.advance(0.0).expect("gpu step");
+    }
+    assert_eq!(Backend::steps(&c), g.steps());
+    let (pc, pg) = (c.particles().clone(), g.particles().expect("download").clone());
+    let ig: std::collections::HashMap<u32, usize> = pg.idp.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+    let (mut dv, mut vmax, mut dx) = (0f64, 0f64, 0f64);
+    for i in 0..pc.len() {
+        let j = ig[&pc.idp[i]];
+        dv = dv.max((pc.vel[i] - pg.vel[j]).abs().max_element() as f64);
+        vmax = vmax.max(pc.vel[i].abs().max_element() as f64);
+        dx = dx.max((pc.pos[i] - pg.pos[j]).abs().max_element());
+    }
+    Some((dv, vmax, dx))
+}

@@ -171,3 +171,30 @@ fn coupled_two_way_reflecting_wall_is_seen_by_the_stub() {
 fn coupled_two_way_absorbing_interface_does_not_reflect() {
     check("coupled_absorbing");
 }
+
+/// Regular waves from a relaxation zone at the flume's wall (H/dp 5, coefsound 10): incident
+/// fundamental within 20 % of a steady wave's, Kr within 10 % (`surfzone_validation::relaxation`).
+#[test]
+fn rz_regular_height_and_reflection() {
+    check("rz_regular");
+}
+
+/// A JONSWAP sea from a relaxation zone (Hs/dp 3): Hm0 within 10 % of its components' series at
+/// a gauge past the zone, correlation at least 0.85.
+#[test]
+fn rz_irregular_follows_its_series() {
+    check("rz_irregular");
+}
+
+/// A current from a relaxation zone through a periodic channel: within 2 % half a channel away.
+#[test]
+fn rz_current_holds_the_current() {
+    check("rz_current");
+}
+
+/// Regular waves from a multi-layer piston driven by layered Airy velocities (H/dp 5): incident
+/// fundamental within 20 % of a steady wave's, within 5 % of a single piston's.
+#[test]
+fn mlpiston_regular_makes_the_wave() {
+    check("mlpiston_regular");
+}

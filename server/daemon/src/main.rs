@@ -692,7 +692,14 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
                 validate::Mode::Reduced
             };
             if let Some(path) = write_scene {
-                return std::fs::write(&path, (v.scene)(mode)).map_err(|e| surfzone_service::error::io_err(&path, e));
+                std::fs::write(&path, (v.scene)(mode)).map_err(|e| surfzone_service::error::io_err(&path, e))?;
+                // The data files the scene names, beside it.
+                let dir = path.parent().map(std::path::Path::to_path_buf).unwrap_or_default();
+                for (name, text) in validate::data_files(v.name, mode) {
+                    let p = dir.join(name);
+                    std::fs::write(&p, text).map_err(|e| surfzone_service::error::io_err(&p, e))?;
+                }
+                return Ok(());
             }
             let r = (v.run)(mode, threads_or_all(threads))?;
             validate::print(&r);

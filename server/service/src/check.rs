@@ -138,6 +138,17 @@ pub fn check(scene: &Scene) -> CheckReport {
     if !scene.damping.is_empty() {
         modules.push(format!("damping: {} zones", scene.damping.len()));
     }
+    if !scene.ml_pistons.is_empty() {
+        let layers: Vec<String> = scene
+            .ml_pistons
+            .iter()
+            .map(|m| format!("mkbound {} ({} series)", m.mkbound, m.series.len()))
+            .collect();
+        modules.push(format!("multi-layer pistons: {} (CPU backend)", layers.join(", ")));
+    }
+    if !scene.relaxation.is_empty() {
+        modules.push(format!("relaxation zones: {}", scene.relaxation.len()));
+    }
     if let Some(io) = &scene.inout {
         modules.push(format!(
             "open boundaries: {} inout zones, {} buffer particles (CPU backend)",

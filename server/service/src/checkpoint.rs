@@ -1,13 +1,13 @@
 //! Checkpoint files (`OUT/checkpoints/ckpt_<step>.szc`): written atomically, read back with
 //! every check a restart needs, listed and pruned.
 //!
-//! The format (version 1; docs/checkpoints.md describes it for other tools), all integers
+//! The format (version 2; docs/checkpoints.md describes it for other tools), all integers
 //! little-endian:
 //!
 //! | bytes | what |
 //! |---|---|
 //! | 8 | magic `\x89SZC\r\n\x1a\n` (PNG's trick: a text-mode copy or a truncated transfer shows) |
-//! | 4 | format version, u32 (1) |
+//! | 4 | format version, u32 (2) |
 //! | 4 | header length H, u32 |
 //! | H | header: UTF-8 JSON ([`Header`]: scene and its CRC-32, backend, step, time, …) |
 //! | 8 | engine state length E, u64 |
@@ -27,7 +27,7 @@ use std::path::{Path, PathBuf};
 /// The file's first bytes.
 pub const MAGIC: [u8; 8] = *b"\x89SZC\r\n\x1a\n";
 /// The format version this surfzone writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 /// The checkpoints' folder inside a run's output folder.
 pub const DIR: &str = "checkpoints";
 
@@ -336,8 +336,8 @@ mod tests {
     #[test]
     fn another_version_is_refused_by_name() {
         let mut bytes = encode(&header(), b"", b"").unwrap();
-        bytes[8] = 2;
+        bytes[8] = 3;
         let e = decode(Path::new("x.szc"), &bytes).unwrap_err();
-        assert!(e.contains("format version 2") && e.contains("reads version 1"), "{e}");
+        assert!(e.contains("format version 3") && e.contains("reads version 2"), "{e}");
     }
 }

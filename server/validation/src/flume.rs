@@ -7,6 +7,7 @@ use surfzone_engine::waves::RegularWave;
 use surfzone_engine::{Scene, Simulation};
 use surfzone_service::error::CliError;
 use surfzone_service::scenes::{Flume, Physics};
+use surfzone_service::signal::resample;
 
 pub(crate) const G: f64 = 9.81;
 
@@ -163,6 +164,29 @@ pub(crate) fn with_wavemaker(xml: String, wavemaker: &str) -> String {
     let mut xml = xml;
     xml.replace_range(i..j + "</piston>".len(), wavemaker);
     xml
+}
+
+/// The incident fundamental's height and Kr at a flume's three gauges over `window` (Mansard &
+/// Funke; 50 samples a period over whole periods, the fundamental's band 0.5–1.5 / T).
+pub(crate) fn incident_wave(
+    f: &Flume,
+    records: &Records,
+    window: (f64, f64),
+    period: f64,
+) -> Result<(f64, f64), CliError> {
+    let n = 100;
+    let eta = resample(records, window, n);
+    let dt = (window.1 - window.0) / n as f64;
+    let sep = surfzone_engine::waves::reflection::separate(
+        &f.gauges_x,
+        &eta,
+        dt,
+        f.depth,
+        G,
+        (Some(0.5 / period), Some(1.5 / period)),
+    )
+    .map_err(|e| CliError::Other(format!("reflection analysis: {e}")))?;
+    Ok((sep.regular_heights().0, sep.kr()))
 }
 
 pub(crate) fn run_flume(scene: &Scene, window: (f64, f64)) -> Result<FlumeRun, CliError> {

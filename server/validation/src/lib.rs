@@ -13,14 +13,16 @@ pub mod hydrostatic;
 pub mod inout_box;
 pub mod inout_jonswap;
 pub mod inout_waves;
+pub mod mlpiston;
 pub mod poiseuille;
 pub mod reference;
 pub mod registry;
+pub mod relaxation;
 pub mod report;
 pub mod solitary;
 pub mod waves_decay;
 pub mod waves_irregular;
 pub mod waves_regular;
 
-pub use registry::{ALL, Validation, find};
+pub use registry::{ALL, Validation, data_files, find};
 pub use report::{Mode, Report, print, save};

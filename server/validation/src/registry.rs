@@ -54,6 +54,30 @@ pub const ALL: &[Validation] = &[
         scene: crate::waves_regular::flap_scene_xml,
     },
     Validation {
+        name: "rz_regular",
+        about: "flume, regular waves from a relaxation zone (rzwaves_regular, DualSPHysics's example settings) + damping zone: incident H within 3 % (H/dp 10), Kr <= 3 %",
+        run: crate::relaxation::rz_regular,
+        scene: crate::relaxation::rz_scene_xml,
+    },
+    Validation {
+        name: "rz_irregular",
+        about: "flume, JONSWAP sea from a relaxation zone (rzwaves_spectrum): gauge Hm0 within 7 % of the components' linear series, correlation >= 0.9",
+        run: crate::relaxation::rz_irregular,
+        scene: crate::relaxation::rz_irregular_scene_xml,
+    },
+    Validation {
+        name: "rz_current",
+        about: "periodic channel, a current from a relaxation zone (rz_uniform): depth-mean current half a channel away within 2 %, level within 1 dp, no particle lost",
+        run: crate::relaxation::rz_current,
+        scene: crate::relaxation::rz_current_scene_xml,
+    },
+    Validation {
+        name: "mlpiston_regular",
+        about: "flume, regular waves from a multi-layer piston (piston1d) driven by layered Airy velocities: incident H within 3 % (H/dp 10), within 5 % of a single piston's",
+        run: crate::mlpiston::mlpiston_regular,
+        scene: crate::mlpiston::ml_scene_xml,
+    },
+    Validation {
         name: "waves_irregular",
         about: "piston flume, JONSWAP with AWAS: gauge Hm0 within 7 % of the components' linear series, correlation >= 0.9",
         run: crate::waves_irregular::waves_irregular,
@@ -138,6 +162,14 @@ pub const ALL: &[Validation] = &[
         scene: crate::awas_long::long_scene_xml,
     },
 ];
+
+/// The data files a validation's scene names (written beside it by `--write-scene`).
+pub fn data_files(name: &str, mode: Mode) -> Vec<(String, String)> {
+    match name {
+        "mlpiston_regular" => crate::mlpiston::data_files(mode),
+        _ => Vec::new(),
+    }
+}
 
 pub fn find(name: &str) -> Result<&'static Validation, CliError> {
     ALL.iter().find(|v| v.name == name).ok_or_else(|| {

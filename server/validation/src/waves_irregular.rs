@@ -59,7 +59,7 @@ pub fn irregular_scene_xml(mode: Mode) -> String {
 /// coefh 1.2) with DualSPHysics's `NoPenetration` correction.
 ///
 /// History and measurements: `docs/validation/waves.md` (`irregular_physics`).
-fn irregular_physics(mode: Mode) -> Physics {
+pub(crate) fn irregular_physics(mode: Mode) -> Physics {
     Physics {
         no_penetration: true,
         coefsound: coefsound(mode),

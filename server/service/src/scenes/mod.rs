@@ -110,7 +110,7 @@ pub(super) fn walls(length: f64, height: f64, dp: f64, width: Option<f64>, layer
     )
 }
 
-pub(super) fn parameters(p: &Physics, time_max: f64, time_out: f64) -> String {
+pub fn parameters(p: &Physics, time_max: f64, time_out: f64) -> String {
     format!(
         r#"        <parameters>
             <parameter key="Boundary" value="{}" />{}
@@ -149,7 +149,7 @@ pub(super) fn parameters(p: &Physics, time_max: f64, time_out: f64) -> String {
     )
 }
 
-pub(super) fn constants(p: &Physics) -> String {
+pub fn constants(p: &Physics) -> String {
     let (coefh, coefsound) = (p.coefh, p.coefsound);
     format!(
         r#"        <constantsdef>
