@@ -23,10 +23,20 @@ pub const VELOCITY_FILE: &str = "mlpiston_velx.csv";
 /// Layers of the series over the depth.
 const LAYERS: usize = 20;
 
-/// The flume (without AWAS) and its window, as `waves_regular`'s absorbing flume.
+/// The flume (without AWAS) and its window, as `waves_regular`'s absorbing flume. The reduced
+/// form's window starts when the end of the ramp has reached the last gauge (plus half a
+/// period) rather than after its reflection from the damping zone has come back: both pistons
+/// are measured the same way, the comparison is unchanged, and it saves a quarter of CI's run.
 fn ml_flume(mode: Mode) -> (Flume, (f64, f64)) {
-    let (mut f, window) = flume(mode, true);
+    let (mut f, mut window) = flume(mode, true);
     f.awas = false;
+    if mode == Mode::Reduced {
+        let w = RegularWave::new(f.depth, PERIOD, HEIGHT, G);
+        let t_a = 2.0 * PERIOD + (f.gauges_x[2] - f.piston_face()) / w.group_celerity() + 0.5 * PERIOD;
+        window = (t_a, t_a + 2.0 * PERIOD);
+        f.time_max = window.1 + 0.01;
+        f.time_out = f.time_max;
+    }
     (f, window)
 }
 

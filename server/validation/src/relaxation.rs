@@ -165,9 +165,11 @@ const HS: f64 = 0.06;
 
 const TP: f64 = 1.3;
 
-/// Peak periods in the window: 20 (full) or 10 (reduced), as `waves_irregular`.
+/// Peak periods in the window: 20 (full, as `waves_irregular`) or 6 (reduced): the Hm0 and the
+/// correlation are against the same window of the target series, so a shorter one leaves them
+/// as defined, and it keeps CI's time (over 10 Tp the reduced form gave +0.7 %, 0.940).
 fn irregular_periods(mode: Mode) -> f64 {
-    if mode == Mode::Full { 20.0 } else { 10.0 }
+    if mode == Mode::Full { 20.0 } else { 6.0 }
 }
 
 /// The flume of `rz_irregular`: the zone (one peak wavelength L_p wide) against the still piston's
@@ -230,7 +232,7 @@ pub fn rz_irregular_scene_xml(mode: Mode) -> String {
     xml.replacen("        <special>\n", &format!("        <special>\n{zone_xml}"), 1)
 }
 
-/// `rz_irregular`: over 20 peak periods (reduced: 10) the gauge's η(t) against the linear series
+/// `rz_irregular`: over 20 peak periods (reduced: 6) the gauge's η(t) against the linear series
 /// of the zone's components at that position: Hm0 within 7 % of the target's and correlation at
 /// least 0.9 (full, the figures); reduced (Hs/dp = 3): 10 % and 0.85, the bounds
 /// `waves_irregular` keeps at that resolution (its note says why).

@@ -2,14 +2,14 @@
 //! the target and the reflection with and without absorption.
 
 use crate::flume::{
-    FLAP_HEIGHT, FlumeRun, G, HEIGHT, Maker, PERIOD, flume, flume_with, physics, run_flume, stream_fundamental,
+    FLAP_HEIGHT, FlumeRun, G, HEIGHT, Maker, PERIOD, flume, flume_with, incident_wave, physics, run_flume,
+    stream_fundamental,
 };
 use crate::report::{Mode, Report, finish, in_pool, metric, parse};
-use surfzone_engine::waves::reflection;
 use surfzone_engine::waves::{Paddle, RegularWave};
 use surfzone_service::error::CliError;
 use surfzone_service::scenes::{self};
-use surfzone_service::signal::{resample, zero_crossing_heights};
+use surfzone_service::signal::zero_crossing_heights;
 
 pub fn scene_xml(mode: Mode) -> String {
     scenes::piston_flume(&flume(mode, true).0, &physics(mode))
@@ -65,21 +65,10 @@ fn regular(mode: Mode, threads: usize, maker: Maker) -> Result<Report, CliError>
         steps += n_steps;
         mass_change = mass_change.max(((m1 - m0) / m0).abs());
         // 50 samples a period over the two-period window: whole periods, so no leakage.
-        let n = 100;
-        let eta = resample(&records, window, n);
-        let dt = (window.1 - window.0) / n as f64;
-        let sep = reflection::separate(
-            &f.gauges_x,
-            &eta,
-            dt,
-            f.depth,
-            G,
-            (Some(0.5 / PERIOD), Some(1.5 / PERIOD)),
-        )
-        .map_err(|e| CliError::Other(format!("reflection analysis: {e}")))?;
+        let (h_inc, kr) = incident_wave(&f, &records, window, PERIOD)?;
         let zc = zero_crossing_heights(&records, window);
         let h_zc = zc.iter().sum::<f64>() / zc.len() as f64;
-        results.push((h_zc, sep.regular_heights().0, sep.kr(), window));
+        results.push((h_zc, h_inc, kr, window));
     }
     let (h_abs, h_fund, kr_abs, window) = results[0];
     let (_, _, kr_refl, _) = results[1];
