@@ -125,7 +125,7 @@ fn every_independent_problem_is_reported_at_once_with_its_line() {
             r##"{TANK}<drawbox zz="1"><boxfill>solid</boxfill><point x="0" y="0" z="0" /><size x="0.1" y="0" z="0.1" /></drawbox>
 <drawellipsoid radius="1"><point x="0" y="0" z="0" /></drawellipsoid>"##
         ),
-        r##"<special><relaxationzones /></special>"##,
+        r##"<special><chrono /></special>"##,
     );
     let e = err(&xml);
     let lines: Vec<&str> = e.lines().collect();
@@ -137,10 +137,7 @@ fn every_independent_problem_is_reported_at_once_with_its_line() {
             && !lines[1].contains("did you mean"),
         "{e}"
     );
-    assert!(
-        lines[2].contains("<special><relaxationzones> is a DualSPHysics feature"),
-        "{e}"
-    );
+    assert!(lines[2].contains("<special><chrono> is a DualSPHysics feature"), "{e}");
     for l in lines {
         assert!(l.starts_with("case.xml:"), "{l}");
     }

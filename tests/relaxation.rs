@@ -167,10 +167,12 @@ fn bad_relaxation_zones_are_errors() {
 }
 
 /// DualSPHysics 5.0's examples name the uniform zone `rzwaves_uniform` (its 5.4 format file
-/// `rz_uniform`): both read the same zone.
+/// `rz_uniform`), and issue 40 the spectral one `rzwaves_spec`: each reads the same zone.
 #[test]
 fn rzwaves_uniform_is_rz_uniform() {
     let a = Scene::from_xml(&dam(ZONES), "dam.xml").expect("scene");
     let b = Scene::from_xml(&dam(&ZONES.replace("rz_uniform>", "rzwaves_uniform>")), "dam.xml").expect("scene");
     assert_eq!(a.relaxation, b.relaxation);
+    let c = Scene::from_xml(&dam(&ZONES.replace("rzwaves_spectrum>", "rzwaves_spec>")), "dam.xml").expect("scene");
+    assert_eq!(a.relaxation, c.relaxation);
 }

@@ -147,6 +147,8 @@ pub fn mlpiston_regular(mode: Mode, threads: usize) -> Result<Report, CliError> 
     let single = Scene::from_xml(&scenes::piston_flume(&f, &physics(mode)), "piston_regular.xml")?;
     let particles = scene.particles.len();
     let (h_ml, kr_ml, run) = incident_height(&f, &scene, window, threads)?;
+    let zc = surfzone_service::signal::zero_crossing_heights(&run.records, window);
+    let h_zc = zc.iter().sum::<f64>() / zc.len().max(1) as f64;
     let (h_one, kr_one, run_one) = incident_height(&f, &single, window, threads)?;
     let h_fund = stream_fundamental(f.depth, HEIGHT).unwrap_or(HEIGHT);
     let h_limit = if mode == Mode::Full { 0.03 } else { 0.20 };
@@ -157,7 +159,7 @@ pub fn mlpiston_regular(mode: Mode, threads: usize) -> Result<Report, CliError> 
             h_ml / h_fund - 1.0,
             h_limit,
             &format!(
-                "multi-layer piston ({LAYERS} layers of Airy velocity): incident fundamental {h_ml:.4} m (Kr {kr_ml:.3}) against {h_fund:.4} m, the fundamental of a steady stream-function wave of H = {HEIGHT} m"
+                "multi-layer piston ({LAYERS} layers of Airy velocity): incident fundamental {h_ml:.4} m (Kr {kr_ml:.3}) against {h_fund:.4} m, the fundamental of a steady stream-function wave of H = {HEIGHT} m; zero up-crossing mean height {h_zc:.4} m"
             ),
         ),
         metric(

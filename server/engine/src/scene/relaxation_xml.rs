@@ -1,5 +1,6 @@
 //! `<special><relaxationzones>`: relaxation zones as DualSPHysics's
-//! `_FmtXML_RelaxationZones.xml` writes them — `rzwaves_regular`, `rzwaves_spectrum` and
+//! `_FmtXML_RelaxationZones.xml` writes them — `rzwaves_regular`, `rzwaves_spectrum` (also
+//! `rzwaves_spec`) and
 //! `rz_uniform` (also by DualSPHysics 5.0's name, `rzwaves_uniform`; the physics:
 //! `crate::zones::relaxation`). `rzwaves_external_1d` (velocities
 //! from SWASH's files) is named and refused as not implemented yet. The elements that only make
@@ -54,7 +55,8 @@ pub fn read_relaxation(el: &El, g: f64) -> Result<Vec<RelaxZone>> {
         }
         let own: &[&[&str]] = match name {
             "rzwaves_regular" => &[COMMON, WAVES, REGULAR, OUTPUTS],
-            "rzwaves_spectrum" => &[COMMON, WAVES, SPECTRUM, OUTPUTS],
+            // `rzwaves_spec`: the name issue 40 gives it.
+            "rzwaves_spectrum" | "rzwaves_spec" => &[COMMON, WAVES, SPECTRUM, OUTPUTS],
             // DualSPHysics 5.0's examples name it `rzwaves_uniform`; its 5.4 format file `rz_uniform`.
             "rz_uniform" | "rzwaves_uniform" => &[COMMON, UNIFORM],
             _ => return Err(unknown_element(&c, el, KINDS)),
@@ -72,7 +74,7 @@ pub fn read_relaxation(el: &El, g: f64) -> Result<Vec<RelaxZone>> {
         }
         let target = match name {
             "rz_uniform" | "rzwaves_uniform" => uniform(&c)?,
-            _ => waves(&c, g, name == "rzwaves_spectrum")?,
+            _ => waves(&c, g, name != "rzwaves_regular")?,
         };
         zones.push(common(&c, target)?);
     }
