@@ -189,6 +189,13 @@ pub(crate) fn incident_wave(
     Ok((sep.regular_heights().0, sep.kr()))
 }
 
+/// A `scenes::piston_flume` scene whose paddle is driven by something else: its `<piston>`
+/// element taken out (the mk keeps its `<mvnull>` motion) and `special` put first in `<special>`
+/// (a relaxation zone, a multi-layer piston).
+pub(crate) fn without_wavemaker(xml: String, special: &str) -> String {
+    with_wavemaker(xml, "").replacen("        <special>\n", &format!("        <special>\n{special}"), 1)
+}
+
 pub(crate) fn run_flume(scene: &Scene, window: (f64, f64)) -> Result<FlumeRun, CliError> {
     let mut sim = Simulation::new(scene).map_err(CliError::Other)?;
     let m0 = sim.fluid_mass();

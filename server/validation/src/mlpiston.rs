@@ -96,7 +96,6 @@ fn ramp_at(t: f64, ramp: f64) -> f64 {
 pub fn ml_scene_xml(mode: Mode) -> String {
     let (f, _) = ml_flume(mode);
     let xml = scenes::piston_flume(&f, &physics(mode));
-    let xml = crate::flume::with_wavemaker(xml, "");
     let ml = format!(
         r#"            <mlayerpistons>
                 <piston1d>
@@ -109,7 +108,7 @@ pub fn ml_scene_xml(mode: Mode) -> String {
             </mlayerpistons>
 "#
     );
-    xml.replacen("        <special>\n", &format!("        <special>\n{ml}"), 1)
+    crate::flume::without_wavemaker(xml, &ml)
 }
 
 /// The data files the scene names, as (name, contents).

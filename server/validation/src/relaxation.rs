@@ -83,12 +83,7 @@ fn zone_xml(f: &Flume, zone: (f64, f64)) -> String {
 pub fn rz_scene_xml(mode: Mode) -> String {
     let (f, zone, _) = rz_flume(mode);
     let xml = scenes::piston_flume(&f, &physics(mode));
-    let xml = crate::flume::with_wavemaker(xml, "");
-    xml.replacen(
-        "        <special>\n",
-        &format!("        <special>\n{}", zone_xml(&f, zone)),
-        1,
-    )
+    crate::flume::without_wavemaker(xml, &zone_xml(&f, zone))
 }
 
 /// `rz_regular`: the incident height (Mansard & Funke's fundamental, against the target H, the
@@ -228,8 +223,7 @@ pub fn rz_irregular_scene_xml(mode: Mode) -> String {
         ramp = 2.0 * TP,
     );
     let xml = scenes::piston_flume(&f, &crate::waves_irregular::irregular_physics(mode));
-    let xml = crate::flume::with_wavemaker(xml, "");
-    xml.replacen("        <special>\n", &format!("        <special>\n{zone_xml}"), 1)
+    crate::flume::without_wavemaker(xml, &zone_xml)
 }
 
 /// `rz_irregular`: over 20 peak periods (reduced: 6) the gauge's η(t) against the linear series

@@ -528,26 +528,7 @@ fn read_document<'a>(
     };
 
     let mass_fluid = k.rho0 * dp.powi(if three_d { 3 } else { 2 });
-    // A multi-layer piston moves its mk's particles itself; <motion> must declare the mk (with
-    // <mvnull>, as DualSPHysics needs and pydsphtools writes).
-    for (d, at) in &ml_pistons {
-        if !motions.iter().any(|(m, _)| m.mkbound == d.mkbound) {
-            return Err(at.err(format!(
-                "<mlayerpistons> drives mkbound {0}, which has no <objreal ref=\"{0}\"> in <motion> \
-                 (DualSPHysics needs one, with <mvnull>)",
-                d.mkbound
-            )));
-        }
-        if wave_paddles
-            .iter()
-            .any(|w: &wavepaddles_xml::PaddleDef| w.mkbound == d.mkbound)
-        {
-            return Err(at.err(format!(
-                "<mlayerpistons> drives mkbound {}, which a <wavepaddles> wavemaker drives too",
-                d.mkbound
-            )));
-        }
-    }
+    super::mlpistons_xml::check_drives(&ml_pistons, &motions, &wave_paddles)?;
     let ml_pistons: Vec<_> = ml_pistons.into_iter().map(|(d, _)| d).collect();
     let gauges = match gauge_el {
         Some(el) => gauges_xml::read_gauges(

@@ -84,6 +84,31 @@ pub fn read_mlpistons(el: &El, files: DataFiles) -> Result<Vec<MlPistonDef>> {
     Ok(out)
 }
 
+/// A multi-layer piston moves its mk's particles itself: `<motion>` must declare the mk (with
+/// `<mvnull>`, as DualSPHysics needs and pydsphtools writes), and no wavemaker may drive it too.
+pub fn check_drives(
+    pistons: &[(MlPistonDef, El)],
+    motions: &[(crate::motion::BodyMotion, El)],
+    paddles: &[super::wavepaddles_xml::PaddleDef],
+) -> Result<()> {
+    for (d, at) in pistons {
+        if !motions.iter().any(|(m, _)| m.mkbound == d.mkbound) {
+            return Err(at.err(format!(
+                "<mlayerpistons> drives mkbound {0}, which has no <objreal ref=\"{0}\"> in <motion> \
+                 (DualSPHysics needs one, with <mvnull>)",
+                d.mkbound
+            )));
+        }
+        if paddles.iter().any(|w| w.mkbound == d.mkbound) {
+            return Err(at.err(format!(
+                "<mlayerpistons> drives mkbound {}, which a <wavepaddles> wavemaker drives too",
+                d.mkbound
+            )));
+        }
+    }
+    Ok(())
+}
+
 fn refuse_awas(c: &El) -> Result<()> {
     for n in ["filezsurf", "awas_zsurf"] {
         if let Some(a) = c.child(n)? {

@@ -2,7 +2,6 @@
 //! time loop (sort → forces → integrate → exclude), on the CPU backend (rayon).
 
 use crate::error::NumericalError;
-use crate::gauges::measure::Probe;
 use crate::gauges::{GaugeDef, GaugeKind, GaugeValue};
 use crate::motion::BodyTrack;
 use crate::nsearch::{CellGrid, CellSort, SortClass};
@@ -88,6 +87,7 @@ pub struct Simulation {
     pub timings: PhaseTimes,
 }
 
+mod bodies;
 mod checkpoint;
 mod gauges;
 mod limits;
@@ -410,74 +410,6 @@ impl Simulation {
             self.dt_raised_count += 1;
         }
         dt
-    }
-
-    /// Moves the prescribed bodies to their position and velocity at time t.
-    fn set_moving(&mut self, t: f64) {
-        for body in &mut self.motions {
-            let (delta, v) = body.move_to(t);
-            let v = v.as_vec3();
-            let turn = body.turn_to(t);
-            let q = turn.map(|r| glam::DQuat::from_axis_angle(r.axis, r.dtheta));
-            for i in 0..self.particles.len() {
-                if self.particles.mk[i] != body.mk || self.particles.kind[i] != Kind::Moving {
-                    continue;
-                }
-                match (turn, q) {
-                    (Some(r), Some(q)) => {
-                        // A flap: rigid rotation about its hinge axis, velocity ω × r.
-                        let arm = q * (self.particles.pos[i] - r.point);
-                        self.particles.pos[i] = r.point + arm;
-                        if let Some(g) = self.ghost.get_mut(self.particles.idp[i] as usize) {
-                            *g = (q * g.as_dvec3()).as_vec3();
-                        }
-                        self.particles.vel[i] = (r.axis.cross(arm) * r.omega).as_vec3();
-                    }
-                    _ => {
-                        self.particles.pos[i] += delta;
-                        self.particles.vel[i] = v;
-                    }
-                }
-            }
-        }
-        let p = &mut self.particles;
-        for piston in &self.ml_pistons {
-            piston.place(t, &p.idp, &p.mk, &mut p.pos, &mut p.vel);
-        }
-    }
-
-    /// Feeds each absorbing wavemaker the surface its gauge measures now, and places the
-    /// bodies again where a correction changed.
-    fn update_awas(&mut self) {
-        let probe = Probe {
-            particles: &self.particles,
-            grid: &self.grid,
-            sort: &self.sort,
-            h: self.consts.h,
-            mass_fluid: self.consts.mass_fluid,
-            three_d: self.consts.three_d,
-            domain_min_z: self.domain.0.z,
-        };
-        let t = self.time;
-        let first = self.steps == 0;
-        let mut changed = false;
-        for body in self.motions.iter_mut().filter(|b| b.awas.is_some()) {
-            // No measurement before the first step (the GPU backend has no sorted state then;
-            // both calibrate after it).
-            let z = match body.awas_gauge(t).filter(|_| !first) {
-                Some(GaugeKind::Swl {
-                    point0,
-                    point2,
-                    point_dp,
-                    mass_limit,
-                }) => Some(probe.swl(point0, point2, point_dp, mass_limit).z),
-                _ => None,
-            };
-            changed |= body.awas_update(t, z);
-        }
-        if changed {
-            self.set_moving(t);
-        }
     }
 
     /// Advances one time step.

@@ -194,7 +194,11 @@ impl MlPiston {
     /// The x displacement from rest and the x velocity of particle `id` at time t (None: not
     /// one of the piston's).
     pub fn motion_of(&self, id: u32, t: f64) -> Option<(f64, f64)> {
-        let slot = self.slots.get(&id)?;
+        self.slots.get(&id).map(|slot| self.slot_motion(slot, t))
+    }
+
+    /// A particle's x displacement from rest and x velocity at time t.
+    fn slot_motion(&self, slot: &Slot, t: f64) -> (f64, f64) {
         let (mut x, mut u) = (0.0, 0.0);
         for &(k, w) in &slot.weights {
             let track = &self.tracks[k][slot.level];
@@ -204,7 +208,7 @@ impl MlPiston {
             x += w * (ck - c0);
             u += w * uk;
         }
-        Some((x, u))
+        (x, u)
     }
 
     /// Places the piston's particles for time t: x at rest plus the displacement, velocity
@@ -214,8 +218,9 @@ impl MlPiston {
             if mk[i] != self.mk {
                 continue;
             }
-            if let Some((dx, u)) = self.motion_of(idp[i], t) {
-                pos[i].x = self.slots[&idp[i]].x0 + dx;
+            if let Some(slot) = self.slots.get(&idp[i]) {
+                let (dx, u) = self.slot_motion(slot, t);
+                pos[i].x = slot.x0 + dx;
                 vel[i] = Vec3::new(u as f32, 0.0, 0.0);
             }
         }

@@ -274,8 +274,7 @@ impl RelaxZone {
 /// Relaxes the fluid's velocities toward the zones' targets after a step of `dt` that ended at
 /// time `t`, zone after zone (as DualSPHysics applies them, after damping).
 pub fn apply(zones: &[RelaxZone], p: &mut Particles, t: f64, dt: f64) {
-    let live: Vec<&RelaxZone> = zones.iter().filter(|z| z.active_at(t)).collect();
-    if live.is_empty() {
+    if !zones.iter().any(|z| z.active_at(t)) {
         return;
     }
     let (pos, kind) = (&p.pos, &p.kind);
@@ -285,7 +284,7 @@ pub fn apply(zones: &[RelaxZone], p: &mut Particles, t: f64, dt: f64) {
         .with_min_len(4096)
         .filter(|(i, _)| kind[*i].is_fluid())
         .for_each(|(i, v)| {
-            for z in &live {
+            for z in zones.iter().filter(|z| z.active_at(t)) {
                 if let Some((c, target)) = z.blend_at(pos[i], t, dt) {
                     let old = v.as_dvec3();
                     *v = (c * target + (DVec3::ONE - c) * old).as_vec3();
