@@ -2,8 +2,9 @@
 //! container engine, so `docker build` cannot run in CI, but what makes it fail first can be
 //! checked. Every workspace member's folder must be copied into the build stage (cargo refuses
 //! a workspace with a missing member), the build image's Rust must be the workspace's
-//! `rust-version`, and the compose file must start the image's server with its job store on a
-//! volume.
+//! `rust-version`, and the compose file must start the image's server with TLS and tokens from a
+//! read-only volume, its job store on a volume, as a non-root user on a read-only root
+//! filesystem, with a health check.
 
 use std::path::Path;
 
@@ -69,24 +70,62 @@ fn the_image_copies_every_member_and_uses_the_workspace_toolchain() {
 }
 
 #[test]
-fn compose_serves_on_all_interfaces_with_a_persistent_job_store() {
+fn compose_serves_on_all_interfaces_with_tls_tokens_and_a_persistent_job_store() {
     let compose = read("docker/compose.yaml");
     let dockerfile = read("docker/Dockerfile");
     for text in [&compose, &dockerfile] {
         assert!(text.contains(r#""serve""#), "the server is the default command");
         assert!(
-            text.contains("0.0.0.0:50051") && text.contains("tcp/0.0.0.0:7447"),
+            text.contains("0.0.0.0:50051"),
             "inside a container the server must listen beyond loopback for a published port to reach it"
         );
+        // Off the loopback `serve` refuses to start without TLS and tokens (issue 43).
+        for flag in ["--tls-cert", "--tls-key", "--tokens"] {
+            assert!(
+                text.contains(&format!(r#""{flag}", "/etc/surfzone/"#)),
+                "{flag} from /etc/surfzone"
+            );
+        }
+        assert!(
+            !text.contains(r#""--insecure""#),
+            "the image serves securely by default"
+        );
+        assert!(
+            text.contains(r#""--zenoh-listen", "none""#),
+            "zenoh has no TLS: off by default"
+        );
         assert!(text.contains(r#""--data", "/data""#), "jobs live under /data");
+        assert!(
+            text.contains(r#""surfzone", "health", "--server", "https://localhost:50051""#),
+            "a health check through the health service"
+        );
     }
+    assert!(dockerfile.contains("HEALTHCHECK") && dockerfile.contains("USER surfzone"));
     assert!(
         compose.contains("surfzone-data:/data"),
         "the job store is a named volume, so jobs outlive the container"
     );
+    assert!(
+        compose.contains("./secrets:/etc/surfzone:ro"),
+        "certificates and tokens from a read-only volume"
+    );
+    assert!(
+        compose.contains("read_only: true") && compose.contains("user: surfzone"),
+        "a non-root user on a read-only root filesystem"
+    );
     // The server's flags as the command line defines them (a renamed flag would break the image).
-    let main = read("server/daemon/src/main.rs");
-    for flag in ["grpc", "zenoh_listen", "data", "max_jobs"] {
-        assert!(main.contains(&format!("{flag}:")), "`surfzone serve` has no --{flag}");
+    let args = read("server/daemon/src/network.rs");
+    for flag in [
+        "grpc",
+        "zenoh_listen",
+        "data",
+        "max_jobs",
+        "tls_cert",
+        "tls_key",
+        "tokens",
+    ] {
+        assert!(args.contains(&format!("{flag}:")), "`surfzone serve` has no --{flag}");
     }
+    let main = read("server/daemon/src/main.rs");
+    assert!(main.contains("Health {"), "`surfzone health` is the probe");
 }

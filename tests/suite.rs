@@ -21,6 +21,7 @@ mod particle_accounting;
 mod periodic;
 mod relaxation;
 mod scene_reader;
+mod security;
 mod thread_count_determinism;
 mod validation;
 mod wavemakers;

@@ -1,16 +1,16 @@
 //! A blocking client of the jobs service: submit a scene with its files, list, status, watch,
 //! cancel, fetch the output folder.
 
-use crate::{Error, call, channel, proto, runtime};
+use crate::connect::{ConnectOptions, Transport, channel};
+use crate::{Error, call, proto, runtime};
 use proto::jobs_client::JobsClient as Grpc;
 use std::path::Path;
 use std::time::Duration;
 use tokio::runtime::Runtime;
-use tonic::transport::Channel;
 
 pub struct JobsClient {
     rt: Runtime,
-    client: Grpc<Channel>,
+    client: Grpc<Transport>,
     timeout: Duration,
 }
 
@@ -24,9 +24,15 @@ pub fn is_terminal(state: i32) -> bool {
 
 impl JobsClient {
     /// Connects to `url`; `timeout` bounds each call (a watch's wait for its next update too).
+    /// TLS files and the token come from the environment ([`ConnectOptions::from_env`]).
     pub fn connect(url: &str, timeout: Duration) -> Result<JobsClient, Error> {
+        JobsClient::connect_with(url, timeout, ConnectOptions::from_env()?)
+    }
+
+    /// As [`JobsClient::connect`], with these TLS files and token.
+    pub fn connect_with(url: &str, timeout: Duration, opts: ConnectOptions) -> Result<JobsClient, Error> {
         let rt = runtime()?;
-        let ch = channel(&rt, url, timeout)?;
+        let ch = channel(&rt, url, timeout, &opts)?;
         Ok(JobsClient {
             rt,
             client: Grpc::new(ch)

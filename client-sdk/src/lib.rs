@@ -35,18 +35,20 @@
 //! # Ok(()) }
 //! ```
 
+mod connect;
 mod jobs;
 pub mod replay;
+pub use connect::{Bearer, ConnectOptions, Transport, health, read_token_file, server_url};
 pub use jobs::{JobsClient, is_terminal};
 
 pub use surfzone_proto::v1 as proto;
 
+use connect::channel;
 use proto::coupling_client::CouplingClient;
 use std::future::IntoFuture;
 use std::time::Duration;
 use tokio::runtime::Runtime;
 use tokio::sync::mpsc;
-use tonic::transport::{Channel, Endpoint};
 
 /// What can go wrong talking to a server.
 #[derive(Debug, thiserror::Error)]
@@ -66,6 +68,9 @@ pub enum Error {
     Protocol(String),
     #[error("cannot start the SDK's runtime: {0}")]
     Runtime(String),
+    /// The connection's options (TLS files, token) cannot be used.
+    #[error("{0}")]
+    Config(String),
 }
 
 impl Error {
@@ -84,46 +89,6 @@ pub(crate) fn runtime() -> Result<Runtime, Error> {
         .enable_all()
         .build()
         .map_err(|e| Error::Runtime(e.to_string()))
-}
-
-/// A server address as users write it: `http://host:port`, `https://…`, or a bare `host:port`
-/// (read as `http://host:port`), with or without a trailing slash. Every command and the SDKs
-/// take the same forms.
-pub fn server_url(url: &str) -> String {
-    let u = url.trim().trim_end_matches('/');
-    if u.contains("://") {
-        u.to_string()
-    } else {
-        format!("http://{u}")
-    }
-}
-
-pub(crate) fn channel(rt: &Runtime, url: &str, timeout: Duration) -> Result<Channel, Error> {
-    let connect = |message: String| Error::Connect {
-        url: url.into(),
-        message,
-    };
-    let ep = Endpoint::from_shared(server_url(url))
-        .map_err(|e| connect(e.to_string()))?
-        .connect_timeout(timeout)
-        .tcp_nodelay(true);
-    rt.block_on(async { tokio::time::timeout(timeout, ep.connect()).await })
-        .map_err(|_| Error::Timeout {
-            what: format!("connect to {url}"),
-            after: timeout,
-        })?
-        .map_err(|e| connect(format!("{e}: {}", source_chain(&e))))
-}
-
-fn source_chain(e: &dyn std::error::Error) -> String {
-    let mut s = String::new();
-    let mut cur = e.source();
-    while let Some(c) = cur {
-        s.push_str(&c.to_string());
-        s.push(' ');
-        cur = c.source();
-    }
-    s
 }
 
 /// Waits for `f` at most `timeout`; a transport status becomes `Refused`.
@@ -165,6 +130,8 @@ fn code_named(name: &str) -> tonic::Code {
         "Aborted" => Aborted,
         "Unavailable" => Unavailable,
         "Internal" => Internal,
+        "Unauthenticated" => Unauthenticated,
+        "ResourceExhausted" => ResourceExhausted,
         _ => Unknown,
     }
 }
@@ -192,7 +159,9 @@ async fn open_zenoh(endpoint: &str) -> Result<zenoh::Session, Error> {
 pub struct Participant {
     rt: Runtime,
     url: String,
-    client: CouplingClient<Channel>,
+    client: CouplingClient<Transport>,
+    /// TLS and the token (kept for a reconnect; the token goes on every zenoh put too).
+    opts: ConnectOptions,
     timeout: Duration,
     session: String,
     zones: Vec<proto::ZoneLayout>,
@@ -211,14 +180,22 @@ pub struct Participant {
 }
 
 impl Participant {
-    /// Connects to a server (`http://host:port`); `timeout` bounds every later call's wait.
+    /// Connects to a server (`http://host:port`, `https://host:port`); `timeout` bounds every
+    /// later call's wait. TLS files and the token come from the environment
+    /// ([`ConnectOptions::from_env`]).
     pub fn connect(url: &str, timeout: Duration) -> Result<Participant, Error> {
+        Participant::connect_with(url, timeout, ConnectOptions::from_env()?)
+    }
+
+    /// As [`Participant::connect`], with these TLS files and token.
+    pub fn connect_with(url: &str, timeout: Duration, opts: ConnectOptions) -> Result<Participant, Error> {
         let rt = runtime()?;
-        let ch = channel(&rt, url, timeout)?;
+        let ch = channel(&rt, url, timeout, &opts)?;
         Ok(Participant {
             rt,
             url: url.into(),
             client: CouplingClient::new(ch).max_decoding_message_size(64 << 20),
+            opts,
             timeout,
             session: String::new(),
             zones: Vec::new(),
@@ -247,7 +224,18 @@ impl Participant {
     /// (e.g. `tcp/127.0.0.1:7447`). The semantics are gRPC's: the same refusals, timeouts and
     /// re-sends.
     pub fn connect_zenoh(url: &str, zenoh_endpoint: &str, timeout: Duration) -> Result<Participant, Error> {
-        let mut p = Participant::connect(url, timeout)?;
+        Participant::connect_zenoh_with(url, zenoh_endpoint, timeout, ConnectOptions::from_env()?)
+    }
+
+    /// As [`Participant::connect_zenoh`], with these TLS files (gRPC's) and token (both
+    /// planes').
+    pub fn connect_zenoh_with(
+        url: &str,
+        zenoh_endpoint: &str,
+        timeout: Duration,
+        opts: ConnectOptions,
+    ) -> Result<Participant, Error> {
+        let mut p = Participant::connect_with(url, timeout, opts)?;
         let z =
             p.rt.block_on(async { tokio::time::timeout(timeout, open_zenoh(zenoh_endpoint)).await })
                 .map_err(|_| Error::Timeout {
@@ -296,12 +284,14 @@ impl Participant {
             return Err(Error::Protocol("no zenoh subscriber".into()));
         };
         let bytes = input.encode_to_vec();
+        let token = self.opts.token.clone().unwrap_or_default();
         let (window, attempt) = (input.window, input.attempt);
         self.rt.block_on(async {
             let deadline = tokio::time::Instant::now() + timeout;
             loop {
                 z.session
                     .put(key.clone(), bytes.clone())
+                    .attachment(token.as_bytes().to_vec())
                     .await
                     .map_err(|e| Error::Protocol(format!("zenoh put {key}: {e}")))?;
                 let resend = tokio::time::Instant::now() + Duration::from_secs(5);
@@ -576,7 +566,7 @@ impl Participant {
     /// Drops the connection and connects again (same session).
     pub fn reconnect(&mut self) -> Result<(), Error> {
         self.stream = None;
-        let ch = channel(&self.rt, &self.url, self.timeout)?;
+        let ch = channel(&self.rt, &self.url, self.timeout, &self.opts)?;
         self.client = CouplingClient::new(ch).max_decoding_message_size(64 << 20);
         Ok(())
     }

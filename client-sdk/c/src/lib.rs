@@ -141,6 +141,7 @@ impl From<sdk::Error> for Fail {
             sdk::Error::Refused { code, .. } => (SZ_ERR_REFUSED, format!("{code:?}")),
             sdk::Error::Protocol(_) => (SZ_ERR_PROTOCOL, String::new()),
             sdk::Error::Runtime(_) => (SZ_ERR_INTERNAL, String::new()),
+            sdk::Error::Config(_) => (SZ_ERR_CONNECT, String::new()),
         };
         Fail { status, message, code }
     }

@@ -111,11 +111,24 @@ impl Jobs {
 
 #[pymethods]
 impl Jobs {
+    /// The same keyword arguments as `Participant.connect`.
     #[staticmethod]
-    fn connect(py: Python<'_>, url: &str, timeout: f64) -> PyResult<Jobs> {
+    #[pyo3(signature = (url, timeout, *, ca=None, cert=None, key=None, token=None, token_file=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn connect(
+        py: Python<'_>,
+        url: &str,
+        timeout: f64,
+        ca: Option<std::path::PathBuf>,
+        cert: Option<std::path::PathBuf>,
+        key: Option<std::path::PathBuf>,
+        token: Option<String>,
+        token_file: Option<std::path::PathBuf>,
+    ) -> PyResult<Jobs> {
         let t = seconds(timeout, "timeout")?;
+        let opts = crate::connect_options(ca, cert, key, token, token_file)?;
         let url = url.to_string();
-        py.detach(move || surfzone_client::JobsClient::connect(&url, t))
+        py.detach(move || surfzone_client::JobsClient::connect_with(&url, t, opts))
             .map(|c| Jobs { inner: Mutex::new(c) })
             .map_err(py_err)
     }

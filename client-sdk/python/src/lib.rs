@@ -57,6 +57,7 @@ pub(crate) fn py_err(e: surfzone_client::Error) -> PyErr {
             ),
             E::Protocol(_) => (PyErr::new::<ProtocolError, _>(text.clone()), None, None),
             E::Runtime(_) => (PyErr::new::<Error, _>(text.clone()), None, None),
+            E::Config(_) => (PyErr::new::<ConnectError, _>(text.clone()), None, None),
         };
         let v = err.value(py);
         let message = match &e {
@@ -84,6 +85,30 @@ pub(crate) fn seconds(v: f64, what: &str) -> PyResult<std::time::Duration> {
             "{what} must be a positive number of seconds, got {v}"
         )))
     }
+}
+
+/// The connection's options from `connect`'s keywords, the environment for the rest.
+pub(crate) fn connect_options(
+    ca: Option<std::path::PathBuf>,
+    cert: Option<std::path::PathBuf>,
+    key: Option<std::path::PathBuf>,
+    token: Option<String>,
+    token_file: Option<std::path::PathBuf>,
+) -> PyResult<surfzone_client::ConnectOptions> {
+    let token = match (token, token_file) {
+        (Some(t), _) => Some(t),
+        (None, Some(f)) => Some(surfzone_client::read_token_file(&f).map_err(py_err)?),
+        (None, None) => None,
+    };
+    surfzone_client::ConnectOptions {
+        ca,
+        cert,
+        key,
+        token,
+        domain: None,
+    }
+    .or_env()
+    .map_err(py_err)
 }
 
 /// A server address as every command and SDK takes it (`http://host:port`, `host:port`, a

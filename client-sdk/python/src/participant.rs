@@ -101,24 +101,52 @@ fn samples(v: &Bound<'_, PyAny>) -> PyResult<Vec<proto::ZoneSample>> {
 
 #[pymethods]
 impl Participant {
-    /// Connects to a server (`http://host:port`, or `host:port`); `timeout` (s) bounds every
-    /// later call's wait.
+    /// Connects to a server (`http://host:port`, `https://host:port`, or `host:port`);
+    /// `timeout` (s) bounds every later call's wait. `ca`, `cert`/`key` (mutual TLS), `token`
+    /// or `token_file` default to the environment's `SURFZONE_CA`, `SURFZONE_TLS_CERT`/`_KEY`,
+    /// `SURFZONE_TOKEN` or `SURFZONE_TOKEN_FILE`.
     #[staticmethod]
-    fn connect(py: Python<'_>, url: &str, timeout: f64) -> PyResult<Participant> {
+    #[pyo3(signature = (url, timeout, *, ca=None, cert=None, key=None, token=None, token_file=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn connect(
+        py: Python<'_>,
+        url: &str,
+        timeout: f64,
+        ca: Option<std::path::PathBuf>,
+        cert: Option<std::path::PathBuf>,
+        key: Option<std::path::PathBuf>,
+        token: Option<String>,
+        token_file: Option<std::path::PathBuf>,
+    ) -> PyResult<Participant> {
         let t = seconds(timeout, "timeout")?;
+        let opts = crate::connect_options(ca, cert, key, token, token_file)?;
         let url = url.to_string();
-        py.detach(move || Inner::connect(&url, t))
+        py.detach(move || Inner::connect_with(&url, t, opts))
             .map(Participant::new)
             .map_err(py_err)
     }
 
     /// Connects with the windows on zenoh: control over gRPC at `url`, the window exchange as
     /// zenoh puts to and from the server's `endpoint` (e.g. `tcp/127.0.0.1:7447`).
+    /// The same keyword arguments as `connect` (the token goes on every zenoh message too).
     #[staticmethod]
-    fn connect_zenoh(py: Python<'_>, url: &str, endpoint: &str, timeout: f64) -> PyResult<Participant> {
+    #[pyo3(signature = (url, endpoint, timeout, *, ca=None, cert=None, key=None, token=None, token_file=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn connect_zenoh(
+        py: Python<'_>,
+        url: &str,
+        endpoint: &str,
+        timeout: f64,
+        ca: Option<std::path::PathBuf>,
+        cert: Option<std::path::PathBuf>,
+        key: Option<std::path::PathBuf>,
+        token: Option<String>,
+        token_file: Option<std::path::PathBuf>,
+    ) -> PyResult<Participant> {
         let t = seconds(timeout, "timeout")?;
+        let opts = crate::connect_options(ca, cert, key, token, token_file)?;
         let (url, endpoint) = (url.to_string(), endpoint.to_string());
-        py.detach(move || Inner::connect_zenoh(&url, &endpoint, t))
+        py.detach(move || Inner::connect_zenoh_with(&url, &endpoint, t, opts))
             .map(Participant::new)
             .map_err(py_err)
     }

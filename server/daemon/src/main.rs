@@ -3,8 +3,17 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use surfzone_service::backends::BackendChoice;
-use surfzone_service::{CliError, analyse, bench, check, demo, dualsphysics, out, outln, remote, run, serve, waves};
+use surfzone_service::{CliError, analyse, bench, check, demo, dualsphysics, out, outln, remote, run, waves};
 use surfzone_validation as validate;
+
+mod network;
+
+fn target(c: &network::ClientArgs) -> Result<remote::Target, CliError> {
+    Ok(remote::Target {
+        url: c.server.clone(),
+        opts: c.options()?,
+    })
+}
 
 #[derive(Parser)]
 #[command(
@@ -17,44 +26,27 @@ struct Cli {
     command: Cmd,
 }
 
-const DEFAULT_SERVER: &str = "http://127.0.0.1:50051";
-
 #[derive(Subcommand)]
 enum Cmd {
     /// The long-running server: coupling sessions and jobs over gRPC (health and reflection on).
-    Serve {
-        /// gRPC address to listen on.
-        #[arg(long, default_value = "127.0.0.1:50051")]
-        grpc: std::net::SocketAddr,
-        /// Where jobs, their inputs and outputs, and session records are kept.
-        #[arg(long, default_value = "surfzone-data")]
-        data: PathBuf,
-        /// Jobs run at once.
-        #[arg(long, default_value_t = 1)]
-        max_jobs: usize,
-        /// Threads per simulation [default: all cores].
+    Serve(network::ServeArgs),
+    /// Tenants' tokens for `serve --tokens`.
+    Token {
+        #[command(subcommand)]
+        what: network::TokenCmd,
+    },
+    /// The server's health (exit 0 while it is SERVING): a container's probe.
+    Health {
+        #[command(flatten)]
+        conn: network::ClientArgs,
         #[arg(long)]
-        threads: Option<usize>,
-        /// zenoh endpoint to listen on (peer mode, multicast scouting off); "none" for no zenoh.
-        #[arg(long, default_value = "tcp/127.0.0.1:7447")]
-        zenoh_listen: String,
-        /// zenoh endpoint to connect to (repeatable).
-        #[arg(long)]
-        zenoh_connect: Vec<String>,
-        /// Seconds open requests and streams may go on after SIGTERM or Ctrl-C; running jobs
-        /// write a checkpoint within them and run on from it at the next start.
-        #[arg(long, default_value_t = 10.0)]
-        shutdown_grace: f64,
-        /// Minutes of wall-clock time between a running job's checkpoints; 0 for none but a
-        /// stop's.
-        #[arg(long, default_value_t = 10.0, value_name = "MINUTES")]
-        checkpoint_minutes: f64,
+        json: bool,
     },
     /// Submit a scene (with the data files it names) to a server as a job.
     Submit {
         scene: PathBuf,
-        #[arg(long, default_value = DEFAULT_SERVER)]
-        server: String,
+        #[command(flatten)]
+        conn: network::ClientArgs,
         /// Override TimeMax (s).
         #[arg(long)]
         tmax: Option<f64>,
@@ -68,24 +60,24 @@ enum Cmd {
     /// A job's state, or every job's.
     Status {
         job: Option<String>,
-        #[arg(long, default_value = DEFAULT_SERVER)]
-        server: String,
+        #[command(flatten)]
+        conn: network::ClientArgs,
         #[arg(long)]
         json: bool,
     },
     /// Follow a job's progress until it ends.
     Watch {
         job: String,
-        #[arg(long, default_value = DEFAULT_SERVER)]
-        server: String,
+        #[command(flatten)]
+        conn: network::ClientArgs,
         #[arg(long)]
         json: bool,
     },
     /// Fetch a finished job's output folder.
     Fetch {
         job: String,
-        #[arg(long, default_value = DEFAULT_SERVER)]
-        server: String,
+        #[command(flatten)]
+        conn: network::ClientArgs,
         /// Where to write it (as `surfzone run` would have).
         #[arg(long)]
         out: PathBuf,
@@ -93,8 +85,8 @@ enum Cmd {
     /// Cancel a queued or running job.
     Cancel {
         job: String,
-        #[arg(long, default_value = DEFAULT_SERVER)]
-        server: String,
+        #[command(flatten)]
+        conn: network::ClientArgs,
         #[arg(long)]
         json: bool,
     },
@@ -380,56 +372,20 @@ fn threads_or_all(t: Option<usize>) -> usize {
 
 fn dispatch(cmd: Cmd) -> Result<(), CliError> {
     match cmd {
-        Cmd::Serve {
-            grpc,
-            data,
-            max_jobs,
-            threads,
-            zenoh_listen,
-            zenoh_connect,
-            shutdown_grace,
-            checkpoint_minutes,
-        } => {
-            if !(shutdown_grace.is_finite() && (0.0..=3600.0).contains(&shutdown_grace)) {
-                return Err(CliError::BadInput(format!(
-                    "--shutdown-grace must be 0 to 3600 seconds, got {shutdown_grace}"
-                )));
-            }
-            if !(checkpoint_minutes.is_finite() && checkpoint_minutes >= 0.0) {
-                return Err(CliError::BadInput(format!(
-                    "--checkpoint-minutes must be 0 or more, got {checkpoint_minutes}"
-                )));
-            }
-            tracing_subscriber::fmt()
-                .with_ansi(false)
-                .with_writer(std::io::stderr)
-                .init();
-            serve::serve(serve::ServeOptions {
-                grpc,
-                data,
-                max_jobs,
-                threads: threads_or_all(threads),
-                zenoh_listen: if zenoh_listen == "none" {
-                    vec![]
-                } else {
-                    vec![zenoh_listen]
-                },
-                zenoh_connect,
-                shutdown_grace: std::time::Duration::from_secs_f64(shutdown_grace),
-                checkpoint_minutes: (checkpoint_minutes > 0.0).then_some(checkpoint_minutes),
-            })
-        }
+        Cmd::Serve(args) => network::serve(args),
+        Cmd::Token { what } => network::token(what),
+        Cmd::Health { conn, json } => remote::health(&target(&conn)?, json),
         Cmd::Submit {
             scene,
-            server,
+            conn,
             tmax,
             tout,
             json,
-        } => remote::submit(&server, &scene, tmax, tout, json),
-        Cmd::Status { job, server, json } => remote::status(&server, job.as_deref(), json),
-        Cmd::Watch { job, server, json } => remote::watch(&server, &job, json),
-        Cmd::Fetch { job, server, out } => remote::fetch(&server, &job, &out),
-        Cmd::Cancel { job, server, json } => remote::cancel(&server, &job, json),
+        } => remote::submit(&target(&conn)?, &scene, tmax, tout, json),
+        Cmd::Status { job, conn, json } => remote::status(&target(&conn)?, job.as_deref(), json),
+        Cmd::Watch { job, conn, json } => remote::watch(&target(&conn)?, &job, json),
+        Cmd::Fetch { job, conn, out } => remote::fetch(&target(&conn)?, &job, &out),
+        Cmd::Cancel { job, conn, json } => remote::cancel(&target(&conn)?, &job, json),
         Cmd::Demo {
             what:
                 DemoCmd::Coupled {

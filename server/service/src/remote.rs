@@ -1,5 +1,5 @@
-//! The command-line client of a running server: `surfzone submit|status|watch|fetch|cancel
-//! --server URL`.
+//! The command-line client of a running server: `surfzone submit|status|watch|fetch|cancel|health
+//! --server URL` (with `--ca`, `--token-file`, a client certificate: [`Target`]).
 
 use crate::error::{CliError, io_err};
 use std::cell::RefCell;
@@ -10,8 +10,31 @@ use surfzone_client::{JobsClient, proto};
 /// How long the client waits for any one answer.
 const TIMEOUT: Duration = Duration::from_secs(30);
 
-fn client(server: &str) -> Result<JobsClient, CliError> {
-    JobsClient::connect(server, TIMEOUT).map_err(|e| CliError::Other(e.to_string()))
+/// A server and how to reach it.
+#[derive(Debug, Clone)]
+pub struct Target {
+    pub url: String,
+    pub opts: surfzone_client::ConnectOptions,
+}
+
+fn client(server: &Target) -> Result<JobsClient, CliError> {
+    JobsClient::connect_with(&server.url, TIMEOUT, server.opts.clone()).map_err(|e| CliError::Other(e.to_string()))
+}
+
+/// `health`: the server's health service; exit 0 while it is SERVING (a container's probe).
+pub fn health(server: &Target, json: bool) -> Result<(), CliError> {
+    let status =
+        surfzone_client::health(&server.url, TIMEOUT, &server.opts).map_err(|e| CliError::Other(e.to_string()))?;
+    if json {
+        crate::outln!("{}", serde_json::json!({ "status": status }));
+    } else {
+        crate::outln!("{status}");
+    }
+    if status == "SERVING" {
+        Ok(())
+    } else {
+        Err(CliError::Other(format!("{}: {status}", server.url)))
+    }
 }
 
 fn remote(e: surfzone_client::Error) -> CliError {
@@ -76,7 +99,7 @@ fn line(j: &proto::Job) -> String {
 }
 
 /// `submit SCENE`: sends the scene and every data file it names (read beside it).
-pub fn submit(server: &str, scene: &Path, tmax: Option<f64>, tout: Option<f64>, json: bool) -> Result<(), CliError> {
+pub fn submit(server: &Target, scene: &Path, tmax: Option<f64>, tout: Option<f64>, json: bool) -> Result<(), CliError> {
     let text = std::fs::read_to_string(scene).map_err(|e| io_err(scene, e))?;
     let dir = scene.parent().map(Path::to_path_buf).unwrap_or_default();
     let files: RefCell<Vec<proto::DataFile>> = RefCell::new(Vec::new());
@@ -116,7 +139,7 @@ pub fn submit(server: &str, scene: &Path, tmax: Option<f64>, tout: Option<f64>, 
     Ok(())
 }
 
-pub fn status(server: &str, job: Option<&str>, json: bool) -> Result<(), CliError> {
+pub fn status(server: &Target, job: Option<&str>, json: bool) -> Result<(), CliError> {
     let c = client(server)?;
     match job {
         Some(id) => {
@@ -142,7 +165,7 @@ pub fn status(server: &str, job: Option<&str>, json: bool) -> Result<(), CliErro
 }
 
 /// `watch JOB`: progress lines until the job ends; exits non-zero unless it completed.
-pub fn watch(server: &str, job: &str, json: bool) -> Result<(), CliError> {
+pub fn watch(server: &Target, job: &str, json: bool) -> Result<(), CliError> {
     let c = client(server)?;
     let last = c
         .watch(job, |j| {
@@ -159,14 +182,14 @@ pub fn watch(server: &str, job: &str, json: bool) -> Result<(), CliError> {
     }
 }
 
-pub fn fetch(server: &str, job: &str, out: &Path) -> Result<(), CliError> {
+pub fn fetch(server: &Target, job: &str, out: &Path) -> Result<(), CliError> {
     std::fs::create_dir_all(out).map_err(|e| io_err(out, e))?;
     let (files, bytes) = client(server)?.fetch(job, out).map_err(remote)?;
     outln!("{files} files, {bytes} bytes written to {}", out.display());
     Ok(())
 }
 
-pub fn cancel(server: &str, job: &str, json: bool) -> Result<(), CliError> {
+pub fn cancel(server: &Target, job: &str, json: bool) -> Result<(), CliError> {
     let j = client(server)?.cancel(job).map_err(remote)?;
     if json {
         outln!("{}", job_json(&j));

@@ -53,9 +53,10 @@ struct Constants {
     masses: Vec<(String, f64)>,
 }
 
-pub fn read_case(text: &str, file: &str, files: super::inout_xml::DataFiles) -> Result<Scene> {
+pub fn read_case(text: &str, file: &str, files: super::inout_xml::DataFiles, max_nodes: usize) -> Result<Scene> {
     let repaired = super::lenient::repair(text);
     let ctx = Ctx::default();
+    ctx.max_nodes.set(max_nodes);
     for (line, col, w) in repaired.warnings {
         ctx.warn_at(line, col, w);
     }

@@ -90,22 +90,42 @@ pub struct BackendRequest {
     pub adapter: Option<String>,
 }
 
+/// The words of the reader's refusal of a lattice over its bound (`Scene::from_xml_bounded`),
+/// for a caller that answers it as a resource limit.
+pub const LATTICE_TOO_LARGE: &str = "lattice nodes, more than";
+
 impl Scene {
     /// Parses a case file's text; `file` names it in error messages. A scene that names a data
     /// file (an `<inout>` series in a CSV) needs [`Scene::from_xml_with_files`].
     pub fn from_xml(text: &str, file: &str) -> Result<Scene, SceneError> {
-        casedef::read_case(text, file, &|name: &str| {
-            Err(format!(
-                "this reader was given no data files; run the scene from its folder (surfzone run reads \
+        casedef::read_case(
+            text,
+            file,
+            &|name: &str| {
+                Err(format!(
+                    "this reader was given no data files; run the scene from its folder (surfzone run reads \
                  \"{name}\" beside the scene)"
-            ))
-        })
+                ))
+            },
+            0,
+        )
     }
 
     /// As [`Scene::from_xml`], with `files` reading the data files the scene names (relative to
     /// the scene; the caller decides where that is).
     pub fn from_xml_with_files(text: &str, file: &str, files: inout_xml::DataFiles) -> Result<Scene, SceneError> {
-        casedef::read_case(text, file, files)
+        casedef::read_case(text, file, files, 0)
+    }
+
+    /// As [`Scene::from_xml_with_files`], refusing (before allocating them) a clip box of more
+    /// than `max_nodes` lattice nodes: a server's bound on what one scene may make it allocate.
+    pub fn from_xml_bounded(
+        text: &str,
+        file: &str,
+        files: inout_xml::DataFiles,
+        max_nodes: usize,
+    ) -> Result<Scene, SceneError> {
+        casedef::read_case(text, file, files, max_nodes.max(1))
     }
 
     pub fn n_fluid(&self) -> usize {

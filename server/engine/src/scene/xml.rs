@@ -35,6 +35,8 @@ pub struct Ctx {
     errors: RefCell<Vec<SceneError>>,
     warnings: RefCell<Vec<String>>,
     values: typed_arena::Arena<String>,
+    /// The most lattice nodes a `<definition>` may ask for (0: the reader's own bound).
+    pub max_nodes: std::cell::Cell<usize>,
 }
 
 impl Ctx {

@@ -8,6 +8,9 @@
 //! stop is run on from its newest valid checkpoint (from the start where it has none), counted
 //! in `restarts`, with `resumed_from_s` the simulated time it went on from.
 
+use super::auth::{Tenant, tenant};
+use super::job_files::{folder_bytes, list_files, read_no_follow};
+use super::limits::Limits;
 use crate::checkpoint::{self, RestartFrom};
 use crate::run::{CheckpointOptions, RunControl, RunOptions, apply_overrides, run_scene};
 use serde::{Deserialize, Serialize};
@@ -45,6 +48,9 @@ pub struct JobRecord {
     pub tout: Option<f64>,
     /// The data files sent with the scene (under input/).
     pub files: Vec<String>,
+    /// The tenant that submitted it ("" on a server without tokens).
+    #[serde(default)]
+    pub tenant: String,
 }
 
 impl JobRecord {
@@ -112,11 +118,17 @@ pub struct Store {
     threads: usize,
     /// Wall-clock minutes between a running job's checkpoints (None: none but a stop's).
     checkpoint_minutes: Option<f64>,
+    limits: Limits,
 }
 
 impl Store {
     /// Opens `<data>/jobs`, lists the jobs there and queues the unfinished ones again.
-    pub fn open(data: &Path, threads: usize, checkpoint_minutes: Option<f64>) -> Result<Arc<Store>, String> {
+    pub fn open(
+        data: &Path,
+        threads: usize,
+        checkpoint_minutes: Option<f64>,
+        limits: Limits,
+    ) -> Result<Arc<Store>, String> {
         let root = data.join("jobs");
         std::fs::create_dir_all(&root).map_err(|e| format!("{}: {e}", root.display()))?;
         let mut records = Vec::new();
@@ -140,6 +152,7 @@ impl Store {
             counter: AtomicU64::new(0),
             threads,
             checkpoint_minutes,
+            limits,
         });
         for mut r in records {
             if r.state == "running" {
@@ -183,6 +196,14 @@ impl Store {
         jobs.iter().find(|e| e.record.id == id).map(|e| e.record.clone())
     }
 
+    /// Job `id` if `who` may see it; another tenant's job is `NOT_FOUND`, as a job that does
+    /// not exist (ids are not disclosed).
+    fn get_for(&self, id: &str, who: &Tenant) -> Result<JobRecord, Status> {
+        self.get(id)
+            .filter(|r| who.sees(&r.tenant))
+            .ok_or_else(|| Status::not_found(format!("id: no job {id:?}")))
+    }
+
     fn update(&self, id: &str, persist: bool, f: impl FnOnce(&mut JobRecord)) -> Option<JobRecord> {
         let mut jobs = self.jobs.lock().ok()?;
         let e = jobs.iter_mut().find(|e| e.record.id == id)?;
@@ -197,25 +218,22 @@ impl Store {
 
     /// Stores a submitted scene and its files, then queues it. Nothing is acknowledged before
     /// it is on disk.
-    pub fn submit(&self, req: pb::SubmitRequest) -> Result<JobRecord, Status> {
+    pub fn submit(&self, req: pb::SubmitRequest, who: &Tenant) -> Result<JobRecord, Status> {
         let name = Path::new(&req.scene_name)
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
-            .filter(|n| !n.is_empty())
+            .filter(|n| !n.is_empty() && super::limits::check_file_name(n).is_ok())
             .unwrap_or_else(|| "scene.xml".into());
-        let scene = parse(&name, &req.scene_xml, &req.files)
-            .map_err(|e| Status::invalid_argument(format!("scene_xml: {e}")))?;
+        self.limits.check_inputs(&req.scene_xml, &req.files)?;
+        if let Some(i) = req.files.iter().position(|f| f.name == name) {
+            return Err(Status::invalid_argument(format!(
+                "files[{i}].name: {name:?} is the scene's own name"
+            )));
+        }
+        let scene = parse_bounded(&name, &req.scene_xml, &req.files, self.limits.lattice_nodes())
+            .map_err(|e| self.limits.read_error(e))?;
         if let Some(why) = crate::coupled_zones::refusal(&scene, "a job") {
             return Err(Status::invalid_argument(format!("scene_xml: {why}")));
-        }
-        for (i, f) in req.files.iter().enumerate() {
-            let p = Path::new(&f.name);
-            if f.name.is_empty() || p.components().count() != 1 || p.file_name().is_none() || f.name == name {
-                return Err(Status::invalid_argument(format!(
-                    "files[{i}].name: {:?} must be a plain file name, other than the scene's",
-                    f.name
-                )));
-            }
         }
         let over = |v: f64, what: &str| -> Result<Option<f64>, Status> {
             match v {
@@ -227,6 +245,16 @@ impl Store {
             }
         };
         let (tmax, tout) = (over(req.tmax, "tmax")?, over(req.tout, "tout")?);
+        self.limits.check_particles(&scene)?;
+        self.limits.check_time(tmax.unwrap_or(scene.params.time_max))?;
+        {
+            let jobs = self.jobs.lock().map_err(|_| Status::internal("jobs poisoned"))?;
+            let queued = jobs
+                .iter()
+                .filter(|e| e.record.tenant == who.name && matches!(e.record.state.as_str(), "queued" | "running"))
+                .count();
+            self.limits.check_queue(&who.name, queued)?;
+        }
         let n = self.counter.fetch_add(1, Ordering::Relaxed);
         let id = format!("j{}-{n}", super::unix_ms());
         let input = self.dir(&id).join("input");
@@ -252,6 +280,7 @@ impl Store {
             tmax,
             tout,
             files: req.files.iter().map(|f| f.name.clone()).collect(),
+            tenant: who.name.clone(),
         };
         self.save(&r).map_err(Status::internal)?;
         self.jobs
@@ -267,16 +296,16 @@ impl Store {
             .map_err(|_| Status::internal("queue poisoned"))?
             .push_back(id);
         self.wake.notify_one();
-        tracing::info!(job = %r.id, scene = %r.scene_name, "job submitted");
+        tracing::info!(job = %r.id, scene = %r.scene_name, tenant = %r.tenant, "job submitted");
         Ok(r)
     }
 
-    pub fn cancel(&self, id: &str) -> Result<JobRecord, Status> {
+    pub fn cancel(&self, id: &str, who: &Tenant) -> Result<JobRecord, Status> {
         let flag = {
             let jobs = self.jobs.lock().map_err(|_| Status::internal("jobs poisoned"))?;
             let e = jobs
                 .iter()
-                .find(|e| e.record.id == id)
+                .find(|e| e.record.id == id && who.sees(&e.record.tenant))
                 .ok_or_else(|| Status::not_found(format!("id: no job {id:?}")))?;
             e.cancel.clone()
         };
@@ -405,15 +434,18 @@ impl Store {
         if let Some((path, t)) = &resume {
             tracing::info!(job = %id, checkpoint = %path.display(), time = t, "job runs on from its checkpoint");
         }
+        // Set (to the bytes found) when the output folder outgrows `--max-job-disk-bytes`.
+        let disk_over = Arc::new(AtomicU64::new(0));
         let result = (|| -> Result<String, String> {
-            let text = std::fs::read_to_string(input.join(&r.scene_name)).map_err(|e| e.to_string())?;
+            let text = String::from_utf8(read_no_follow(&input.join(&r.scene_name)).map_err(|e| e.to_string())?)
+                .map_err(|_| format!("{}: not UTF-8", r.scene_name))?;
             let files: Vec<pb::DataFile> = r
                 .files
                 .iter()
                 .map(|n| {
                     Ok(pb::DataFile {
                         name: n.clone(),
-                        content: std::fs::read(input.join(n)).map_err(|e| format!("{n}: {e}"))?,
+                        content: read_no_follow(&input.join(n)).map_err(|e| format!("{n}: {e}"))?,
                     })
                 })
                 .collect::<Result<_, String>>()?;
@@ -422,7 +454,10 @@ impl Store {
             let last_save = Mutex::new(std::time::Instant::now());
             let store = self.clone();
             let pid = id.clone();
-            // Progress goes to the record in memory; to job.json at most every 2 s.
+            let (disk_flag, disk_cancel, disk_out) = (disk_over.clone(), cancel.clone(), out.clone());
+            let disk_limit = self.limits.job_disk_bytes;
+            // Progress goes to the record in memory; to job.json at most every 2 s, when the
+            // output folder's size is checked too.
             let progress = move |t: f64, steps: u64| {
                 let save = last_save
                     .lock()
@@ -438,6 +473,13 @@ impl Store {
                     r.time_s = t;
                     r.steps = steps;
                 });
+                if save {
+                    let used = folder_bytes(&disk_out);
+                    if used > disk_limit {
+                        disk_flag.store(used, Ordering::Relaxed);
+                        disk_cancel.store(true, Ordering::Relaxed);
+                    }
+                }
             };
             let opts = RunOptions {
                 scene: input.join(&r.scene_name),
@@ -461,7 +503,14 @@ impl Store {
             let s = run_scene(&scene, &out, &opts).map_err(|e| e.to_string())?;
             Ok(s.status)
         })();
+        let disk = disk_over.load(Ordering::Relaxed);
+        let result = if disk > 0 {
+            Err(self.limits.disk_error(disk))
+        } else {
+            result
+        };
         let state = match &result {
+            _ if disk > 0 => "failed",
             Ok(s) if s == "cancelled" => "cancelled",
             Ok(s) if s == "suspended" => "queued",
             Ok(_) => "completed",
@@ -494,8 +543,14 @@ fn parse(name: &str, text: &str, files: &[pb::DataFile]) -> Result<Scene, String
     Scene::from_xml_with_files(text, name, &super::coupling::file_resolver(files)).map_err(|e| e.to_string())
 }
 
+fn parse_bounded(name: &str, text: &str, files: &[pb::DataFile], nodes: usize) -> Result<Scene, String> {
+    Scene::from_xml_bounded(text, name, &super::coupling::file_resolver(files), nodes).map_err(|e| e.to_string())
+}
+
 pub struct JobsService {
     pub store: Arc<Store>,
+    /// Set while the server stops: no new job.
+    pub draining: Arc<AtomicBool>,
 }
 
 type JobStream = Pin<Box<dyn Stream<Item = Result<pb::Job, Status>> + Send>>;
@@ -504,54 +559,47 @@ type ChunkStream = Pin<Box<dyn Stream<Item = Result<pb::FileChunk, Status>> + Se
 /// Chunks of 1 MiB by default: well under gRPC's default 4 MiB message limit.
 const CHUNK: usize = 1 << 20;
 
-fn list_files(root: &Path, dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
-    let mut entries: Vec<_> = std::fs::read_dir(dir)?.flatten().collect();
-    entries.sort_by_key(|e| e.path());
-    for e in entries {
-        let p = e.path();
-        if p.is_dir() {
-            list_files(root, &p, out)?;
-        } else if p.is_file() {
-            out.push(p.strip_prefix(root).map(Path::to_path_buf).unwrap_or(p));
-        }
-    }
-    Ok(())
-}
-
 #[tonic::async_trait]
 impl Jobs for JobsService {
     async fn submit(&self, req: Request<pb::SubmitRequest>) -> Result<Response<pb::JobRef>, Status> {
         let store = self.store.clone();
+        let who = tenant(&req)?;
+        if self.draining.load(Ordering::SeqCst) {
+            return Err(Status::unavailable(
+                "the server is stopping: submit the job again when it is back",
+            ));
+        }
         let req = req.into_inner();
-        let r = tokio::task::spawn_blocking(move || store.submit(req))
+        let r = tokio::task::spawn_blocking(move || store.submit(req, &who))
             .await
             .map_err(|e| Status::internal(e.to_string()))??;
         Ok(Response::new(pb::JobRef { id: r.id }))
     }
 
-    async fn list(&self, _req: Request<pb::ListRequest>) -> Result<Response<pb::JobList>, Status> {
+    async fn list(&self, req: Request<pb::ListRequest>) -> Result<Response<pb::JobList>, Status> {
+        let who = tenant(&req)?;
         let jobs = self.store.jobs.lock().map_err(|_| Status::internal("jobs poisoned"))?;
         Ok(Response::new(pb::JobList {
-            jobs: jobs.iter().map(|e| e.record.to_proto()).collect(),
+            jobs: jobs
+                .iter()
+                .filter(|e| who.sees(&e.record.tenant))
+                .map(|e| e.record.to_proto())
+                .collect(),
         }))
     }
 
     async fn status(&self, req: Request<pb::JobRef>) -> Result<Response<pb::Job>, Status> {
+        let who = tenant(&req)?;
         let id = req.into_inner().id;
-        self.store
-            .get(&id)
-            .map(|r| Response::new(r.to_proto()))
-            .ok_or_else(|| Status::not_found(format!("id: no job {id:?}")))
+        Ok(Response::new(self.store.get_for(&id, &who)?.to_proto()))
     }
 
     type WatchStream = JobStream;
 
     async fn watch(&self, req: Request<pb::JobRef>) -> Result<Response<JobStream>, Status> {
+        let who = tenant(&req)?;
         let id = req.into_inner().id;
-        let first = self
-            .store
-            .get(&id)
-            .ok_or_else(|| Status::not_found(format!("id: no job {id:?}")))?;
+        let first = self.store.get_for(&id, &who)?;
         let store = self.store.clone();
         let (tx, rx) = tokio::sync::mpsc::channel(8);
         tokio::spawn(async move {
@@ -578,13 +626,15 @@ impl Jobs for JobsService {
     }
 
     async fn cancel(&self, req: Request<pb::JobRef>) -> Result<Response<pb::Job>, Status> {
+        let who = tenant(&req)?;
         let id = req.into_inner().id;
-        Ok(Response::new(self.store.cancel(&id)?.to_proto()))
+        Ok(Response::new(self.store.cancel(&id, &who)?.to_proto()))
     }
 
     type FetchStream = ChunkStream;
 
     async fn fetch(&self, req: Request<pb::FetchRequest>) -> Result<Response<ChunkStream>, Status> {
+        let who = tenant(&req)?;
         let req = req.into_inner();
         let id = req.id;
         let chunk = match req.chunk_bytes as usize {
@@ -592,10 +642,7 @@ impl Jobs for JobsService {
             n if n <= 4 * CHUNK => n,
             n => return Err(Status::invalid_argument(format!("chunk_bytes: {n} is over 4 MiB"))),
         };
-        let r = self
-            .store
-            .get(&id)
-            .ok_or_else(|| Status::not_found(format!("id: no job {id:?}")))?;
+        let r = self.store.get_for(&id, &who)?;
         if !r.terminal() {
             return Err(Status::failed_precondition(format!(
                 "job {id} is {}: fetch it when it has ended",
@@ -611,7 +658,7 @@ impl Jobs for JobsService {
         tokio::task::spawn_blocking(move || {
             for rel in files {
                 let path = out.join(&rel);
-                let data = match std::fs::read(&path) {
+                let data = match read_no_follow(&path) {
                     Ok(d) => d,
                     Err(e) => {
                         let _ = tx.blocking_send(Err(Status::internal(format!("{}: {e}", path.display()))));

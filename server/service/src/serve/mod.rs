@@ -1,10 +1,15 @@
 //! `surfzone serve`: the long-running server. gRPC (tonic) carries the coupling service, the
 //! jobs service, health and reflection. Simulations run on worker threads (one per coupling
 //! session, `--max-jobs` for jobs) and take requests as commands between steps: network tasks
-//! never touch particle arrays.
+//! never touch particle arrays. Every coupling and jobs call passes the token gate (`auth`) and
+//! the limits (`limits`); TLS and the exposure rule are `exposure`'s; see docs/security.md.
 
+pub mod auth;
 pub mod coupling;
+pub mod exposure;
+pub mod job_files;
 pub mod jobs;
+pub mod limits;
 pub mod session;
 pub mod zenoh_bridge;
 
@@ -30,6 +35,13 @@ pub struct ServeOptions {
     pub shutdown_grace: std::time::Duration,
     /// Wall-clock minutes between a running job's checkpoints (None: only at a stop).
     pub checkpoint_minutes: Option<f64>,
+    /// TLS on gRPC (None: plain HTTP/2).
+    pub tls: Option<exposure::TlsFiles>,
+    /// The tenants' tokens file (None: every call is the anonymous tenant).
+    pub tokens: Option<PathBuf>,
+    /// Serve a non-loopback address without TLS and tokens, and zenoh off the loopback.
+    pub insecure: bool,
+    pub limits: limits::Limits,
 }
 
 impl ServeOptions {
@@ -44,6 +56,10 @@ impl ServeOptions {
             zenoh_connect: vec![],
             shutdown_grace: std::time::Duration::from_secs(2),
             checkpoint_minutes: Some(10.0),
+            tls: None,
+            tokens: None,
+            insecure: false,
+            limits: limits::Limits::default(),
         })
     }
 
@@ -73,13 +89,20 @@ pub struct ServerHandle {
     pub addr: SocketAddr,
     /// The zenoh endpoint it listens on, if any.
     pub zenoh: Option<String>,
+    tls: bool,
     stop: Option<tokio::sync::oneshot::Sender<()>>,
     thread: Option<std::thread::JoinHandle<Result<(), String>>>,
 }
 
 impl ServerHandle {
+    /// `https://localhost:PORT` when the server has TLS (a certificate names the host, not
+    /// the address), `http://127.0.0.1:PORT` otherwise.
     pub fn url(&self) -> String {
-        format!("http://{}", self.addr)
+        if self.tls {
+            format!("https://localhost:{}", self.addr.port())
+        } else {
+            format!("http://{}", self.addr)
+        }
     }
 
     /// Stops accepting requests and waits for the server's tasks to end.
@@ -114,20 +137,34 @@ async fn serve_on(
     if let Some(tx) = ready {
         let _ = tx.send(r.as_ref().map(|_| ()).map_err(String::clone));
     }
-    let (store, zenoh, _token) = r?;
-    serve_ready(listener, opts, stop, store, zenoh).await
+    let (store, zenoh, _token, auth) = r?;
+    serve_ready(listener, opts, stop, store, zenoh, auth).await
 }
 
 type Setup = (
     Arc<jobs::Store>,
     Option<zenoh::Session>,
     Option<zenoh::liveliness::LivelinessToken>,
+    Arc<auth::Auth>,
 );
 
-/// The job store (its workers started) and the zenoh session with the server's liveliness
-/// token.
+/// The exposure rule and the tokens, the job store (its workers started) and the zenoh session
+/// with the server's liveliness token.
 async fn setup(opts: &ServeOptions) -> Result<Setup, String> {
-    let store = jobs::Store::open(&opts.data, opts.threads, opts.checkpoint_minutes)?;
+    let zenoh_all: Vec<String> = opts.zenoh_listen.iter().chain(&opts.zenoh_connect).cloned().collect();
+    exposure::check(
+        opts.grpc,
+        opts.tls.is_some(),
+        opts.tokens.is_some(),
+        &zenoh_all,
+        opts.insecure,
+    )?;
+    let auth = match &opts.tokens {
+        Some(p) => auth::Auth::from_file(p)?,
+        None => auth::Auth::open_door(),
+    };
+    reload_on_sighup(auth.clone());
+    let store = jobs::Store::open(&opts.data, opts.threads, opts.checkpoint_minutes, opts.limits.clone())?;
     store.start_workers(opts.max_jobs);
     let zenoh = if opts.zenoh_listen.is_empty() && opts.zenoh_connect.is_empty() {
         None
@@ -144,7 +181,7 @@ async fn setup(opts: &ServeOptions) -> Result<Setup, String> {
         ),
         None => None,
     };
-    Ok((store, zenoh, token))
+    Ok((store, zenoh, token, auth))
 }
 
 async fn serve_ready(
@@ -153,11 +190,24 @@ async fn serve_ready(
     stop: impl std::future::Future<Output = ()> + Send + 'static,
     store: Arc<jobs::Store>,
     zenoh: Option<zenoh::Session>,
+    auth: Arc<auth::Auth>,
 ) -> Result<(), String> {
+    use tonic::service::interceptor::InterceptedService;
     let grace = opts.shutdown_grace;
-    let coupling = coupling::CouplingService::new(opts.data.clone(), opts.threads, zenoh);
+    // Set at a stop: new jobs and sessions are refused UNAVAILABLE from then on.
+    let draining = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let coupling = coupling::CouplingService::new(
+        opts.data.clone(),
+        opts.threads,
+        zenoh,
+        auth.clone(),
+        opts.limits.clone(),
+        draining.clone(),
+    );
+    let sessions = coupling.sessions();
     let jobs = jobs::JobsService {
         store: Arc::clone(&store),
+        draining: draining.clone(),
     };
     let (reporter, health) = tonic_health::server::health_reporter();
     reporter
@@ -172,34 +222,58 @@ async fn serve_ready(
         .build_v1()
         .map_err(|e| format!("reflection: {e}"))?;
     tracing::info!(addr = %listener.local_addr().map(|a| a.to_string()).unwrap_or_default(), data = %opts.data.display(), "serving gRPC");
-    // The stop, passed on to tonic, and the grace after it: a client that keeps a stream open
-    // (a peer between windows, a watch) does not hold the server up past it.
-    // Running jobs are told at the stop to write a checkpoint and stop; they get the grace too.
+    // A stop drains first, the server still answering: health says NOT_SERVING, new jobs and
+    // sessions are refused, running jobs write a checkpoint (within the grace) and are queued
+    // to run on at the next start, open sessions are closed (their records written). Then
+    // tonic stops; a client that keeps a stream open (a watch) gets the grace again, no more.
     let (stopped_tx, stopped_rx) = tokio::sync::oneshot::channel::<()>();
-    let (suspended_tx, suspended_rx) = tokio::sync::oneshot::channel::<()>();
     let suspending = Arc::clone(&store);
+    let health_reporter = reporter.clone();
     let stop = async move {
         stop.await;
+        health_reporter
+            .set_not_serving::<pb::coupling_server::CouplingServer<coupling::CouplingService>>()
+            .await;
+        health_reporter
+            .set_not_serving::<pb::jobs_server::JobsServer<jobs::JobsService>>()
+            .await;
+        health_reporter
+            .set_service_status("", tonic_health::ServingStatus::NotServing)
+            .await;
+        draining.store(true, std::sync::atomic::Ordering::SeqCst);
+        tracing::info!("stopping: health NOT_SERVING, no new work taken");
+        let _ = tokio::task::spawn_blocking(move || suspending.suspend_running(grace)).await;
+        coupling::close_all(&sessions).await;
         let _ = stopped_tx.send(());
-        // Detached: the handle is not awaited (`suspended_rx` says when it is done).
-        drop(tokio::task::spawn_blocking(move || {
-            suspending.suspend_running(grace);
-            let _ = suspended_tx.send(());
-        }));
     };
-    let server = tonic::transport::Server::builder()
+    let mut builder = tonic::transport::Server::builder()
         .tcp_nodelay(true)
+        .layer(tower::util::MapResponseLayer::new(limits::name_message_limit));
+    if let Some(t) = &opts.tls {
+        builder = builder
+            .tls_config(t.server_config()?)
+            .map_err(|e| format!("TLS: {e}"))?;
+    }
+    let gate = auth::Gate(auth);
+    let max_message = opts.limits.message_bytes;
+    // Health stays open (a container's probe has no token); reflection describes only the
+    // public protocol.
+    let server = builder
         .add_service(health)
         .add_service(reflection)
-        .add_service(pb::coupling_server::CouplingServer::new(coupling).max_decoding_message_size(64 << 20))
-        .add_service(
+        .add_service(InterceptedService::new(
+            pb::coupling_server::CouplingServer::new(coupling).max_decoding_message_size(max_message),
+            gate.clone(),
+        ))
+        .add_service(InterceptedService::new(
             pb::jobs_server::JobsServer::new(jobs)
-                .max_decoding_message_size(256 << 20)
+                .max_decoding_message_size(max_message)
                 // A job's outputs (VTU, CSV: text and f32 arrays) compress 3–10×; tonic
                 // compresses only for clients that ask for it.
                 .send_compressed(tonic::codec::CompressionEncoding::Gzip)
                 .accept_compressed(tonic::codec::CompressionEncoding::Gzip),
-        )
+            gate,
+        ))
         .serve_with_incoming_shutdown(tokio_stream::wrappers::TcpListenerStream::new(listener), stop);
     let served = tokio::select! {
         r = server => r.map_err(|e| format!("gRPC server: {e}")),
@@ -214,8 +288,6 @@ async fn serve_ready(
             Ok(())
         }
     };
-    // After a stop, the jobs' checkpoints (at most the grace); at once otherwise.
-    let _ = suspended_rx.await;
     served
 }
 
@@ -230,6 +302,7 @@ fn runtime() -> Result<tokio::runtime::Runtime, String> {
 /// Starts a server on its own threads and returns once it listens.
 pub fn start(opts: ServeOptions) -> Result<ServerHandle, String> {
     let zenoh = opts.zenoh_endpoint().map(str::to_string);
+    let tls = opts.tls.is_some();
     let std_listener = std::net::TcpListener::bind(opts.grpc).map_err(|e| format!("--grpc {}: {e}", opts.grpc))?;
     std_listener.set_nonblocking(true).map_err(|e| e.to_string())?;
     let addr = std_listener.local_addr().map_err(|e| e.to_string())?;
@@ -261,9 +334,31 @@ pub fn start(opts: ServeOptions) -> Result<ServerHandle, String> {
     Ok(ServerHandle {
         addr,
         zenoh,
+        tls,
         stop: Some(stop_tx),
         thread: Some(thread),
     })
+}
+
+/// Reads the tokens file again on each SIGHUP ([`auth::Auth::reload`]; a file that no longer
+/// reads leaves the table in force).
+fn reload_on_sighup(auth: Arc<auth::Auth>) {
+    #[cfg(unix)]
+    if auth.enabled() {
+        let Ok(mut hup) = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::hangup()) else {
+            return tracing::warn!("SIGHUP cannot be caught here: the tokens file is read only at the start");
+        };
+        tokio::spawn(async move {
+            while hup.recv().await.is_some() {
+                match auth.reload() {
+                    Ok(n) => tracing::info!(tenants = n, "SIGHUP: the tokens file read again"),
+                    Err(e) => tracing::error!("SIGHUP: {e}; the tokens read before stay in force"),
+                }
+            }
+        });
+    }
+    #[cfg(not(unix))]
+    let _ = auth;
 }
 
 /// `surfzone serve`: runs until Ctrl-C or SIGTERM.
@@ -275,11 +370,16 @@ pub fn serve(opts: ServeOptions) -> Result<(), CliError> {
             .await
             .map_err(|e| CliError::BadInput(format!("--grpc {}: {e}", opts.grpc)))?;
         eprintln!(
-            "surfzone serve: gRPC on {}, zenoh on {:?} (connecting to {:?}), data in {}",
+            "surfzone serve: gRPC{} on {}, zenoh on {:?} (connecting to {:?}), data in {}, {}",
+            if opts.tls.is_some() { " (TLS)" } else { "" },
             opts.grpc,
             opts.zenoh_listen,
             opts.zenoh_connect,
-            opts.data.display()
+            opts.data.display(),
+            match &opts.tokens {
+                Some(p) => format!("tokens from {}", p.display()),
+                None => "no tokens".into(),
+            }
         );
         serve_on(
             listener,

@@ -292,6 +292,17 @@ pub fn answer_dead(c: Command, state: &Mutex<pb::SessionState>) {
     }
 }
 
+/// True for the states a session does not leave.
+pub(crate) fn terminal(s: &pb::SessionState) -> bool {
+    [
+        pb::SessionStatus::Failed,
+        pb::SessionStatus::Closed,
+        pb::SessionStatus::Finished,
+    ]
+    .iter()
+    .any(|x| *x as i32 == s.status)
+}
+
 pub fn describe_state(s: &pb::SessionState) -> String {
     let name = pb::SessionStatus::try_from(s.status)
         .map(|x| x.as_str_name().trim_start_matches("SESSION_STATUS_").to_lowercase())

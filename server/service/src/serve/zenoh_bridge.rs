@@ -1,10 +1,15 @@
 //! The zenoh data plane: each coupling session's windows, gauges and state on key expressions,
 //! the same protobuf messages as over gRPC (see `coupling.proto`, `WindowReply`). Peer mode
 //! with explicit endpoints and multicast scouting off; the control plane (open, handshake,
-//! close) stays on gRPC.
+//! close) stays on gRPC. Every message to the server carries the tenant's token as its zenoh
+//! attachment (as gRPC calls carry `authorization`); one without a known token is refused,
+//! and a token of another tenant than the session's is answered as for no session.
 
+use super::auth::{Auth, Tenant};
 use super::coupling::{Sessions, ask_window, session_state};
+use super::session::terminal;
 use prost::Message;
+use std::sync::Arc;
 use std::time::Duration;
 use surfzone_proto::v1 as pb;
 
@@ -36,40 +41,47 @@ pub fn key(session: &str, what: &str) -> String {
     format!("surfzone/{session}/{what}")
 }
 
-fn terminal(s: &pb::SessionState) -> bool {
-    [
-        pb::SessionStatus::Failed,
-        pb::SessionStatus::Closed,
-        pb::SessionStatus::Finished,
-    ]
-    .iter()
-    .any(|x| *x as i32 == s.status)
-}
-
 /// Serves session `id` on zenoh until it ends.
-pub(crate) fn spawn_session(z: zenoh::Session, sessions: Sessions, id: String) {
+pub(crate) fn spawn_session(z: zenoh::Session, sessions: Sessions, id: String, auth: Arc<Auth>) {
     tokio::spawn(async move {
-        if let Err(e) = serve_session(&z, &sessions, &id).await {
+        if let Err(e) = serve_session(&z, &sessions, &id, &auth).await {
             tracing::warn!(session = %id, "zenoh bridge: {e}");
         }
     });
 }
 
-async fn serve_session(z: &zenoh::Session, sessions: &Sessions, id: &str) -> Result<(), String> {
+/// The tenant of a zenoh message, from its attachment (the token, as UTF-8).
+fn tenant_of(auth: &Auth, attachment: Option<&zenoh::bytes::ZBytes>) -> Option<Tenant> {
+    let token = attachment.and_then(|a| String::from_utf8(a.to_bytes().to_vec()).ok());
+    auth.tenant_of(token.as_deref())
+}
+
+async fn serve_session(z: &zenoh::Session, sessions: &Sessions, id: &str, auth: &Auth) -> Result<(), String> {
     let err = |e: zenoh::Error| e.to_string();
     let sub = z.declare_subscriber(key(id, "window/in")).await.map_err(err)?;
     let queryable = z.declare_queryable(key(id, "state")).await.map_err(err)?;
     // Windows run one after another, in the order they arrive, on their own task, so that
     // state queries are answered while SPH runs.
-    let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<Vec<u8>>();
+    let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<(Vec<u8>, Option<Tenant>)>();
     let (zw, sw, idw) = (z.clone(), sessions.clone(), id.to_string());
     let windows = tokio::spawn(async move {
         let publisher = match zw.declare_publisher(key(&idw, "window/out")).await {
             Ok(p) => p,
             Err(e) => return tracing::warn!(session = %idw, "zenoh publisher: {e}"),
         };
-        while let Some(bytes) = rx.recv().await {
-            let result = match pb::WindowInput::decode(bytes.as_slice()) {
+        while let Some((bytes, who)) = rx.recv().await {
+            let decoded = pb::WindowInput::decode(bytes.as_slice());
+            let result = match decoded {
+                _ if who.is_none() => {
+                    tracing::warn!(session = %idw, "zenoh window refused: UNAUTHENTICATED");
+                    let (window, attempt) = decoded.as_ref().map_or((0, 0), |w| (w.window, w.attempt));
+                    pb::window_reply::Result::Refusal(pb::Refusal {
+                        window,
+                        attempt,
+                        code: "Unauthenticated".into(),
+                        message: "the window's attachment holds no token this server knows".into(),
+                    })
+                }
                 Err(e) => pb::window_reply::Result::Refusal(pb::Refusal {
                     window: 0,
                     attempt: 0,
@@ -79,7 +91,8 @@ async fn serve_session(z: &zenoh::Session, sessions: &Sessions, id: &str) -> Res
                 Ok(mut w) => {
                     w.session = idw.clone();
                     let (window, attempt) = (w.window, w.attempt);
-                    match ask_window(&sw, &idw, w).await {
+                    let who = who.clone().unwrap_or_else(Tenant::anonymous);
+                    match ask_window(&sw, &idw, &who, w).await {
                         Ok(out) => {
                             for g in &out.gauges {
                                 let _ = zw.put(key(&idw, &format!("gauge/{}", g.name)), g.encode_to_vec()).await;
@@ -106,18 +119,20 @@ async fn serve_session(z: &zenoh::Session, sessions: &Sessions, id: &str) -> Res
         tokio::select! {
             s = sub.recv_async() => {
                 let Ok(sample) = s else { break };
-                if tx.send(sample.payload().to_bytes().to_vec()).is_err() {
+                let who = tenant_of(auth, sample.attachment());
+                if tx.send((sample.payload().to_bytes().to_vec(), who)).is_err() {
                     break;
                 }
             }
             q = queryable.recv_async() => {
                 let Ok(query) = q else { break };
-                if let Some(st) = session_state(sessions, id) {
+                let who = tenant_of(auth, query.attachment());
+                if let Some(st) = who.and_then(|w| session_state(sessions, id, &w)) {
                     let _ = query.reply(key(id, "state"), st.encode_to_vec()).await;
                 }
             }
             _ = tick.tick() => {
-                if session_state(sessions, id).is_none_or(|s| terminal(&s)) {
+                if session_state(sessions, id, &Tenant::anonymous()).is_none_or(|s| terminal(&s)) {
                     break;
                 }
             }

@@ -115,8 +115,15 @@ pub(super) fn read_geometry(
         }
     }
     el.ctx.vars.borrow_mut().lattice = Some((pmin.to_array(), dp));
-    let mut lattice = Lattice::new(dp, pmin, pmax, MAX_LATTICE_NODES).map_err(|n| {
-        def.err(format!("the clip box [pointmin, pointmax] at dp = {dp} has {n} lattice nodes, more than {MAX_LATTICE_NODES}: check dp and the box"))
+    let max = match el.ctx.max_nodes.get() {
+        0 => MAX_LATTICE_NODES,
+        n => n.min(MAX_LATTICE_NODES),
+    };
+    let mut lattice = Lattice::new(dp, pmin, pmax, max).map_err(|n| {
+        def.err(format!(
+            "the clip box [pointmin, pointmax] at dp = {dp} has {n} {} {max}: check dp and the box",
+            crate::scene::LATTICE_TOO_LARGE
+        ))
     })?;
     let cmds = el.req_child("commands")?;
     cmds.check_attrs(&[])?;
