@@ -597,3 +597,51 @@ fn health_says_not_serving_while_a_stop_drains() {
     let rec = std::fs::read_to_string(dir.join("server").join("jobs").join(&id).join("job.json")).expect("record");
     assert!(rec.contains("\"queued\""), "{rec}");
 }
+
+#[test]
+fn zenoh_windows_carry_the_token() {
+    let dir = surfzone_tests::scratch("security-zenoh");
+    let t = tenants(&dir);
+    let srv = {
+        let mut o = ServeOptions::loopback(dir.join("server"), 1).expect("options");
+        o.tokens = Some(t.file.clone());
+        start(o).expect("server starts")
+    };
+    let endpoint = srv.zenoh.clone().expect("a zenoh endpoint");
+    let mut mine =
+        Participant::connect_zenoh_with(&srv.url(), &endpoint, T, opts_for(Some(&t.lab))).expect("lab over zenoh");
+    let opened = mine.open_session(&coupled_box(), vec![], "zenoh", T).expect("open");
+    let mut c = opened.constants.expect("constants");
+    c.frame = Some(proto::Frame {
+        x_offset: 0.0,
+        datum: proto::VerticalDatum::Swl as i32,
+    });
+    mine.handshake(proto::HandshakeRequest {
+        constants: Some(c),
+        tick_seconds: 1e-6,
+        window_ticks: 20_000,
+        end_tick: 1_000_000,
+        ..Default::default()
+    })
+    .expect("handshake");
+    // A window put with an unknown token, and with another tenant's: not run, not answered
+    // (an answer would reach the session's own peer); their gRPC calls say why.
+    let short = Duration::from_secs(2);
+    for (tok, want) in [
+        ("szt_unknown", Code::Unauthenticated),
+        (t.other.as_str(), Code::NotFound),
+    ] {
+        let mut p = Participant::connect_zenoh_with(&srv.url(), &endpoint, short, opts_for(Some(tok))).expect("peer");
+        p.attach(&opened.session);
+        let w = proto::WindowInput {
+            window: 0,
+            ..Default::default()
+        };
+        let r = p.send_window(w);
+        assert!(matches!(r, Err(Error::Timeout { .. })), "{tok}: {r:?}");
+        assert_eq!(code(p.state()).0, want, "{tok}");
+    }
+    mine.write_zone(0, zero_samples(&mine));
+    let out = mine.advance().expect("the owner's window over zenoh");
+    assert_eq!(out.window, 0);
+}

@@ -198,3 +198,10 @@ fn rz_current_holds_the_current() {
 fn mlpiston_regular_makes_the_wave() {
     check("mlpiston_regular");
 }
+
+/// The fuzz validation's reduced form (1,500 cases per target, the full form's harness and
+/// bounds: no panic, no case over 10 s, every refusal with its reason; issue 43).
+#[test]
+fn fuzz_no_input_crashes_the_server() {
+    check("fuzz");
+}

@@ -34,7 +34,7 @@ def free_port() -> int:
 class Server:
     """A `surfzone serve` child process."""
 
-    def __init__(self, data: pathlib.Path):
+    def __init__(self, data: pathlib.Path, extra: list[str] | None = None):
         self.port = free_port()
         self.zenoh_port = free_port()
         self.url = f"http://127.0.0.1:{self.port}"
@@ -47,6 +47,7 @@ class Server:
                 "--zenoh-listen", self.zenoh,
                 "--data", str(data),
                 "--threads", "1",
+                *(extra or []),
             ],
             stdout=self.log,
             stderr=subprocess.STDOUT,

@@ -35,6 +35,9 @@ enum Cmd {
         #[command(subcommand)]
         what: network::TokenCmd,
     },
+    /// The server under load on loopback: coupled sessions, queued jobs, status calls and a
+    /// stalled peer at once; latencies, errors, lost jobs and peak memory.
+    BenchLoad(network::LoadArgs),
     /// The server's health (exit 0 while it is SERVING): a container's probe.
     Health {
         #[command(flatten)]
@@ -374,6 +377,7 @@ fn dispatch(cmd: Cmd) -> Result<(), CliError> {
     match cmd {
         Cmd::Serve(args) => network::serve(args),
         Cmd::Token { what } => network::token(what),
+        Cmd::BenchLoad(args) => network::bench_load(args),
         Cmd::Health { conn, json } => remote::health(&target(&conn)?, json),
         Cmd::Submit {
             scene,

@@ -254,3 +254,78 @@ pub fn token(cmd: TokenCmd) -> Result<(), CliError> {
         }
     }
 }
+
+/// `surfzone bench-load`'s flags.
+#[derive(Args, Debug)]
+pub struct LoadArgs {
+    /// Seconds the load is held.
+    #[arg(long, default_value_t = 120.0)]
+    seconds: f64,
+    /// Coupled sessions exchanging windows at once.
+    #[arg(long, default_value_t = 8)]
+    sessions: usize,
+    /// Jobs queued at the start.
+    #[arg(long, default_value_t = 50)]
+    jobs: usize,
+    /// Status calls a second.
+    #[arg(long, default_value_t = 200.0)]
+    status_rate: f64,
+    /// Threads per simulation.
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Also write the figures as JSON to this file.
+    #[arg(long)]
+    json: Option<PathBuf>,
+}
+
+/// `surfzone bench-load`.
+pub fn bench_load(a: LoadArgs) -> Result<(), CliError> {
+    use surfzone_service::load_bench::{LoadOptions, bench_load};
+    if !(a.seconds.is_finite() && a.seconds >= 3.0 && a.status_rate.is_finite() && a.status_rate > 0.0) {
+        return Err(CliError::BadInput(
+            "--seconds must be at least 3 and --status-rate > 0".into(),
+        ));
+    }
+    let r = bench_load(&LoadOptions {
+        seconds: a.seconds,
+        sessions: a.sessions,
+        jobs: a.jobs,
+        status_rate: a.status_rate,
+        threads: a.threads.max(1),
+    })?;
+    surfzone_service::outln!(
+        "bench-load: {:.0} s on loopback, {} sessions, {} jobs queued, {:.0} status calls/s asked",
+        r.seconds,
+        r.sessions,
+        r.jobs_submitted,
+        a.status_rate
+    );
+    surfzone_service::outln!(
+        "  windows        {:>7}   p50 {:>8.1} ms   p99 {:>8.1} ms   ({:.1}/s before the stalled peer, {:.1}/s with it)",
+        r.windows,
+        r.window_p50_ms,
+        r.window_p99_ms,
+        r.window_rate_before_stall,
+        r.window_rate_during_stall
+    );
+    surfzone_service::outln!(
+        "  status calls   {:>7}   p50 {:>8.2} ms   p99 {:>8.2} ms   ({:.1}/s)",
+        r.status_calls,
+        r.status_p50_ms,
+        r.status_p99_ms,
+        r.status_rate
+    );
+    surfzone_service::outln!(
+        "  jobs           {} completed, {} queued or running, {} lost",
+        r.jobs_completed,
+        r.jobs_queued_or_running,
+        r.jobs_lost
+    );
+    surfzone_service::outln!("  errors         {} {:?}", r.errors, r.first_errors);
+    surfzone_service::outln!("  peak RSS       {:.0} MB", r.peak_rss_mb);
+    if let Some(p) = a.json {
+        let text = serde_json::to_string_pretty(&r).map_err(|e| CliError::Other(e.to_string()))?;
+        std::fs::write(&p, text).map_err(|e| surfzone_service::error::io_err(&p, e))?;
+    }
+    Ok(())
+}

@@ -1,6 +1,6 @@
 //! surfzone-service: the product over the engine, as a library: `run`, `check`, the outputs, the
 //! coupling and jobs server (`serve`), the jobs client (`remote`), the wave toolbox (`waves`,
-//! `analyse`), the scenes surfzone writes (`scenes`), `demo` and `bench`. The `surfzone` command
+//! `analyse`), the scenes surfzone writes (`scenes`), `demo`, `bench` and `bench-load`. The `surfzone` command
 //! (`server/daemon`) calls it; the validations (`server/validation`) build on it, never the
 //! other way.
 
@@ -34,6 +34,7 @@ pub mod demo;
 pub mod dualsphysics;
 pub mod error;
 pub mod figures;
+pub mod load_bench;
 pub mod output;
 pub mod progress;
 pub mod remote;

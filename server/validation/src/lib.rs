@@ -9,6 +9,7 @@ pub mod coupled;
 pub mod dambreak2d;
 pub mod flume;
 pub mod focused;
+pub mod fuzz;
 pub mod hydrostatic;
 pub mod inout_box;
 pub mod inout_jonswap;

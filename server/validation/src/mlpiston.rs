@@ -44,7 +44,10 @@ fn ml_flume(mode: Mode) -> (Flume, (f64, f64)) {
 /// `LAYERS` equal slices of the still water, u = R(t) (H/2) ω cosh k(z − z_bed) / sinh kd ·
 /// cos ωt at the paddle (x = 0), R the wavemakers' ramp over 2 periods.
 pub fn velocity_csv(mode: Mode) -> String {
-    let (f, _) = ml_flume(mode);
+    velocity_csv_of(&ml_flume(mode).0)
+}
+
+fn velocity_csv_of(f: &Flume) -> String {
     let w = RegularWave::new(f.depth, PERIOD, HEIGHT, G);
     // The still water fills z from the bed's surface (dp/2 above its top particle row, z = dp/2)
     // to the SWL.
@@ -94,8 +97,20 @@ fn ramp_at(t: f64, ramp: f64) -> f64 {
 /// The scene: the piston flume with the `<piston>` wavemaker replaced by the layered piston on
 /// the same mkbound (its `<motion>` stays `<mvnull>`).
 pub fn ml_scene_xml(mode: Mode) -> String {
-    let (f, _) = ml_flume(mode);
-    let xml = scenes::piston_flume(&f, &physics(mode));
+    ml_scene_of(&ml_flume(mode).0, mode)
+}
+
+/// A coarse layered-piston flume (dp 5 cm, 2 s) and its series: the fuzz validation's seed.
+pub fn small_case() -> (String, String) {
+    let mut f = ml_flume(Mode::Reduced).0;
+    f.dp = 0.05;
+    f.time_max = 2.0;
+    f.time_out = 2.0;
+    (ml_scene_of(&f, Mode::Reduced), velocity_csv_of(&f))
+}
+
+fn ml_scene_of(f: &Flume, mode: Mode) -> String {
+    let xml = scenes::piston_flume(f, &physics(mode));
     let ml = format!(
         r#"            <mlayerpistons>
                 <piston1d>

@@ -161,6 +161,12 @@ pub const ALL: &[Validation] = &[
         run: crate::awas_long::awas_long,
         scene: crate::awas_long::long_scene_xml,
     },
+    Validation {
+        name: "fuzz",
+        about: "no input crashes the server: mutated scenes, data files and RPC messages (100,000 cases per target): no panic, no case over 10 s, every refusal with its reason",
+        run: crate::fuzz::fuzz,
+        scene: |_| surfzone_service::scenes::dam_break(0.2, 0.8, 0.02, None, &Default::default(), 0.1, 0.05, ""),
+    },
 ];
 
 /// The data files a validation's scene names (written beside it by `--write-scene`).

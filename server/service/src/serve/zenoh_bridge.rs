@@ -2,8 +2,8 @@
 //! the same protobuf messages as over gRPC (see `coupling.proto`, `WindowReply`). Peer mode
 //! with explicit endpoints and multicast scouting off; the control plane (open, handshake,
 //! close) stays on gRPC. Every message to the server carries the tenant's token as its zenoh
-//! attachment (as gRPC calls carry `authorization`); one without a known token is refused,
-//! and a token of another tenant than the session's is answered as for no session.
+//! attachment (as gRPC calls carry `authorization`); one without the token of the session's
+//! tenant is dropped unanswered (logged): an answer would be heard by the session's own peer.
 
 use super::auth::{Auth, Tenant};
 use super::coupling::{Sessions, ask_window, session_state};
@@ -70,18 +70,15 @@ async fn serve_session(z: &zenoh::Session, sessions: &Sessions, id: &str, auth: 
             Err(e) => return tracing::warn!(session = %idw, "zenoh publisher: {e}"),
         };
         while let Some((bytes, who)) = rx.recv().await {
-            let decoded = pb::WindowInput::decode(bytes.as_slice());
-            let result = match decoded {
-                _ if who.is_none() => {
-                    tracing::warn!(session = %idw, "zenoh window refused: UNAUTHENTICATED");
-                    let (window, attempt) = decoded.as_ref().map_or((0, 0), |w| (w.window, w.attempt));
-                    pb::window_reply::Result::Refusal(pb::Refusal {
-                        window,
-                        attempt,
-                        code: "Unauthenticated".into(),
-                        message: "the window's attachment holds no token this server knows".into(),
-                    })
-                }
+            // Every participant of the session hears what is put on its answer key, so a
+            // message without a known token, or of another tenant, gets no answer at all (it
+            // would reach the session's own peer): it is logged and dropped. Such a peer's
+            // gRPC calls (open, attach's state, handshake) are refused with the reason.
+            let Some(who) = who.filter(|w| session_state(&sw, &idw, w).is_some()) else {
+                tracing::warn!(session = %idw, "zenoh window dropped: no token of the session's tenant (UNAUTHENTICATED or NOT_FOUND)");
+                continue;
+            };
+            let result = match pb::WindowInput::decode(bytes.as_slice()) {
                 Err(e) => pb::window_reply::Result::Refusal(pb::Refusal {
                     window: 0,
                     attempt: 0,
@@ -91,7 +88,6 @@ async fn serve_session(z: &zenoh::Session, sessions: &Sessions, id: &str, auth: 
                 Ok(mut w) => {
                     w.session = idw.clone();
                     let (window, attempt) = (w.window, w.attempt);
-                    let who = who.clone().unwrap_or_else(Tenant::anonymous);
                     match ask_window(&sw, &idw, &who, w).await {
                         Ok(out) => {
                             for g in &out.gauges {
