@@ -44,7 +44,8 @@ fn text(o: &Output) -> String {
     )
 }
 
-/// A CA and a certificate for localhost from it, as PEM files in `dir`: (ca, cert, key).
+/// A CA and a certificate for localhost from it, as PEM files in `dir`: (ca, cert, key); a
+/// client certificate from the same CA as `client.pem` and `client.key`.
 fn certificates(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
     use rcgen::{BasicConstraints, CertificateParams, CertifiedIssuer, IsCa, KeyPair};
     let mut p = CertificateParams::new(Vec::<String>::new()).expect("params");
@@ -60,6 +61,13 @@ fn certificates(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
         std::fs::write(&f, t).expect("write");
         f
     };
+    let ckey = KeyPair::generate().expect("key");
+    let ccert = CertificateParams::new(vec!["a-client".to_string()])
+        .expect("params")
+        .signed_by(&ckey, &ca)
+        .expect("signed");
+    w("client.pem", &ccert.pem());
+    w("client.key", &ckey.serialize_pem());
     (
         w("ca.pem", &ca.pem()),
         w("server.pem", &cert.pem()),
@@ -271,4 +279,62 @@ fn a_tls_server_with_tokens_from_the_command_line() {
         );
         std::thread::sleep(Duration::from_millis(100));
     }
+}
+
+#[test]
+fn mutual_tls_from_the_command_line() {
+    let dir = scratch("mtls");
+    let (ca, cert, key) = certificates(&dir);
+    let port = free_port();
+    let server = format!("https://localhost:{port}");
+    let mut child = surfzone()
+        .args([
+            "serve",
+            "--grpc",
+            &format!("127.0.0.1:{port}"),
+            "--threads",
+            "1",
+            "--zenoh-listen",
+            "none",
+        ])
+        .arg("--data")
+        .arg(dir.join("data"))
+        .arg("--tls-cert")
+        .arg(&cert)
+        .arg("--tls-key")
+        .arg(&key)
+        .arg("--tls-client-ca")
+        .arg(&ca)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("serve");
+    let status = |with_cert: bool| {
+        let mut c = surfzone();
+        c.args(["status", "--server", &server, "--ca"]).arg(&ca);
+        if with_cert {
+            c.arg("--tls-cert")
+                .arg(dir.join("client.pem"))
+                .arg("--tls-key")
+                .arg(dir.join("client.key"));
+        }
+        c.output().expect("status")
+    };
+    let start = Instant::now();
+    while !status(true).status.success() {
+        assert!(
+            start.elapsed() < Duration::from_secs(30),
+            "no answer with the client's certificate: {}",
+            text(&status(true))
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let o = status(false);
+    assert!(
+        !o.status.success(),
+        "answered a client without a certificate: {}",
+        text(&o)
+    );
+    let _ = child.kill();
+    let _ = child.wait();
 }

@@ -77,7 +77,19 @@ impl CouplingService {
 /// answered from its closed state.
 pub(crate) async fn close_all(sessions: &Sessions) {
     let open: Vec<String> = match sessions.lock() {
-        Ok(map) => map.iter().filter(|(_, h)| h.open()).map(|(id, _)| id.clone()).collect(),
+        Ok(map) => map
+            .iter()
+            .filter(|(_, h)| h.open())
+            .map(|(id, h)| {
+                // The reason its peer reads in the session's state and in every later refusal.
+                if let Ok(mut s) = h.state.lock()
+                    && s.error.is_empty()
+                {
+                    s.error = "closed by the server's stop: open a new session when it is back".into();
+                }
+                id.clone()
+            })
+            .collect(),
         Err(_) => return,
     };
     for id in open {
