@@ -566,3 +566,39 @@ fn a_zone_from_particles_equals_its_line() {
     let e = err(&thick.replacen(inlet, r#"<particles mkfluid="1" direction="right" />"#, 1));
     assert!(e.contains("one layer of them"), "{e}");
 }
+
+/// Found by `surfzone validate fuzz`: a zone whose opening ran to z = 1e300 made the reader
+/// enumerate its buffer without end; it is refused, with the zone's place, before any buffer
+/// particle is made.
+#[test]
+fn an_opening_too_large_for_its_buffer_is_refused() {
+    use surfzone_service::scenes::open_box::{BoxEnd, BoxInlet, BoxSpec, DEFAULT_COEFH, box_with};
+    let xml = box_with(&BoxSpec {
+        dp: 0.025,
+        depth: 0.3,
+        period: 1.3,
+        height: 0.02,
+        length: 1.0,
+        inlet: BoxInlet::Coupled,
+        end: BoxEnd::Wall,
+        gauges: vec![0.5],
+        time_max: 1.0,
+        coefh: DEFAULT_COEFH,
+    });
+    surfzone_engine::Scene::from_xml(&xml, "box.xml").expect("the box as it is");
+    let at = xml.find("<point2 x=\"").expect("the zone's line");
+    let z = at + xml[at..].find(" z=\"").expect("its z") + 4;
+    let end = z + xml[z..].find('"').expect("the value's end");
+    let huge = format!("{}1e300{}", &xml[..z], &xml[end..]);
+    let start = std::time::Instant::now();
+    let e = surfzone_engine::Scene::from_xml(&huge, "box.xml")
+        .expect_err("refused")
+        .to_string();
+    assert!(e.contains("<inoutzone>") && e.contains("buffer particles"), "{e}");
+    assert!(e.contains("box.xml:"), "no place: {e}");
+    assert!(
+        start.elapsed().as_secs_f64() < 5.0,
+        "the refusal took {:?}",
+        start.elapsed()
+    );
+}

@@ -81,6 +81,12 @@ pub(crate) fn guarded<T>(t: &mut Tally, f: impl FnOnce() -> T) -> Option<T> {
     if s > SLOW_S {
         t.slow += 1;
     }
+    if t.cases.is_multiple_of(10_000) {
+        eprintln!(
+            "fuzz: {} cases, {} accepted, {} refused, {} panics, {} slow",
+            t.cases, t.accepted, t.refused, t.panics, t.slow
+        );
+    }
     let panicked = PANICS.load(Ordering::SeqCst) > before;
     if panicked {
         t.panics += 1;
@@ -89,6 +95,36 @@ pub(crate) fn guarded<T>(t: &mut Tally, f: impl FnOnce() -> T) -> Option<T> {
         Ok(v) if !panicked => Some(v),
         _ => None,
     }
+}
+
+/// As [`guarded`], on a thread of its own: a case that does not end within [`SLOW_S`] is
+/// counted slow and left behind (its thread runs on, detached), so that one hang does not stop
+/// the search.
+pub(crate) fn guarded_apart<T: Send + 'static>(t: &mut Tally, f: impl FnOnce() -> T + Send + 'static) -> Option<T> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    let spawned = std::thread::Builder::new().name("fuzz-case".into()).spawn(move || {
+        let _ = tx.send(std::panic::catch_unwind(AssertUnwindSafe(f)));
+    });
+    let mut out = None;
+    guarded(t, || {
+        if spawned.is_err() {
+            return;
+        }
+        match rx.recv_timeout(std::time::Duration::from_secs_f64(SLOW_S * 1.5)) {
+            Ok(Ok(v)) => out = Some(v),
+            // A panic: counted by the hook.
+            Ok(Err(_)) => {}
+            Err(_) => {
+                if let Ok(mut s) = LAST_PANIC.lock() {
+                    *s = format!(
+                        "no answer within {} s (the case's thread is left running)",
+                        SLOW_S * 1.5
+                    );
+                }
+            }
+        }
+    })?;
+    out
 }
 
 /// The last panic's message (for the failure file).
@@ -170,12 +206,12 @@ pub fn fuzz(mode: Mode, _threads: usize) -> Result<Report, CliError> {
             0.0,
             note,
         ));
-        metrics.push(metric(
-            &format!("{name}: refusals without a reason"),
-            t.unexplained as f64,
-            0.0,
-            note,
-        ));
+        let what = if name == "rpc" {
+            "refusals without a reason"
+        } else {
+            "refusals without a place or a reason"
+        };
+        metrics.push(metric(&format!("{name}: {what}"), t.unexplained as f64, 0.0, note));
         if name != "rpc" {
             metrics.push(metric(
                 &format!("{name}: scenes over the bound"),

@@ -2,7 +2,7 @@
 //! (`series`).
 
 use super::mutate::Mutator;
-use super::{Failures, Tally, explained, guarded, last_panic};
+use super::{Failures, Tally, explained, guarded_apart, last_panic};
 use crate::report::Mode;
 use surfzone_engine::Scene;
 use surfzone_service::error::CliError;
@@ -58,7 +58,9 @@ fn scene_seeds() -> Vec<Seed> {
 
 /// Reads one mutated input and tallies the outcome.
 fn one(t: &mut Tally, failures: &mut Failures, target: &str, xml: &str, files: &[(String, String)]) {
-    match guarded(t, || read(xml, files)) {
+    let slow_before = t.slow;
+    let (x, f) = (xml.to_string(), files.to_vec());
+    match guarded_apart(t, move || read(&x, &f)) {
         Some(Ok(scene)) => {
             t.accepted += 1;
             if scene.particles.len() > MAX_NODES {
@@ -68,15 +70,15 @@ fn one(t: &mut Tally, failures: &mut Failures, target: &str, xml: &str, files: &
         }
         Some(Err(e)) => {
             t.refused += 1;
-            // A SceneError names its file and line; its message must say the rule.
-            if !explained(&e.message) {
+            // A SceneError must name its place (a line) and say its rule.
+            if !explained(&e.message) || e.line == 0 {
                 t.unexplained += 1;
                 failures.keep(target, &format!("a refusal without a reason: {e}"), xml);
             }
         }
         None => failures.keep(target, &format!("panic or hang: {}", last_panic()), xml),
     }
-    if t.slowest_s > super::SLOW_S && t.slow == 1 {
+    if t.slowest_s > super::SLOW_S && t.slow > slow_before {
         failures.keep(target, "slow", xml);
     }
 }

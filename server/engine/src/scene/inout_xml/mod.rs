@@ -183,6 +183,7 @@ fn read_zone(el: &El, site: ZoneSite) -> Result<ZoneDef> {
         }
     };
     let (origin, normal, tangents, extent) = read_geometry(el, site)?;
+    check_buffer_size(el, extent, layers, dp, site.three_d)?;
     let velocity = read_velocity(el, g, files)?;
     let zsurf_el = el.child("imposezsurf")?;
     let (zsurf, remove_above_zsurf) = match &zsurf_el {
@@ -338,6 +339,30 @@ fn read_zone(el: &El, site: ZoneSite) -> Result<ZoneDef> {
 }
 
 type Geometry = (DVec3, DVec3, [DVec3; 2], [f64; 2]);
+
+/// The buffer's particles (layers × the opening's lattice) within the reader's bound, before
+/// any is made: an opening of 1e300 m, or one far larger than the domain, is refused here.
+fn check_buffer_size(el: &El, extent: [f64; 2], layers: u32, dp: f64, three_d: bool) -> Result<()> {
+    let max = match el.ctx.max_nodes.get() {
+        0 => super::casedef::MAX_LATTICE_NODES,
+        n => n.min(super::casedef::MAX_LATTICE_NODES),
+    };
+    let across = |e: f64| {
+        if e.is_finite() && e >= 0.0 {
+            e / dp + 1.0
+        } else {
+            f64::INFINITY
+        }
+    };
+    let n = layers as f64 * across(extent[0]) * if three_d { across(extent[1]) } else { 1.0 };
+    if n > max as f64 {
+        return Err(el.err(format!(
+            "<inoutzone>: its opening ({} × {} m) and {layers} layers would make {n:.3e} buffer particles at dp = {dp}, more than {max}: check the zone's points and size",
+            extent[0], extent[1]
+        )));
+    }
+    Ok(())
+}
 
 fn read_geometry(el: &El, site: ZoneSite) -> Result<Geometry> {
     let ZoneSite { three_d, y2d, .. } = site;
