@@ -572,19 +572,7 @@ fn a_zone_from_particles_equals_its_line() {
 /// particle is made.
 #[test]
 fn an_opening_too_large_for_its_buffer_is_refused() {
-    use surfzone_service::scenes::open_box::{BoxEnd, BoxInlet, BoxSpec, DEFAULT_COEFH, box_with};
-    let xml = box_with(&BoxSpec {
-        dp: 0.025,
-        depth: 0.3,
-        period: 1.3,
-        height: 0.02,
-        length: 1.0,
-        inlet: BoxInlet::Coupled,
-        end: BoxEnd::Wall,
-        gauges: vec![0.5],
-        time_max: 1.0,
-        coefh: DEFAULT_COEFH,
-    });
+    let xml = surfzone_service::scenes::open_box::small_coupled_box(0.025, 1.0, 1.0);
     surfzone_engine::Scene::from_xml(&xml, "box.xml").expect("the box as it is");
     let at = xml.find("<point2 x=\"").expect("the zone's line");
     let z = at + xml[at..].find(" z=\"").expect("its z") + 4;

@@ -116,19 +116,7 @@ fn small_job() -> proto::SubmitRequest {
 }
 
 fn coupled_box() -> String {
-    use surfzone_service::scenes::open_box::{BoxEnd, BoxInlet, BoxSpec, DEFAULT_COEFH, box_with};
-    box_with(&BoxSpec {
-        dp: 0.025,
-        depth: 0.3,
-        period: 1.3,
-        height: 0.02,
-        length: 1.0,
-        inlet: BoxInlet::Coupled,
-        end: BoxEnd::Wall,
-        gauges: vec![0.5],
-        time_max: 10.0,
-        coefh: DEFAULT_COEFH,
-    })
+    surfzone_service::scenes::open_box::small_coupled_box(0.025, 1.0, 10.0)
 }
 
 #[test]
@@ -337,7 +325,7 @@ fn a_tenant_sees_only_its_own_work_and_an_admin_all() {
         code(theirs.send_window(proto::WindowInput::default())).0,
         Code::NotFound
     );
-    mine.write_zone(0, zero_samples(&mine));
+    mine.write_zone(0, mine.still_samples(0));
     mine.advance().expect("the owner's window");
     let admin_part = {
         let mut a = Participant::connect_with(&srv.url(), T, opts_for(Some(&t.admin))).expect("admin participant");
@@ -347,21 +335,6 @@ fn a_tenant_sees_only_its_own_work_and_an_admin_all() {
     admin_part.state().expect("the admin sees every session");
     assert_eq!(code(theirs.finalize()).0, Code::NotFound);
     mine.finalize().expect("the owner closes it");
-}
-
-fn zero_samples(p: &Participant) -> Vec<proto::ZoneSample> {
-    let z = &p.zones()[0];
-    let (t0, t1) = p.window_span();
-    let nu = z.velocity_xi.len() * z.section.len() * z.z.len();
-    [t0, t1]
-        .iter()
-        .map(|&tick| proto::ZoneSample {
-            tick,
-            eta: vec![0.0; z.eta_xi.len()],
-            u: vec![0.0; nu],
-            w: vec![0.0; nu],
-        })
-        .collect()
 }
 
 #[test]
@@ -490,7 +463,7 @@ fn each_limit_is_refused_with_its_name() {
     assert!(c == Code::ResourceExhausted && m.contains("--max-sim-time"), "{m}");
     let mut refusal = None;
     for _ in 0..4 {
-        p1.write_zone(0, zero_samples(&p1));
+        p1.write_zone(0, p1.still_samples(0));
         if let Err(e) = p1.advance() {
             refusal = Some(e);
             break;
@@ -641,7 +614,7 @@ fn zenoh_windows_carry_the_token() {
         assert!(matches!(r, Err(Error::Timeout { .. })), "{tok}: {r:?}");
         assert_eq!(code(p.state()).0, want, "{tok}");
     }
-    mine.write_zone(0, zero_samples(&mine));
+    mine.write_zone(0, mine.still_samples(0));
     let out = mine.advance().expect("the owner's window over zenoh");
     assert_eq!(out.window, 0);
 }

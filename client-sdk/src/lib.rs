@@ -418,6 +418,25 @@ impl Participant {
         (start, (start + self.window_ticks).min(self.end_tick))
     }
 
+    /// Still water for zone `zone` over the next window (η = u = w = 0 at its two ends), on
+    /// the zone's grid: what a peer sends before its model has a wave (and what tests send).
+    pub fn still_samples(&self, zone: usize) -> Vec<proto::ZoneSample> {
+        let Some(z) = self.zones.get(zone) else {
+            return Vec::new();
+        };
+        let (t0, t1) = self.window_span();
+        let nu = z.velocity_xi.len() * z.section.len() * z.z.len();
+        [t0, t1]
+            .iter()
+            .map(|&tick| proto::ZoneSample {
+                tick,
+                eta: vec![0.0; z.eta_xi.len()],
+                u: vec![0.0; nu],
+                w: vec![0.0; nu],
+            })
+            .collect()
+    }
+
     /// Whether windows remain.
     pub fn is_coupling_ongoing(&self) -> bool {
         self.window < self.windows

@@ -6,7 +6,7 @@
 //! process's peak resident memory. A benchmark, not a test: nothing here is asserted.
 
 use crate::error::CliError;
-use crate::scenes::open_box::{BoxEnd, BoxInlet, BoxSpec, DEFAULT_COEFH, box_with};
+use crate::scenes::open_box::small_coupled_box;
 use crate::serve::{ServeOptions, start};
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -64,37 +64,6 @@ pub fn peak_rss_mb() -> f64 {
                 .and_then(|l| l.split_whitespace().nth(1).and_then(|k| k.parse::<f64>().ok()))
         })
         .map_or(f64::NAN, |kb| kb / 1024.0)
-}
-
-/// A coarse coupled box (dp 4 cm, about 300 particles): windows that cost little SPH.
-fn box_scene() -> String {
-    box_with(&BoxSpec {
-        dp: 0.04,
-        depth: 0.3,
-        period: 1.3,
-        height: 0.02,
-        length: 0.6,
-        inlet: BoxInlet::Coupled,
-        end: BoxEnd::Wall,
-        gauges: vec![0.3],
-        time_max: 1000.0,
-        coefh: DEFAULT_COEFH,
-    })
-}
-
-fn still(p: &Participant) -> Vec<proto::ZoneSample> {
-    let z = &p.zones()[0];
-    let (t0, t1) = p.window_span();
-    let nu = z.velocity_xi.len() * z.section.len() * z.z.len();
-    [t0, t1]
-        .iter()
-        .map(|&tick| proto::ZoneSample {
-            tick,
-            eta: vec![0.0; z.eta_xi.len()],
-            u: vec![0.0; nu],
-            w: vec![0.0; nu],
-        })
-        .collect()
 }
 
 fn handshake(p: &mut Participant, opened: &proto::OpenSessionReply) -> Result<(), surfzone_client::Error> {
@@ -170,14 +139,14 @@ pub fn bench_load(o: &LoadOptions) -> Result<LoadReport, CliError> {
     }
     let mut handles = Vec::new();
     for k in 0..o.sessions {
-        let (sh, url, scene) = (shared.clone(), url.clone(), box_scene());
+        let (sh, url, scene) = (shared.clone(), url.clone(), small_coupled_box(0.04, 0.6, 1000.0));
         handles.push(std::thread::spawn(move || {
             let run = || -> Result<(), surfzone_client::Error> {
                 let mut p = Participant::connect_with(&url, t, ConnectOptions::default())?;
                 let opened = p.open_session(&scene, vec![], &format!("load{k}"), t)?;
                 handshake(&mut p, &opened)?;
                 while !sh.stop.load(Ordering::Relaxed) {
-                    p.write_zone(0, still(&p));
+                    p.write_zone(0, p.still_samples(0));
                     let w0 = Instant::now();
                     p.advance()?;
                     let at = start_at.elapsed().as_secs_f64();
@@ -225,7 +194,7 @@ pub fn bench_load(o: &LoadOptions) -> Result<LoadReport, CliError> {
     // nor read.
     let stall_from = o.seconds / 3.0;
     {
-        let (sh, url, scene) = (shared.clone(), url.clone(), box_scene());
+        let (sh, url, scene) = (shared.clone(), url.clone(), small_coupled_box(0.04, 0.6, 1000.0));
         handles.push(std::thread::spawn(move || {
             std::thread::sleep(Duration::from_secs_f64(stall_from));
             let run = || -> Result<(), String> {
@@ -234,7 +203,7 @@ pub fn bench_load(o: &LoadOptions) -> Result<LoadReport, CliError> {
                     .open_session(&scene, vec![], "stalled", t)
                     .map_err(|e| e.to_string())?;
                 handshake(&mut p, &opened).map_err(|e| e.to_string())?;
-                p.write_zone(0, still(&p));
+                p.write_zone(0, p.still_samples(0));
                 p.advance().map_err(|e| e.to_string())?;
                 let (t0, t1) = p.window_span();
                 let next = proto::WindowInput {
@@ -244,7 +213,7 @@ pub fn bench_load(o: &LoadOptions) -> Result<LoadReport, CliError> {
                     end_tick: t1,
                     zones: vec![proto::ZoneInput {
                         zone: 0,
-                        samples: still(&p),
+                        samples: p.still_samples(0),
                     }],
                     ..Default::default()
                 };

@@ -74,6 +74,23 @@ pub fn box_gauge_x(dp: f64, x: f64) -> f64 {
 }
 
 /// A box's scene text.
+/// A coarse coupled box ending at a wall (depth 0.3 m, a gauge mid-box, TimeMax `time_max`):
+/// windows that cost little SPH, for load, fuzz and protocol tests.
+pub fn small_coupled_box(dp: f64, length: f64, time_max: f64) -> String {
+    box_with(&BoxSpec {
+        dp,
+        depth: 0.3,
+        period: 1.3,
+        height: 0.02,
+        length,
+        inlet: BoxInlet::Coupled,
+        end: BoxEnd::Wall,
+        gauges: vec![0.5 * length],
+        time_max,
+        coefh: DEFAULT_COEFH,
+    })
+}
+
 pub fn box_with(b: &BoxSpec) -> String {
     let (dp, depth, period, height) = (b.dp, b.depth, b.period, b.height);
     let lb = (b.length / dp).round() * dp;

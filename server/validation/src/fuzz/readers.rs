@@ -115,19 +115,7 @@ fn series_seeds() -> Vec<(Seed, String)> {
         },
         crate::mlpiston::VELOCITY_FILE.to_string(),
     ));
-    use surfzone_service::scenes::open_box::{BoxEnd, BoxInlet, BoxSpec, DEFAULT_COEFH, box_with};
-    let coupled = box_with(&BoxSpec {
-        dp: 0.025,
-        depth: 0.3,
-        period: 1.3,
-        height: 0.02,
-        length: 1.0,
-        inlet: BoxInlet::Coupled,
-        end: BoxEnd::Wall,
-        gauges: vec![0.5],
-        time_max: 10.0,
-        coefh: DEFAULT_COEFH,
-    });
+    let coupled = surfzone_service::scenes::open_box::small_coupled_box(0.025, 1.0, 10.0);
     if let (Some(a), Some(b)) = (
         coupled.find("<imposevelocity mode=\"coupled\">"),
         coupled.find("<imposezsurf mode=\"coupled\" />"),

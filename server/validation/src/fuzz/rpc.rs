@@ -13,22 +13,6 @@ use tonic::transport::Channel;
 type Jobs = proto::jobs_client::JobsClient<Channel>;
 type Coupling = proto::coupling_client::CouplingClient<Channel>;
 
-fn coupled_box() -> String {
-    use surfzone_service::scenes::open_box::{BoxEnd, BoxInlet, BoxSpec, DEFAULT_COEFH, box_with};
-    box_with(&BoxSpec {
-        dp: 0.04,
-        depth: 0.3,
-        period: 1.3,
-        height: 0.02,
-        length: 0.6,
-        inlet: BoxInlet::Coupled,
-        end: BoxEnd::Wall,
-        gauges: vec![0.3],
-        time_max: 10.0,
-        coefh: DEFAULT_COEFH,
-    })
-}
-
 fn with_token<T>(mut r: tonic::Request<T>, token: &str) -> tonic::Request<T> {
     if let Ok(v) = format!("Bearer {token}").parse() {
         r.metadata_mut().insert("authorization", v);
@@ -283,7 +267,7 @@ pub fn rpc_target(cases: usize, seed: u64, out: &std::path::Path, failures: &mut
         sessions: Vec::new(),
         job_ids: Vec::new(),
         scenes: vec![
-            coupled_box(),
+            surfzone_service::scenes::open_box::small_coupled_box(0.04, 0.6, 10.0),
             surfzone_service::scenes::dam_break(0.2, 0.8, 0.02, None, &Default::default(), 0.01, 0.01, ""),
         ],
     };
