@@ -57,18 +57,7 @@ fn handshake(p: &mut Participant, c: proto::Constants) -> Result<proto::Handshak
 
 /// Still-water samples for the next window: η = 0, u = w = 0 at both ends.
 fn still(p: &Participant) -> Vec<proto::ZoneSample> {
-    let z = &p.zones()[0];
-    let (t0, t1) = p.window_span();
-    let nu = z.velocity_xi.len() * z.section.len() * z.z.len();
-    [t0, t1]
-        .iter()
-        .map(|&tick| proto::ZoneSample {
-            tick,
-            eta: vec![0.0; z.eta_xi.len()],
-            u: vec![0.0; nu],
-            w: vec![0.0; nu],
-        })
-        .collect()
+    p.still_samples(0)
 }
 
 fn refused_message(r: Result<impl std::fmt::Debug, Error>) -> String {

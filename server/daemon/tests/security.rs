@@ -3,6 +3,7 @@
 //! by `health`, `status` (`--ca`, `--token-file`, `SURFZONE_TOKEN`), its tokens file re-read on
 //! SIGHUP and a SIGTERM that exits 0.
 
+use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
@@ -73,6 +74,31 @@ fn certificates(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
         w("server.pem", &cert.pem()),
         w("server.key", &key.serialize_pem()),
     )
+}
+
+/// `surfzone serve` on 127.0.0.1:`port` with TLS (`cert`, `key`) and `extra` flags.
+fn serve_tls(port: u16, dir: &Path, cert: &Path, key: &Path, extra: &[&OsStr]) -> std::process::Child {
+    surfzone()
+        .args([
+            "serve",
+            "--grpc",
+            &format!("127.0.0.1:{port}"),
+            "--threads",
+            "1",
+            "--zenoh-listen",
+            "none",
+        ])
+        .arg("--data")
+        .arg(dir.join("data"))
+        .arg("--tls-cert")
+        .arg(cert)
+        .arg("--tls-key")
+        .arg(key)
+        .args(extra)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("serve")
 }
 
 /// `surfzone token new NAME`: (token, line).
@@ -163,28 +189,7 @@ fn a_tls_server_with_tokens_from_the_command_line() {
     std::fs::write(&tokens, format!("# tenants\n{line}\n")).expect("tokens");
     let port = free_port();
     let server = format!("https://localhost:{port}");
-    let mut child = surfzone()
-        .args([
-            "serve",
-            "--grpc",
-            &format!("127.0.0.1:{port}"),
-            "--threads",
-            "1",
-            "--zenoh-listen",
-            "none",
-        ])
-        .arg("--data")
-        .arg(dir.join("data"))
-        .arg("--tls-cert")
-        .arg(&cert)
-        .arg("--tls-key")
-        .arg(&key)
-        .arg("--tokens")
-        .arg(&tokens)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("serve");
+    let mut child = serve_tls(port, &dir, &cert, &key, &[OsStr::new("--tokens"), tokens.as_os_str()]);
     let health = || {
         surfzone()
             .args(["health", "--server", &server, "--ca"])
@@ -287,28 +292,13 @@ fn mutual_tls_from_the_command_line() {
     let (ca, cert, key) = certificates(&dir);
     let port = free_port();
     let server = format!("https://localhost:{port}");
-    let mut child = surfzone()
-        .args([
-            "serve",
-            "--grpc",
-            &format!("127.0.0.1:{port}"),
-            "--threads",
-            "1",
-            "--zenoh-listen",
-            "none",
-        ])
-        .arg("--data")
-        .arg(dir.join("data"))
-        .arg("--tls-cert")
-        .arg(&cert)
-        .arg("--tls-key")
-        .arg(&key)
-        .arg("--tls-client-ca")
-        .arg(&ca)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("serve");
+    let mut child = serve_tls(
+        port,
+        &dir,
+        &cert,
+        &key,
+        &[OsStr::new("--tls-client-ca"), ca.as_os_str()],
+    );
     let status = |with_cert: bool| {
         let mut c = surfzone();
         c.args(["status", "--server", &server, "--ca"]).arg(&ca);
