@@ -97,6 +97,13 @@ module surfzone
          real(c_double), value :: t
          integer(c_int32_t) :: rc
       end function
+      function c_connect_secure(p, url, t, ca, token_file) bind(c, name="sz_connect_secure") result(rc)
+         import :: c_ptr, c_char, c_double, c_int32_t
+         type(c_ptr), value :: p
+         character(kind=c_char), intent(in) :: url(*), ca(*), token_file(*)
+         real(c_double), value :: t
+         integer(c_int32_t) :: rc
+      end function
       function c_open_session(p, xml, name, t) bind(c, name="sz_open_session") result(rc)
          import :: c_ptr, c_char, c_double, c_int32_t
          type(c_ptr), value :: p
@@ -255,7 +262,7 @@ module surfzone
    end interface
 
    public :: sz_participant_new, sz_participant_free, sz_last_error, sz_last_code, sz_connect, &
-      sz_connect_zenoh, sz_open_session, sz_server_constants, sz_set_feedback, sz_handshake, &
+      sz_connect_zenoh, sz_connect_secure, sz_open_session, sz_server_constants, sz_set_feedback, sz_handshake, &
       sz_zone_count, sz_zone_info, sz_zone_grid, sz_window_span, sz_is_coupling_ongoing, &
       sz_write_sample, sz_advance, sz_advance_checkpointed, sz_iterate, sz_last_window_span, &
       sz_resend, sz_reconnect, sz_output_info, sz_feedback_count, &
@@ -314,6 +321,15 @@ contains
       character(*), intent(in) :: url, endpoint
       real(c_double), intent(in) :: timeout
       rc = c_connect_zenoh(p, c_str(url), c_str(endpoint), timeout)
+   end function
+
+   !> Connects over TLS with a tenant's token: ca (a PEM CA file) and token_file ("" for the
+   !> environment's SURFZONE_CA, SURFZONE_TOKEN or SURFZONE_TOKEN_FILE); url https://host:port.
+   integer(c_int32_t) function sz_connect_secure(p, url, timeout, ca, token_file) result(rc)
+      type(c_ptr), intent(in) :: p
+      character(*), intent(in) :: url, ca, token_file
+      real(c_double), intent(in) :: timeout
+      rc = c_connect_secure(p, c_str(url), timeout, c_str(ca), c_str(token_file))
    end function
 
    !> Opens a session from a scene (its XML text) with coupled zones.

@@ -146,6 +146,19 @@ int32_t sz_connect_zenoh(struct sz_participant *p,
                          const char *endpoint,
                          double timeout_s);
 
+// Connects over TLS with a tenant's token: `ca` a PEM CA file to trust and `token_file` a file
+// whose first line is the token, each "" or null for the environment's (`SURFZONE_CA`,
+// `SURFZONE_TOKEN` or `SURFZONE_TOKEN_FILE`); `url` is `https://host:port` for TLS.
+//
+// # Safety
+// `p` a live handle, `url` a NUL-terminated string, `ca` and `token_file` null or
+// NUL-terminated strings.
+int32_t sz_connect_secure(struct sz_participant *p,
+                          const char *url,
+                          double timeout_s,
+                          const char *ca,
+                          const char *token_file);
+
 // Records the handshake and every accepted window to `path` (before the handshake).
 //
 // # Safety

@@ -317,6 +317,50 @@ pub unsafe extern "C" fn sz_connect_zenoh(
     })
 }
 
+/// Connects over TLS with a tenant's token: `ca` a PEM CA file to trust and `token_file` a file
+/// whose first line is the token, each "" or null for the environment's (`SURFZONE_CA`,
+/// `SURFZONE_TOKEN` or `SURFZONE_TOKEN_FILE`); `url` is `https://host:port` for TLS.
+///
+/// # Safety
+/// `p` a live handle, `url` a NUL-terminated string, `ca` and `token_file` null or
+/// NUL-terminated strings.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn sz_connect_secure(
+    p: *mut Participant,
+    url: *const c_char,
+    timeout_s: f64,
+    ca: *const c_char,
+    token_file: *const c_char,
+) -> i32 {
+    call(p, |h| {
+        // SAFETY: the caller's strings (null allowed for the last two).
+        let url = unsafe { args::text(url, "url") }?;
+        let opt = |q: *const c_char, what: &str| -> Result<Option<String>, Fail> {
+            if q.is_null() {
+                return Ok(None);
+            }
+            // SAFETY: not null, and the caller promises a NUL-terminated string.
+            let t = unsafe { args::text(q, what) }?;
+            Ok((!t.is_empty()).then(|| t.to_string()))
+        };
+        let token = opt(token_file, "token_file")?
+            .map(|f| sdk::read_token_file(std::path::Path::new(&f)))
+            .transpose()?;
+        let opts = sdk::ConnectOptions {
+            ca: opt(ca, "ca")?.map(std::path::PathBuf::from),
+            token,
+            ..Default::default()
+        }
+        .or_env()?;
+        h.inner = Some(sdk::Participant::connect_with(
+            url,
+            timeout(timeout_s, "timeout_s")?,
+            opts,
+        )?);
+        Ok(())
+    })
+}
+
 /// Records the handshake and every accepted window to `path` (before the handshake).
 ///
 /// # Safety
