@@ -83,6 +83,12 @@ int main(int argc, char **argv) {
     double t0 = now();
     expect(p, "absent server", sz_connect(p, absent, TIMEOUT), SZ_ERR_CONNECT, "cannot connect", t0);
     t0 = now();
+    expect(p, "a CA with an http:// URL", sz_connect_secure(p, server, TIMEOUT, "ca.pem", ""), SZ_ERR_CONNECT,
+           "must be https://", t0);
+    t0 = now();
+    expect(p, "a missing token file", sz_connect_secure(p, server, TIMEOUT, "", "no-such.token"), SZ_ERR_CONNECT,
+           "no-such.token", t0);
+    t0 = now();
     expect(p, "call before connect", sz_advance(p), SZ_ERR_ARGUMENT, "not connected", t0);
     sz_participant_free(p);
 

@@ -41,6 +41,8 @@ program errors
    p = sz_participant_new()
    t0 = now()
    call expect("absent server", sz_connect(p, trim(absent), timeout), SZ_ERR_CONNECT, "cannot connect")
+   call expect("a CA with an http:// URL", sz_connect_secure(p, trim(server), timeout, "ca.pem", ""), &
+      SZ_ERR_CONNECT, "must be https://")
    call sz_participant_free(p)
 
    p = sz_participant_new()
