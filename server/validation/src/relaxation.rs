@@ -160,11 +160,12 @@ const HS: f64 = 0.06;
 
 const TP: f64 = 1.3;
 
-/// Peak periods in the window: 20 (full, as `waves_irregular`) or 6 (reduced): the Hm0 and the
+/// Peak periods in the window: 20 (full, as `waves_irregular`) or 4 (reduced): the Hm0 and the
 /// correlation are against the same window of the target series, so a shorter one leaves them
-/// as defined, and it keeps CI's time (over 10 Tp the reduced form gave +0.7 %, 0.940).
+/// as defined, and it keeps CI's time (over 10 Tp the reduced form gave +0.7 %, 0.940; over 6
+/// Tp +2.7 %, 0.948).
 fn irregular_periods(mode: Mode) -> f64 {
-    if mode == Mode::Full { 20.0 } else { 6.0 }
+    if mode == Mode::Full { 20.0 } else { 4.0 }
 }
 
 /// The flume of `rz_irregular`: the zone (one peak wavelength L_p wide) against the still piston's
