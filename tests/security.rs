@@ -119,6 +119,22 @@ fn coupled_box() -> String {
     surfzone_service::scenes::open_box::small_coupled_box(0.025, 1.0, 10.0)
 }
 
+/// A handshake with the server's constants (SWL datum), ticks of 1 µs.
+fn handshake_request(opened: &proto::OpenSessionReply, window_ticks: i64, end_tick: i64) -> proto::HandshakeRequest {
+    let mut c = opened.constants.expect("constants");
+    c.frame = Some(proto::Frame {
+        x_offset: 0.0,
+        datum: proto::VerticalDatum::Swl as i32,
+    });
+    proto::HandshakeRequest {
+        constants: Some(c),
+        tick_seconds: 1e-6,
+        window_ticks,
+        end_tick,
+        ..Default::default()
+    }
+}
+
 #[test]
 fn tls_and_mutual_tls_from_the_sdk() {
     let dir = surfzone_tests::scratch("security-tls");
@@ -306,18 +322,7 @@ fn a_tenant_sees_only_its_own_work_and_an_admin_all() {
     let mut theirs = Participant::connect_with(&srv.url(), T, opts_for(Some(&t.other))).expect("other participant");
     theirs.attach(&opened.session);
     assert_eq!(code(theirs.state()).0, Code::NotFound);
-    let mut c = opened.constants.expect("constants");
-    c.frame = Some(proto::Frame {
-        x_offset: 0.0,
-        datum: proto::VerticalDatum::Swl as i32,
-    });
-    let hs = proto::HandshakeRequest {
-        constants: Some(c),
-        tick_seconds: 1e-6,
-        window_ticks: 20_000,
-        end_tick: 1_000_000,
-        ..Default::default()
-    };
+    let hs = handshake_request(&opened, 20_000, 1_000_000);
     assert_eq!(code(theirs.handshake(hs.clone())).0, Code::NotFound);
     mine.handshake(hs).expect("the owner's handshake");
     // A window sent on the other tenant's connection.
@@ -440,26 +445,9 @@ fn each_limit_is_refused_with_its_name() {
     let (_, r) = open(&t.admin);
     let (c, m) = code(r);
     assert!(c == Code::ResourceExhausted && m.contains("--max-sessions:"), "{m}");
-    let mut c = opened.constants.expect("constants");
-    c.frame = Some(proto::Frame {
-        x_offset: 0.0,
-        datum: proto::VerticalDatum::Swl as i32,
-    });
-    p1.handshake(proto::HandshakeRequest {
-        constants: Some(c),
-        tick_seconds: 1e-6,
-        window_ticks: 2_000,
-        end_tick: 1_000_000,
-        ..Default::default()
-    })
-    .expect("handshake");
-    let (c, m) = code(p1.handshake(proto::HandshakeRequest {
-        constants: Some(c),
-        tick_seconds: 1e-6,
-        window_ticks: 2_000,
-        end_tick: 2_000_000,
-        ..Default::default()
-    }));
+    p1.handshake(handshake_request(&opened, 2_000, 1_000_000))
+        .expect("handshake");
+    let (c, m) = code(p1.handshake(handshake_request(&opened, 2_000, 2_000_000)));
     assert!(c == Code::ResourceExhausted && m.contains("--max-sim-time"), "{m}");
     let mut refusal = None;
     for _ in 0..4 {
@@ -584,19 +572,8 @@ fn zenoh_windows_carry_the_token() {
     let mut mine =
         Participant::connect_zenoh_with(&srv.url(), &endpoint, T, opts_for(Some(&t.lab))).expect("lab over zenoh");
     let opened = mine.open_session(&coupled_box(), vec![], "zenoh", T).expect("open");
-    let mut c = opened.constants.expect("constants");
-    c.frame = Some(proto::Frame {
-        x_offset: 0.0,
-        datum: proto::VerticalDatum::Swl as i32,
-    });
-    mine.handshake(proto::HandshakeRequest {
-        constants: Some(c),
-        tick_seconds: 1e-6,
-        window_ticks: 20_000,
-        end_tick: 1_000_000,
-        ..Default::default()
-    })
-    .expect("handshake");
+    mine.handshake(handshake_request(&opened, 20_000, 1_000_000))
+        .expect("handshake");
     // A window put with an unknown token, and with another tenant's: not run, not answered
     // (an answer would reach the session's own peer); their gRPC calls say why.
     let short = Duration::from_secs(2);

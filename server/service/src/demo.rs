@@ -98,7 +98,8 @@ pub struct DemoReport {
     pub wall_s: f64,
 }
 
-fn percentile(v: &mut [f64], p: f64) -> f64 {
+/// The `p` quantile of `v` (sorted in place; NaN when empty), the nearest rank.
+pub(crate) fn percentile(v: &mut [f64], p: f64) -> f64 {
     if v.is_empty() {
         return f64::NAN;
     }

@@ -5,6 +5,7 @@
 //! latencies (p50, p99), the stalled peer's effect (the others' window rate with it), and the
 //! process's peak resident memory. A benchmark, not a test: nothing here is asserted.
 
+use crate::demo::percentile;
 use crate::error::CliError;
 use crate::scenes::open_box::small_coupled_box;
 use crate::serve::{ServeOptions, start};
@@ -44,14 +45,6 @@ pub struct LoadReport {
     pub window_rate_before_stall: f64,
     pub window_rate_during_stall: f64,
     pub peak_rss_mb: f64,
-}
-
-fn percentile(v: &mut [f64], p: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * p).round() as usize]
 }
 
 /// The process's peak resident set (VmHWM), in MB.
